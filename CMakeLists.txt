@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.20)
+project(surfsynth VERSION 0.1.0 LANGUAGES CXX)
+
+option(SURFSYNTH_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SURFSYNTH_BUILD_PYTHON "Build the pybind11 module surfsynth._core" ON)
+option(SURFSYNTH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+add_compile_options(-Wall -Wextra)
+if(SURFSYNTH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(TBB 2021 CONFIG REQUIRED)
+find_package(OpenMesh CONFIG REQUIRED)  # no version file in Debian's package
+
+add_subdirectory(core)
+
+if(SURFSYNTH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
