@@ -86,7 +86,7 @@ void complete_level(Level& level) {
 }
 
 void inherit_colours(const Level& parent, Level& child) {
-  SURFSYNTH_CHECK(parent.coloured(), "parent level has no colours");
+  SURFSYNTH_CHECK(parent.colours.size() == parent.faces.size(), "parent level has no colours");
   SURFSYNTH_CHECK(child.parents.size() == child.faces.size(), "child level has no parent map");
   child.colours.assign(child.faces.size(), kWhite);
   for (int32_t f = 0; f < parent.face_count(); ++f) {

@@ -1,0 +1,35 @@
+#pragma once
+// Gaussian convolution over the faces of one level (§4.5, eq. 5-6), the same on the analysis grid and
+// on the surface: W_ij = exp(-(d_ij / sigma)^2 / 2) * area_j, d_ij the distance between face
+// centroids, sigma the largest centroid distance between edge-adjacent faces of the level, support
+// Omega(i) grown through edge adjacency while d_ij <= 3 sigma.
+#include <cstdint>
+#include <vector>
+
+#include "surfsynth/hierarchy.hpp"
+
+namespace surfsynth {
+
+// The kernel of one level as compressed rows: face i's support is indices[offsets[i] .. offsets[i+1]).
+struct Kernel {
+  double sigma = 0.0;
+  std::vector<int64_t> offsets;  // #F + 1
+  std::vector<int32_t> indices;  // support faces j (i itself included)
+  std::vector<float> weights;    // unnormalised W_ij
+
+  int32_t face_count() const { return static_cast<int32_t>(offsets.size()) - 1; }
+};
+
+// Largest centroid distance between two edge-adjacent faces (0 for a level without interior edges).
+double max_adjacent_centroid_distance(const Level& level);
+
+// Builds the kernel of a level; support_sigmas = 3 is the paper's cut-off.
+Kernel build_kernel(const Level& level, double support_sigmas = 3.0);
+
+// v'_i = sum_j W_ij v_j / sum_j W_ij (eq. 6) for one face.
+Rgb convolve_face(const Kernel& kernel, const FaceColours& values, int32_t face);
+
+// Eq. 6 for every face, in parallel.
+FaceColours convolve(const Kernel& kernel, const FaceColours& values);
+
+}  // namespace surfsynth

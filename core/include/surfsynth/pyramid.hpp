@@ -1,0 +1,56 @@
+#pragma once
+// Gaussian and Laplacian pyramids over any hierarchy (§4.1, §4.4, §4.7), written once for both sides.
+// Levels are indexed by resolution: G(k-1) = reduce(G(k)), L(k) = G(k) - project(G(k-1)) for k >= 1,
+// and the inverse step G(k) = L(k) + project(G(k-1)) rebuilds the finest level exactly.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "surfsynth/convolution.hpp"
+#include "surfsynth/hierarchy.hpp"
+
+namespace surfsynth {
+
+// Which children inherit their parent's value when upsampling (S(j) = 1 in eq. 7).
+enum class UpsampleMode {
+  Paper,   // §4.4: white faces inherit, black faces get zero; needs a 2-coloured hierarchy
+  Centre,  // only centre children inherit: the analogue of zero insertion, needs no colouring
+};
+
+// Parses "paper" or "centre"; throws InputError naming the argument otherwise.
+UpsampleMode parse_upsample_mode(const std::string& name);
+const char* to_string(UpsampleMode mode);
+
+// The per-level kernels of a hierarchy, built once and shared by every pyramid over it.
+struct PyramidOperators {
+  explicit PyramidOperators(std::shared_ptr<const Hierarchy> hierarchy);
+
+  std::shared_ptr<const Hierarchy> hierarchy;
+  std::vector<Kernel> kernels;  // kernels[k] for k >= 1; kernels[0] is empty (never needed)
+};
+
+// G(k-1) from G(k): convolve at level k, then each parent takes its centre child's value.
+FaceColours reduce(const PyramidOperators& ops, int k, const FaceColours& gaussian_k);
+
+// Level-k values from level k-1 values: upsample (S(j) per mode), then the normalised convolution of
+// eq. 7-8, dividing by the weights of the faces that inherited a value. Throws InputError when the
+// paper mode is asked of an uncoloured hierarchy.
+FaceColours project(const PyramidOperators& ops, int k, const FaceColours& coarse,
+                    UpsampleMode mode);
+
+struct Pyramid {
+  std::vector<FaceColours> gaussian;   // gaussian[k], k = 0 coarsest
+  std::vector<FaceColours> laplacian;  // laplacian[k] for k >= 1; laplacian[0] is empty
+};
+
+// Both pyramids of the finest-level values (#F of the finest level).
+Pyramid build_pyramid(const PyramidOperators& ops, const FaceColours& finest, UpsampleMode mode);
+
+// One inverse Laplacian step (eq. 9): G(k) = L(k) + project(G(k-1)).
+FaceColours inverse_step(const PyramidOperators& ops, int k, const FaceColours& laplacian_k,
+                         const FaceColours& gaussian_k_minus_1, UpsampleMode mode);
+
+// The finest level rebuilt from gaussian[0] and the Laplacian levels.
+FaceColours reconstruct(const PyramidOperators& ops, const Pyramid& pyramid, UpsampleMode mode);
+
+}  // namespace surfsynth

@@ -1,0 +1,44 @@
+#pragma once
+// Shared pieces of the thin pybind11 layer: one bind_<topic> per file, numpy conversions here.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "surfsynth/errors.hpp"
+#include "surfsynth/hierarchy.hpp"
+
+namespace surfsynth::python {
+
+namespace py = pybind11;
+
+template <class T>
+using InArray = py::array_t<T, py::array::c_style | py::array::forcecast>;
+
+// A C-contiguous numpy copy of `count` rows of `cols` values of type T.
+template <class T, class Src>
+py::array_t<T> rows_to_array(const std::vector<Src>& rows, py::ssize_t cols) {
+  static_assert(sizeof(Src) % sizeof(T) == 0);
+  py::array_t<T> out({static_cast<py::ssize_t>(rows.size()), cols});
+  if (!rows.empty()) std::memcpy(out.mutable_data(), rows.data(), rows.size() * sizeof(Src));
+  return out;
+}
+
+template <class T>
+py::array_t<T> vector_to_array(const std::vector<T>& v) {
+  py::array_t<T> out(static_cast<py::ssize_t>(v.size()));
+  if (!v.empty()) std::memcpy(out.mutable_data(), v.data(), v.size() * sizeof(T));
+  return out;
+}
+
+// (F, 3) float32 -> FaceColours, with a ValueError naming `what` on a wrong shape.
+FaceColours colours_from_array(const InArray<float>& a, const std::string& what);
+
+void bind_hierarchy(py::module_& m);
+void bind_analysis(py::module_& m);
+void bind_surface(py::module_& m);
+
+}  // namespace surfsynth::python

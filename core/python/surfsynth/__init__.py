@@ -1,0 +1,21 @@
+"""surfsynth: isotropic texture synthesis on subdivision surfaces from one sample image.
+
+The method of Castellanos, Sirl-Moore and Williams (see DESIGN.md): both the sample and the surface
+become hierarchies of triangulations (four children per face) with Gaussian and Laplacian pyramids
+over them; synthesis runs coarse to fine. This package is a thin, validating layer over the native
+core ``surfsynth._core``.
+"""
+from . import _core
+from .analysis import AnalysisPyramid, GridPyramid, analysis_pyramid
+from .hierarchy import HierarchyView, PyramidView
+
+__version__ = _core.__version__
+
+__all__ = [
+    "AnalysisPyramid",
+    "GridPyramid",
+    "HierarchyView",
+    "PyramidView",
+    "analysis_pyramid",
+    "__version__",
+]

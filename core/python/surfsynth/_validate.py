@@ -1,0 +1,93 @@
+"""Validation at the edge: every public function checks its arguments here, once, and raises a
+ValueError (or TypeError for a wrong kind of object) that names the argument and what was wrong."""
+from __future__ import annotations
+
+import numbers
+import os
+
+import numpy as np
+
+MAX_LEVELS = 10
+
+
+def check_int(name, value, lo=None, hi=None):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}")
+    value = int(value)
+    if lo is not None and value < lo or hi is not None and value > hi:
+        span = f"between {lo} and {hi}" if hi is not None else f"at least {lo}"
+        raise ValueError(f"{name} must be {span}, got {value}")
+    return value
+
+
+def check_choice(name, value, choices):
+    if not isinstance(value, str) or value not in choices:
+        raise ValueError(f"{name} must be one of {', '.join(repr(c) for c in choices)}, got {value!r}")
+    return value
+
+
+def check_levels(levels):
+    return check_int("levels", levels, 1, MAX_LEVELS)
+
+
+def load_image_file(path):
+    try:
+        from PIL import Image
+    except ImportError as exc:  # pragma: no cover - PIL ships with the supported runtimes
+        raise ValueError(f"image: reading {path!r} needs Pillow; pass a numpy array instead") from exc
+    try:
+        with Image.open(path) as im:
+            im.load()
+            if im.mode in ("I;16", "I;16B", "I;16L", "I"):
+                return np.asarray(im, dtype=np.float32) / 65535.0
+            if im.mode not in ("L", "LA", "RGB", "RGBA"):
+                im = im.convert("RGBA" if "A" in im.getbands() else "RGB")
+            return np.asarray(im)
+    except OSError as exc:
+        raise ValueError(f"image: cannot read {path!r}: {exc}") from exc
+
+
+def as_image(image, name="image"):
+    """Returns an H x W x C float32 array (C in 1..4) with values in the sample's own encoding:
+    8-bit images are divided by 255, 16-bit by 65535, float images are kept as they are."""
+    if isinstance(image, (str, os.PathLike)):
+        image = load_image_file(os.fspath(image))
+    if not isinstance(image, np.ndarray):
+        try:
+            image = np.asarray(image)
+        except Exception as exc:
+            raise TypeError(f"{name} must be a numpy array or an image file path, got {type(image).__name__}") from exc
+    if image.dtype == object or image.dtype.kind not in "uif":
+        raise TypeError(f"{name} must hold numbers (uint8, uint16 or float), got dtype {image.dtype}")
+    if image.ndim == 2:
+        image = image[:, :, None]
+    if image.ndim != 3:
+        raise ValueError(f"{name} must be an H x W or H x W x C array, got shape {image.shape}")
+    h, w, c = image.shape
+    if h == 0 or w == 0:
+        raise ValueError(f"{name} is empty (shape {image.shape})")
+    if not 1 <= c <= 4:
+        raise ValueError(f"{name} must have 1 to 4 channels (grey, grey+alpha, RGB, RGBA), got {c}")
+    if image.dtype == np.uint8:
+        out = image.astype(np.float32) / 255.0
+    elif image.dtype == np.uint16:
+        out = image.astype(np.float32) / 65535.0
+    elif image.dtype.kind in "ui":
+        raise TypeError(f"{name} with integer dtype {image.dtype} is ambiguous: use uint8, uint16 or float")
+    else:
+        out = image.astype(np.float32)
+        if not np.all(np.isfinite(out)):
+            bad = np.argwhere(~np.isfinite(out))[0]
+            raise ValueError(f"{name} has a non-finite value (NaN or infinity) at row {bad[0]}, column {bad[1]}")
+    return np.ascontiguousarray(out)
+
+
+def as_face_values(values, count, name):
+    a = np.asarray(values, dtype=np.float32)
+    if a.ndim != 2 or a.shape[1] != 3:
+        raise ValueError(f"{name} must be an (F, 3) array, got shape {a.shape}")
+    if a.shape[0] != count:
+        raise ValueError(f"{name} has {a.shape[0]} rows, the finest level has {count} faces")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} has non-finite values")
+    return np.ascontiguousarray(a)

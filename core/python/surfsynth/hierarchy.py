@@ -1,0 +1,108 @@
+"""Python views of the native hierarchy and of pyramids over it (the same on both sides)."""
+from __future__ import annotations
+
+from . import _core
+from ._validate import as_face_values, check_choice
+
+UPSAMPLE_MODES = ("paper", "centre")
+
+
+class PyramidView:
+    """Gaussian and Laplacian pyramids of one set of finest-level values.
+
+    ``gaussian[k]`` and ``laplacian[k]`` are (F_k, 3) float32 arrays, k = 0 coarsest;
+    ``laplacian[0]`` is None (level 0 keeps the residual lowpass ``gaussian[0]``)."""
+
+    def __init__(self, native):
+        self._native = native
+        self.gaussian = native.gaussian
+        self.laplacian = native.laplacian
+        self.upsample = native.upsample
+
+    @property
+    def face_counts(self):
+        return [len(g) for g in self.gaussian]
+
+    def reconstruct(self):
+        """The finest level rebuilt from gaussian[0] and the Laplacian levels (inverse transform)."""
+        return self._native.reconstruct()
+
+
+class HierarchyView:
+    """A hierarchy of triangulations: per level k, faces with four children each (centre child,
+    then the corner children at the face's vertices v0, v1, v2) and a black/white colouring."""
+
+    def __init__(self, native):
+        self._native = native
+
+    @property
+    def native(self):
+        return self._native
+
+    @property
+    def face_counts(self):
+        return list(self._native.face_counts)
+
+    @property
+    def levels(self):
+        return self._native.level_count
+
+    @property
+    def coloured(self):
+        """True when every level is properly 2-coloured (the paper's upsampling applies)."""
+        return self._native.coloured
+
+    def _k(self, k):
+        if not -self.levels <= k < self.levels:
+            raise IndexError(f"level {k} out of range for {self.levels} levels")
+        return k % self.levels
+
+    def vertices(self, k):
+        """(V_k, 3) float64 vertex positions of level k."""
+        return self._native.vertices(self._k(k))
+
+    def faces(self, k):
+        """(F_k, 3) int32 vertex indices of level k, counter-clockwise seen from outside."""
+        return self._native.faces(self._k(k))
+
+    def centroids(self, k):
+        return self._native.centroids(self._k(k))
+
+    def areas(self, k):
+        return self._native.areas(self._k(k))
+
+    def parents(self, k):
+        """(F_k,) int32 parent face at level k-1 (-1 at level 0)."""
+        return self._native.parents(self._k(k))
+
+    def children(self, k):
+        """(F_k, 4) int32 children at level k+1 (centre, corner@v0, @v1, @v2); None at the finest."""
+        return self._native.children(self._k(k))
+
+    def colours(self, k):
+        """(F_k,) uint8 colours (0 white, 1 black), or None when the level is not 2-coloured."""
+        return self._native.colours(self._k(k))
+
+    def neighbourhoods(self, k, size=None):
+        """(F_k, 3p) int32 ordered neighbourhoods (12 at level 0, 36 above); -1 where a walk left the mesh."""
+        return self._native.neighbourhoods(self._k(k), 0 if size is None else size)
+
+    def eligible(self, k):
+        """(F_k,) bool: neighbourhood complete and touching no boundary (analysis candidates)."""
+        return self._native.eligible(self._k(k))
+
+    def sigma(self, k):
+        """The Gaussian's sigma at level k: the largest centroid distance of edge-adjacent faces."""
+        return self._native.sigma(self._k(k))
+
+    def check(self):
+        """List of violated structural invariants; empty when the hierarchy is sound."""
+        return list(self._native.check())
+
+    def laplacian_pyramid(self, finest_values, upsample="paper"):
+        """Gaussian and Laplacian pyramids of (F_finest, 3) values over this hierarchy."""
+        check_choice("upsample", upsample, UPSAMPLE_MODES)
+        if upsample == "paper" and not self.coloured:
+            raise ValueError("upsample='paper' needs a 2-coloured hierarchy; this one is not: use 'centre'")
+        values = as_face_values(finest_values, self.face_counts[-1], "finest_values")
+        return PyramidView(_core.laplacian_pyramid(self._native, values, upsample))

@@ -1,0 +1,113 @@
+#include "surfsynth/convolution.hpp"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace surfsynth {
+
+namespace {
+
+double distance(const Vec3& a, const Vec3& b) {
+  const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+constexpr int32_t kChunk = 2048;
+
+}  // namespace
+
+double max_adjacent_centroid_distance(const Level& level) {
+  return tbb::parallel_reduce(
+      tbb::blocked_range<int32_t>(0, level.face_count()), 0.0,
+      [&](const tbb::blocked_range<int32_t>& r, double best) {
+        for (int32_t f = r.begin(); f < r.end(); ++f)
+          for (int32_t t : level.twins[f])
+            if (t != kNone) best = std::max(best, distance(level.centroids[f], level.centroids[t / 3]));
+        return best;
+      },
+      [](double a, double b) { return std::max(a, b); });
+}
+
+Kernel build_kernel(const Level& level, double support_sigmas) {
+  Kernel kernel;
+  const int32_t nf = level.face_count();
+  kernel.sigma = max_adjacent_centroid_distance(level);
+  const double radius = support_sigmas * kernel.sigma;
+  const double mean_area =
+      nf > 0 ? std::accumulate(level.areas.begin(), level.areas.end(), 0.0) / nf : 1.0;
+  const double area_scale = mean_area > 0 ? 1.0 / mean_area : 1.0;
+
+  // Rows are built per fixed chunk of faces and concatenated in order, so the layout (and every sum
+  // later taken over it) is the same for any number of threads.
+  const int32_t chunks = (nf + kChunk - 1) / kChunk;
+  std::vector<std::vector<int32_t>> chunk_indices(chunks);
+  std::vector<std::vector<float>> chunk_weights(chunks);
+  std::vector<int64_t> row_size(nf, 0);
+  struct Scratch {
+    std::vector<int32_t> stamp;
+    std::vector<int32_t> queue;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  tbb::parallel_for(int32_t(0), chunks, [&](int32_t chunk) {
+    Scratch& s = scratch.local();
+    if (s.stamp.size() != size_t(nf)) s.stamp.assign(nf, -1);
+    auto& idx = chunk_indices[chunk];
+    auto& wts = chunk_weights[chunk];
+    for (int32_t i = chunk * kChunk; i < std::min(nf, (chunk + 1) * kChunk); ++i) {
+      s.queue.clear();
+      s.queue.push_back(i);
+      s.stamp[i] = i;
+      for (size_t q = 0; q < s.queue.size(); ++q) {
+        const int32_t j = s.queue[q];
+        const double d = distance(level.centroids[i], level.centroids[j]);
+        const double x = kernel.sigma > 0 ? d / kernel.sigma : 0.0;
+        idx.push_back(j);
+        wts.push_back(static_cast<float>(std::exp(-0.5 * x * x) * level.areas[j] * area_scale));
+        for (int32_t t : level.twins[j]) {
+          if (t == kNone) continue;
+          const int32_t g = t / 3;
+          if (s.stamp[g] == i) continue;
+          s.stamp[g] = i;
+          if (distance(level.centroids[i], level.centroids[g]) <= radius) s.queue.push_back(g);
+        }
+      }
+      row_size[i] = static_cast<int64_t>(s.queue.size());
+    }
+  });
+  kernel.offsets.assign(nf + 1, 0);
+  for (int32_t i = 0; i < nf; ++i) kernel.offsets[i + 1] = kernel.offsets[i] + row_size[i];
+  kernel.indices.reserve(kernel.offsets[nf]);
+  kernel.weights.reserve(kernel.offsets[nf]);
+  for (int32_t c = 0; c < chunks; ++c) {
+    kernel.indices.insert(kernel.indices.end(), chunk_indices[c].begin(), chunk_indices[c].end());
+    kernel.weights.insert(kernel.weights.end(), chunk_weights[c].begin(), chunk_weights[c].end());
+  }
+  return kernel;
+}
+
+Rgb convolve_face(const Kernel& kernel, const FaceColours& values, int32_t face) {
+  double acc[3] = {0, 0, 0}, total = 0;
+  for (int64_t e = kernel.offsets[face]; e < kernel.offsets[face + 1]; ++e) {
+    const double w = kernel.weights[e];
+    const Rgb& v = values[kernel.indices[e]];
+    acc[0] += w * v[0];
+    acc[1] += w * v[1];
+    acc[2] += w * v[2];
+    total += w;
+  }
+  return {float(acc[0] / total), float(acc[1] / total), float(acc[2] / total)};
+}
+
+FaceColours convolve(const Kernel& kernel, const FaceColours& values) {
+  FaceColours out(values.size());
+  tbb::parallel_for(int32_t(0), kernel.face_count(),
+                    [&](int32_t f) { out[f] = convolve_face(kernel, values, f); });
+  return out;
+}
+
+}  // namespace surfsynth

@@ -1,0 +1,211 @@
+#include "surfsynth/mesh_input.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <queue>
+
+#include "surfsynth/errors.hpp"
+
+namespace surfsynth {
+namespace {
+
+std::string face_str(size_t f) { return "face " + std::to_string(f); }
+
+// Disjoint sets with path halving; used to count the fans around each vertex.
+struct DisjointSets {
+  std::vector<int32_t> parent;
+  explicit DisjointSets(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int32_t find(int32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  void unite(int32_t a, int32_t b) {
+    a = find(a), b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+struct HalfedgeKey {
+  uint64_t key;  // undirected edge (min, max)
+  int32_t id;    // 3 * face + local edge
+};
+
+}  // namespace
+
+InputMesh validate_mesh(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces) {
+  if (vertices.empty() || faces.empty())
+    throw InputError("empty mesh: " + std::to_string(vertices.size()) + " vertices and " +
+                     std::to_string(faces.size()) + " faces");
+  const int64_t nv = static_cast<int64_t>(vertices.size());
+  const size_t nf = faces.size();
+  if (nv > INT32_MAX || nf > size_t(INT32_MAX) / 4)
+    throw InputError("mesh too large: " + std::to_string(nv) + " vertices, " + std::to_string(nf) + " faces");
+
+  for (size_t f = 0; f < nf; ++f) {
+    const Triangle& t = faces[f];
+    for (int i = 0; i < 3; ++i)
+      if (t[i] < 0 || t[i] >= nv)
+        throw InputError(face_str(f) + " refers to vertex " + std::to_string(t[i]) + ", outside 0.." +
+                         std::to_string(nv - 1));
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+      throw InputError(face_str(f) + " repeats a vertex index (" + std::to_string(t[0]) + ", " +
+                       std::to_string(t[1]) + ", " + std::to_string(t[2]) + ")");
+  }
+  for (size_t f = 0; f < nf; ++f)
+    for (int32_t v : faces[f])
+      for (double c : vertices[v])
+        if (!std::isfinite(c))
+          throw InputError("vertex " + std::to_string(v) + " (used by " + face_str(f) +
+                           ") has a NaN or infinite coordinate");
+  for (size_t f = 0; f < nf; ++f) {
+    const Vec3 &p = vertices[faces[f][0]], &q = vertices[faces[f][1]], &r = vertices[faces[f][2]];
+    const double u[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+    const double w[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
+    const double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    const double n2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    const double uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+    const double ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+    // |u x w| = |u||w| sin(angle): relative test so that the unit of length does not matter.
+    if (!(n2 > 1e-24 * uu * ww))
+      throw InputError(face_str(f) + " has zero area (degenerate triangle)");
+  }
+  {
+    std::vector<std::pair<std::array<int32_t, 3>, int32_t>> sorted(nf);
+    for (size_t f = 0; f < nf; ++f) {
+      std::array<int32_t, 3> t = faces[f];
+      std::sort(t.begin(), t.end());
+      sorted[f] = {t, static_cast<int32_t>(f)};
+    }
+    std::sort(sorted.begin(), sorted.end());
+    int32_t first = -1, other = -1;
+    for (size_t i = 1; i < nf; ++i)
+      if (sorted[i].first == sorted[i - 1].first && (first < 0 || sorted[i].second < first))
+        first = sorted[i].second, other = sorted[i - 1].second;
+    if (first >= 0)
+      throw InputError(face_str(first) + " uses the same three vertices as face " + std::to_string(other) +
+                       " (duplicate face)");
+  }
+
+  // Edges: pair up halfedges by undirected edge.
+  std::vector<HalfedgeKey> halves(3 * nf);
+  for (size_t f = 0; f < nf; ++f)
+    for (int e = 0; e < 3; ++e) {
+      const uint32_t a = faces[f][e], b = faces[f][(e + 1) % 3];
+      halves[3 * f + e] = {(uint64_t(std::min(a, b)) << 32) | std::max(a, b), int32_t(3 * f + e)};
+    }
+  std::sort(halves.begin(), halves.end(),
+            [](const HalfedgeKey& x, const HalfedgeKey& y) { return x.key != y.key ? x.key < y.key : x.id < y.id; });
+  std::vector<int32_t> twin(3 * nf, -1);
+  {
+    int32_t worst = -1;
+    uint64_t worst_key = 0;
+    size_t worst_count = 0;
+    for (size_t i = 0; i < halves.size();) {
+      size_t j = i;
+      while (j < halves.size() && halves[j].key == halves[i].key) ++j;
+      if (j - i > 2) {
+        const int32_t third = halves[i + 2].id / 3;  // the face that made the edge non-manifold
+        if (worst < 0 || third < worst) worst = third, worst_key = halves[i].key, worst_count = j - i;
+      } else if (j - i == 2) {
+        twin[halves[i].id] = halves[i + 1].id;
+        twin[halves[i + 1].id] = halves[i].id;
+      }
+      i = j;
+    }
+    if (worst >= 0)
+      throw InputError(face_str(worst) + " is the third face on edge (" + std::to_string(worst_key >> 32) +
+                       ", " + std::to_string(worst_key & 0xffffffffu) + "), which " +
+                       std::to_string(worst_count) + " faces share (non-manifold edge)");
+  }
+
+  // Non-manifold vertices: unite the corners of a vertex across shared edges; one fan = one set.
+  {
+    DisjointSets corners(3 * nf);
+    for (size_t h = 0; h < 3 * nf; ++h) {
+      const int32_t t = twin[h];
+      if (t < 0 || t < int32_t(h)) continue;
+      const int32_t f = int32_t(h) / 3, e = int32_t(h) % 3, g = t / 3, l = t % 3;
+      // Both corners of the edge in f and in g, matched by vertex id.
+      for (int a = 0; a < 2; ++a) {
+        const int32_t v = faces[f][(e + a) % 3];
+        const int32_t cf = 3 * f + (e + a) % 3;
+        const int32_t cg = faces[g][l] == v ? 3 * g + l : 3 * g + (l + 1) % 3;
+        corners.unite(cf, cg);
+      }
+    }
+    // A set's root is its smallest corner id, so scanning corners in order meets each fan's root
+    // first: every root seen is one fan of its vertex.
+    std::vector<int32_t> fans(nv, 0);
+    int32_t worst_face = -1, worst_vertex = -1;
+    for (size_t c = 0; c < 3 * nf; ++c) {
+      if (corners.find(int32_t(c)) != int32_t(c)) continue;
+      const int32_t v = faces[c / 3][c % 3];
+      if (++fans[v] == 2 && worst_face < 0) worst_face = int32_t(c / 3), worst_vertex = v;
+    }
+    if (worst_vertex >= 0)
+      throw InputError(face_str(worst_face) + " touches vertex " + std::to_string(worst_vertex) +
+                       " in a separate fan: the faces around that vertex form " +
+                       std::to_string(fans[worst_vertex]) + " fans (non-manifold vertex)");
+  }
+
+  // Orientation: BFS per component from its lowest-index face; flip faces that disagree.
+  std::vector<Triangle> out_faces = faces;
+  std::vector<int8_t> flip(nf, -1);
+  size_t flipped = 0, components_repaired = 0;
+  for (size_t root = 0; root < nf; ++root) {
+    if (flip[root] >= 0) continue;
+    flip[root] = 0;
+    size_t flipped_here = 0;
+    std::queue<int32_t> queue;
+    queue.push(int32_t(root));
+    while (!queue.empty()) {
+      const int32_t f = queue.front();
+      queue.pop();
+      for (int e = 0; e < 3; ++e) {
+        const int32_t t = twin[3 * f + e];
+        if (t < 0) continue;
+        const int32_t g = t / 3, l = t % 3;
+        // Consistent neighbours traverse the shared edge in opposite directions.
+        const bool same_direction = faces[g][l] == faces[f][e];
+        const int8_t want = int8_t(flip[f] ^ (same_direction ? 1 : 0));
+        if (flip[g] < 0) {
+          flip[g] = want;
+          if (want) ++flipped_here;
+          queue.push(g);
+        } else if (flip[g] != want) {
+          throw InputError(face_str(std::max<size_t>(f, g)) + " cannot be oriented consistently with face " +
+                           std::to_string(std::min<size_t>(f, g)) +
+                           ": its component (first face " + std::to_string(root) + ") is non-orientable");
+        }
+      }
+    }
+    if (flipped_here) ++components_repaired, flipped += flipped_here;
+  }
+  InputMesh out;
+  for (size_t f = 0; f < nf; ++f)
+    if (flip[f] == 1) std::swap(out_faces[f][1], out_faces[f][2]);
+  if (flipped)
+    out.notes.push_back("flipped " + std::to_string(flipped) + " faces in " + std::to_string(components_repaired) +
+                        " component(s) to agree with the first face of their component");
+
+  // Compact: keep referenced vertices in their input order.
+  std::vector<int32_t> new_index(nv, -1);
+  for (const Triangle& t : faces)
+    for (int32_t v : t) new_index[v] = 0;
+  for (int64_t v = 0; v < nv; ++v)
+    if (new_index[v] == 0) {
+      new_index[v] = int32_t(out.positions.size());
+      out.positions.push_back(vertices[v]);
+      out.input_vertex.push_back(int32_t(v));
+    }
+  if (out.positions.size() < size_t(nv))
+    out.notes.push_back("ignored " + std::to_string(nv - int64_t(out.positions.size())) +
+                        " unreferenced vertices");
+  for (Triangle& t : out_faces)
+    for (int32_t& v : t) v = new_index[v];
+  out.faces = std::move(out_faces);
+  return out;
+}
+
+}  // namespace surfsynth

@@ -1,0 +1,59 @@
+#include "surfsynth/neighbourhood.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include "surfsynth/errors.hpp"
+
+namespace surfsynth {
+
+namespace {
+
+// Walk codes of one sector (notes §5.2): the first 4 are vertex ring 1, all 12 rings 1 and 2.
+constexpr std::string_view kSectorCodes[12] = {"",   "n",   "p",   "nn",  "np",   "pn",
+                                               "nnp", "npn", "npp", "pnp", "nnpn", "nnpp"};
+
+}  // namespace
+
+int32_t walk(const Level& level, int32_t face, int edge, std::string_view code) {
+  int32_t t = level.twins[face][edge];
+  for (char step : code) {
+    if (t == kNone) return kNone;
+    const int32_t g = t / 3, l = t % 3;
+    t = level.twins[g][step == 'n' ? (l + 1) % 3 : (l + 2) % 3];
+  }
+  return t == kNone ? kNone : t / 3;
+}
+
+Neighbourhoods build_neighbourhoods(const Level& level, int size) {
+  if (size != kSmallNeighbourhood && size != kLargeNeighbourhood)
+    throw InputError("neighbourhood size must be 12 or 36, got " + std::to_string(size));
+  Neighbourhoods n;
+  n.size = size;
+  const int p = size / 3;
+  n.faces.resize(static_cast<size_t>(level.face_count()) * size);
+  tbb::parallel_for(int32_t(0), level.face_count(), [&](int32_t f) {
+    int32_t* out = n.faces.data() + static_cast<size_t>(f) * size;
+    for (int s = 0; s < 3; ++s)
+      for (int q = 0; q < p; ++q) out[s * p + q] = walk(level, f, kSectorEdge[s], kSectorCodes[q]);
+  });
+  return n;
+}
+
+std::vector<uint8_t> eligible_faces(const Level& level, const Neighbourhoods& n) {
+  std::vector<uint8_t> eligible(level.faces.size(), 0);
+  auto touches_boundary = [&](int32_t f) {
+    for (int32_t v : level.faces[f])
+      if (level.boundary_vertices[v]) return true;
+    return false;
+  };
+  tbb::parallel_for(int32_t(0), level.face_count(), [&](int32_t f) {
+    if (touches_boundary(f)) return;
+    const int32_t* nb = n.of(f);
+    for (int q = 0; q < n.size; ++q)
+      if (nb[q] == kNone || touches_boundary(nb[q])) return;
+    eligible[f] = 1;
+  });
+  return eligible;
+}
+
+}  // namespace surfsynth

@@ -1,0 +1,119 @@
+#include "surfsynth/pyramid.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include "surfsynth/errors.hpp"
+
+namespace surfsynth {
+
+UpsampleMode parse_upsample_mode(const std::string& name) {
+  if (name == "paper") return UpsampleMode::Paper;
+  if (name == "centre" || name == "center") return UpsampleMode::Centre;
+  throw InputError("upsample must be 'paper' or 'centre', got '" + name + "'");
+}
+
+const char* to_string(UpsampleMode mode) { return mode == UpsampleMode::Paper ? "paper" : "centre"; }
+
+PyramidOperators::PyramidOperators(std::shared_ptr<const Hierarchy> h) : hierarchy(std::move(h)) {
+  SURFSYNTH_CHECK(hierarchy && hierarchy->level_count() >= 1, "empty hierarchy");
+  kernels.resize(hierarchy->level_count());
+  for (int k = 1; k < hierarchy->level_count(); ++k) kernels[k] = build_kernel(hierarchy->levels[k]);
+}
+
+namespace {
+
+void check_values(const PyramidOperators& ops, int k, const FaceColours& values, const char* what) {
+  SURFSYNTH_CHECK(k >= 0 && k < ops.hierarchy->level_count(), "level out of range");
+  if (values.size() != ops.hierarchy->levels[k].faces.size())
+    throw InputError(std::string(what) + " has " + std::to_string(values.size()) + " values, level " +
+                     std::to_string(k) + " has " + std::to_string(ops.hierarchy->levels[k].faces.size()) +
+                     " faces");
+}
+
+// S(j) of eq. 7 at level k >= 1.
+bool inherits(const Hierarchy& h, int k, int32_t j, UpsampleMode mode) {
+  const Level& level = h.levels[k];
+  if (mode == UpsampleMode::Paper) return level.colours[j] == kWhite;
+  return h.levels[k - 1].children[level.parents[j]][kCentre] == j;
+}
+
+}  // namespace
+
+FaceColours reduce(const PyramidOperators& ops, int k, const FaceColours& gaussian_k) {
+  SURFSYNTH_CHECK(k >= 1, "reduce needs a level above 0");
+  check_values(ops, k, gaussian_k, "gaussian level");
+  const Level& coarse = ops.hierarchy->levels[k - 1];
+  FaceColours out(coarse.faces.size());
+  tbb::parallel_for(int32_t(0), coarse.face_count(), [&](int32_t p) {
+    out[p] = convolve_face(ops.kernels[k], gaussian_k, coarse.children[p][kCentre]);
+  });
+  return out;
+}
+
+FaceColours project(const PyramidOperators& ops, int k, const FaceColours& coarse,
+                    UpsampleMode mode) {
+  SURFSYNTH_CHECK(k >= 1, "project needs a level above 0");
+  check_values(ops, k - 1, coarse, "coarse level");
+  const Hierarchy& h = *ops.hierarchy;
+  if (mode == UpsampleMode::Paper && !(h.levels[k].coloured()))
+    throw InputError("upsample='paper' needs a 2-coloured hierarchy; use 'centre'");
+  const Level& level = h.levels[k];
+  const Kernel& kernel = ops.kernels[k];
+  std::vector<uint8_t> s(level.faces.size());
+  tbb::parallel_for(int32_t(0), level.face_count(), [&](int32_t j) { s[j] = inherits(h, k, j, mode); });
+  FaceColours out(level.faces.size());
+  tbb::parallel_for(int32_t(0), level.face_count(), [&](int32_t i) {
+    double acc[3] = {0, 0, 0}, total = 0;
+    for (int64_t e = kernel.offsets[i]; e < kernel.offsets[i + 1]; ++e) {
+      const int32_t j = kernel.indices[e];
+      if (!s[j]) continue;
+      const double w = kernel.weights[e];
+      const Rgb& v = coarse[level.parents[j]];
+      acc[0] += w * v[0];
+      acc[1] += w * v[1];
+      acc[2] += w * v[2];
+      total += w;
+    }
+    // Every support holds an inheriting face (an edge neighbour or i itself); keep a safe fallback.
+    if (total > 0)
+      out[i] = {float(acc[0] / total), float(acc[1] / total), float(acc[2] / total)};
+    else
+      out[i] = coarse[level.parents[i]];
+  });
+  return out;
+}
+
+Pyramid build_pyramid(const PyramidOperators& ops, const FaceColours& finest, UpsampleMode mode) {
+  const int levels = ops.hierarchy->level_count();
+  check_values(ops, levels - 1, finest, "finest values");
+  Pyramid p;
+  p.gaussian.resize(levels);
+  p.laplacian.resize(levels);
+  p.gaussian[levels - 1] = finest;
+  for (int k = levels - 1; k >= 1; --k) p.gaussian[k - 1] = reduce(ops, k, p.gaussian[k]);
+  for (int k = 1; k < levels; ++k) {
+    const FaceColours predicted = project(ops, k, p.gaussian[k - 1], mode);
+    FaceColours& lap = p.laplacian[k];
+    lap.resize(predicted.size());
+    for (size_t f = 0; f < lap.size(); ++f)
+      for (int c = 0; c < 3; ++c) lap[f][c] = p.gaussian[k][f][c] - predicted[f][c];
+  }
+  return p;
+}
+
+FaceColours inverse_step(const PyramidOperators& ops, int k, const FaceColours& laplacian_k,
+                         const FaceColours& gaussian_k_minus_1, UpsampleMode mode) {
+  check_values(ops, k, laplacian_k, "laplacian level");
+  FaceColours out = project(ops, k, gaussian_k_minus_1, mode);
+  for (size_t f = 0; f < out.size(); ++f)
+    for (int c = 0; c < 3; ++c) out[f][c] += laplacian_k[f][c];
+  return out;
+}
+
+FaceColours reconstruct(const PyramidOperators& ops, const Pyramid& pyramid, UpsampleMode mode) {
+  FaceColours g = pyramid.gaussian.at(0);
+  for (int k = 1; k < ops.hierarchy->level_count(); ++k) g = inverse_step(ops, k, pyramid.laplacian.at(k), g, mode);
+  return g;
+}
+
+}  // namespace surfsynth
