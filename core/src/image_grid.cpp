@@ -147,13 +147,14 @@ PreparedSample prepare_sample(const float* values, int64_t height, int64_t width
   if (channels < 1 || channels > 4)
     throw InputError("image must have 1 (grey), 2 (grey + alpha), 3 (RGB) or 4 (RGBA) channels, got " +
                      std::to_string(channels));
-  if (options.max_size != 0 && options.max_size < min_size)
-    throw InputError("max_size " + std::to_string(options.max_size) + " is below the smallest sample " +
-                     std::to_string(min_size) + " px that levels=" + std::to_string(levels) + " needs");
   if (std::min(height, width) < min_size)
     throw InputError("image of " + size_text(width, height) + " pixels is too small for levels=" +
                      std::to_string(levels) + ": it needs at least " + std::to_string(min_size) + " x " +
                      std::to_string(min_size) + " (use fewer levels or a larger sample)");
+  if (options.max_size != 0 && options.max_size < min_size)
+    throw InputError("max_size " + std::to_string(options.max_size) + " is below the smallest sample " +
+                     std::to_string(min_size) + " px that levels=" + std::to_string(levels) +
+                     " needs (raise max_size or use fewer levels)");
   if (height * width > (int64_t(1) << 28)) throw InputError("image of " + size_text(width, height) + " pixels is too large");
 
   PreparedSample out;

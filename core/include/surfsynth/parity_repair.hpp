@@ -1,0 +1,28 @@
+#pragma once
+// Valence-parity repair (notes §3.1, §3.4, §9): makes every interior valence even and every boundary
+// loop's valence sum even, so that a genus-0 mesh (with or without boundary) becomes face
+// 2-colourable. Odd "nodes" (odd interior vertices; boundary loops with an odd valence sum, a loop
+// being one node) are paired by shortest paths in the apex graph, and each pair is joined by edge
+// splits along such a path: a split toggles the parity of the split edge's two apexes.
+#include <cstdint>
+
+#include "surfsynth/isotropic_remesh.hpp"
+
+namespace surfsynth {
+
+struct ParityRepairReport {
+  int64_t odd_nodes_before = 0;  // odd interior vertices plus odd boundary loops
+  int64_t pairs = 0;             // pairs joined
+  int64_t splits = 0;            // edges split (each adds a valence-4 vertex and two faces)
+  int64_t odd_nodes_after = 0;   // 0 on success
+};
+
+// Repairs `mesh` in place (it must contain no deleted elements). New vertices are projected onto the
+// reference. Ties between equally short paths are broken by `seed`. Never loops forever: the number of
+// splits is bounded by a multiple of the number of odd nodes.
+ParityRepairReport repair_parity(SurfaceMesh& mesh, const ReferenceSurface& reference, uint64_t seed);
+
+// Odd interior vertices plus boundary loops whose valence sum is odd.
+int64_t count_odd_nodes(const SurfaceMesh& mesh);
+
+}  // namespace surfsynth

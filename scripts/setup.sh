@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Installs the build and test dependencies from Debian's packages when any is missing.
+# Idempotent and non-interactive; needs root (or sudo) only when something must be installed.
+set -euo pipefail
+PACKAGES=(build-essential cmake ninja-build libopenmesh-dev libtbb-dev pybind11-dev
+          libgtest-dev googletest python3-numpy python3-pytest python3-pil python3-dev)
+PACKAGES+=(${SURFSYNTH_EXTRA_PACKAGES:-})
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then exit 0; fi
+echo "setup: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,108 @@
+// Convolution and pyramids (§4.5, §4.7, notes §6.3) on the analysis lattice.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "surfsynth/convolution.hpp"
+#include "surfsynth/image_grid.hpp"
+#include "surfsynth/pyramid.hpp"
+
+using namespace surfsynth;
+
+namespace {
+
+std::shared_ptr<const Hierarchy> lattice(int32_t m, int levels) {
+  return std::make_shared<const Hierarchy>(build_lattice_hierarchy(m, levels));
+}
+
+FaceColours random_values(size_t n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0, 1);
+  FaceColours v(n);
+  for (Rgb& x : v) x = {u(rng), u(rng), u(rng)};
+  return v;
+}
+
+}  // namespace
+
+TEST(Convolution, SigmaOnTheLatticeIsTheAnalyticValue) {
+  const auto h = lattice(64, 4);
+  for (int k = 0; k < h->level_count(); ++k) {
+    const double s = std::ldexp(1.0, 3 - k) * 2.0 / std::sqrt(3.0);  // edge length at level k
+    EXPECT_NEAR(max_adjacent_centroid_distance(h->levels[k]), s / std::sqrt(3.0), 1e-9) << k;
+  }
+}
+
+TEST(Convolution, InteriorSupportHas25FacesAndWeightsNormalise) {
+  const auto h = lattice(64, 3);
+  const Level& level = h->levels[2];
+  const Kernel kernel = build_kernel(level);
+  int interior_checked = 0;
+  for (int32_t f = 0; f < level.face_count(); ++f) {
+    const int64_t n = kernel.offsets[f + 1] - kernel.offsets[f];
+    const Vec3& c = level.centroids[f];
+    if (c[0] > 8 && c[0] < 56 && c[1] > 8 && c[1] < 56) {
+      EXPECT_EQ(n, 25);
+      ++interior_checked;
+    }
+  }
+  // Normalised weights sum to one: convolving a constant gives the constant.
+  EXPECT_GT(interior_checked, 100);
+  FaceColours ones(level.faces.size(), Rgb{1, 1, 1});
+  for (const Rgb& v : convolve(kernel, ones)) EXPECT_NEAR(v[0], 1.0f, 1e-6);
+}
+
+TEST(Pyramid, ConstantStaysConstantAndLaplacianIsZero) {
+  const auto h = lattice(64, 4);
+  const PyramidOperators ops(h);
+  for (UpsampleMode mode : {UpsampleMode::Paper, UpsampleMode::Centre}) {
+    const FaceColours finest(h->levels.back().faces.size(), Rgb{0.3f, 0.6f, 0.9f});
+    const Pyramid p = build_pyramid(ops, finest, mode);
+    for (int k = 0; k < h->level_count(); ++k) {
+      for (const Rgb& v : p.gaussian[k]) EXPECT_NEAR(v[1], 0.6f, 1e-6);
+      if (k > 0) {
+        for (const Rgb& v : p.laplacian[k]) EXPECT_NEAR(v[2], 0.0f, 1e-6);
+      }
+    }
+  }
+}
+
+TEST(Pyramid, ReconstructionIsExactInBothModes) {
+  const auto h = lattice(64, 4);
+  const PyramidOperators ops(h);
+  const FaceColours finest = random_values(h->levels.back().faces.size(), 7);
+  for (UpsampleMode mode : {UpsampleMode::Paper, UpsampleMode::Centre}) {
+    const Pyramid p = build_pyramid(ops, finest, mode);
+    const FaceColours back = reconstruct(ops, p, mode);
+    double err = 0;
+    for (size_t f = 0; f < back.size(); ++f)
+      for (int c = 0; c < 3; ++c) err = std::max(err, double(std::abs(back[f][c] - finest[f][c])));
+    EXPECT_LT(err, 1e-5) << to_string(mode);
+  }
+}
+
+TEST(Pyramid, CentreModeUpsamplesIntoCentreChildrenOnly) {
+  // With a delta at one coarse face, project() in centre mode is a normalised Gaussian interpolation:
+  // values stay within [0, 1] and peak at the face's centre child.
+  const auto h = lattice(32, 2);
+  const PyramidOperators ops(h);
+  FaceColours coarse(h->levels[0].faces.size(), Rgb{0, 0, 0});
+  const int32_t f = h->levels[0].face_count() / 2;
+  coarse[f] = {1, 1, 1};
+  const FaceColours fine = project(ops, 1, coarse, UpsampleMode::Centre);
+  const int32_t centre = h->levels[0].children[f][kCentre];
+  for (const Rgb& v : fine) {
+    EXPECT_GE(v[0], 0.0f);
+    EXPECT_LE(v[0], fine[centre][0] + 1e-7f);
+  }
+}
+
+TEST(Pyramid, PaperModeNeedsColours) {
+  Hierarchy copy = build_lattice_hierarchy(32, 2);
+  for (Level& l : copy.levels) l.colours.clear();
+  const PyramidOperators ops(std::make_shared<const Hierarchy>(copy));
+  const FaceColours coarse(copy.levels[0].faces.size(), Rgb{1, 1, 1});
+  EXPECT_THROW(project(ops, 1, coarse, UpsampleMode::Paper), std::invalid_argument);
+  EXPECT_NO_THROW(project(ops, 1, coarse, UpsampleMode::Centre));
+}
