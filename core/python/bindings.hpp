@@ -40,5 +40,6 @@ FaceColours colours_from_array(const InArray<float>& a, const std::string& what)
 void bind_hierarchy(py::module_& m);
 void bind_analysis(py::module_& m);
 void bind_surface(py::module_& m);
+void bind_synthesis(py::module_& m);
 
 }  // namespace surfsynth::python

@@ -8,4 +8,5 @@ PYBIND11_MODULE(_core, m) {
   ss::py::register_exception<surfsynth::Cancelled>(m, "Cancelled");
   ss::bind_hierarchy(m);
   ss::bind_analysis(m);
+  ss::bind_synthesis(m);
 }

@@ -1,0 +1,57 @@
+#pragma once
+// Coarse-to-fine synthesis (§5, Algorithm 1). Read this first.
+//
+//   G_S(0) <- random values of G_A(0); one random-order pass of sampling
+//   for k = 1 .. K-1:
+//     G_S(k) <- L_S(k) + project(G_S(k-1))          one inverse Laplacian step (eq. 9)
+//     one random-order pass of sampling at level k    (each pick also writes L_S(k+1))
+//   return G_S(K-1), one RGB value per face of the finest surface level
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "surfsynth/analysis_pyramid.hpp"
+#include "surfsynth/hierarchy.hpp"
+#include "surfsynth/progress.hpp"
+#include "surfsynth/pyramid.hpp"
+
+namespace surfsynth {
+
+enum class SamplingMode {
+  Penalized,  // the paper's count penalty, preserving first-order statistics
+  Greedy,     // plain nearest neighbour (Wei & Levoy 2001), the comparison baseline
+};
+SamplingMode parse_sampling_mode(const std::string& name);
+const char* to_string(SamplingMode mode);
+
+struct SynthesisOptions {
+  uint64_t seed = 0;                              // drives the initial values and the visiting orders
+  SamplingMode sampling = SamplingMode::Penalized;
+  double penalty_base = 2.0;                      // the paper's 2: distance scaled by base^(c - cmin)
+  std::vector<int> penalty_levels;                // levels the penalty applies to; empty = every level
+  int threads = 0;                                // 0 = all cores; results never depend on it
+  bool debug_identity = false;                    // tests only: visit in order, pick j = i on grid 0
+};
+
+struct LevelStats {
+  int64_t faces = 0;
+  int64_t candidates = 0;       // eligible analysis faces, both grids
+  int64_t wildcard_queries = 0; // faces whose neighbourhood left the surface
+  double seconds = 0;
+};
+
+struct SynthesisResult {
+  FaceColours colours;            // #F of the finest level
+  std::vector<int32_t> source;    // #F: chosen candidate id (grid * F_A + face) at the finest level
+  std::vector<int8_t> rotation;   // #F: the winning rotation
+  std::vector<LevelStats> levels;
+  double seconds_project = 0;
+  double seconds_sampling = 0;
+};
+
+// Synthesises on `surface` from `analysis` (same number of levels, same upsample mode).
+// ops must be the pyramid operators of the surface hierarchy.
+SynthesisResult synthesize(const PyramidOperators& surface, const AnalysisPyramid& analysis,
+                           const SynthesisOptions& options, Progress& progress);
+
+}  // namespace surfsynth

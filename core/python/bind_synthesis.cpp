@@ -1,0 +1,75 @@
+// Synthesis on a hierarchy from an analysis pyramid, with progress and cancellation.
+#include <chrono>
+#include <memory>
+
+#include "bindings.hpp"
+#include "surfsynth/image_grid.hpp"
+#include "surfsynth/synthesize.hpp"
+
+namespace surfsynth::python {
+
+namespace {
+
+// Calls the Python callback on the calling thread (the native loop runs there with the GIL released).
+ProgressCallback python_progress(py::object callback) {
+  if (callback.is_none()) return {};
+  return [callback](const std::string& stage, int64_t done, int64_t total) {
+    py::gil_scoped_acquire acquire;
+    py::object keep_going = callback(stage, done, total);
+    return keep_going.is_none() || keep_going.cast<bool>();
+  };
+}
+
+}  // namespace
+
+void bind_synthesis(py::module_& m) {
+  m.def("lattice_hierarchy", [](int32_t size, int levels) {
+    if (size < 1 || levels < 1 || levels > 10) throw InputError("lattice_hierarchy needs size >= 1 and levels 1..10");
+    return std::make_shared<Hierarchy>(build_lattice_hierarchy(size, levels));
+  }, py::arg("size"), py::arg("levels"), "The flat triangular-grid hierarchy over a size x size square.");
+
+  m.def("synthesize",
+        [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, uint64_t seed,
+           const std::string& sampling, double penalty_base, std::vector<int> penalty_levels, int threads,
+           bool debug_identity, py::object progress_callback) {
+          SynthesisOptions options;
+          options.seed = seed;
+          options.sampling = parse_sampling_mode(sampling);
+          options.penalty_base = penalty_base;
+          options.penalty_levels = std::move(penalty_levels);
+          options.threads = threads;
+          options.debug_identity = debug_identity;
+          Progress progress(python_progress(progress_callback));
+          SynthesisResult result;
+          double seconds_pyramid = 0;
+          {
+            py::gil_scoped_release release;
+            const auto t0 = std::chrono::steady_clock::now();
+            const PyramidOperators ops(surface);
+            seconds_pyramid = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            result = synthesize(ops, *analysis, options, progress);
+          }
+          py::dict out;
+          out["face_colors"] = rows_to_array<float>(result.colours, 3);
+          out["source"] = vector_to_array(result.source);
+          out["rotation"] = vector_to_array(result.rotation);
+          py::list levels;
+          for (const LevelStats& s : result.levels) {
+            py::dict d;
+            d["faces"] = s.faces;
+            d["candidates"] = s.candidates;
+            d["wildcard_queries"] = s.wildcard_queries;
+            d["seconds"] = s.seconds;
+            levels.append(d);
+          }
+          out["levels"] = levels;
+          out["seconds_kernels"] = seconds_pyramid;
+          out["seconds_project"] = result.seconds_project;
+          out["seconds_sampling"] = result.seconds_sampling;
+          return out;
+        },
+        py::arg("surface"), py::arg("analysis"), py::arg("seed"), py::arg("sampling"), py::arg("penalty_base"),
+        py::arg("penalty_levels"), py::arg("threads"), py::arg("debug_identity"), py::arg("progress"));
+}
+
+}  // namespace surfsynth::python

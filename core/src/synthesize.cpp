@@ -1,0 +1,163 @@
+#include "surfsynth/synthesize.hpp"
+
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "surfsynth/errors.hpp"
+#include "surfsynth/neighbourhood.hpp"
+#include "surfsynth/random.hpp"
+#include "surfsynth/sampler.hpp"
+
+namespace surfsynth {
+
+SamplingMode parse_sampling_mode(const std::string& name) {
+  if (name == "penalized" || name == "penalised") return SamplingMode::Penalized;
+  if (name == "greedy") return SamplingMode::Greedy;
+  throw InputError("sampling must be 'penalized' or 'greedy', got '" + name + "'");
+}
+
+const char* to_string(SamplingMode mode) { return mode == SamplingMode::Penalized ? "penalized" : "greedy"; }
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// The count penalty of one level: factor[m] = base^(2 (c(m) - cmin)) on squared distances, kept up to
+// date in amortised O(1) per pick (cmin rises only after every candidate has been picked again).
+class CountPenalty {
+ public:
+  CountPenalty(int32_t candidates, double base, bool active)
+      : counts_(candidates, 0), factor_(candidates, 1.0), histogram_{candidates}, base_(base), active_(active) {}
+
+  const std::vector<double>& factor() const { return factor_; }
+
+  void picked(int32_t m) {
+    const int32_t c = ++counts_[m];
+    if (histogram_.size() <= size_t(c)) histogram_.push_back(0);
+    --histogram_[c - 1];
+    ++histogram_[c];
+    if (!active_) return;
+    if (histogram_[cmin_] == 0) {
+      ++cmin_;
+      for (size_t j = 0; j < counts_.size(); ++j) factor_[j] = power(counts_[j] - cmin_);
+    } else {
+      factor_[m] = power(c - cmin_);
+    }
+  }
+
+ private:
+  double power(int32_t delta) {
+    while (powers_.size() <= size_t(delta)) powers_.push_back(std::pow(base_, 2.0 * double(powers_.size())));
+    return powers_[delta];
+  }
+
+  std::vector<int32_t> counts_;
+  std::vector<double> factor_;
+  std::vector<int32_t> histogram_;  // how many candidates have each count
+  std::vector<double> powers_;
+  int32_t cmin_ = 0;
+  double base_;
+  bool active_;
+};
+
+}  // namespace
+
+SynthesisResult synthesize(const PyramidOperators& surface_ops, const AnalysisPyramid& analysis,
+                           const SynthesisOptions& options, Progress& progress) {
+  const Hierarchy& surface = *surface_ops.hierarchy;
+  const Hierarchy& lattice = analysis.hierarchy();
+  const int levels = surface.level_count();
+  const UpsampleMode mode = analysis.upsample;
+  if (lattice.level_count() != levels)
+    throw InputError("the surface has " + std::to_string(levels) + " levels, the sample " +
+                     std::to_string(lattice.level_count()));
+  if (mode == UpsampleMode::Paper && !surface.coloured())
+    throw InputError("upsample='paper' needs a 2-colourable surface; use 'centre'");
+  if (!(options.penalty_base >= 1.0) || !std::isfinite(options.penalty_base))
+    throw InputError("penalty_base must be a finite number >= 1, got " + std::to_string(options.penalty_base));
+  if (options.debug_identity && surface.face_counts() != lattice.face_counts())
+    throw InputError("debug_identity needs the analysis lattice as the surface");
+
+  SynthesisResult result;
+  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    Random random(options.seed);
+    const int32_t analysis_f0 = lattice.levels[0].face_count();
+    FaceColours gaussian(surface.levels[0].faces.size());
+    for (Rgb& v : gaussian) {
+      const uint64_t pick = options.debug_identity ? 0 : random.below(2 * uint64_t(analysis_f0));
+      v = analysis.grids[pick / analysis_f0].gaussian[0][pick % analysis_f0];
+    }
+    if (options.debug_identity) gaussian = analysis.grids[0].gaussian[0];
+    FaceColours laplacian;  // L_S(k), written by the picks of level k-1
+
+    for (int k = 0; k < levels; ++k) {
+      const Level& level = surface.levels[k];
+      const int32_t nf = level.face_count();
+      const std::string tag = "level " + std::to_string(k) + "/" + std::to_string(levels - 1);
+      auto t0 = Clock::now();
+      if (k > 0) {
+        progress.report(tag + ": project", 0, 1, true);
+        gaussian = inverse_step(surface_ops, k, laplacian, gaussian, mode);
+        result.seconds_project += since(t0);
+      }
+      auto t1 = Clock::now();
+      const bool finest = k + 1 == levels;
+      const CandidateSet candidates = gather_candidates(
+          k, lattice.levels[k], {&analysis.grids[0].gaussian[k], &analysis.grids[1].gaussian[k]},
+          {finest ? nullptr : &analysis.grids[0].laplacian[k + 1], finest ? nullptr : &analysis.grids[1].laplacian[k + 1]},
+          options.debug_identity);
+      if (candidates.count() == 0) throw InputError("the sample has no candidate faces at level " + std::to_string(k));
+      const Neighbourhoods n = build_neighbourhoods(level, candidates.size);
+      const bool penalised = options.sampling == SamplingMode::Penalized &&
+                             (options.penalty_levels.empty() ||
+                              std::find(options.penalty_levels.begin(), options.penalty_levels.end(), k) !=
+                                  options.penalty_levels.end());
+      CountPenalty penalty(candidates.count(), options.penalty_base, penalised);
+      std::vector<int32_t> order;
+      if (options.debug_identity) {
+        order.resize(nf);
+        for (int32_t i = 0; i < nf; ++i) order[i] = i;
+      } else {
+        order = random.permutation(nf);
+      }
+      FaceColours next_laplacian(finest ? 0 : surface.levels[k + 1].faces.size(), Rgb{0, 0, 0});
+      if (finest) {
+        result.source.assign(nf, -1);
+        result.rotation.assign(nf, 0);
+      }
+      LevelStats stats;
+      stats.faces = nf;
+      stats.candidates = candidates.count();
+      Query query;
+      for (int32_t t = 0; t < nf; ++t) {
+        const int32_t i = order[t];
+        gather_query(n, i, gaussian, candidates.stride, query);
+        stats.wildcard_queries += !query.complete;
+        const Choice choice = options.debug_identity ? Choice{0.0, i, 0}
+                                                     : best_candidate(candidates, query, penalty.factor());
+        gaussian[i] = candidates.values[choice.candidate];
+        if (!finest) copy_children(level, i, candidates, choice, next_laplacian);
+        else {
+          result.source[i] = candidates.ids[choice.candidate];
+          result.rotation[i] = static_cast<int8_t>(choice.rotation);
+        }
+        penalty.picked(choice.candidate);
+        progress.report(tag + ": sampling", t + 1, nf);
+      }
+      laplacian = std::move(next_laplacian);
+      stats.seconds = since(t0);
+      result.seconds_sampling += since(t1);
+      result.levels.push_back(stats);
+    }
+    result.colours = std::move(gaussian);
+  });
+  return result;
+}
+
+}  // namespace surfsynth
