@@ -33,6 +33,13 @@ void bind_analysis(py::module_& m) {
       });
 
   m.def("minimum_sample_size", &minimum_sample_size, py::arg("levels"));
+  m.def("prepared_sample_size", [](int64_t height, int64_t width, int levels, int max_size) {
+    SampleOptions options;
+    options.levels = levels;
+    options.max_size = max_size;
+    minimum_sample_size(levels);  // validates levels
+    return prepared_sample_size(height, width, options);
+  }, py::arg("height"), py::arg("width"), py::arg("levels"), py::arg("max_size"));
 
   m.def("analysis_pyramid",
         [](const InArray<float>& image, int levels, int max_size, const std::string& upsample) {

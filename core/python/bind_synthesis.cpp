@@ -4,6 +4,8 @@
 
 #include "bindings.hpp"
 #include "surfsynth/image_grid.hpp"
+#include "surfsynth/neighbourhood.hpp"
+#include "surfsynth/sampler.hpp"
 #include "surfsynth/synthesize.hpp"
 
 namespace surfsynth::python {
@@ -27,6 +29,42 @@ void bind_synthesis(py::module_& m) {
     if (size < 1 || levels < 1 || levels > 10) throw InputError("lattice_hierarchy needs size >= 1 and levels 1..10");
     return std::make_shared<Hierarchy>(build_lattice_hierarchy(size, levels));
   }, py::arg("size"), py::arg("levels"), "The flat triangular-grid hierarchy over a size x size square.");
+
+  m.def("best_match_distances",
+        [](std::shared_ptr<Hierarchy> surface, int k, const InArray<float>& values_in,
+           std::shared_ptr<AnalysisPyramid> analysis, const InArray<int32_t>& faces_in) {
+          const Hierarchy& lattice = analysis->hierarchy();
+          if (k < 0 || k >= surface->level_count() || k >= lattice.level_count())
+            throw InputError("level " + std::to_string(k) + " out of range");
+          const Level& level = surface->levels[k];
+          const FaceColours values = colours_from_array(values_in, "values");
+          if (values.size() != level.faces.size()) throw InputError("values must have one row per face of level k");
+          std::vector<int32_t> faces(faces_in.data(), faces_in.data() + faces_in.size());
+          for (int32_t f : faces)
+            if (f < 0 || f >= level.face_count()) throw InputError("face index out of range");
+          std::vector<float> d2(faces.size());
+          std::vector<int32_t> entries(faces.size());
+          {
+            py::gil_scoped_release release;
+            const CandidateSet candidates = gather_candidates(
+                k, lattice.levels[k], {&analysis->grids[0].gaussian[k], &analysis->grids[1].gaussian[k]},
+                {nullptr, nullptr});
+            const Neighbourhoods n = build_neighbourhoods(level, candidates.size);
+            const std::vector<double> ones(candidates.count(), 1.0);
+            Query q;
+            for (size_t t = 0; t < faces.size(); ++t) {
+              gather_query(n, faces[t], values, candidates.stride, q);
+              d2[t] = static_cast<float>(best_candidate(candidates, q, ones).score);
+              int valid = 0;
+              for (float w : q.weight[0]) valid += w > 0;
+              entries[t] = valid;
+            }
+          }
+          return py::make_tuple(vector_to_array(d2), vector_to_array(entries));
+        },
+        py::arg("surface"), py::arg("k"), py::arg("values"), py::arg("analysis"), py::arg("faces"),
+        "Greedy (unpenalised) best squared neighbourhood distance of the given faces, and the number of "
+        "values compared (wildcards excluded).");
 
   m.def("synthesize",
         [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, uint64_t seed,

@@ -139,6 +139,13 @@ int32_t minimum_sample_size(int levels) {
   return cached[levels] << (levels - 1);
 }
 
+int32_t prepared_sample_size(int64_t height, int64_t width, const SampleOptions& options) {
+  int64_t side = std::min(height, width);
+  if (options.max_size != 0 && side > options.max_size) side = options.max_size;
+  const int64_t step = int64_t(1) << (options.levels - 1);
+  return static_cast<int32_t>(side / step * step);
+}
+
 PreparedSample prepare_sample(const float* values, int64_t height, int64_t width, int64_t channels,
                               const SampleOptions& options) {
   const int levels = options.levels;

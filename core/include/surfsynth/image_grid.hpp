@@ -35,6 +35,9 @@ struct PreparedSample {
 PreparedSample prepare_sample(const float* values, int64_t height, int64_t width, int64_t channels,
                               const SampleOptions& options);
 
+// The side m that prepare_sample makes of a height x width image (no validation).
+int32_t prepared_sample_size(int64_t height, int64_t width, const SampleOptions& options);
+
 // The smallest multiple r of 2^(levels-1) rows for which every level of both grids has candidates
 // (faces whose neighbourhood touches no boundary); prepare_sample refuses smaller samples.
 int32_t minimum_sample_size(int levels);

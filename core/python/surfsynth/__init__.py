@@ -8,6 +8,9 @@ core ``surfsynth._core``.
 from . import _core
 from .analysis import AnalysisPyramid, GridPyramid, analysis_pyramid
 from .hierarchy import HierarchyView, PyramidView
+from .synthesis import (Cancelled, SynthesisResult, base_faces_for_scale, synthesize, synthesize_on_hierarchy,
+                        synthesize_plane)
+from . import metrics
 
 __version__ = _core.__version__
 
@@ -16,6 +19,13 @@ __all__ = [
     "GridPyramid",
     "HierarchyView",
     "PyramidView",
+    "Cancelled",
+    "SynthesisResult",
     "analysis_pyramid",
+    "base_faces_for_scale",
+    "metrics",
+    "synthesize",
+    "synthesize_on_hierarchy",
+    "synthesize_plane",
     "__version__",
 ]

@@ -1,0 +1,91 @@
+"""How faithful a synthesized texture is to its sample (issue 4's measures).
+
+- w1: per-channel Wasserstein-1 distance between the area-weighted histogram of the result and the
+  sample's finest analysis level (the paper's first-order claim), averaged over channels.
+- neighbourhood_energy: mean best-match squared distance (per value compared) of result
+  neighbourhoods to the sample's, over the sample's variance: low = locally like the sample.
+- band_energy_ratio: per level k >= 1, the area-weighted mean squared Laplacian of the result over
+  the sample's: 1 = the same contrast in that frequency band.
+- coverage: the fraction of the sample's finest candidate faces that the result uses.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import _core
+
+
+def wasserstein1(a, wa, b, wb):
+    """W1 between two weighted 1-D samples: the integral of |CDF_a - CDF_b|."""
+    a = np.asarray(a, np.float64)
+    b = np.asarray(b, np.float64)
+    wa = np.asarray(wa, np.float64) / np.sum(wa)
+    wb = np.asarray(wb, np.float64) / np.sum(wb)
+    values = np.concatenate([a, b])
+    weights = np.concatenate([wa, -wb])
+    order = np.argsort(values, kind="stable")
+    values, weights = values[order], weights[order]
+    cdf_gap = np.cumsum(weights)[:-1]
+    return float(np.sum(np.abs(cdf_gap) * np.diff(values)))
+
+
+def _sample_finest(analysis):
+    return np.concatenate([g.gaussian[-1] for g in analysis.grids])
+
+
+def first_order_distance(result, analysis):
+    sample = _sample_finest(analysis)
+    areas = result.hierarchy.areas(-1)
+    ones = np.ones(len(sample))
+    return [wasserstein1(result.face_colors[:, c], areas, sample[:, c], ones) for c in range(3)]
+
+
+def neighbourhood_energy(result, analysis, queries=2000, seed=0):
+    h = result.hierarchy
+    k = h.levels - 1
+    n = h.face_counts[k]
+    faces = np.sort(np.random.default_rng(seed).choice(n, size=min(queries, n), replace=False)).astype(np.int32)
+    d2, entries = _core.best_match_distances(h.native, k, result.face_colors, analysis.native, faces)
+    per_value = d2 / np.maximum(entries, 1)
+    variance = float(np.mean(np.var(_sample_finest(analysis), axis=0)))
+    return float(np.mean(per_value) / max(variance, 1e-12))
+
+
+def band_energy(pyramid, areas_per_level):
+    out = []
+    for k in range(1, len(pyramid.laplacian)):
+        lap = pyramid.laplacian[k]
+        w = areas_per_level[k]
+        out.append(float(np.sum(w[:, None] * lap.astype(np.float64) ** 2) / (3 * np.sum(w))))
+    return out
+
+
+def band_energy_ratio(result, analysis):
+    h = result.hierarchy
+    surface = h.laplacian_pyramid(result.face_colors, upsample=result.upsample)
+    mine = band_energy(surface, [h.areas(k) for k in range(h.levels)])
+    lattice = analysis.hierarchy
+    areas = [lattice.areas(k) for k in range(lattice.levels)]
+    theirs = np.mean([band_energy(g, areas) for g in analysis.grids], axis=0)
+    return [float(a / max(b, 1e-20)) for a, b in zip(mine, theirs)]
+
+
+def coverage(result, analysis):
+    lattice = analysis.hierarchy
+    eligible = 2 * int(lattice.eligible(lattice.levels - 1).sum())
+    return float(len(np.unique(result.source)) / max(eligible, 1))
+
+
+def evaluate(result, image=None, queries=2000):
+    """All measures of a SynthesisResult against its sample (the result's own analysis pyramid;
+    `image` is accepted for symmetry with the API and must be the sample the result was made from)."""
+    del image  # the result carries the analysis pyramid it was made from
+    analysis = result.analysis
+    w1 = first_order_distance(result, analysis)
+    return {
+        "w1": float(np.mean(w1)),
+        "w1_per_channel": w1,
+        "neighbourhood_energy": neighbourhood_energy(result, analysis, queries),
+        "band_energy_ratio": band_energy_ratio(result, analysis),
+        "coverage": coverage(result, analysis),
+    }

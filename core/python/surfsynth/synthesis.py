@@ -1,0 +1,235 @@
+"""Coarse-to-fine synthesis on a surface (§5, Algorithm 1) and its Python-facing result."""
+from __future__ import annotations
+
+import math
+import numbers
+import time
+
+import numpy as np
+
+from . import _core
+from ._validate import as_image, check_choice, check_int, check_levels
+from .analysis import DEFAULT_MAX_SIZE, AnalysisPyramid
+from .hierarchy import HierarchyView
+
+Cancelled = _core.Cancelled
+Cancelled.__doc__ = "Raised when the progress callback returned False; nothing half-made is returned."
+
+SAMPLING_MODES = ("penalized", "greedy")
+UPSAMPLE_CHOICES = ("auto", "paper", "centre")
+DEFAULT_SCALE = 3.0
+MAX_FINEST_FACES = 1 << 24  # refuse before any work: more would not fit a desktop's memory
+
+
+class SynthesisResult:
+    """The synthesized texture: one colour per face of the finest surface level.
+
+    vertices (V, 3) float64, faces (F, 3) int32: the finest level of the surface hierarchy;
+    face_colors (F, 3) float32 in the sample's colour encoding (usually sRGB, [0, 1]);
+    source (F,) int32: the analysis face each finest face copied (grid * F_A + face);
+    rotation (F,) int8: the winning rotation (0, 1, 2 = 0, 120, 240 degrees);
+    stats: seconds per stage, candidate counts, modes, notes and warnings."""
+
+    def __init__(self, hierarchy, analysis, native, stats):
+        self.hierarchy = hierarchy
+        self.analysis = analysis
+        self.vertices = hierarchy.vertices(-1)
+        self.faces = hierarchy.faces(-1)
+        self.face_colors = native["face_colors"]
+        self.source = native["source"]
+        self.rotation = native["rotation"]
+        self.stats = stats
+
+    @property
+    def upsample(self):
+        return self.stats["upsample_mode"]
+
+
+def _check_penalty_levels(penalty_levels, levels):
+    if penalty_levels is None:
+        return []
+    try:
+        items = list(penalty_levels)
+    except TypeError:
+        raise TypeError(f"penalty_levels must be None or a list of level indices, got {penalty_levels!r}") from None
+    out = []
+    for k in items:
+        k = check_int("penalty_levels entry", k, 0, levels - 1)
+        out.append(k)
+    return sorted(set(out))
+
+
+def _check_options(levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress):
+    levels = check_levels(levels)
+    seed = check_int("seed", seed, 0, 2**63 - 1)
+    check_choice("sampling", sampling, SAMPLING_MODES)
+    if isinstance(penalty_base, bool) or not isinstance(penalty_base, numbers.Real):
+        raise TypeError(f"penalty_base must be a number, got {type(penalty_base).__name__}")
+    if not math.isfinite(penalty_base) or penalty_base < 1.0:
+        raise ValueError(f"penalty_base must be a finite number >= 1 (1 = no penalty), got {penalty_base}")
+    penalty_levels = _check_penalty_levels(penalty_levels, levels)
+    check_choice("upsample", upsample, UPSAMPLE_CHOICES)
+    threads = 0 if threads is None else check_int("threads", threads, 1, 1024)
+    if progress is not None and not callable(progress):
+        raise TypeError("progress must be None or a callable progress(stage, done, total) -> bool")
+    return levels, seed, float(penalty_base), penalty_levels, threads
+
+
+def _report(progress, stage, done, total):
+    if progress is not None and progress(stage, done, total) is False:
+        raise Cancelled("surfsynth: cancelled by the progress callback")
+
+
+def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", penalty_base=2.0,
+                            penalty_levels=None, upsample="auto", threads=None, progress=None,
+                            max_size=DEFAULT_MAX_SIZE, _debug_identity=False, _stats=None):
+    """Synthesizes on an existing hierarchy (a HierarchyView: a surface, or a flat lattice for a
+    plane). The sample gets as many levels as the hierarchy has. See synthesize() for the options."""
+    if not isinstance(hierarchy, HierarchyView):
+        raise TypeError("hierarchy must be a surfsynth.HierarchyView")
+    levels, seed, penalty_base, penalty_levels, threads = _check_options(
+        hierarchy.levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress)
+    pixels = as_image(image)
+    stats = dict(_stats or {})
+    seconds = stats.setdefault("seconds_by_stage", {})
+    warnings = stats.setdefault("warnings", [])
+    notes = stats.setdefault("notes", [])
+    if upsample == "auto":
+        upsample = "paper" if hierarchy.coloured else "centre"
+        if not hierarchy.coloured:
+            warnings.append("the base mesh is not 2-colourable: centre-child upsampling used")
+    elif upsample == "paper" and not hierarchy.coloured:
+        raise ValueError("upsample='paper' needs a 2-colourable base mesh; use 'auto' or 'centre'")
+
+    t = time.perf_counter()
+    _report(progress, "analysis", 0, 1)
+    analysis = AnalysisPyramid(_core.analysis_pyramid(pixels, levels, check_int("max_size", max_size, 0), upsample))
+    seconds["analysis"] = time.perf_counter() - t
+    notes.extend(analysis.notes)
+    _report(progress, "analysis", 1, 1)
+
+    native = _core.synthesize(hierarchy.native, analysis.native, seed, sampling, penalty_base, penalty_levels,
+                              threads, bool(_debug_identity), progress)
+    seconds["kernels"] = native["seconds_kernels"]
+    seconds["project"] = native["seconds_project"]
+    seconds["sampling"] = native["seconds_sampling"]
+    stats.update(
+        upsample_mode=upsample,
+        sampling=sampling,
+        penalty_base=penalty_base,
+        penalty_levels=penalty_levels or list(range(levels)),
+        seed=seed,
+        levels=levels,
+        sample_size=analysis.size,
+        face_counts=hierarchy.face_counts,
+        finest_faces=hierarchy.face_counts[-1],
+        candidates=[lv["candidates"] for lv in native["levels"]],
+        wildcard_queries=[lv["wildcard_queries"] for lv in native["levels"]],
+        seconds_by_level=[lv["seconds"] for lv in native["levels"]],
+    )
+    stats["seconds_total"] = sum(seconds.values())
+    return SynthesisResult(hierarchy, analysis, native, stats)
+
+
+def synthesize_plane(image, size=None, levels=4, max_size=DEFAULT_MAX_SIZE, **options):
+    """Synthesizes on a flat square of `size` finest rows (default: twice the sample's side), the
+    2-D case used to look at results as images."""
+    levels = check_levels(levels)
+    pixels = as_image(image)
+    m = _core.prepared_sample_size(pixels.shape[0], pixels.shape[1], levels, max_size)
+    size = 2 * m if size is None else check_int("size", size, 1 << (levels - 1), 1 << 14)
+    plane = HierarchyView(_core.lattice_hierarchy(size, levels))
+    result = synthesize_on_hierarchy(plane, pixels, max_size=max_size, **options)
+    result.stats["plane_size"] = size
+    return result
+
+
+def base_faces_for_scale(vertices, faces, scale, sample_size, levels):
+    """G0's face count for `scale` copies of the sample across the bounding-box diagonal.
+
+    A finest surface face gets the area of a finest analysis face: one copy of the sample (side
+    diagonal / scale) holds sqrt(3) m^2 finest faces, so the finest level needs
+    sqrt(3) m^2 scale^2 area / diagonal^2 faces, and G0 a 4^(levels-1)-th of that."""
+    v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces, dtype=np.int64)
+    used = v[np.unique(f)]
+    diagonal = float(np.linalg.norm(used.max(axis=0) - used.min(axis=0)))
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    area = float(0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1).sum())
+    if not diagonal > 0 or not area > 0:
+        raise ValueError("the mesh has no extent (zero area or bounding box)")
+    finest = math.sqrt(3.0) * sample_size**2 * scale**2 * area / diagonal**2
+    return finest / 4 ** (levels - 1)
+
+
+def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, seed=0, sampling="penalized",
+               penalty_base=2.0, penalty_levels=None, upsample="auto", threads=None, progress=None,
+               max_size=DEFAULT_MAX_SIZE, two_colourable="auto"):
+    """Synthesizes the texture of a sample image on a triangle mesh.
+
+    vertices: (V, 3) float array; faces: (F, 3) int array (counter-clockwise seen from outside).
+    image: H x W x C array (uint8, uint16 or float, C = 1..4) or an image file path.
+    levels: K pyramid levels (the paper uses 4). base_faces: faces of the remeshed base G0; the
+        finest level has base_faces * 4^(K-1). When None it is derived from `scale`: how many copies
+        of the sample span the object's bounding-box diagonal (default 3).
+    seed: same seed, same texture. sampling: "penalized" (the paper) or "greedy" (no penalty).
+    penalty_base / penalty_levels: distance scaled by penalty_base^(c - cmin) on the listed levels
+        (None = all). upsample: "auto" (paper where the base is 2-colourable, else centre),
+        "paper" or "centre". threads: None = all cores (results never depend on it).
+    progress: progress(stage, done, total) called on this thread; returning False cancels the run
+        (raises surfsynth.Cancelled, nothing is returned).
+    """
+    from .surface import surface_hierarchy  # the surface side (remesh + butterfly)
+
+    levels, seed, penalty_base, penalty_levels, threads = _check_options(
+        levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress)
+    pixels = as_image(image)
+    max_size = check_int("max_size", max_size, 0)
+    m = _core.prepared_sample_size(pixels.shape[0], pixels.shape[1], levels, max_size)
+    if m < _core.minimum_sample_size(levels):
+        raise ValueError(f"image of {pixels.shape[1]} x {pixels.shape[0]} pixels is too small for levels={levels}: "
+                         f"it needs at least {_core.minimum_sample_size(levels)} px")
+    v = np.asarray(vertices)
+    f = np.asarray(faces)
+    if v.ndim != 2 or v.shape[1:] != (3,) or v.shape[0] == 0:
+        raise ValueError(f"vertices must be a non-empty (V, 3) array, got shape {v.shape}")
+    if f.ndim != 2 or f.shape[1:] != (3,) or f.shape[0] == 0:
+        raise ValueError(f"faces must be a non-empty (F, 3) array of triangles, got shape {f.shape}")
+    if f.dtype.kind not in "ui":
+        raise TypeError(f"faces must hold integers, got dtype {f.dtype}")
+    if f.min() < 0 or f.max() >= len(v):
+        bad = int(np.argmax((f < 0).any(axis=1) | (f >= len(v)).any(axis=1)))
+        raise ValueError(f"faces: face {bad} refers to a vertex outside 0..{len(v) - 1}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError("vertices contain NaN or infinite coordinates")
+    if base_faces is None:
+        if scale is None:
+            scale = DEFAULT_SCALE
+        if isinstance(scale, bool) or not isinstance(scale, numbers.Real):
+            raise TypeError(f"scale must be a number, got {type(scale).__name__}")
+        if not math.isfinite(scale) or scale <= 0:
+            raise ValueError(f"scale must be a positive number (copies of the sample across the diagonal), got {scale}")
+        base_faces = max(8, int(round(base_faces_for_scale(v, f, float(scale), m, levels))))
+    else:
+        if scale is not None:
+            raise ValueError("give either base_faces or scale, not both")
+        base_faces = check_int("base_faces", base_faces, 4)
+    finest = base_faces * 4 ** (levels - 1)
+    if finest > MAX_FINEST_FACES:
+        raise ValueError(f"these settings imply {finest:,} finest faces (base_faces {base_faces:,} x 4^{levels - 1}); "
+                         f"the limit is {MAX_FINEST_FACES:,}: lower scale or levels")
+
+    stats = {"seconds_by_stage": {}, "notes": [], "warnings": [], "base_faces_requested": base_faces}
+    t = time.perf_counter()
+    _report(progress, "remesh", 0, 1)
+    hierarchy = surface_hierarchy(v, f, levels=levels, base_faces=base_faces, seed=seed, two_colourable=two_colourable)
+    stats["seconds_by_stage"]["surface"] = time.perf_counter() - t
+    remesh = getattr(hierarchy, "remesh", None)
+    if remesh is not None:
+        stats["remesh"] = remesh.stats
+        stats["notes"].extend(remesh.notes)
+    stats["base_faces"] = hierarchy.face_counts[0]
+    _report(progress, "remesh", 1, 1)
+    return synthesize_on_hierarchy(hierarchy, pixels, seed=seed, sampling=sampling, penalty_base=penalty_base,
+                                   penalty_levels=penalty_levels, upsample=upsample, threads=threads or None,
+                                   progress=progress, max_size=max_size, _stats=stats)
