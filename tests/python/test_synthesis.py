@@ -1,0 +1,108 @@
+"""Synthesis through the Python API (issue 4), on small flat planes so that it runs in seconds."""
+import numpy as np
+import pytest
+
+import surfsynth
+
+SMALL = dict(levels=3, max_size=32, size=32)
+
+
+@pytest.fixture(scope="module")
+def sample():
+    rng = np.random.default_rng(5)
+    base = rng.random((32, 32, 3)).astype(np.float32)
+    # Some spatial structure so that neighbourhoods matter.
+    return (base + np.roll(base, 1, 0) + np.roll(base, 1, 1)) / 3
+
+
+def test_same_seed_same_texture_any_thread_count(sample):
+    a = surfsynth.synthesize_plane(sample, seed=3, threads=1, **SMALL)
+    b = surfsynth.synthesize_plane(sample, seed=3, threads=2, **SMALL)
+    c = surfsynth.synthesize_plane(sample, seed=3, **SMALL)
+    assert a.face_colors.dtype == np.float32 and a.face_colors.shape == (len(a.faces), 3)
+    assert np.array_equal(a.face_colors, b.face_colors)
+    assert np.array_equal(a.face_colors, c.face_colors)
+    assert np.array_equal(a.source, b.source)
+    d = surfsynth.synthesize_plane(sample, seed=4, **SMALL)
+    assert not np.array_equal(a.face_colors, d.face_colors)
+
+
+def test_stats_are_reported(sample):
+    r = surfsynth.synthesize_plane(sample, **SMALL)
+    s = r.stats
+    assert s["finest_faces"] == len(r.faces) and s["upsample_mode"] == "paper"
+    assert s["seconds_total"] > 0 and len(s["candidates"]) == 3 and min(s["candidates"]) > 0
+    assert set(s["seconds_by_stage"]) >= {"analysis", "kernels", "project", "sampling"}
+
+
+def test_constant_sample_gives_constant_result():
+    flat = np.full((32, 32, 3), [0.2, 0.5, 0.7], np.float32)
+    r = surfsynth.synthesize_plane(flat, **SMALL)
+    assert np.allclose(r.face_colors, [0.2, 0.5, 0.7], atol=1e-6)
+
+
+@pytest.mark.parametrize("upsample", ["paper", "centre"])
+def test_identity_synthesis_copies_the_sample_exactly(sample, upsample):
+    # On the analysis lattice itself, visiting in order and forcing j = i copies every level and
+    # every Laplacian child: the result is the sample's finest grid, bit for bit.
+    pyr = surfsynth.analysis_pyramid(sample, levels=3, upsample=upsample)
+    r = surfsynth.synthesize_on_hierarchy(pyr.hierarchy, sample, upsample=upsample, _debug_identity=True)
+    assert np.array_equal(r.face_colors, pyr.grids[0].gaussian[-1])
+
+
+def test_centre_mode_and_greedy_run(sample):
+    r = surfsynth.synthesize_plane(sample, upsample="centre", sampling="greedy", **SMALL)
+    assert r.stats["upsample_mode"] == "centre" and r.stats["sampling"] == "greedy"
+    assert np.isfinite(r.face_colors).all()
+
+
+def test_penalty_preserves_first_order_statistics(sample):
+    pen = surfsynth.synthesize_plane(sample, **SMALL)
+    greedy = surfsynth.synthesize_plane(sample, sampling="greedy", **SMALL)
+    mp, mg = surfsynth.metrics.evaluate(pen), surfsynth.metrics.evaluate(greedy)
+    assert mp["w1"] < mg["w1"]
+    assert mp["coverage"] > mg["coverage"]
+    assert len(mp["band_energy_ratio"]) == 2 and all(x > 0 for x in mp["band_energy_ratio"])
+
+
+def test_cancel_is_prompt_and_leaves_nothing(sample):
+    calls = []
+
+    def progress(stage, done, total):
+        calls.append((stage, done, total))
+        return len(calls) < 3
+
+    with pytest.raises(surfsynth.Cancelled):
+        surfsynth.synthesize_plane(sample, progress=progress, **SMALL)
+    assert len(calls) == 3
+
+
+def test_progress_reaches_every_level(sample):
+    stages = set()
+    surfsynth.synthesize_plane(sample, progress=lambda s, d, t: stages.add(s.split(":")[0]) or True, **SMALL)
+    assert {"level 0/2", "level 1/2", "level 2/2", "analysis"} <= stages
+
+
+@pytest.mark.parametrize(
+    "kwargs, exc, fragment",
+    [
+        ({"levels": 0}, ValueError, "levels"),
+        ({"levels": 11}, ValueError, "levels"),
+        ({"sampling": "fancy"}, ValueError, "sampling"),
+        ({"upsample": "sideways"}, ValueError, "upsample"),
+        ({"penalty_base": 0.5}, ValueError, "penalty_base"),
+        ({"penalty_base": float("nan")}, ValueError, "penalty_base"),
+        ({"penalty_levels": [7]}, ValueError, "penalty_levels"),
+        ({"seed": -1}, ValueError, "seed"),
+        ({"seed": "x"}, TypeError, "seed"),
+        ({"threads": 0}, ValueError, "threads"),
+        ({"progress": 5}, TypeError, "progress"),
+    ],
+)
+def test_bad_options_fail_before_any_work(sample, kwargs, exc, fragment):
+    calls = []
+    opts = dict(SMALL, progress=lambda *a: calls.append(a) or True)
+    opts.update(kwargs)
+    with pytest.raises(exc, match=fragment):
+        surfsynth.synthesize_plane(sample, **opts)
+    assert calls == []
