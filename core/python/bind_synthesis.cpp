@@ -10,9 +10,6 @@
 
 namespace surfsynth::python {
 
-namespace {
-
-// Calls the Python callback on the calling thread (the native loop runs there with the GIL released).
 ProgressCallback python_progress(py::object callback) {
   if (callback.is_none()) return {};
   return [callback](const std::string& stage, int64_t done, int64_t total) {
@@ -21,8 +18,6 @@ ProgressCallback python_progress(py::object callback) {
     return keep_going.is_none() || keep_going.cast<bool>();
   };
 }
-
-}  // namespace
 
 void bind_synthesis(py::module_& m) {
   m.def("lattice_hierarchy", [](int32_t size, int levels) {

@@ -10,6 +10,7 @@
 
 #include "surfsynth/errors.hpp"
 #include "surfsynth/hierarchy.hpp"
+#include "surfsynth/progress.hpp"
 
 namespace surfsynth::python {
 
@@ -37,6 +38,11 @@ py::array_t<T> vector_to_array(const std::vector<T>& v) {
 // (F, 3) float32 -> FaceColours, with a ValueError naming `what` on a wrong shape.
 FaceColours colours_from_array(const InArray<float>& a, const std::string& what);
 
+// Wraps a Python progress(stage, done, total) -> bool callable (None: no reporting). The core calls it
+// on the calling thread, so it takes the GIL back for the call.
+ProgressCallback python_progress(py::object callback);
+
+void bind_bake(py::module_& m);
 void bind_hierarchy(py::module_& m);
 void bind_analysis(py::module_& m);
 void bind_surface(py::module_& m);

@@ -9,4 +9,5 @@ PYBIND11_MODULE(_core, m) {
   ss::bind_hierarchy(m);
   ss::bind_analysis(m);
   ss::bind_synthesis(m);
+  ss::bind_bake(m);
 }

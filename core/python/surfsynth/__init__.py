@@ -7,6 +7,7 @@ core ``surfsynth._core``.
 """
 from . import _core
 from .analysis import AnalysisPyramid, GridPyramid, analysis_pyramid
+from .bake import BakeResult, bake
 from .hierarchy import HierarchyView, PyramidView
 from .synthesis import (Cancelled, SynthesisResult, base_faces_for_scale, synthesize, synthesize_on_hierarchy,
                         synthesize_plane)
@@ -19,9 +20,11 @@ __all__ = [
     "GridPyramid",
     "HierarchyView",
     "PyramidView",
+    "BakeResult",
     "Cancelled",
     "SynthesisResult",
     "analysis_pyramid",
+    "bake",
     "base_faces_for_scale",
     "metrics",
     "synthesize",

@@ -1,0 +1,52 @@
+"""Baking a synthesized surface into an image on another mesh's UV map (done natively, no Blender)."""
+from __future__ import annotations
+
+import numpy as np
+
+from . import _core
+from ._validate import check_int
+
+
+class BakeResult:
+    """image: (size, size, 3) float32, row 0 at the top (v = 1), in the colours' encoding;
+    filled: (size, size) bool, texels whose centre lies inside a UV triangle; stats: counts, seconds."""
+
+    def __init__(self, image, filled, stats):
+        self.image = image
+        self.filled = filled
+        self.stats = stats
+
+
+def _array(value, name, dtype, shape_tail):
+    a = np.asarray(value)
+    if a.dtype == object:
+        raise TypeError(f"{name} must be a numeric array")
+    if a.ndim != 1 + len(shape_tail) or a.shape[1:] != shape_tail:
+        want = "(N, " + ", ".join(map(str, shape_tail)) + ")"
+        raise ValueError(f"{name} must be a {want} array, got shape {a.shape}")
+    if dtype is np.int32 and a.dtype.kind not in "ui":
+        raise TypeError(f"{name} must hold integers, got dtype {a.dtype}")
+    return np.ascontiguousarray(a, dtype=dtype)
+
+
+def bake(source_vertices, source_faces, source_colors, target_vertices, target_faces, target_uvs, size=1024,
+         margin=8, threads=None, progress=None):
+    """Bakes the per-face colours of the source surface onto the target mesh's UV layout.
+
+    Each texel inside a UV triangle of the target takes the colour of the source face closest to
+    the 3-D point at that texel; `margin` rings of texels around the islands are filled by dilation.
+    target_uvs: (F_target, 3, 2) per-corner UVs in [0, 1]. Returns a BakeResult."""
+    size = check_int("size", size, 1, 16384)
+    margin = check_int("margin", margin, 0, 1024)
+    threads = 0 if threads is None else check_int("threads", threads, 1, 1024)
+    if progress is not None and not callable(progress):
+        raise TypeError("progress must be None or a callable progress(stage, done, total) -> bool")
+    image, filled, stats = _core.bake(
+        _array(source_vertices, "source_vertices", np.float64, (3,)),
+        _array(source_faces, "source_faces", np.int32, (3,)),
+        _array(source_colors, "source_colors", np.float32, (3,)),
+        _array(target_vertices, "target_vertices", np.float64, (3,)),
+        _array(target_faces, "target_faces", np.int32, (3,)),
+        _array(target_uvs, "target_uvs", np.float32, (3, 2)),
+        size, margin, threads, progress)
+    return BakeResult(image, filled, stats)
