@@ -21,6 +21,7 @@ endif()
 
 find_package(TBB 2021 CONFIG REQUIRED)
 find_package(OpenMesh CONFIG REQUIRED)  # no version file in Debian's package
+find_package(Eigen3 3.3 CONFIG REQUIRED)  # PCA of the search index (a dependency of libopenmesh-dev)
 
 add_subdirectory(core)
 

@@ -2,7 +2,7 @@
 file(GLOB SURFSYNTH_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(surfsynth_core STATIC ${SURFSYNTH_CORE_SOURCES})
 target_include_directories(surfsynth_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(surfsynth_core PUBLIC TBB::tbb OpenMeshCore OpenMeshTools)
+target_link_libraries(surfsynth_core PUBLIC TBB::tbb OpenMeshCore OpenMeshTools PRIVATE Eigen3::Eigen)
 target_compile_definitions(surfsynth_core PUBLIC _USE_MATH_DEFINES)
 
 if(SURFSYNTH_BUILD_PYTHON)

@@ -2,7 +2,7 @@
 # Installs the build and test dependencies from Debian's packages when any is missing.
 # Idempotent and non-interactive; needs root (or sudo) only when something must be installed.
 set -euo pipefail
-PACKAGES=(build-essential cmake ninja-build libopenmesh-dev libtbb-dev pybind11-dev
+PACKAGES=(build-essential cmake ninja-build libopenmesh-dev libeigen3-dev libtbb-dev pybind11-dev
           libgtest-dev googletest python3-numpy python3-pytest python3-pil python3-dev)
 PACKAGES+=(${SURFSYNTH_EXTRA_PACKAGES:-})
 missing=()

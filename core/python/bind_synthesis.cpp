@@ -64,7 +64,8 @@ void bind_synthesis(py::module_& m) {
   m.def("synthesize",
         [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, uint64_t seed,
            const std::string& sampling, double penalty_base, std::vector<int> penalty_levels, int threads,
-           bool debug_identity, py::object progress_callback) {
+           bool debug_identity, py::object progress_callback, const std::string& search, int64_t compare_queries,
+           bool stop_after_compare) {
           SynthesisOptions options;
           options.seed = seed;
           options.sampling = parse_sampling_mode(sampling);
@@ -72,6 +73,9 @@ void bind_synthesis(py::module_& m) {
           options.penalty_levels = std::move(penalty_levels);
           options.threads = threads;
           options.debug_identity = debug_identity;
+          options.search = parse_search_mode(search);
+          options.compare_queries = compare_queries;
+          options.stop_after_compare = stop_after_compare;
           Progress progress(python_progress(progress_callback));
           SynthesisResult result;
           double seconds_pyramid = 0;
@@ -93,16 +97,28 @@ void bind_synthesis(py::module_& m) {
             d["candidates"] = s.candidates;
             d["wildcard_queries"] = s.wildcard_queries;
             d["seconds"] = s.seconds;
+            d["seconds_index"] = s.seconds_index;
+            d["exact_evaluations"] = s.exact_evaluations;
+            d["fine_evaluations"] = s.fine_evaluations;
+            d["coarse_evaluations"] = s.coarse_evaluations;
             levels.append(d);
           }
           out["levels"] = levels;
           out["seconds_kernels"] = seconds_pyramid;
           out["seconds_project"] = result.seconds_project;
           out["seconds_sampling"] = result.seconds_sampling;
+          py::dict cmp;
+          cmp["queries"] = result.comparison.queries;
+          cmp["identical"] = result.comparison.identical;
+          cmp["wildcard_queries"] = result.comparison.wildcard_queries;
+          cmp["seconds_exhaustive"] = result.comparison.seconds_exhaustive;
+          cmp["seconds_fast"] = result.comparison.seconds_fast;
+          out["comparison"] = cmp;
           return out;
         },
         py::arg("surface"), py::arg("analysis"), py::arg("seed"), py::arg("sampling"), py::arg("penalty_base"),
-        py::arg("penalty_levels"), py::arg("threads"), py::arg("debug_identity"), py::arg("progress"));
+        py::arg("penalty_levels"), py::arg("threads"), py::arg("debug_identity"), py::arg("progress"),
+        py::arg("search") = "fast", py::arg("compare_queries") = 0, py::arg("stop_after_compare") = false);
 }
 
 }  // namespace surfsynth::python

@@ -10,4 +10,5 @@ PYBIND11_MODULE(_core, m) {
   ss::bind_analysis(m);
   ss::bind_synthesis(m);
   ss::bind_bake(m);
+  ss::bind_surface(m);
 }

@@ -60,14 +60,88 @@ ReferenceSurface::ReferenceSurface(const std::vector<Vec3>& positions, const std
   level.positions = positions;
   level.faces = faces;
   complete_level(level);
-  std::vector<std::array<int32_t, 2>> segments;
+  // Boundary loops: each boundary vertex of a manifold mesh has one outgoing boundary edge.
+  std::vector<int32_t> next(positions.size(), kNone);
   for (int32_t f = 0; f < level.face_count(); ++f)
     for (int e = 0; e < 3; ++e)
-      if (level.twins[f][e] == kNone) segments.push_back({faces[f][e], faces[f][(e + 1) % 3]});
+      if (level.twins[f][e] == kNone) next[faces[f][e]] = faces[f][(e + 1) % 3];
+  std::vector<std::array<int32_t, 2>> segments;
+  std::vector<uint8_t> seen(positions.size(), 0);
+  for (size_t v0 = 0; v0 < positions.size(); ++v0) {
+    if (next[v0] == kNone || seen[v0]) continue;
+    const int32_t loop = int32_t(loop_points_.size());
+    loop_points_.emplace_back();
+    loop_arc_.emplace_back();
+    double arc = 0;
+    for (int32_t v = int32_t(v0); v != kNone && !seen[v]; v = next[v]) {
+      seen[v] = 1;
+      const int32_t w = next[v];
+      loop_points_[loop].push_back(positions[v]);
+      loop_arc_[loop].push_back(arc);
+      segments.push_back({v, w});
+      segment_loop_.push_back(loop);
+      segment_start_.push_back(arc);
+      segment_index_.push_back(int32_t(loop_points_[loop].size() - 1));
+      const Vec3 &a = positions[v], &b = positions[w];
+      arc += std::sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) + (b[2] - a[2]) * (b[2] - a[2]));
+    }
+    loop_arc_[loop].push_back(arc);
+  }
   if (!segments.empty()) boundary = ClosestPointTree::from_segments(positions, segments);
 }
 
-int64_t split_long_edges(SurfaceMesh& mesh, double high) {
+ReferenceSurface::CurvePoint ReferenceSurface::locate(const Vec3& p) const {
+  if (boundary.empty()) return {};
+  const ClosestHit hit = boundary.closest(p);
+  const int32_t seg = hit.primitive, loop = segment_loop_[seg];
+  const double s0 = segment_start_[seg];
+  const Vec3& start = loop_points_[loop][segment_index_[seg]];
+  const double d = std::sqrt((hit.point[0] - start[0]) * (hit.point[0] - start[0]) +
+                             (hit.point[1] - start[1]) * (hit.point[1] - start[1]) +
+                             (hit.point[2] - start[2]) * (hit.point[2] - start[2]));
+  return {loop, s0 + d};
+}
+
+Vec3 ReferenceSurface::point_at(int32_t loop, double s) const {
+  const auto& arcs = loop_arc_[loop];
+  const auto& pts = loop_points_[loop];
+  const double total = arcs.back();
+  if (total <= 0) return pts[0];
+  s = std::fmod(s, total);
+  if (s < 0) s += total;
+  size_t k = size_t(std::upper_bound(arcs.begin(), arcs.end() - 1, s) - arcs.begin());
+  k = k == 0 ? 0 : k - 1;
+  const Vec3& a = pts[k];
+  const Vec3& b = pts[(k + 1) % pts.size()];
+  const double len = arcs[k + 1] - arcs[k];
+  const double t = len > 0 ? std::clamp((s - arcs[k]) / len, 0.0, 1.0) : 0.0;
+  return {a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])};
+}
+
+double ReferenceSurface::forward_arc(int32_t loop, double s0, double s1) const {
+  const double total = loop_arc_[loop].back();
+  double d = std::fmod(s1 - s0, total);
+  return d < 0 ? d + total : d;
+}
+
+double ReferenceSurface::loop_length(int32_t loop) const { return loop_arc_[loop].back(); }
+
+Vec3 ReferenceSurface::arc_midpoint(const Vec3& a, const Vec3& b) const {
+  const CurvePoint pa = locate(a), pb = locate(b);
+  if (pa.loop == kNone || pa.loop != pb.loop) {
+    const Vec3 m = {0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])};
+    return boundary.empty() ? m : boundary.closest(m).point;
+  }
+  // Forward along the loop (the direction of the faces' boundary edges), unless that is most of the
+  // loop, which only happens when b sits just behind a.
+  const double total = loop_arc_[pa.loop].back();
+  double forward = std::fmod(pb.s - pa.s, total);
+  if (forward < 0) forward += total;
+  if (forward > 0.75 * total) forward -= total;
+  return point_at(pa.loop, pa.s + 0.5 * forward);
+}
+
+int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface* reference) {
   const double high2 = high * high;
   int64_t total = 0;
   for (int pass = 0; pass < 12; ++pass) {
@@ -80,7 +154,14 @@ int64_t split_long_edges(SurfaceMesh& mesh, double high) {
       const Point& a = mesh.point(mesh.from_vertex_handle(h));
       const Point& b = mesh.point(mesh.to_vertex_handle(h));
       if ((a - b).sqrnorm() <= high2) continue;
-      const VH v = mesh.add_vertex((a + b) * 0.5);
+      Point mid = (a + b) * 0.5;
+      if (reference && !reference->boundary.empty() && mesh.is_boundary(e)) {
+        // On the boundary: halfway along the input curve, in the direction of the face's edge.
+        const HH inner = mesh.is_boundary(h) ? mesh.opposite_halfedge_handle(h) : h;
+        mid = to_point(reference->arc_midpoint(to_vec(mesh.point(mesh.from_vertex_handle(inner))),
+                                               to_vec(mesh.point(mesh.to_vertex_handle(inner)))));
+      }
+      const VH v = mesh.add_vertex(mid);
       mesh.split(e, v);
       ++splits;
     }
@@ -107,8 +188,10 @@ int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high) {
       for (int dir = 0; dir < 2; ++dir) {
         const HH hd = mesh.halfedge_handle(e, dir);
         const VH from = mesh.from_vertex_handle(hd), to = mesh.to_vertex_handle(hd);
-        // A boundary vertex may only slide along its boundary edge, onto another boundary vertex.
+        // A boundary vertex may only slide along its boundary edge, onto another boundary vertex;
+        // corners of the boundary stay.
         if (mesh.is_boundary(from) && !mesh.is_boundary(e)) continue;
+        if (mesh.status(from).locked()) continue;
         if (!mesh.is_collapse_ok(hd)) continue;
         // The two apexes lose an edge: keep interior ones at valence >= 3 (tetrahedron guard).
         bool ok = true;
@@ -181,13 +264,14 @@ int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed
 
 void project_to_reference(SurfaceMesh& mesh, const ReferenceSurface& reference) {
   for (auto v : mesh.vertices()) {
+    if (mesh.status(v).locked()) continue;  // boundary corners sit on the input already
     const bool on_boundary = mesh.is_boundary(v) && !reference.boundary.empty();
     const ClosestHit hit = (on_boundary ? reference.boundary : reference.surface).closest(to_vec(mesh.point(v)));
     mesh.set_point(v, to_point(hit.point));
   }
 }
 
-void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference, double step) {
+void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference, double step, double area_exponent) {
   const size_t nv = mesh.n_vertices();
   std::vector<Point> normal(nv, Point(0, 0, 0));
   std::vector<double> area(nv, 0.0);
@@ -203,6 +287,7 @@ void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference,
   for (auto v : mesh.vertices()) {
     const Point& p = mesh.point(v);
     target[v.idx()] = p;
+    if (mesh.status(v).locked()) continue;
     if (mesh.is_boundary(v)) {
       // Along the boundary: towards the midpoint of the two boundary neighbours.
       HH out;
@@ -211,13 +296,32 @@ void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference,
       if (!out.is_valid()) continue;
       const VH next = mesh.to_vertex_handle(out);
       const VH prev = mesh.from_vertex_handle(mesh.prev_halfedge_handle(out));
+      if (!reference.boundary.empty()) {
+        // Slide along the input boundary curve, halfway between the neighbours' places on it, so
+        // that boundary vertices never snap onto the same point of the curve.
+        const auto cv = reference.locate(to_vec(p)), cn = reference.locate(to_vec(mesh.point(next))),
+                   cp = reference.locate(to_vec(mesh.point(prev)));
+        if (cv.loop != kNone && cv.loop == cn.loop && cv.loop == cp.loop) {
+          // Forward arc to the next neighbour and backward arc to the previous one (the loop runs
+          // the way the faces' boundary edges do); consistent when they do not overlap.
+          const double fn = reference.forward_arc(cv.loop, cv.s, cn.s);
+          const double fp = reference.forward_arc(cv.loop, cp.s, cv.s);
+          if (fn + fp <= reference.loop_length(cv.loop) * (1 + 1e-9)) {
+            target[v.idx()] = to_point(reference.point_at(cv.loop, cv.s + step * 0.5 * (fn - fp)));
+            continue;
+          }
+        }
+      }
       const Point q = (mesh.point(next) + mesh.point(prev)) * 0.5;
       target[v.idx()] = p + (q - p) * step;
       continue;
     }
     Point q(0, 0, 0);
     double w = 0;
-    for (auto u : mesh.vv_range(v)) q += mesh.point(u) * area[u.idx()], w += area[u.idx()];
+    for (auto u : mesh.vv_range(v)) {
+      const double wu = area_exponent == 1.0 ? area[u.idx()] : std::pow(area[u.idx()], area_exponent);
+      q += mesh.point(u) * wu, w += wu;
+    }
     if (w <= 0) continue;
     q /= w;
     Point n = normal[v.idx()];
@@ -230,6 +334,199 @@ void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference,
   }
   for (auto v : mesh.vertices()) mesh.set_point(v, target[v.idx()]);
   project_to_reference(mesh, reference);
+}
+
+int64_t lock_boundary_corners(SurfaceMesh& mesh, double min_turn_deg, double window) {
+  int64_t locked = 0;
+  const double cos_limit = std::cos(min_turn_deg * M_PI / 180.0);
+  std::vector<uint8_t> seen(mesh.n_vertices(), 0);
+  for (auto h0 : mesh.halfedges()) {
+    if (!mesh.is_boundary(h0) || seen[mesh.from_vertex_handle(h0).idx()]) continue;
+    std::vector<VH> loop;
+    std::vector<double> arc;  // arc length at each loop vertex
+    double perimeter = 0;
+    HH h = h0;
+    do {
+      const VH v = mesh.from_vertex_handle(h);
+      seen[v.idx()] = 1;
+      loop.push_back(v);
+      arc.push_back(perimeter);
+      perimeter += mesh.calc_edge_length(mesh.edge_handle(h));
+      h = mesh.next_halfedge_handle(h);
+    } while (h != h0 && loop.size() <= mesh.n_vertices());
+    // A loop only a few target edges long has no corners worth keeping at this scale.
+    const size_t n = loop.size();
+    if (perimeter < 16.0 * window || n < 6) continue;
+    // Turning between the points about `window` behind and ahead along the loop: a scanned,
+    // jagged boundary only counts as a corner where it turns at that scale.
+    auto at_offset = [&](size_t i, double offset) {
+      size_t j = i;
+      for (size_t k = 0; k < n; ++k) {
+        const size_t next = offset > 0 ? (j + 1) % n : (j + n - 1) % n;
+        double d = offset > 0 ? arc[next] - arc[i] : arc[i] - arc[next];
+        if (d < 0) d += perimeter;
+        j = next;
+        if (d >= std::abs(offset)) break;
+      }
+      return j;
+    };
+    std::vector<double> turn(n, 0.0);
+    for (size_t i = 0; i < n; ++i) {
+      const Point& p = mesh.point(loop[i]);
+      const Point d_out = mesh.point(loop[at_offset(i, window)]) - p;
+      const Point d_in = p - mesh.point(loop[at_offset(i, -window)]);
+      const double l = d_out.norm() * d_in.norm();
+      turn[i] = l > 0 ? -OpenMesh::dot(d_out, d_in) / l : -1.0;  // larger = sharper (minus cosine)
+    }
+    for (size_t i = 0; i < n; ++i) {
+      if (turn[i] <= -cos_limit) continue;
+      // Keep only the sharpest vertex within the window on either side.
+      bool best = true;
+      for (size_t j = at_offset(i, -window); j != at_offset(i, window) && best; j = (j + 1) % n)
+        if (j != i && (turn[j] > turn[i] || (turn[j] == turn[i] && j < i))) best = false;
+      if (!best) continue;
+      mesh.status(loop[i]).set_locked(true);
+      ++locked;
+    }
+  }
+  return locked;
+}
+
+namespace {
+
+// Smallest corner angle (radians) of the faces around v if v were at p; -1 if a face would flip
+// against its current normal.
+double star_min_angle(const SurfaceMesh& mesh, VH v, const Point& p) {
+  double worst = M_PI;
+  for (auto h : mesh.voh_range(v)) {
+    if (mesh.is_boundary(h)) continue;
+    const Point& b = mesh.point(mesh.to_vertex_handle(h));
+    const Point& c = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
+    const Point n_old = tri_normal(mesh.point(v), b, c), n_new = tri_normal(p, b, c);
+    if (OpenMesh::dot(n_old, n_new) <= 0.2 * n_old.norm() * n_new.norm()) return -1.0;
+    const Point* q[3] = {&p, &b, &c};
+    for (int i = 0; i < 3; ++i) {
+      const Point u = *q[(i + 1) % 3] - *q[i], w = *q[(i + 2) % 3] - *q[i];
+      worst = std::min(worst, std::atan2(OpenMesh::cross(u, w).norm(), OpenMesh::dot(u, w)));
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
+int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, double below_deg, int sweeps) {
+  const double below = below_deg * M_PI / 180.0;
+  int64_t moved = 0;
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    int64_t moved_now = 0;
+    for (auto v : mesh.vertices()) {
+      if (mesh.status(v).locked()) continue;
+      const Point p = mesh.point(v);
+      const double now = star_min_angle(mesh, v, p);
+      if (now >= below) continue;
+      if (mesh.is_boundary(v)) {
+        // Along the boundary only: towards the midpoint of the two boundary neighbours.
+        if (reference.boundary.empty()) continue;
+        HH out;
+        for (auto h : mesh.voh_range(v))
+          if (mesh.is_boundary(h)) out = h;
+        if (!out.is_valid()) continue;
+        const Point q = (mesh.point(mesh.to_vertex_handle(out)) +
+                         mesh.point(mesh.from_vertex_handle(mesh.prev_halfedge_handle(out)))) * 0.5;
+        double best = now;
+        Point best_p = p;
+        for (double t : {0.25, 0.5, 0.75, 1.0}) {
+          const Point c = p + (q - p) * t;
+          const Vec3 r = reference.boundary.closest({c[0], c[1], c[2]}).point;
+          const Point cp(r[0], r[1], r[2]);
+          const double a = star_min_angle(mesh, v, cp);
+          if (a > best + 1e-9) best = a, best_p = cp;
+        }
+        if (best > now) mesh.set_point(v, best_p), ++moved_now;
+        continue;
+      }
+      // Candidates between the vertex and the plain or area-weighted mean of its neighbours.
+      Point plain(0, 0, 0), weighted(0, 0, 0);
+      double n = 0, wsum = 0;
+      for (auto u : mesh.vv_range(v)) {
+        double a = 0;
+        for (auto f : mesh.vf_range(u)) {
+          auto h = mesh.halfedge_handle(f);
+          a += tri_normal(mesh.point(mesh.from_vertex_handle(h)), mesh.point(mesh.to_vertex_handle(h)),
+                          mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)))).norm();
+        }
+        plain += mesh.point(u), n += 1;
+        weighted += mesh.point(u) * a, wsum += a;
+      }
+      if (n == 0 || wsum <= 0) continue;
+      plain /= n;
+      weighted /= wsum;
+      double best = now;
+      Point best_p = p;
+      for (const Point& q : {plain, weighted})
+        for (double t : {0.25, 0.5, 0.75, 1.0}) {
+          const Point c = p + (q - p) * t;
+          const Vec3 r = reference.surface.closest({c[0], c[1], c[2]}).point;
+          const Point cp(r[0], r[1], r[2]);
+          const double a = star_min_angle(mesh, v, cp);
+          if (a > best + 1e-9) best = a, best_p = cp;
+        }
+      if (best > now) {
+        mesh.set_point(v, best_p);
+        ++moved_now;
+      }
+    }
+    moved += moved_now;
+    if (moved_now == 0) break;
+  }
+  return moved;
+}
+
+constexpr double kFitMinAngle = 22.0 * M_PI / 180.0;  // fitting never makes angles smaller than this
+
+int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& reference_points,
+                            const ReferenceSurface& reference, double threshold, int iterations) {
+  int64_t pulled = 0;
+  const size_t stride = std::max<size_t>(1, reference_points.size() / 40000);  // bound the cost
+  for (int it = 0; it < iterations; ++it) {
+    std::vector<Vec3> positions;
+    std::vector<Triangle> faces;
+    from_surface_mesh(mesh, positions, faces);
+    const ClosestPointTree tree(positions, faces);
+    std::vector<Point> shift(mesh.n_vertices(), Point(0, 0, 0));
+    std::vector<double> weight(mesh.n_vertices(), 0.0);
+    int64_t far = 0;
+    for (size_t i = 0; i < reference_points.size(); i += stride) {
+      const Vec3& q = reference_points[i];
+      const ClosestHit hit = tree.closest(q);
+      const double d = std::sqrt(hit.distance2);
+      if (d <= threshold) continue;
+      ++far;
+      // The missed point pulls the corners of its closest face, more the farther it is.
+      const double w = d / threshold - 1.0;
+      for (int32_t v : faces[hit.primitive]) {
+        const Vec3& p = positions[v];
+        shift[v] += Point(q[0] - p[0], q[1] - p[1], q[2] - p[2]) * w;
+        weight[v] += w;
+      }
+    }
+    if (far == 0) break;
+    for (auto v : mesh.vertices()) {
+      if (weight[v.idx()] <= 0 || mesh.status(v).locked() || mesh.is_boundary(v)) continue;
+      const Point target = mesh.point(v) + shift[v.idx()] * (0.5 / weight[v.idx()]);
+      const Vec3 r = reference.surface.closest({target[0], target[1], target[2]}).point;
+      const Point moved(r[0], r[1], r[2]);
+      // Never fold a face or make a thin one to reach a feature.
+      const double now = star_min_angle(mesh, v, mesh.point(v));
+      const double then = star_min_angle(mesh, v, moved);
+      if (then < std::min(now, kFitMinAngle)) continue;
+      mesh.set_point(v, moved);
+      ++pulled;
+    }
+    improve_angles(mesh, reference, 30.0, 2);  // let the neighbours follow without thin faces
+  }
+  return pulled;
 }
 
 int64_t count_odd_interior(const SurfaceMesh& mesh) {

@@ -77,7 +77,7 @@ void gather_query(const Neighbourhoods& n, int32_t face, const FaceColours& valu
   }
 }
 
-void distances(const Query& q, const float* a, float out[3]) {
+__attribute__((target_clones("avx2", "default"))) void distances(const Query& q, const float* a, float out[3]) {
   // Eight independent lanes in a fixed order: vectorisable and the same sum on every run.
   for (int rho = 0; rho < 3; ++rho) {
     const float* x = q.rotated[rho].data();

@@ -11,6 +11,7 @@
 #include "surfsynth/neighbourhood.hpp"
 #include "surfsynth/random.hpp"
 #include "surfsynth/sampler.hpp"
+#include "surfsynth/search.hpp"
 
 namespace surfsynth {
 
@@ -22,6 +23,12 @@ SamplingMode parse_sampling_mode(const std::string& name) {
 
 const char* to_string(SamplingMode mode) { return mode == SamplingMode::Penalized ? "penalized" : "greedy"; }
 
+SearchMode parse_search_mode(const std::string& name) {
+  if (name == "fast") return SearchMode::Fast;
+  if (name == "exhaustive") return SearchMode::Exhaustive;
+  throw InputError("search must be 'fast' or 'exhaustive', got '" + name + "'");
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -32,25 +39,37 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 class CountPenalty {
  public:
   CountPenalty(int32_t candidates, double base, bool active)
-      : counts_(candidates, 0), factor_(candidates, 1.0), histogram_{candidates}, base_(base), active_(active) {}
+      : counts_(candidates, 0), factor_(candidates, 1.0), lower_(candidates, 1.0f), histogram_{candidates},
+        base_(base), active_(active) {}
 
   const std::vector<double>& factor() const { return factor_; }
+  // A float copy rounded down, for the search's lower bounds.
+  const std::vector<float>& factor_lower() const { return lower_; }
 
-  void picked(int32_t m) {
+  // Counts a pick of candidate m; returns true when every factor changed (cmin rose).
+  bool picked(int32_t m) {
     const int32_t c = ++counts_[m];
     if (histogram_.size() <= size_t(c)) histogram_.push_back(0);
     --histogram_[c - 1];
     ++histogram_[c];
-    if (!active_) return;
+    if (!active_) return false;
     if (histogram_[cmin_] == 0) {
       ++cmin_;
-      for (size_t j = 0; j < counts_.size(); ++j) factor_[j] = power(counts_[j] - cmin_);
-    } else {
-      factor_[m] = power(c - cmin_);
+      for (size_t j = 0; j < counts_.size(); ++j) set(int32_t(j), power(counts_[j] - cmin_));
+      return true;
     }
+    set(m, power(c - cmin_));
+    return false;
   }
 
  private:
+  void set(int32_t m, double f) {
+    factor_[m] = f;
+    float lo = static_cast<float>(f);
+    if (double(lo) > f) lo = std::nextafter(lo, 0.0f);
+    lower_[m] = lo;
+  }
+
   double power(int32_t delta) {
     while (powers_.size() <= size_t(delta)) powers_.push_back(std::pow(base_, 2.0 * double(powers_.size())));
     return powers_[delta];
@@ -58,6 +77,7 @@ class CountPenalty {
 
   std::vector<int32_t> counts_;
   std::vector<double> factor_;
+  std::vector<float> lower_;
   std::vector<int32_t> histogram_;  // how many candidates have each count
   std::vector<double> powers_;
   int32_t cmin_ = 0;
@@ -114,6 +134,11 @@ SynthesisResult synthesize(const PyramidOperators& surface_ops, const AnalysisPy
           options.debug_identity);
       if (candidates.count() == 0) throw InputError("the sample has no candidate faces at level " + std::to_string(k));
       const Neighbourhoods n = build_neighbourhoods(level, candidates.size);
+      const bool fast = options.search == SearchMode::Fast && !options.debug_identity;
+      auto t_index = Clock::now();
+      SearchIndex index = fast ? build_search_index(candidates) : SearchIndex{};
+      SearchStats search_stats;
+      const double seconds_index = since(t_index);
       const bool penalised = options.sampling == SamplingMode::Penalized &&
                              (options.penalty_levels.empty() ||
                               std::find(options.penalty_levels.begin(), options.penalty_levels.end(), k) !=
@@ -139,17 +164,41 @@ SynthesisResult synthesize(const PyramidOperators& surface_ops, const AnalysisPy
         const int32_t i = order[t];
         gather_query(n, i, gaussian, candidates.stride, query);
         stats.wildcard_queries += !query.complete;
-        const Choice choice = options.debug_identity ? Choice{0.0, i, 0}
-                                                     : best_candidate(candidates, query, penalty.factor());
+        Choice choice;
+        if (options.debug_identity) {
+          choice = Choice{0.0, i, 0};
+        } else if (finest && t < options.compare_queries) {
+          // Benchmark: both searches on the very same state; the exhaustive pick is committed.
+          const auto a = Clock::now();
+          choice = best_candidate(candidates, query, penalty.factor());
+          const auto b = Clock::now();
+          const Choice other = fast_best_candidate(candidates, index, query, penalty.factor(), search_stats);
+          const auto c = Clock::now();
+          result.comparison.queries += 1;
+          result.comparison.wildcard_queries += !query.complete;
+          result.comparison.identical += other.candidate == choice.candidate && other.rotation == choice.rotation;
+          result.comparison.seconds_exhaustive += std::chrono::duration<double>(b - a).count();
+          result.comparison.seconds_fast += std::chrono::duration<double>(c - b).count();
+        } else if (fast) {
+          choice = fast_best_candidate(candidates, index, query, penalty.factor(), search_stats);
+        } else {
+          choice = best_candidate(candidates, query, penalty.factor());
+        }
         gaussian[i] = candidates.values[choice.candidate];
         if (!finest) copy_children(level, i, candidates, choice, next_laplacian);
         else {
           result.source[i] = candidates.ids[choice.candidate];
           result.rotation[i] = static_cast<int8_t>(choice.rotation);
         }
-        penalty.picked(choice.candidate);
+        const bool all_changed = penalty.picked(choice.candidate);
+        if (fast) update_factors(index, penalty.factor_lower(), all_changed ? -1 : choice.candidate);
         progress.report(tag + ": sampling", t + 1, nf);
+        if (finest && options.stop_after_compare && t + 1 == options.compare_queries) break;
       }
+      stats.exact_evaluations = search_stats.exact_evaluations;
+      stats.fine_evaluations = search_stats.fine_evaluations;
+      stats.coarse_evaluations = search_stats.coarse_evaluations;
+      stats.seconds_index = seconds_index;
       laplacian = std::move(next_laplacian);
       stats.seconds = since(t0);
       result.seconds_sampling += since(t1);

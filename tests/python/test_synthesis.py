@@ -106,3 +106,23 @@ def test_bad_options_fail_before_any_work(sample, kwargs, exc, fragment):
     with pytest.raises(exc, match=fragment):
         surfsynth.synthesize_plane(sample, **opts)
     assert calls == []
+
+
+@pytest.mark.parametrize("sampling, base", [("penalized", 2.0), ("penalized", 1.25), ("greedy", 2.0)])
+def test_fast_search_picks_exactly_what_the_exhaustive_scan_picks(sample, sampling, base):
+    opts = dict(SMALL, size=48, sampling=sampling, penalty_base=base)
+    fast = surfsynth.synthesize_plane(sample, search="fast", **opts)
+    slow = surfsynth.synthesize_plane(sample, search="exhaustive", **opts)
+    assert np.array_equal(fast.source, slow.source)
+    assert np.array_equal(fast.rotation, slow.rotation)
+    assert np.array_equal(fast.face_colors, slow.face_colors)
+    assert sum(fast.stats["exact_evaluations"]) > 0
+
+
+def test_fast_search_is_thread_count_independent_on_a_larger_sample():
+    rng = np.random.default_rng(9)
+    img = rng.random((64, 64, 3)).astype(np.float32)
+    img = (img + np.roll(img, 1, 0) + np.roll(img, 1, 1)) / 3
+    a = surfsynth.synthesize_plane(img, levels=3, size=64, threads=1)
+    b = surfsynth.synthesize_plane(img, levels=3, size=64, threads=2)
+    assert np.array_equal(a.source, b.source) and np.array_equal(a.face_colors, b.face_colors)

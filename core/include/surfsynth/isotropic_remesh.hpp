@@ -13,12 +13,35 @@ namespace surfsynth {
 // The input surface that remeshed vertices are projected back onto.
 struct ReferenceSurface {
   ClosestPointTree surface;   // the input triangles
-  ClosestPointTree boundary;  // the input boundary edges; empty for a closed input
+  ClosestPointTree boundary;  // the input boundary edges, loop by loop; empty for a closed input
   ReferenceSurface(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces);
+
+  // A place on the input boundary: loop and arc length from the loop's first vertex.
+  struct CurvePoint {
+    int32_t loop = kNone;
+    double s = 0;
+  };
+  CurvePoint locate(const Vec3& p) const;                // the closest boundary point of p
+  Vec3 point_at(int32_t loop, double s) const;           // s taken modulo the loop's length
+  // The point halfway along the boundary arc from a forward to b (the loop's direction, which is
+  // that of the faces' boundary edges), or the closest boundary point to their midpoint if they are
+  // on different loops.
+  Vec3 arc_midpoint(const Vec3& a, const Vec3& b) const;
+  // Arc length going forward (the loop's direction) from s0 to s1, in [0, length).
+  double forward_arc(int32_t loop, double s0, double s1) const;
+  double loop_length(int32_t loop) const;
+
+ private:
+  std::vector<int32_t> segment_loop_;             // per boundary segment (tree primitive): its loop
+  std::vector<double> segment_start_;             // arc length at the segment's first point
+  std::vector<int32_t> segment_index_;            // index of that point in its loop
+  std::vector<std::vector<Vec3>> loop_points_;    // per loop: its vertices in order
+  std::vector<std::vector<double>> loop_arc_;     // per loop: arc length at each vertex, then the total
 };
 
-// Splits every edge longer than `high` at its midpoint, repeatedly (at most 12 passes).
-int64_t split_long_edges(SurfaceMesh& mesh, double high);
+// Splits every edge longer than `high` at its midpoint, repeatedly (at most 12 passes). With a
+// reference, boundary edges are split halfway along the input boundary curve instead.
+int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface* reference = nullptr);
 
 // Collapses edges shorter than `low` unless that would create an edge longer than `high`, flip a
 // face, or change the topology; boundary vertices only move along the boundary. Deletes elements
@@ -30,12 +53,33 @@ int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high);
 // an order drawn from `seed`; at most `passes` passes.
 int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed, int passes = 4);
 
-// One round of tangential area-weighted smoothing (interior vertices within their tangent plane,
-// boundary vertices along the boundary), then projection onto the reference. `step` in (0, 1].
-void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference, double step = 1.0);
+// One round of tangential smoothing towards the mean of the neighbours weighted by their vertex
+// area^area_exponent (1: Botsch-Kobbelt's area weights, which even out areas; 0: plain mean, which
+// evens out angles), interior vertices within their tangent plane, boundary vertices along the
+// boundary; then projection onto the reference. `step` in (0, 1].
+void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference, double step = 1.0,
+                           double area_exponent = 1.0);
 
 // Moves every vertex to its closest point on the reference (boundary vertices: on its boundary).
 void project_to_reference(SurfaceMesh& mesh, const ReferenceSurface& reference);
+
+// Locks (status bit) the boundary vertices where the boundary turns by more than `min_turn_deg`,
+// measured between the boundary points about `window` (a length) ahead and behind: collapses,
+// smoothing and projection leave them where they are, so corners survive. Returns the count.
+int64_t lock_boundary_corners(SurfaceMesh& mesh, double min_turn_deg, double window);
+
+// Vertex-only angle repair: every interior vertex whose faces have an angle below `below_deg` moves
+// to the best of a few points towards the mean of its neighbours (projected on the reference) if that
+// raises its smallest angle. At most `sweeps` sweeps; returns the number of moves. Keeps connectivity
+// (and so any colouring).
+int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, double below_deg = 35.0, int sweeps = 8);
+
+// Vertex-only fitting of features the mesh misses (thin parts, slits): reference points farther than
+// `threshold` from the mesh pull the corners of their closest mesh face towards them (then projection
+// and an angle repair round), for `iterations` rounds; no move makes an angle below 22 degrees. Keeps connectivity (and any colouring).
+// Returns the number of vertex moves.
+int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& reference_points,
+                            const ReferenceSurface& reference, double threshold, int iterations);
 
 // Interior vertices of odd valence.
 int64_t count_odd_interior(const SurfaceMesh& mesh);

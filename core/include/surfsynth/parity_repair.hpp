@@ -3,7 +3,8 @@
 // loop's valence sum even, so that a genus-0 mesh (with or without boundary) becomes face
 // 2-colourable. Odd "nodes" (odd interior vertices; boundary loops with an odd valence sum, a loop
 // being one node) are paired by shortest paths in the apex graph, and each pair is joined by edge
-// splits along such a path: a split toggles the parity of the split edge's two apexes.
+// moves along such a path. Each move toggles the parity of the two apexes of one edge: splitting or
+// collapsing that edge, or a pair of flips next to it; the cheapest in valence energy is taken.
 #include <cstdint>
 
 #include "surfsynth/isotropic_remesh.hpp"
@@ -14,6 +15,9 @@ struct ParityRepairReport {
   int64_t odd_nodes_before = 0;  // odd interior vertices plus odd boundary loops
   int64_t pairs = 0;             // pairs joined
   int64_t splits = 0;            // edges split (each adds a valence-4 vertex and two faces)
+  int64_t collapses = 0;         // edges collapsed (each removes a vertex and two faces)
+  int64_t unsplits = 0;          // valence-4 vertices removed (the inverse of a split)
+  int64_t double_flips = 0;      // pairs of flips (toggle an apex pair, move valence by -2/+2 elsewhere)
   int64_t odd_nodes_after = 0;   // 0 on success
 };
 

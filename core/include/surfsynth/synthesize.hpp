@@ -24,20 +24,43 @@ enum class SamplingMode {
 SamplingMode parse_sampling_mode(const std::string& name);
 const char* to_string(SamplingMode mode);
 
+enum class SearchMode {
+  Fast,        // exact PCA filter-and-refine (search.hpp): the same picks, much faster
+  Exhaustive,  // every candidate scanned: the reference
+};
+SearchMode parse_search_mode(const std::string& name);
+
 struct SynthesisOptions {
   uint64_t seed = 0;                              // drives the initial values and the visiting orders
   SamplingMode sampling = SamplingMode::Penalized;
   double penalty_base = 2.0;                      // the paper's 2: distance scaled by base^(c - cmin)
   std::vector<int> penalty_levels;                // levels the penalty applies to; empty = every level
   int threads = 0;                                // 0 = all cores; results never depend on it
+  SearchMode search = SearchMode::Fast;
+  int64_t compare_queries = 0;                    // benchmarks: time both searches on the first N
+                                                  // finest-level visits and check they agree
+  bool stop_after_compare = false;                // benchmarks: end the run after those N visits
   bool debug_identity = false;                    // tests only: visit in order, pick j = i on grid 0
 };
 
 struct LevelStats {
   int64_t faces = 0;
+  int64_t coarse_evaluations = 0; // 8-coordinate bounds computed by the fast search
+  int64_t exact_evaluations = 0;  // exact distances computed by the fast search
+  int64_t fine_evaluations = 0;   // 32-coordinate bounds computed
+  double seconds_index = 0;       // PCA index build
   int64_t candidates = 0;       // eligible analysis faces, both grids
   int64_t wildcard_queries = 0; // faces whose neighbourhood left the surface
   double seconds = 0;
+};
+
+// The side-by-side measurement of compare_queries: same states, same counts, both searches.
+struct SearchComparison {
+  int64_t queries = 0;
+  int64_t identical = 0;
+  int64_t wildcard_queries = 0;  // queries touching the surface boundary (both searches scan them fully)
+  double seconds_exhaustive = 0;
+  double seconds_fast = 0;
 };
 
 struct SynthesisResult {
@@ -47,6 +70,7 @@ struct SynthesisResult {
   std::vector<LevelStats> levels;
   double seconds_project = 0;
   double seconds_sampling = 0;
+  SearchComparison comparison;
 };
 
 // Synthesises on `surface` from `analysis` (same number of levels, same upsample mode).

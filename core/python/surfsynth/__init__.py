@@ -9,6 +9,7 @@ from . import _core
 from .analysis import AnalysisPyramid, GridPyramid, analysis_pyramid
 from .bake import BakeResult, bake
 from .hierarchy import HierarchyView, PyramidView
+from .surface import RemeshResult, remesh, surface_hierarchy
 from .synthesis import (Cancelled, SynthesisResult, base_faces_for_scale, synthesize, synthesize_on_hierarchy,
                         synthesize_plane)
 from . import metrics
@@ -22,11 +23,14 @@ __all__ = [
     "PyramidView",
     "BakeResult",
     "Cancelled",
+    "RemeshResult",
     "SynthesisResult",
     "analysis_pyramid",
     "bake",
     "base_faces_for_scale",
     "metrics",
+    "remesh",
+    "surface_hierarchy",
     "synthesize",
     "synthesize_on_hierarchy",
     "synthesize_plane",

@@ -16,6 +16,7 @@ Cancelled = _core.Cancelled
 Cancelled.__doc__ = "Raised when the progress callback returned False; nothing half-made is returned."
 
 SAMPLING_MODES = ("penalized", "greedy")
+SEARCH_MODES = ("fast", "exhaustive")
 UPSAMPLE_CHOICES = ("auto", "paper", "centre")
 DEFAULT_SCALE = 3.0
 MAX_FINEST_FACES = 1 << 24  # refuse before any work: more would not fit a desktop's memory
@@ -82,13 +83,14 @@ def _report(progress, stage, done, total):
 
 def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", penalty_base=2.0,
                             penalty_levels=None, upsample="auto", threads=None, progress=None,
-                            max_size=DEFAULT_MAX_SIZE, _debug_identity=False, _stats=None):
+                            max_size=DEFAULT_MAX_SIZE, search="fast", _debug_identity=False, _stats=None):
     """Synthesizes on an existing hierarchy (a HierarchyView: a surface, or a flat lattice for a
     plane). The sample gets as many levels as the hierarchy has. See synthesize() for the options."""
     if not isinstance(hierarchy, HierarchyView):
         raise TypeError("hierarchy must be a surfsynth.HierarchyView")
     levels, seed, penalty_base, penalty_levels, threads = _check_options(
         hierarchy.levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress)
+    check_choice("search", search, SEARCH_MODES)
     pixels = as_image(image)
     stats = dict(_stats or {})
     seconds = stats.setdefault("seconds_by_stage", {})
@@ -109,13 +111,15 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
     _report(progress, "analysis", 1, 1)
 
     native = _core.synthesize(hierarchy.native, analysis.native, seed, sampling, penalty_base, penalty_levels,
-                              threads, bool(_debug_identity), progress)
+                              threads, bool(_debug_identity), progress, search)
     seconds["kernels"] = native["seconds_kernels"]
     seconds["project"] = native["seconds_project"]
     seconds["sampling"] = native["seconds_sampling"]
     stats.update(
         upsample_mode=upsample,
         sampling=sampling,
+        search=search,
+        exact_evaluations=[lv["exact_evaluations"] for lv in native["levels"]],
         penalty_base=penalty_base,
         penalty_levels=penalty_levels or list(range(levels)),
         seed=seed,
@@ -164,7 +168,7 @@ def base_faces_for_scale(vertices, faces, scale, sample_size, levels):
 
 def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, seed=0, sampling="penalized",
                penalty_base=2.0, penalty_levels=None, upsample="auto", threads=None, progress=None,
-               max_size=DEFAULT_MAX_SIZE, two_colourable="auto"):
+               max_size=DEFAULT_MAX_SIZE, two_colourable="auto", search="fast"):
     """Synthesizes the texture of a sample image on a triangle mesh.
 
     vertices: (V, 3) float array; faces: (F, 3) int array (counter-clockwise seen from outside).
@@ -178,11 +182,14 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
         "paper" or "centre". threads: None = all cores (results never depend on it).
     progress: progress(stage, done, total) called on this thread; returning False cancels the run
         (raises surfsynth.Cancelled, nothing is returned).
+    max_size: samples larger than this are downscaled. two_colourable: "auto" or "off" (remeshing).
+    search: "fast" (exact PCA filter-and-refine) or "exhaustive" (the reference scan): same result.
     """
     from .surface import surface_hierarchy  # the surface side (remesh + butterfly)
 
     levels, seed, penalty_base, penalty_levels, threads = _check_options(
         levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress)
+    check_choice("search", search, SEARCH_MODES)
     pixels = as_image(image)
     max_size = check_int("max_size", max_size, 0)
     m = _core.prepared_sample_size(pixels.shape[0], pixels.shape[1], levels, max_size)
@@ -232,4 +239,4 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     _report(progress, "remesh", 1, 1)
     return synthesize_on_hierarchy(hierarchy, pixels, seed=seed, sampling=sampling, penalty_base=penalty_base,
                                    penalty_levels=penalty_levels, upsample=upsample, threads=threads or None,
-                                   progress=progress, max_size=max_size, _stats=stats)
+                                   progress=progress, max_size=max_size, search=search, _stats=stats)

@@ -1,0 +1,61 @@
+#pragma once
+// Remeshing the input surface into the base G0 of the surface hierarchy (§4.2, DESIGN.md "Synthesis
+// side" 1, notes §3): isotropic remeshing to a chosen face count with the topology kept, vertices on
+// the input, then (mode "auto") a valence-parity repair that makes genus-0 surfaces face
+// 2-colourable, followed by vertex-only smoothing (which keeps the colouring).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "surfsynth/hierarchy.hpp"
+#include "surfsynth/mesh_input.hpp"
+#include "surfsynth/mesh_stats.hpp"
+
+namespace surfsynth {
+
+struct RemeshOptions {
+  int64_t target_faces = 2000;          // faces wanted in the result (met within a few percent)
+  uint64_t seed = 0;                    // drives the flip order and tie-breaks: same seed, same result
+  int iterations = 12;                  // split / collapse / flip / relax rounds of the isotropic stage
+  std::string two_colourable = "auto";  // "auto": aim for a 2-colourable base, report when not; "off": plain isotropic
+  double parity_weight = 2.0;           // flip-energy penalty on odd interior valences in "auto" (notes §9)
+  int relax_iterations = 40;            // vertex-only smoothing rounds after the parity repair
+  double relax_area_exponent = 1.0;     // their neighbour weights: vertex area^this (1 evens areas, 0 angles)
+  int attempts = 4;                     // "auto": runs with derived seeds; the best-shaped one is kept
+  int refine_steps = -1;                // "auto" only: repair a 4^s times coarser mesh, then refine it s
+                                        // times by midpoint splits (-1: s from target_faces)
+  int fit_iterations = 10;              // rounds pulling vertices into missed thin features (0: off)
+  bool measure_distance = true;         // compute the two-sided Hausdorff figures
+};
+
+struct RemeshStats {
+  Topology input;                 // of the validated input
+  MeshStats output;               // valences, angles, area CV and topology of the result
+  double hausdorff_rel = 0;       // two-sided Hausdorff distance / input bbox diagonal (-1 if not measured)
+  double hausdorff_mean_rel = 0;  // mean two-sided distance / input bbox diagonal (-1 if not measured)
+  bool two_colourable = false;    // the result carries a face 2-colouring
+  int64_t odd_nodes_before_repair = 0;  // odd interior vertices + odd loops before the repair
+  int64_t repair_splits = 0;            // edge splits the repair made
+  int64_t repair_collapses = 0;         // edge collapses the repair made
+  int64_t repair_double_flips = 0;      // flip pairs the repair made
+  int attempts = 0;                     // isotropic runs made to meet the face count
+  double seconds = 0;                   // wall time of remesh(), measuring included
+};
+
+struct RemeshResult {
+  std::vector<Vec3> positions;       // #V
+  std::vector<Triangle> faces;       // #F, ccw as the input
+  std::vector<uint8_t> colours;      // #F kWhite/kBlack, empty when not 2-colourable (or mode "off")
+  RemeshStats stats;
+  std::vector<std::string> notes;    // input repairs and what the remesher could not do
+};
+
+// Remeshes a validated mesh. Throws InputError for bad options (target_faces < 4, unknown mode,
+// iterations outside 1..1000, relax_iterations outside 0..10000). Deterministic for a given seed.
+RemeshResult remesh(const InputMesh& input, const RemeshOptions& options);
+
+// Validates (validate_mesh) and remeshes.
+RemeshResult remesh(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,
+                    const RemeshOptions& options);
+
+}  // namespace surfsynth

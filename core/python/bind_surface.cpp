@@ -1,0 +1,128 @@
+// The surface side: remesh (§4.2) and the remeshed, butterfly-subdivided hierarchy (§4.3).
+#include <cstring>
+#include <memory>
+
+#include "bindings.hpp"
+#include "surfsynth/remesh.hpp"
+#include "surfsynth/surface_hierarchy.hpp"
+
+namespace surfsynth::python {
+namespace {
+
+std::string shape_of(const py::array& a) { return std::string(py::str(py::make_tuple(a.request().shape))); }
+
+std::vector<Vec3> vertices_from(const InArray<double>& a) {
+  if (a.ndim() != 2 || a.shape(1) != 3)
+    throw InputError("vertices must be a (V, 3) float array, got shape " + shape_of(a));
+  std::vector<Vec3> out(a.shape(0));
+  if (!out.empty()) std::memcpy(out.data(), a.data(), out.size() * sizeof(Vec3));
+  return out;
+}
+
+std::vector<Triangle> faces_from(const InArray<int64_t>& a) {
+  if (a.ndim() != 2 || a.shape(1) != 3)
+    throw InputError("faces must be an (F, 3) integer array, got shape " + shape_of(a));
+  std::vector<Triangle> out(a.shape(0));
+  const int64_t* p = a.data();
+  for (size_t f = 0; f < out.size(); ++f)
+    for (int i = 0; i < 3; ++i) {
+      const int64_t v = p[3 * f + i];
+      // Indices beyond int32 must not wrap into valid ones; validate_mesh reports the rest.
+      if (v < INT32_MIN || v > INT32_MAX)
+        throw InputError("face " + std::to_string(f) + " refers to vertex " + std::to_string(v) +
+                         ", outside the int32 range");
+      out[f][i] = int32_t(v);
+    }
+  return out;
+}
+
+py::list histogram(const std::vector<int64_t>& h) {
+  py::list out;
+  for (int64_t c : h) out.append(c);
+  return out;
+}
+
+py::dict stats_dict(const RemeshStats& s) {
+  py::dict d;
+  d["genus_in"] = s.input.genus;
+  d["genus_out"] = s.output.topology.genus;
+  d["boundary_loops_in"] = s.input.boundary_loops;
+  d["boundary_loops_out"] = s.output.topology.boundary_loops;
+  d["components_in"] = s.input.components;
+  d["components_out"] = s.output.topology.components;
+  d["face_count"] = s.output.face_count;
+  d["vertex_count"] = s.output.vertex_count;
+  d["valence_interior"] = histogram(s.output.valence_interior);
+  d["valence_boundary"] = histogram(s.output.valence_boundary);
+  d["valence6_fraction"] = s.output.valence6_fraction;
+  d["odd_interior"] = s.output.odd_interior;
+  d["min_angle_deg"] = s.output.min_angle_deg;
+  d["angle_p1_deg"] = s.output.angle_p1_deg;
+  d["area_cv"] = s.output.area_cv;
+  d["hausdorff_rel"] = s.hausdorff_rel;
+  d["hausdorff_mean_rel"] = s.hausdorff_mean_rel;
+  d["two_colourable"] = s.two_colourable;
+  d["odd_nodes_before_repair"] = s.odd_nodes_before_repair;
+  d["repair_splits"] = s.repair_splits;
+  d["attempts"] = s.attempts;
+  d["seconds"] = s.seconds;
+  return d;
+}
+
+py::dict result_dict(const RemeshResult& r) {
+  py::dict d;
+  d["vertices"] = rows_to_array<double>(r.positions, 3);
+  d["faces"] = rows_to_array<int32_t>(r.faces, 3);
+  d["colors"] = r.colours.empty() ? py::object(py::none()) : py::object(vector_to_array(r.colours));
+  d["stats"] = stats_dict(r.stats);
+  py::list notes;
+  for (const std::string& n : r.notes) notes.append(n);
+  d["notes"] = notes;
+  return d;
+}
+
+}  // namespace
+
+void bind_surface(py::module_& m) {
+  m.def(
+      "remesh",
+      [](const InArray<double>& vertices, const InArray<int64_t>& faces, int64_t target_faces, uint64_t seed,
+         const std::string& two_colourable) {
+        std::vector<Vec3> v = vertices_from(vertices);
+        std::vector<Triangle> f = faces_from(faces);
+        RemeshOptions options;
+        options.target_faces = target_faces;
+        options.seed = seed;
+        options.two_colourable = two_colourable;
+        RemeshResult r;
+        {
+          py::gil_scoped_release release;
+          r = remesh(v, f, options);
+        }
+        return result_dict(r);
+      },
+      py::arg("vertices"), py::arg("faces"), py::arg("target_faces"), py::arg("seed") = 0,
+      py::arg("two_colourable") = "auto",
+      "Remeshes (V, 3) vertices and (F, 3) faces to about target_faces near-equilateral faces (§4.2).\n"
+      "Returns a dict: vertices, faces, colors (None or (F,) uint8 0/1), stats, notes.");
+  m.def(
+      "build_surface_hierarchy",
+      [](const InArray<double>& vertices, const InArray<int64_t>& faces, int levels, int64_t base_faces,
+         uint64_t seed, const std::string& two_colourable) {
+        std::vector<Vec3> v = vertices_from(vertices);
+        std::vector<Triangle> f = faces_from(faces);
+        SurfaceHierarchy s;
+        {
+          py::gil_scoped_release release;
+          s = build_surface_hierarchy(v, f, levels, base_faces, seed, two_colourable);
+        }
+        auto hierarchy = std::make_shared<Hierarchy>(std::move(s.hierarchy));
+        return py::make_tuple(py::cast(hierarchy), result_dict(s.remesh));
+      },
+      py::arg("vertices"), py::arg("faces"), py::arg("levels"), py::arg("base_faces"), py::arg("seed") = 0,
+      py::arg("two_colourable") = "auto",
+      "Remeshes to base_faces faces, then subdivides levels-1 times with the modified butterfly (§4.3).\n"
+      "Returns (Hierarchy, remesh dict as from remesh()).");
+}
+
+}  // namespace surfsynth::python

@@ -1,0 +1,90 @@
+"""The surface side: remeshing into a near-equilateral, 2-colourable base (§4.2) and the
+butterfly-subdivided surface hierarchy on it (§4.3). Thin validating wrappers over ``_core``."""
+from __future__ import annotations
+
+import numpy as np
+
+from . import _core
+from ._validate import check_choice, check_int, check_levels
+from .hierarchy import HierarchyView
+
+TWO_COLOURABLE_MODES = ("auto", "off")
+
+
+class RemeshResult:
+    """A remeshed surface.
+
+    vertices (V, 3) float64; faces (F, 3) int32, counter-clockwise like the input; colors None or an
+    (F,) uint8 array of 0/1 with edge-adjacent faces different; stats a dict (see remesh());
+    notes a list of strings (input repairs, what could not be done)."""
+
+    def __init__(self, native):
+        self.vertices = native["vertices"]
+        self.faces = native["faces"]
+        self.colors = native["colors"]
+        self.stats = dict(native["stats"])
+        self.notes = list(native["notes"])
+
+    def __repr__(self):
+        s = self.stats
+        return (f"RemeshResult({len(self.faces)} faces, genus {s['genus_out']}, "
+                f"{s['boundary_loops_out']} boundary loops, two_colourable={s['two_colourable']})")
+
+
+def _mesh_arrays(vertices, faces):
+    try:
+        v = np.asarray(vertices)
+        f = np.asarray(faces)
+    except Exception as exc:  # ragged lists and the like
+        raise ValueError(f"vertices and faces must be array-like: {exc}") from exc
+    if v.dtype == object or v.dtype.kind not in "uif":
+        raise ValueError(f"vertices must be a numeric (V, 3) array, got dtype {v.dtype}")
+    if v.ndim != 2 or v.shape[1] != 3:
+        raise ValueError(f"vertices must be a (V, 3) array, got shape {v.shape}")
+    if f.dtype == object or f.dtype.kind not in "iu":
+        if f.size == 0 and f.dtype.kind == "f":
+            f = f.astype(np.int64)
+        else:
+            raise ValueError(f"faces must be an integer (F, 3) array, got dtype {f.dtype}")
+    if f.ndim != 2 or f.shape[1] != 3:
+        raise ValueError(f"faces must be an (F, 3) array of triangles, got shape {f.shape}")
+    if f.dtype.kind == "u" and f.size and f.max() > np.iinfo(np.int64).max:
+        raise ValueError("faces has indices beyond the int64 range")
+    return np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(f, dtype=np.int64)
+
+
+def _seed(seed):
+    return check_int("seed", seed, 0, 2**64 - 1)
+
+
+def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto"):
+    """Remeshes a triangle mesh into about ``target_faces`` near-equilateral, near-uniform faces with
+    the input's topology (components, genus, boundary loops) and its vertices on the input surface.
+
+    two_colourable: "auto" aims for a face 2-colourable result (always reached on genus 0, with or
+    without boundary; tried and reported on higher genus); "off" gives the plain isotropic remesh.
+    Returns a RemeshResult; ``stats`` holds the valence histograms (interior, boundary),
+    valence6_fraction, min_angle_deg, angle_p1_deg, area_cv, components/genus/boundary_loops _in and
+    _out, hausdorff_rel and hausdorff_mean_rel (relative to the input's bounding-box diagonal),
+    two_colourable, face_count and seconds. Raises ValueError for an invalid mesh or argument."""
+    v, f = _mesh_arrays(vertices, faces)
+    target_faces = check_int("target_faces", target_faces, 4, 50_000_000)
+    check_choice("two_colourable", two_colourable, TWO_COLOURABLE_MODES)
+    return RemeshResult(_core.remesh(v, f, target_faces, _seed(seed), two_colourable))
+
+
+def surface_hierarchy(vertices, faces, levels=4, base_faces=2000, seed=0, two_colourable="auto"):
+    """The synthesis-side hierarchy: remesh to ``base_faces`` faces (level 0), then ``levels - 1``
+    modified-butterfly subdivisions. Returns a HierarchyView (the same type as the analysis side)
+    with an extra attribute ``remesh``: the RemeshResult of the base."""
+    v, f = _mesh_arrays(vertices, faces)
+    levels = check_levels(levels)
+    base_faces = check_int("base_faces", base_faces, 4, 50_000_000)
+    if base_faces * 4 ** (levels - 1) > 2**27:
+        raise ValueError(f"base_faces * 4**(levels - 1) = {base_faces * 4 ** (levels - 1)} finest faces is more "
+                         f"than the limit {2**27}; lower levels or base_faces")
+    check_choice("two_colourable", two_colourable, TWO_COLOURABLE_MODES)
+    native, base = _core.build_surface_hierarchy(v, f, levels, base_faces, _seed(seed), two_colourable)
+    view = HierarchyView(native)
+    view.remesh = RemeshResult(base)
+    return view

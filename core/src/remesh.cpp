@@ -1,0 +1,285 @@
+#include "surfsynth/remesh.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "surfsynth/errors.hpp"
+#include "surfsynth/isotropic_remesh.hpp"
+#include "surfsynth/parity_repair.hpp"
+
+namespace surfsynth {
+namespace {
+
+double surface_area(const std::vector<Vec3>& p, const std::vector<Triangle>& faces) {
+  double a = 0;
+  for (const Triangle& t : faces) {
+    const Vec3 &x = p[t[0]], &y = p[t[1]], &z = p[t[2]];
+    const double u[3] = {y[0] - x[0], y[1] - x[1], y[2] - x[2]}, v[3] = {z[0] - x[0], z[1] - x[1], z[2] - x[2]};
+    const double c[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    a += 0.5 * std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+  }
+  return a;
+}
+
+// One 1-to-4 midpoint split (new vertex per edge at its midpoint). Keeps every old valence and gives
+// new vertices valence 6 (4 on the boundary): the parity of the mesh, and so a 2-colouring, survives.
+// Returns, for each new boundary vertex, {new vertex, edge end a, edge end b}.
+std::vector<std::array<int32_t, 3>> refine_midpoint(std::vector<Vec3>& positions, std::vector<Triangle>& faces) {
+  std::vector<std::array<int32_t, 3>> boundary_mids;
+  Level level;
+  level.positions = positions;
+  level.faces = faces;
+  complete_level(level);
+  const int32_t nf = level.face_count();
+  std::vector<int32_t> mid(size_t(3) * nf, kNone);
+  for (int32_t h = 0; h < 3 * nf; ++h) {
+    const int32_t t = level.twins[h / 3][h % 3];
+    if (t != kNone && t < h) continue;
+    const Vec3 &a = positions[faces[h / 3][h % 3]], &b = positions[faces[h / 3][(h % 3 + 1) % 3]];
+    positions.push_back({0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])});
+    mid[h] = int32_t(positions.size() - 1);
+    if (t != kNone) mid[t] = mid[h];
+    else boundary_mids.push_back({mid[h], faces[h / 3][h % 3], faces[h / 3][(h % 3 + 1) % 3]});
+  }
+  std::vector<Triangle> out;
+  out.reserve(size_t(4) * nf);
+  for (int32_t f = 0; f < nf; ++f) {
+    const Triangle& v = faces[f];
+    const int32_t m0 = mid[3 * f], m1 = mid[3 * f + 1], m2 = mid[3 * f + 2];
+    out.push_back({m0, m1, m2});
+    out.push_back({v[0], m0, m2});
+    out.push_back({v[1], m1, m0});
+    out.push_back({v[2], m2, m1});
+  }
+  faces = std::move(out);
+  return boundary_mids;
+}
+
+double mean_boundary_edge(const SurfaceMesh& mesh) {
+  double sum = 0;
+  int64_t n = 0;
+  for (auto e : mesh.edges())
+    if (mesh.is_boundary(e)) sum += mesh.calc_edge_length(e), ++n;
+  return n ? sum / double(n) : 0.0;
+}
+
+// Refines `steps` times by midpoint splits, each followed by projection and vertex-only smoothing.
+void refine_on_reference(std::vector<Vec3>& positions, std::vector<Triangle>& faces, int steps,
+                         const ReferenceSurface& reference, int relax_iterations, double area_exponent) {
+  for (int k = 0; k < steps; ++k) {
+    // Boundary midpoints go halfway along the input boundary curve, not to the chord's closest point
+    // (which can coincide with an end on a curved boundary).
+    for (const auto& [m, a, b] : refine_midpoint(positions, faces))
+      if (!reference.boundary.empty()) positions[m] = reference.arc_midpoint(positions[a], positions[b]);
+    SurfaceMesh mesh = to_surface_mesh(positions, faces);
+    lock_boundary_corners(mesh, 40.0, 2.0 * mean_boundary_edge(mesh));
+    project_to_reference(mesh, reference);
+    for (int it = 0; it < relax_iterations; ++it) tangential_relaxation(mesh, reference, 1.0, area_exponent);
+    improve_angles(mesh, reference);
+    from_surface_mesh(mesh, positions, faces);
+  }
+}
+
+int refine_steps_for(const RemeshOptions& o) {
+  if (o.refine_steps >= 0) return o.refine_steps;
+  // The repair costs defects per odd vertex; repairing a coarser mesh and refining it leaves
+  // 4x fewer defects per refinement, as long as the coarse mesh still holds the shape.
+  int steps = 0;
+  // One step from 1,000 faces (a 250-face coarse mesh), two from 6,000 (375 coarse faces).
+  if (o.target_faces >= 1000) steps = 1;
+  if (o.target_faces >= 6000) steps = 2;
+  return steps;
+}
+
+// Ranks the runs of remesh(): a face count off by more than 8% loses, then a colouring wins, then
+// the shape (1st-percentile and minimum angle, area spread, regular valences).
+double attempt_score(const MeshStats& s, bool coloured, double count_error) {
+  double q = coloured ? 100.0 : 0.0;
+  if (count_error > 0.08) q -= 1000.0 * count_error;
+  return q + std::min(s.angle_p1_deg, 40.0) + 0.5 * std::min(s.min_angle_deg, 30.0) - 40.0 * s.area_cv +
+         20.0 * s.valence6_fraction;
+}
+
+// A run that needs no further tries.
+bool good_enough(const MeshStats& s, bool coloured, double count_error) {
+  return coloured && count_error <= 0.05 && s.angle_p1_deg >= 34 && s.min_angle_deg >= 22 && s.area_cv <= 0.22;
+}
+
+void check_options(const RemeshOptions& o) {
+  if (o.target_faces < 4) throw InputError("target_faces must be at least 4, got " + std::to_string(o.target_faces));
+  if (o.target_faces > 50'000'000)
+    throw InputError("target_faces must be at most 50000000, got " + std::to_string(o.target_faces));
+  if (o.two_colourable != "auto" && o.two_colourable != "off")
+    throw InputError("two_colourable must be \"auto\" or \"off\", got \"" + o.two_colourable + "\"");
+  if (o.iterations < 1 || o.iterations > 1000)
+    throw InputError("iterations must be in 1..1000, got " + std::to_string(o.iterations));
+  if (o.relax_iterations < 0 || o.relax_iterations > 10000)
+    throw InputError("relax_iterations must be in 0..10000, got " + std::to_string(o.relax_iterations));
+  if (o.fit_iterations < 0 || o.fit_iterations > 1000)
+    throw InputError("fit_iterations must be in 0..1000, got " + std::to_string(o.fit_iterations));
+  if (o.attempts < 1 || o.attempts > 32)
+    throw InputError("attempts must be in 1..32, got " + std::to_string(o.attempts));
+  if (o.refine_steps < -1 || o.refine_steps > 4)
+    throw InputError("refine_steps must be in -1..4, got " + std::to_string(o.refine_steps));
+  if (!(o.parity_weight >= 0 && o.parity_weight < 1e6))
+    throw InputError("parity_weight must be in [0, 1e6)");
+}
+
+// The isotropic stage: edge length steered so that the face count lands on `goal`.
+void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, double area, double goal,
+                     bool parity, uint64_t seed, const RemeshOptions& o) {
+  double length = std::sqrt(4.0 * area / (std::sqrt(3.0) * goal));
+  for (int it = 0; it < o.iterations; ++it) {
+    split_long_edges(mesh, 4.0 / 3.0 * length, &reference);
+    collapse_short_edges(mesh, 4.0 / 5.0 * length, 4.0 / 3.0 * length);
+    mesh.garbage_collection();
+    equalize_valences(mesh, parity ? o.parity_weight : 0.0, mix_seed(seed * 1000003 + it));
+    tangential_relaxation(mesh, reference);
+    if (it + 2 < o.iterations) length *= std::clamp(std::sqrt(double(mesh.n_faces()) / goal), 0.8, 1.25);
+  }
+  for (int it = 0; it < 3; ++it) tangential_relaxation(mesh, reference);
+}
+
+}  // namespace
+
+RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  check_options(o);
+  SURFSYNTH_CHECK(!input.faces.empty(), "remesh of an empty mesh");
+  const bool parity = o.two_colourable == "auto";
+  const ReferenceSurface reference(input.positions, input.faces);
+  const double area = surface_area(input.positions, input.faces);
+  const double target = double(o.target_faces);
+
+  RemeshResult result;
+  result.notes = input.notes;
+  result.stats.input = mesh_topology(input.positions, input.faces);
+  // Up to three runs: the repair adds (or removes) faces, so the next run aims the isotropic stage
+  // at the target minus what the repair changed last time. The run closest to the target is kept.
+  // With refinement, odd attempts try one refinement step fewer (a finer repaired mesh keeps thin
+  // features and small holes better); the score decides.
+  const int most_steps = parity ? refine_steps_for(o) : 0;
+  double goals[8];
+  for (double& g : goals) g = target;
+  std::vector<std::string> attempt_notes;
+  double best_error = std::numeric_limits<double>::infinity();
+  double best_score = -std::numeric_limits<double>::infinity();
+  bool best_good = false;
+  const int attempts = parity ? o.attempts : 3;
+  // A best run still off the face count by more than 8% earns up to as many runs again.
+  for (int attempt = 0; attempt < attempts || (attempt < 2 * attempts && best_error > 0.08); ++attempt) {
+    const int steps = most_steps > 0 && (attempt & 1) && o.refine_steps < 0 ? most_steps - 1 : most_steps;
+    const double scale = std::pow(4.0, steps);  // faces of the result per face of the repaired mesh
+    double& goal = goals[steps];
+    std::vector<std::string> notes;
+    SurfaceMesh mesh = to_surface_mesh(input.positions, input.faces);
+    lock_boundary_corners(mesh, 40.0, 0.5 * std::sqrt(4.0 * area / (std::sqrt(3.0) * (goal / scale))));
+    const uint64_t seed = attempt == 0 ? o.seed : mix_seed(o.seed + 7777 * uint64_t(attempt));
+    isotropic_stage(mesh, reference, area, goal / scale, parity, seed, o);
+    RemeshResult candidate;
+    from_surface_mesh(mesh, candidate.positions, candidate.faces);
+    const double iso_faces_count = double(candidate.faces.size()) * scale;
+    double repaired_faces_count = iso_faces_count;
+    if (parity) {
+      std::vector<Vec3> iso_positions = candidate.positions;
+      std::vector<Triangle> iso_faces = candidate.faces;
+      const ParityRepairReport rep = repair_parity(mesh, reference, seed);
+      candidate.stats.odd_nodes_before_repair = rep.odd_nodes_before;
+      candidate.stats.repair_splits = rep.splits;
+      candidate.stats.repair_collapses = rep.collapses + rep.unsplits;
+      candidate.stats.repair_double_flips = rep.double_flips;
+      for (int it = 0; it < o.relax_iterations; ++it)
+        tangential_relaxation(mesh, reference, 1.0, o.relax_area_exponent);
+      improve_angles(mesh, reference);
+      Level level;
+      from_surface_mesh(mesh, level.positions, level.faces);
+      refine_on_reference(level.positions, level.faces, steps, reference, o.relax_iterations,
+                          o.relax_area_exponent);
+      complete_level(level);
+      repaired_faces_count = double(level.faces.size());
+      if (rep.odd_nodes_after == 0 && colour_by_bfs(level)) {
+        candidate.positions = std::move(level.positions);
+        candidate.faces = std::move(level.faces);
+        candidate.colours = std::move(level.colours);
+      } else {
+        // Keep the better-shaped isotropic mesh (refined like the repaired one would have been);
+        // the colouring-free ("centre") mode works on it.
+        notes.push_back(rep.odd_nodes_after == 0
+                            ? "not 2-colourable: all valences are even but a non-contractible dual cycle is odd "
+                              "(genus " + std::to_string(result.stats.input.genus) +
+                                  "); returned the isotropic mesh without colours"
+                            : "not 2-colourable: the parity repair left " + std::to_string(rep.odd_nodes_after) +
+                                  " odd nodes; returned the isotropic mesh without colours");
+        refine_on_reference(iso_positions, iso_faces, steps, reference, o.relax_iterations, 1.0);
+        candidate.positions = std::move(iso_positions);
+        candidate.faces = std::move(iso_faces);
+      }
+    }
+    const double error = std::abs(double(candidate.faces.size()) / target - 1.0);
+    const MeshStats st = mesh_stats(candidate.positions, candidate.faces);
+    const double score = attempt_score(st, !candidate.colours.empty(), error);
+    if (score > best_score) {
+      best_score = score;
+      result.positions = std::move(candidate.positions);
+      result.faces = std::move(candidate.faces);
+      result.colours = std::move(candidate.colours);
+      result.stats.odd_nodes_before_repair = candidate.stats.odd_nodes_before_repair;
+      result.stats.repair_splits = candidate.stats.repair_splits;
+      result.stats.repair_collapses = candidate.stats.repair_collapses;
+      result.stats.repair_double_flips = candidate.stats.repair_double_flips;
+      attempt_notes = notes;
+      best_error = error;
+      best_good = good_enough(st, !result.colours.empty() || !parity, error);
+    }
+    result.stats.attempts = attempt + 1;
+    if (parity ? best_good : best_error <= 0.03) break;
+    // Aim the isotropic stage so that isotropic faces + repair change = target, correcting for
+    // how far the isotropic stage itself missed its goal.
+    const double repair_change = repaired_faces_count - iso_faces_count;
+    const double iso_miss = iso_faces_count / goal;
+    goal = std::clamp((target - repair_change) / iso_miss, 0.25 * target, 4.0 * target);
+  }
+  if (o.fit_iterations > 0) {
+    // Pull the result into thin parts the uniform edge length skipped (vertex moves only, so any
+    // colouring stays valid).
+    SurfaceMesh mesh = to_surface_mesh(result.positions, result.faces);
+    double total = 0;
+    for (auto e : mesh.edges()) total += mesh.calc_edge_length(e);
+    const double mean_edge = total / double(std::max<size_t>(1, mesh.n_edges()));
+    lock_boundary_corners(mesh, 40.0, 2.0 * mean_edge);
+    fit_missed_features(mesh, input.positions, reference, 0.3 * mean_edge, o.fit_iterations);
+    improve_angles(mesh, reference);
+    from_surface_mesh(mesh, result.positions, result.faces);
+  }
+  result.notes.insert(result.notes.end(), attempt_notes.begin(), attempt_notes.end());
+  result.stats.two_colourable = !result.colours.empty();
+  result.stats.output = mesh_stats(result.positions, result.faces);
+  const Topology& ti = result.stats.input;
+  const Topology& to = result.stats.output.topology;
+  if (ti.components != to.components || ti.genus != to.genus || ti.boundary_loops != to.boundary_loops)
+    result.notes.push_back("topology changed: components/genus/loops " + std::to_string(ti.components) + "/" +
+                           std::to_string(ti.genus) + "/" + std::to_string(ti.boundary_loops) + " -> " +
+                           std::to_string(to.components) + "/" + std::to_string(to.genus) + "/" +
+                           std::to_string(to.boundary_loops));
+  if (o.measure_distance) {
+    const double diag = bbox_diagonal(input.positions);
+    const SurfaceDistance d = surface_distance(input.positions, input.faces, result.positions, result.faces);
+    result.stats.hausdorff_rel = diag > 0 ? d.max / diag : 0.0;
+    result.stats.hausdorff_mean_rel = diag > 0 ? d.mean / diag : 0.0;
+  } else {
+    result.stats.hausdorff_rel = result.stats.hausdorff_mean_rel = -1;
+  }
+  result.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+RemeshResult remesh(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,
+                    const RemeshOptions& options) {
+  check_options(options);
+  return remesh(validate_mesh(vertices, faces), options);
+}
+
+}  // namespace surfsynth

@@ -1,0 +1,57 @@
+#include "surfsynth/surface_hierarchy.hpp"
+
+#include <cmath>
+
+#include "surfsynth/errors.hpp"
+#include "surfsynth/subdivide.hpp"
+
+namespace surfsynth {
+namespace {
+
+void check_levels(int levels, int64_t base_faces) {
+  if (levels < 1 || levels > 10) throw InputError("levels must be in 1..10, got " + std::to_string(levels));
+  if (base_faces < 4) throw InputError("base_faces must be at least 4, got " + std::to_string(base_faces));
+  const double finest = double(base_faces) * std::pow(4.0, levels - 1);
+  if (finest > double(1 << 27))
+    throw InputError("base_faces * 4^(levels-1) = " + std::to_string(int64_t(finest)) +
+                     " faces at the finest level is more than the limit 134217728");
+}
+
+}  // namespace
+
+Hierarchy subdivide_hierarchy(const RemeshResult& base, int levels) {
+  if (levels < 1 || levels > 10) throw InputError("levels must be in 1..10, got " + std::to_string(levels));
+  Hierarchy h;
+  h.levels.reserve(levels);
+  Level level0;
+  level0.positions = base.positions;
+  level0.faces = base.faces;
+  complete_level(level0);
+  level0.parents.assign(level0.faces.size(), kNone);
+  if (!base.colours.empty()) {
+    SURFSYNTH_CHECK(base.colours.size() == base.faces.size(), "colours do not match the faces");
+    level0.colours = base.colours;
+  }
+  h.levels.push_back(std::move(level0));
+  for (int k = 1; k < levels; ++k) {
+    Level child = subdivide_butterfly(h.levels.back());
+    h.levels.push_back(std::move(child));
+  }
+  return h;
+}
+
+SurfaceHierarchy build_surface_hierarchy(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,
+                                         int levels, int64_t base_faces, uint64_t seed,
+                                         const std::string& two_colourable) {
+  check_levels(levels, base_faces);
+  RemeshOptions options;
+  options.target_faces = base_faces;
+  options.seed = seed;
+  options.two_colourable = two_colourable;
+  SurfaceHierarchy out;
+  out.remesh = remesh(vertices, faces, options);
+  out.hierarchy = subdivide_hierarchy(out.remesh, levels);
+  return out;
+}
+
+}  // namespace surfsynth

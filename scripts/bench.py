@@ -1,0 +1,93 @@
+#!/usr/bin/env python3
+"""Benchmark of the whole pipeline and of the fast exact search (not a test): prints one JSON object.
+
+    /usr/bin/python3 scripts/bench.py [--large] [--threads N] [--sample PATH] [--sample-size 128]
+                                      [--queries 2000] [--levels 4]
+
+Standard case: the granite sample at 128 x 128, K = 4, a sphere with 4,096 base faces (262,144 finest
+faces); --large: 16,384 base faces (1,048,576 finest). Reports the seconds of each stage and in total,
+the peak resident memory, and, measured side by side in one run on the same fixed set of finest-level
+queries (same synthesis state and counts, single thread), the exhaustive scan's time over the fast
+search's with a check that every selection is identical.
+"""
+import argparse
+import json
+import pathlib
+import resource
+import sys
+import time
+
+import numpy as np
+
+HERE = pathlib.Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "build" / "python"))
+sys.path.insert(0, str(HERE))
+import surfsynth  # noqa: E402
+from surfsynth import _core  # noqa: E402
+from meshio_lite import icosphere  # noqa: E402
+
+DEFAULT_SAMPLE = HERE.parent.parent / "shared" / "data" / "textures" / "granite.png"
+
+
+def load_sample(path, size):
+    from PIL import Image
+
+    if path is None and DEFAULT_SAMPLE.exists():
+        path = DEFAULT_SAMPLE
+    if path is None:  # a fresh machine without the shared data: smoothed noise stands in
+        rng = np.random.default_rng(0)
+        img = rng.random((size, size, 3)).astype(np.float32)
+        for _ in range(2):
+            img = (img + np.roll(img, 1, 0) + np.roll(img, 1, 1)) / 3
+        return img, "procedural noise (granite.png not found)"
+    img = np.asarray(Image.open(path).convert("RGB"))
+    if img.shape[0] != size or img.shape[1] != size:
+        img = np.asarray(Image.fromarray(img).resize((size, size), Image.LANCZOS))
+    return img, str(path)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--large", action="store_true", help="1,048,576 finest faces instead of 262,144")
+    ap.add_argument("--threads", type=int, default=None, help="threads for the pipeline (default: all cores)")
+    ap.add_argument("--sample", default=None)
+    ap.add_argument("--sample-size", type=int, default=128)
+    ap.add_argument("--levels", type=int, default=4)
+    ap.add_argument("--queries", type=int, default=2000, help="finest-level queries compared (0: skip)")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args(argv)
+
+    image, sample_name = load_sample(args.sample, args.sample_size)
+    base_faces = (16384 if args.large else 4096) * 4 ** (4 - args.levels)
+    vertices, faces = icosphere(4)
+    out = {"case": "large" if args.large else "standard", "sample": sample_name, "sample_size": args.sample_size,
+           "levels": args.levels, "base_faces": base_faces, "threads": args.threads or "all"}
+
+    t0 = time.perf_counter()
+    result = surfsynth.synthesize(vertices, faces, image, levels=args.levels, base_faces=base_faces, seed=args.seed,
+                                  threads=args.threads, max_size=args.sample_size)
+    total = time.perf_counter() - t0
+    st = result.stats
+    out.update(finest_faces=st["finest_faces"], seconds_total=round(total, 3),
+               seconds_by_stage={k: round(v, 3) for k, v in st["seconds_by_stage"].items()},
+               seconds_by_level=[round(x, 3) for x in st["seconds_by_level"]], candidates=st["candidates"],
+               upsample_mode=st["upsample_mode"],
+               remesh={k: st["remesh"][k] for k in ("valence6_fraction", "min_angle_deg", "area_cv", "two_colourable")})
+
+    if args.queries > 0:
+        # Same surface, same sample, same seed: the run up to the finest level is the one above; then
+        # both searches answer each of the first `queries` finest visits on the very same state.
+        analysis = result.analysis
+        cmp = _core.synthesize(result.hierarchy.native, analysis.native, args.seed, "penalized", 2.0, [], 1, False,
+                               None, "fast", args.queries, True)["comparison"]
+        out.update(queries_compared=cmp["queries"], identical_selections=cmp["identical"] == cmp["queries"],
+                   identical_count=cmp["identical"], wildcard_queries=cmp["wildcard_queries"],
+                   seconds_exhaustive=round(cmp["seconds_exhaustive"], 3), seconds_fast=round(cmp["seconds_fast"], 3),
+                   ratio_exhaustive_over_fast=round(cmp["seconds_exhaustive"] / max(cmp["seconds_fast"], 1e-12), 2),
+                   comparison_threads=1)
+    out["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
+    print(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main()

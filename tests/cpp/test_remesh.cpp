@@ -1,0 +1,275 @@
+// Remeshing (§4.2, notes §3): closest points, stats, the parity repair and the whole remesh on
+// procedural fixtures and, when present, the shared meshes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <algorithm>
+#include <filesystem>
+
+#include "surface_fixtures.hpp"
+#include "surfsynth/closest_point.hpp"
+#include "surfsynth/errors.hpp"
+#include "surfsynth/isotropic_remesh.hpp"
+#include "surfsynth/mesh_stats.hpp"
+#include "surfsynth/parity_repair.hpp"
+#include "surfsynth/remesh.hpp"
+
+using namespace surfsynth;
+
+namespace {
+
+int64_t valence_count(const std::vector<int64_t>& hist, size_t k) { return k < hist.size() ? hist[k] : 0; }
+
+bool bfs_colourable(const std::vector<Vec3>& p, const std::vector<Triangle>& f) {
+  Level level;
+  level.positions = p;
+  level.faces = f;
+  complete_level(level);
+  return colour_by_bfs(level);
+}
+
+// Checks what every remesh must give: topology kept, face count near the target, colours valid.
+void expect_sound(const RemeshResult& r, int64_t target) {
+  const RemeshStats& s = r.stats;
+  EXPECT_EQ(s.input.components, s.output.topology.components);
+  EXPECT_EQ(s.input.genus, s.output.topology.genus);
+  EXPECT_EQ(s.input.boundary_loops, s.output.topology.boundary_loops);
+  EXPECT_NEAR(double(r.faces.size()) / double(target), 1.0, 0.10) << r.faces.size() << " faces";
+  EXPECT_EQ(s.two_colourable, !r.colours.empty());
+  if (!r.colours.empty()) {
+    Level level;
+    level.positions = r.positions;
+    level.faces = r.faces;
+    complete_level(level);
+    ASSERT_EQ(r.colours.size(), r.faces.size());
+    for (int32_t f = 0; f < level.face_count(); ++f)
+      for (int32_t t : level.twins[f]) {
+        if (t != kNone) {
+          EXPECT_NE(r.colours[f], r.colours[t / 3]);
+        }
+      }
+  }
+}
+
+RemeshResult run(const fixtures::Mesh& m, int64_t target, const std::string& mode, uint64_t seed = 0) {
+  RemeshOptions o;
+  o.target_faces = target;
+  o.two_colourable = mode;
+  o.seed = seed;
+  return remesh(m.positions, m.faces, o);
+}
+
+}  // namespace
+
+TEST(ClosestPoint, TriangleRegionsAndSegments) {
+  const Vec3 a{0, 0, 0}, b{1, 0, 0}, c{0, 1, 0};
+  const Vec3 in = closest_point_on_triangle({0.2, 0.2, 3}, a, b, c);
+  EXPECT_NEAR(in[0], 0.2, 1e-15);
+  EXPECT_NEAR(in[1], 0.2, 1e-15);
+  EXPECT_EQ(in[2], 0.0);
+  EXPECT_EQ(closest_point_on_triangle({-1, -1, 0}, a, b, c), a);
+  EXPECT_EQ(closest_point_on_triangle({2, -1, 0}, a, b, c), b);
+  const Vec3 e = closest_point_on_triangle({1, 1, 0}, a, b, c);  // on edge bc
+  EXPECT_NEAR(e[0], 0.5, 1e-15);
+  EXPECT_NEAR(e[1], 0.5, 1e-15);
+  const Vec3 s = closest_point_on_triangle({0.25, 2, 1}, a, b, b);  // segment ab
+  EXPECT_EQ(s, (Vec3{0.25, 0, 0}));
+}
+
+TEST(ClosestPoint, TreeMatchesBruteForce) {
+  const fixtures::Mesh m = fixtures::torus(20, 10);
+  const ClosestPointTree tree(m.positions, m.faces);
+  uint64_t s = 1;
+  for (int i = 0; i < 300; ++i) {
+    Vec3 q;
+    for (double& x : q) s = mix_seed(s), x = double(s % 10000) / 2500.0 - 2.0;
+    double best = 1e300;
+    for (const Triangle& t : m.faces) {
+      const Vec3 p = closest_point_on_triangle(q, m.positions[t[0]], m.positions[t[1]], m.positions[t[2]]);
+      best = std::min(best, (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
+    }
+    EXPECT_DOUBLE_EQ(tree.closest(q).distance2, best);
+  }
+}
+
+TEST(MeshStats, TopologyAndValencesOfFixtures) {
+  const MeshStats sphere = mesh_stats(fixtures::octasphere(2).positions, fixtures::octasphere(2).faces);
+  EXPECT_EQ(sphere.topology.genus, 0);
+  EXPECT_EQ(sphere.topology.components, 1);
+  EXPECT_EQ(sphere.topology.boundary_loops, 0);
+  EXPECT_EQ(valence_count(sphere.valence_interior, 4), 6);
+  EXPECT_EQ(sphere.odd_interior, 0);
+  const fixtures::Mesh t = fixtures::torus(12, 8);
+  const MeshStats torus = mesh_stats(t.positions, t.faces);
+  EXPECT_EQ(torus.topology.genus, 1);
+  EXPECT_DOUBLE_EQ(torus.valence6_fraction, 1.0);
+  const fixtures::Mesh c = fixtures::cylinder(12, 5);
+  const MeshStats cyl = mesh_stats(c.positions, c.faces);
+  EXPECT_EQ(cyl.topology.boundary_loops, 2);
+  EXPECT_EQ(cyl.topology.genus, 0);
+  const fixtures::Mesh l = fixtures::lattice(6, 6);
+  const MeshStats lat = mesh_stats(l.positions, l.faces);
+  EXPECT_NEAR(lat.min_angle_deg, 60.0, 1e-9);
+  EXPECT_NEAR(lat.area_cv, 0.0, 1e-9);
+  EXPECT_EQ(lat.topology.boundary_loops, 1);
+}
+
+TEST(MeshStats, SurfaceDistanceOfShiftedPlane) {
+  fixtures::Mesh a = fixtures::lattice(4, 4), b = a;
+  for (Vec3& p : b.positions) p[2] += 0.25;
+  const SurfaceDistance d = surface_distance(a.positions, a.faces, b.positions, b.faces);
+  EXPECT_NEAR(d.max, 0.25, 1e-12);
+  EXPECT_NEAR(d.mean, 0.25, 1e-12);
+}
+
+TEST(Parity, EvenButNotTwoColourableTorusIsDetected) {
+  const fixtures::Mesh m = fixtures::even_odd_torus();
+  const MeshStats s = mesh_stats(m.positions, m.faces);
+  EXPECT_EQ(s.odd_interior, 0);
+  EXPECT_EQ(valence_count(s.valence_interior, 4), 6);
+  EXPECT_EQ(valence_count(s.valence_interior, 6), 30);
+  EXPECT_EQ(valence_count(s.valence_interior, 8), 6);
+  EXPECT_FALSE(bfs_colourable(m.positions, m.faces));
+  EXPECT_TRUE(bfs_colourable(fixtures::torus(6, 6, 3.0, 1.0).positions, fixtures::torus(6, 6, 3.0, 1.0).faces));
+  // The remesher's own check says so too: the repair finds nothing odd, the colouring fails.
+  SurfaceMesh om = to_surface_mesh(m.positions, m.faces);
+  const ReferenceSurface ref(m.positions, m.faces);
+  EXPECT_EQ(repair_parity(om, ref, 0).odd_nodes_before, 0);
+}
+
+TEST(Parity, RepairMakesIcosphereAndCylinderTwoColourable) {
+  // Icosahedron, refined once: 12 valence-5 vertices, nothing else odd.
+  const double g = (1 + std::sqrt(5.0)) / 2;
+  fixtures::Mesh ico;
+  ico.positions = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
+                   {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
+  ico.faces = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+               {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
+               {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  // A cylinder with one boundary edge split: its apex turns odd and so does the loop's valence sum.
+  fixtures::Mesh cyl = fixtures::cylinder(13, 6);
+  fixtures::split_edge(cyl, 0, 1);
+  for (const fixtures::Mesh& m : {ico, cyl}) {
+    SurfaceMesh om = to_surface_mesh(m.positions, m.faces);
+    const ReferenceSurface ref(m.positions, m.faces);
+    const ParityRepairReport rep = repair_parity(om, ref, 3);
+    EXPECT_GT(rep.odd_nodes_before, 0);
+    EXPECT_EQ(rep.odd_nodes_after, 0);
+    EXPECT_EQ(count_odd_nodes(om), 0);
+    std::vector<Vec3> p;
+    std::vector<Triangle> f;
+    from_surface_mesh(om, p, f);
+    EXPECT_TRUE(bfs_colourable(p, f));
+    const Topology t0 = mesh_topology(m.positions, m.faces), t1 = mesh_topology(p, f);
+    EXPECT_EQ(t0.genus, t1.genus);
+    EXPECT_EQ(t0.boundary_loops, t1.boundary_loops);
+  }
+}
+
+TEST(Remesh, RejectsBadOptions) {
+  const fixtures::Mesh m = fixtures::octasphere(2);
+  RemeshOptions o;
+  o.target_faces = 3;
+  EXPECT_THROW(remesh(m.positions, m.faces, o), InputError);
+  o.target_faces = 100;
+  o.two_colourable = "sometimes";
+  EXPECT_THROW(remesh(m.positions, m.faces, o), InputError);
+  o.two_colourable = "off";
+  o.iterations = 0;
+  EXPECT_THROW(remesh(m.positions, m.faces, o), InputError);
+}
+
+TEST(Remesh, ProceduralGenusZeroCasesBecomeTwoColourable) {
+  const std::vector<std::pair<std::string, fixtures::Mesh>> cases = {
+      {"sphere", fixtures::octasphere(4)}, {"cylinder", fixtures::cylinder(48, 30)}, {"disk", fixtures::lattice(30, 30)}};
+  for (const auto& [name, m] : cases) {
+    SCOPED_TRACE(name);
+    const RemeshResult r = run(m, 1500, "auto");
+    expect_sound(r, 1500);
+    EXPECT_TRUE(r.stats.two_colourable);
+    EXPECT_EQ(r.stats.output.odd_interior, 0);
+    const RemeshResult plain = run(m, 1500, "off");
+    expect_sound(plain, 1500);
+    EXPECT_TRUE(plain.colours.empty());
+    EXPECT_GE(plain.stats.output.min_angle_deg, 20.0);
+  }
+}
+
+TEST(Remesh, TorusKeepsGenusAndReportsColouring) {
+  const RemeshResult r = run(fixtures::torus(60, 24), 2000, "auto");
+  expect_sound(r, 2000);
+  EXPECT_EQ(r.stats.output.topology.genus, 1);
+  if (!r.stats.two_colourable) {
+    bool said = false;
+    for (const std::string& n : r.notes) said |= n.find("not 2-colourable") != std::string::npos;
+    EXPECT_TRUE(said);
+  }
+}
+
+TEST(Remesh, DeterministicForASeed) {
+  const fixtures::Mesh m = fixtures::octasphere(3);
+  const RemeshResult a = run(m, 400, "auto", 7), b = run(m, 400, "auto", 7);
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_EQ(a.faces, b.faces);
+  EXPECT_EQ(a.colours, b.colours);
+}
+
+TEST(Remesh, TinyTargetsStayValid) {
+  for (int64_t target : {4, 8, 20}) {
+    const RemeshResult r = run(fixtures::octasphere(3), target, "auto");
+    EXPECT_EQ(r.stats.output.topology.genus, 0);
+    EXPECT_GE(r.faces.size(), 4u);
+  }
+}
+
+TEST(Remesh, SharedMeshes) {
+  const std::string dir = fixtures::data_dir() + "/meshes/";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no shared data at " << dir;
+  for (const char* name : {"spot_triangulated.obj", "camelhead.off", "bob_tri.obj", "stanford-bunny.obj"}) {
+    SCOPED_TRACE(name);
+    const fixtures::Mesh m = fixtures::read_mesh(dir + name);
+    ASSERT_FALSE(m.faces.empty());
+    const RemeshResult r = run(m, 2000, "auto");
+    expect_sound(r, 2000);
+    EXPECT_LT(r.stats.hausdorff_mean_rel, 0.01);
+    if (r.stats.input.genus == 0) {
+      EXPECT_TRUE(r.stats.two_colourable);
+    }
+  }
+}
+
+TEST(ReferenceSurface, BoundaryCurvePlacesAndArcMidpoints) {
+  const fixtures::Mesh m = fixtures::cylinder(12, 3);  // unit circle loops at z = 0 and z = 2
+  const ReferenceSurface ref(m.positions, m.faces);
+  const auto a = ref.locate(m.positions[0]), b = ref.locate(m.positions[1]);
+  ASSERT_NE(a.loop, kNone);
+  EXPECT_EQ(a.loop, b.loop);
+  const double chord = 2 * std::sin(M_PI / 12);
+  EXPECT_NEAR(ref.forward_arc(a.loop, a.s, b.s), chord, 1e-12);
+  EXPECT_NEAR(ref.loop_length(a.loop), 12 * chord, 1e-12);
+  // Halfway along the curve between two loop vertices is the chord midpoint here (straight segment).
+  const Vec3 mid = ref.arc_midpoint(m.positions[0], m.positions[1]);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(mid[c], 0.5 * (m.positions[0][c] + m.positions[1][c]), 1e-12);
+  // From vertex 0 forward to vertex 3: the middle is vertex 1.5 of the loop, i.e. on segment 1-2.
+  const Vec3 far = ref.arc_midpoint(m.positions[0], m.positions[3]);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(far[c], 0.5 * (m.positions[1][c] + m.positions[2][c]), 1e-12);
+}
+
+TEST(Remesh, VertexOnlyStepsKeepConnectivity) {
+  const fixtures::Mesh m = fixtures::octasphere(3);
+  SurfaceMesh om = to_surface_mesh(m.positions, m.faces);
+  for (auto v : om.vertices()) om.set_point(v, om.point(v) * (1.0 + 0.05 * std::sin(7.0 * v.idx())));
+  const ReferenceSurface ref(m.positions, m.faces);
+  improve_angles(om, ref, 35.0, 4);
+  fit_missed_features(om, m.positions, ref, 0.01, 3);
+  std::vector<Vec3> p;
+  std::vector<Triangle> f;
+  from_surface_mesh(om, p, f);
+  ASSERT_EQ(f.size(), m.faces.size());
+  for (size_t i = 0; i < f.size(); ++i) {
+    Triangle a = f[i];
+    while (a[0] != m.faces[i][0]) std::rotate(a.begin(), a.begin() + 1, a.end());
+    EXPECT_EQ(a, m.faces[i]);
+  }
+  for (const Vec3& q : p) EXPECT_NEAR(std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]), 1.0, 0.05);
+}

@@ -1,0 +1,194 @@
+"""The surface side through the binding: surfsynth.surface.remesh and surface_hierarchy (issue 3)."""
+import os
+
+import numpy as np
+import pytest
+
+import surfsynth
+from surfsynth.surface import remesh, surface_hierarchy
+
+DATA = os.path.join(os.environ.get("SURFSYNTH_SHARED_DATA", os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "data")), "meshes")
+STAT_KEYS = {"genus_in", "genus_out", "boundary_loops_in", "boundary_loops_out", "components_in", "components_out",
+             "valence6_fraction", "min_angle_deg", "angle_p1_deg", "area_cv", "hausdorff_rel", "hausdorff_mean_rel",
+             "two_colourable", "seconds", "valence_interior", "valence_boundary", "face_count"}
+
+
+def octasphere(n):
+    """Octahedron refined n times by midpoint splits, on the unit sphere."""
+    v = [np.array(p, float) for p in [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]]
+    f = [(0, 2, 4), (2, 1, 4), (1, 3, 4), (3, 0, 4), (2, 0, 5), (1, 2, 5), (3, 1, 5), (0, 3, 5)]
+    for _ in range(n):
+        mids, out = {}, []
+
+        def mid(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in mids:
+                p = v[a] + v[b]
+                v.append(p / np.linalg.norm(p))
+                mids[key] = len(v) - 1
+            return mids[key]
+
+        for a, b, c in f:
+            x, y, z = mid(a, b), mid(b, c), mid(c, a)
+            out += [(x, y, z), (a, x, z), (b, y, x), (c, z, y)]
+        f = out
+    return np.array(v), np.array(f, dtype=np.int64)
+
+
+def cylinder(n, m):
+    """Open cylinder: n around, m rows, two boundary loops."""
+    v = [(np.cos(2 * np.pi * (i + 0.5 * j) / n), np.sin(2 * np.pi * (i + 0.5 * j) / n), 2.0 * j / (m - 1))
+         for j in range(m) for i in range(n)]
+    f = []
+    for j in range(m - 1):
+        for i in range(n):
+            a, b, c, d = j * n + i, j * n + (i + 1) % n, (j + 1) * n + i, (j + 1) * n + (i + 1) % n
+            f += [(a, b, c), (b, d, c)]
+    return np.array(v), np.array(f)
+
+
+def read_mesh(path):
+    v, f = [], []
+    with open(path) as fh:
+        if path.endswith(".off"):
+            fh.readline()
+            nv, nf, _ = map(int, fh.readline().split())
+            v = [list(map(float, fh.readline().split()[:3])) for _ in range(nv)]
+            for _ in range(nf):
+                idx = list(map(int, fh.readline().split()))[1:]
+                f += [(idx[0], idx[k], idx[k + 1]) for k in range(1, len(idx) - 1)]
+        else:
+            for line in fh:
+                t = line.split()
+                if t and t[0] == "v":
+                    v.append(list(map(float, t[1:4])))
+                elif t and t[0] == "f":
+                    idx = [int(s.split("/")[0]) - 1 for s in t[1:]]
+                    f += [(idx[0], idx[k], idx[k + 1]) for k in range(1, len(idx) - 1)]
+    return np.array(v), np.array(f)
+
+
+def colours_alternate(faces, colors):
+    edges = {}
+    for i, t in enumerate(faces):
+        for e in range(3):
+            a, b = int(t[e]), int(t[(e + 1) % 3])
+            edges.setdefault((min(a, b), max(a, b)), []).append(i)
+    return all(len(fs) < 2 or colors[fs[0]] != colors[fs[1]] for fs in edges.values())
+
+
+def test_remesh_sphere_returns_arrays_stats_and_colours():
+    v, f = octasphere(4)
+    r = remesh(v, f, 800, seed=1)
+    assert r.vertices.dtype == np.float64 and r.vertices.shape[1] == 3
+    assert r.faces.dtype == np.int32 and r.faces.shape[1] == 3
+    assert STAT_KEYS <= set(r.stats)
+    assert r.stats["genus_out"] == r.stats["genus_in"] == 0
+    assert r.stats["components_out"] == 1 and r.stats["boundary_loops_out"] == 0
+    assert abs(len(r.faces) / 800 - 1) <= 0.1
+    assert r.stats["two_colourable"] is True
+    assert r.colors.dtype == np.uint8 and r.colors.shape == (len(r.faces),)
+    assert set(np.unique(r.colors)) <= {0, 1}
+    assert colours_alternate(r.faces, r.colors)
+    assert np.allclose(np.linalg.norm(r.vertices, axis=1), 1.0, atol=0.01)  # on the input surface
+    assert r.stats["hausdorff_rel"] < 0.02
+
+
+def test_remesh_off_mode_has_no_colours_and_good_shape():
+    v, f = cylinder(40, 20)
+    r = remesh(v, f, 1000, two_colourable="off")
+    assert r.colors is None
+    assert r.stats["boundary_loops_out"] == 2
+    assert r.stats["min_angle_deg"] > 20
+    assert r.stats["valence6_fraction"] > 0.7
+
+
+def test_remesh_is_deterministic():
+    v, f = octasphere(3)
+    a, b = remesh(v, f, 300, seed=5), remesh(v, f, 300, seed=5)
+    assert np.array_equal(a.vertices, b.vertices) and np.array_equal(a.faces, b.faces)
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    (dict(target_faces=3), "target_faces"),
+    (dict(target_faces=100, two_colourable="maybe"), "two_colourable"),
+    (dict(target_faces=100, seed=-1), "seed"),
+])
+def test_remesh_rejects_bad_arguments(kwargs, words):
+    v, f = octasphere(2)
+    with pytest.raises(ValueError, match=words):
+        remesh(v, f, **kwargs)
+
+
+def test_remesh_rejects_bad_arrays_with_value_errors():
+    v, f = octasphere(2)
+    with pytest.raises(ValueError, match="vertices"):
+        remesh(v[:, :2], f, 100)
+    with pytest.raises(ValueError, match="faces"):
+        remesh(v, f.astype(float) + 0.5, 100)
+    with pytest.raises(ValueError, match="faces"):
+        remesh(v, f[:, :2], 100)
+    bad = v.copy()
+    bad[3, 0] = np.nan
+    with pytest.raises(ValueError, match="vertex 3"):
+        remesh(bad, f, 100)
+    wrong = f.copy()
+    wrong[7, 1] = len(v) + 5
+    with pytest.raises(ValueError, match="face 7"):
+        remesh(v, wrong, 100)
+    with pytest.raises(ValueError, match="empty"):
+        remesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), 100)
+    nonmanifold = np.vstack([f, [[f[0][0], f[0][1], len(v)]]])
+    with pytest.raises(ValueError, match="non-manifold"):
+        remesh(np.vstack([v, [[0.1, 0.2, 3.0]]]), nonmanifold, 100)
+
+
+def test_surface_hierarchy_levels_and_views():
+    v, f = octasphere(3)
+    h = surface_hierarchy(v, f, levels=3, base_faces=200, seed=0)
+    counts = h.face_counts
+    assert len(counts) == 3 and counts[1] == 4 * counts[0] and counts[2] == 4 * counts[1]
+    assert h.vertices(0).shape[1] == 3 and h.faces(2).shape == (counts[2], 3)
+    assert h.coloured
+    assert h.remesh.stats["two_colourable"]
+    # Old vertices are kept bit for bit from one level to the next.
+    assert np.array_equal(h.vertices(1)[: len(h.vertices(0))], h.vertices(0))
+
+
+def test_surface_hierarchy_rejects_bad_arguments():
+    v, f = octasphere(2)
+    with pytest.raises(ValueError, match="levels"):
+        surface_hierarchy(v, f, levels=0, base_faces=100)
+    with pytest.raises(ValueError, match="base_faces"):
+        surface_hierarchy(v, f, levels=2, base_faces=2)
+    with pytest.raises(ValueError, match="two_colourable"):
+        surface_hierarchy(v, f, levels=2, base_faces=100, two_colourable="yes")
+
+
+@pytest.mark.skipif(not os.path.isdir(DATA), reason="no shared data")
+@pytest.mark.parametrize("upsample", ["paper", "centre"])
+def test_laplacian_reconstruction_on_a_real_mesh(upsample):
+    v, f = read_mesh(os.path.join(DATA, "spot_triangulated.obj"))
+    h = surface_hierarchy(v, f, levels=3, base_faces=500, seed=0)
+    if not hasattr(h, "laplacian_pyramid"):
+        pytest.skip("HierarchyView.laplacian_pyramid not available yet")
+    assert h.coloured
+    rng = np.random.default_rng(0)
+    values = rng.random((h.face_counts[-1], 3)).astype(np.float32)
+    p = h.laplacian_pyramid(values, upsample=upsample)
+    assert np.max(np.abs(p.reconstruct() - values)) < 1e-5
+
+
+@pytest.mark.skipif(not os.path.isdir(DATA), reason="no shared data")
+def test_remesh_real_meshes_keep_topology():
+    for name in ["camelhead.off", "bob_tri.obj"]:
+        v, f = read_mesh(os.path.join(DATA, name))
+        r = remesh(v, f, 1500)
+        s = r.stats
+        assert (s["genus_out"], s["boundary_loops_out"], s["components_out"]) == \
+            (s["genus_in"], s["boundary_loops_in"], s["components_in"]), name
+        assert abs(len(r.faces) / 1500 - 1) <= 0.1, name
+        if s["genus_in"] == 0:
+            assert s["two_colourable"], name
+        else:
+            assert s["two_colourable"] or any("not 2-colourable" in n for n in r.notes), name
