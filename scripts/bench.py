@@ -11,6 +11,7 @@ queries (same synthesis state and counts, single thread), the exhaustive scan's 
 search's with a check that every selection is identical.
 """
 import argparse
+import os
 import json
 import pathlib
 import resource
@@ -20,7 +21,7 @@ import time
 import numpy as np
 
 HERE = pathlib.Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "build" / "python"))
+sys.path.insert(0, os.environ.get("SURFSYNTH_PYTHONPATH", str(HERE.parent / "build" / "python")))
 sys.path.insert(0, str(HERE))
 import surfsynth  # noqa: E402
 from surfsynth import _core  # noqa: E402

@@ -11,6 +11,7 @@ Writes DIR/metrics.json and DIR/compare.png (the sample beside each plane result
 Each --penalty is BASE:LEVELS (LEVELS "all" or a comma list); greedy always runs as the baseline.
 """
 import argparse
+import os
 import json
 import pathlib
 import sys
@@ -19,7 +20,7 @@ import numpy as np
 from PIL import Image
 
 HERE = pathlib.Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "build" / "python"))
+sys.path.insert(0, os.environ.get("SURFSYNTH_PYTHONPATH", str(HERE.parent / "build" / "python")))
 sys.path.insert(0, str(HERE))
 import surfsynth  # noqa: E402
 from pictures import captioned, draw_plane, side_by_side, stacked  # noqa: E402

@@ -5,13 +5,14 @@ paper's Figure 4, so a person can look at them.
     PYTHONPATH=build/python /usr/bin/python3 scripts/show_pyramid.py SAMPLE.png OUT.png [--levels 4]
 """
 import argparse
+import os
 import pathlib
 import sys
 
 import numpy as np
 from PIL import Image, ImageDraw
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "build" / "python"))
+sys.path.insert(0, os.environ.get("SURFSYNTH_PYTHONPATH", str(pathlib.Path(__file__).resolve().parents[1] / "build" / "python")))
 import surfsynth  # noqa: E402
 
 PANEL = 256

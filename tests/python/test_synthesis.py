@@ -126,3 +126,16 @@ def test_fast_search_is_thread_count_independent_on_a_larger_sample():
     a = surfsynth.synthesize_plane(img, levels=3, size=64, threads=1)
     b = surfsynth.synthesize_plane(img, levels=3, size=64, threads=2)
     assert np.array_equal(a.source, b.source) and np.array_equal(a.face_colors, b.face_colors)
+
+
+def test_estimate_and_refusal_before_any_work():
+    e = surfsynth.estimate(4096, levels=4, sample_size=128)
+    assert e["finest_faces"] == 262144 and e["memory_mb"] > 0 and e["seconds"] > 0
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+    f = np.array([[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]])
+    calls = []
+    with pytest.raises(ValueError, match="finest faces"):
+        surfsynth.synthesize(v, f, np.zeros((64, 64, 3)), levels=4, scale=1e5, progress=lambda *a: calls.append(a))
+    with pytest.raises(ValueError, match="scale"):
+        surfsynth.synthesize(v, f, np.zeros((64, 64, 3)), scale=-1.0)
+    assert calls == []

@@ -8,6 +8,7 @@ core ``surfsynth._core``.
 from . import _core
 from .analysis import AnalysisPyramid, GridPyramid, analysis_pyramid
 from .bake import BakeResult, bake
+from .estimate import estimate
 from .hierarchy import HierarchyView, PyramidView
 from .surface import RemeshResult, remesh, surface_hierarchy
 from .synthesis import (Cancelled, SynthesisResult, base_faces_for_scale, synthesize, synthesize_on_hierarchy,
@@ -27,6 +28,7 @@ __all__ = [
     "SynthesisResult",
     "analysis_pyramid",
     "bake",
+    "estimate",
     "base_faces_for_scale",
     "metrics",
     "remesh",

@@ -10,6 +10,7 @@ import numpy as np
 from . import _core
 from ._validate import as_image, check_choice, check_int, check_levels
 from .analysis import DEFAULT_MAX_SIZE, AnalysisPyramid
+from .estimate import check_fits
 from .hierarchy import HierarchyView
 
 Cancelled = _core.Cancelled
@@ -226,7 +227,9 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
         raise ValueError(f"these settings imply {finest:,} finest faces (base_faces {base_faces:,} x 4^{levels - 1}); "
                          f"the limit is {MAX_FINEST_FACES:,}: lower scale or levels")
 
-    stats = {"seconds_by_stage": {}, "notes": [], "warnings": [], "base_faces_requested": base_faces}
+    estimate = check_fits(base_faces, levels, m, threads or None)
+    stats = {"seconds_by_stage": {}, "notes": [], "warnings": [], "base_faces_requested": base_faces,
+             "estimate": estimate}
     t = time.perf_counter()
     _report(progress, "remesh", 0, 1)
     hierarchy = surface_hierarchy(v, f, levels=levels, base_faces=base_faces, seed=seed, two_colourable=two_colourable)

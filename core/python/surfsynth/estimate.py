@@ -1,0 +1,64 @@
+"""Face count, memory and time that a request implies, known before any work starts.
+
+The model is calibrated on scripts/bench.py runs (2-core x86-64, granite 128 px, K = 4): peak
+resident memory grew by about 2.9 KB per finest face over a ~150 MB base, and the sampling of the
+finest level cost about 0.35 ms per face on one core with 48k candidates, roughly linear in the
+candidate count. Treat the figures as estimates: they guide the panel and refuse requests that
+cannot fit, they are not promises."""
+from __future__ import annotations
+
+import math
+import os
+
+from . import _core
+
+BASE_MB = 150.0
+BYTES_PER_FINEST_FACE = 2900.0
+SECONDS_PER_FACE_AT_48K = 3.5e-4
+PARALLEL_EFFICIENCY = 0.8
+
+
+def available_memory_mb():
+    """MemAvailable from /proc/meminfo (Linux), else None."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return None
+
+
+def candidate_count(sample_size, levels):
+    """Eligible analysis faces of the finest level over both grids (about 2 * 0.9 * sqrt(3) m^2)."""
+    del levels
+    return int(2 * 0.9 * math.sqrt(3.0) * sample_size**2)
+
+
+def estimate(base_faces, levels=4, sample_size=128, threads=None):
+    """Returns finest_faces, memory_mb and seconds for base_faces faces of G0 and a sample of
+    sample_size px."""
+    finest = int(base_faces) * 4 ** (int(levels) - 1)
+    cores = threads or os.cpu_count() or 1
+    memory = BASE_MB + finest * BYTES_PER_FINEST_FACE / 2**20 + candidate_count(sample_size, levels) * 1200 / 2**20
+    per_face = SECONDS_PER_FACE_AT_48K * candidate_count(sample_size, levels) / 48000.0
+    speed = 1 + PARALLEL_EFFICIENCY * (cores - 1)
+    seconds = finest * 4 / 3 * per_face / speed
+    return {"finest_faces": finest, "memory_mb": round(memory, 1), "seconds": round(seconds, 1),
+            "available_mb": available_memory_mb()}
+
+
+def check_fits(base_faces, levels, sample_size, threads=None):
+    """Raises ValueError, before any work, when the request would not fit in the available memory."""
+    e = estimate(base_faces, levels, sample_size, threads)
+    available = e["available_mb"]
+    if available is not None and e["memory_mb"] > 0.85 * available:
+        raise ValueError(
+            f"these settings imply {e['finest_faces']:,} finest faces and about {e['memory_mb']:,.0f} MB, more than "
+            f"the {available:,.0f} MB available: lower the scale, the levels or base_faces")
+    return e
+
+
+def minimum_sample_size(levels):
+    return _core.minimum_sample_size(levels)
