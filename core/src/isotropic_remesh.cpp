@@ -425,6 +425,17 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
       const Point p = mesh.point(v);
       const double now = star_min_angle(mesh, v, p);
       if (now >= below) continue;
+      // The best of a few points from p towards each target, projected on `tree`.
+      double best = now;
+      Point best_p = p;
+      auto try_towards = [&](const Point& q, const ClosestPointTree& tree) {
+        for (double t : {0.25, 0.5, 0.75, 1.0}) {
+          const Point c = p + (q - p) * t;
+          const Point cp = to_point(tree.closest(to_vec(c)).point);
+          const double a = star_min_angle(mesh, v, cp);
+          if (a > best + 1e-9) best = a, best_p = cp;
+        }
+      };
       if (mesh.is_boundary(v)) {
         // Along the boundary only: towards the midpoint of the two boundary neighbours.
         if (reference.boundary.empty()) continue;
@@ -432,46 +443,27 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
         for (auto h : mesh.voh_range(v))
           if (mesh.is_boundary(h)) out = h;
         if (!out.is_valid()) continue;
-        const Point q = (mesh.point(mesh.to_vertex_handle(out)) +
-                         mesh.point(mesh.from_vertex_handle(mesh.prev_halfedge_handle(out)))) * 0.5;
-        double best = now;
-        Point best_p = p;
-        for (double t : {0.25, 0.5, 0.75, 1.0}) {
-          const Point c = p + (q - p) * t;
-          const Vec3 r = reference.boundary.closest({c[0], c[1], c[2]}).point;
-          const Point cp(r[0], r[1], r[2]);
-          const double a = star_min_angle(mesh, v, cp);
-          if (a > best + 1e-9) best = a, best_p = cp;
+        try_towards((mesh.point(mesh.to_vertex_handle(out)) +
+                     mesh.point(mesh.from_vertex_handle(mesh.prev_halfedge_handle(out)))) * 0.5,
+                    reference.boundary);
+      } else {
+        // Towards the plain and the area-weighted mean of the neighbours.
+        Point plain(0, 0, 0), weighted(0, 0, 0);
+        double n = 0, wsum = 0;
+        for (auto u : mesh.vv_range(v)) {
+          double a = 0;
+          for (auto f : mesh.vf_range(u)) {
+            auto h = mesh.halfedge_handle(f);
+            a += tri_normal(mesh.point(mesh.from_vertex_handle(h)), mesh.point(mesh.to_vertex_handle(h)),
+                            mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)))).norm();
+          }
+          plain += mesh.point(u), n += 1;
+          weighted += mesh.point(u) * a, wsum += a;
         }
-        if (best > now) mesh.set_point(v, best_p), ++moved_now;
-        continue;
+        if (n == 0 || wsum <= 0) continue;
+        try_towards(plain / n, reference.surface);
+        try_towards(weighted / wsum, reference.surface);
       }
-      // Candidates between the vertex and the plain or area-weighted mean of its neighbours.
-      Point plain(0, 0, 0), weighted(0, 0, 0);
-      double n = 0, wsum = 0;
-      for (auto u : mesh.vv_range(v)) {
-        double a = 0;
-        for (auto f : mesh.vf_range(u)) {
-          auto h = mesh.halfedge_handle(f);
-          a += tri_normal(mesh.point(mesh.from_vertex_handle(h)), mesh.point(mesh.to_vertex_handle(h)),
-                          mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)))).norm();
-        }
-        plain += mesh.point(u), n += 1;
-        weighted += mesh.point(u) * a, wsum += a;
-      }
-      if (n == 0 || wsum <= 0) continue;
-      plain /= n;
-      weighted /= wsum;
-      double best = now;
-      Point best_p = p;
-      for (const Point& q : {plain, weighted})
-        for (double t : {0.25, 0.5, 0.75, 1.0}) {
-          const Point c = p + (q - p) * t;
-          const Vec3 r = reference.surface.closest({c[0], c[1], c[2]}).point;
-          const Point cp(r[0], r[1], r[2]);
-          const double a = star_min_angle(mesh, v, cp);
-          if (a > best + 1e-9) best = a, best_p = cp;
-        }
       if (best > now) {
         mesh.set_point(v, best_p);
         ++moved_now;

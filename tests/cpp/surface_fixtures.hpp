@@ -95,6 +95,18 @@ inline Mesh octasphere(int n) {
   return m;
 }
 
+// The regular icosahedron: twelve vertices of valence 5, edge length 2.
+inline Mesh icosahedron() {
+  const double g = (1 + std::sqrt(5.0)) / 2;
+  Mesh m;
+  m.positions = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
+                 {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
+  m.faces = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+             {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
+             {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  return m;
+}
+
 // Periodic lattice on a torus (n x m vertices, radii R > r), all valence 6.
 inline Mesh torus(int n, int m, double R = 1.0, double r = 0.4) {
   Mesh out;

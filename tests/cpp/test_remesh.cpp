@@ -138,14 +138,8 @@ TEST(Parity, EvenButNotTwoColourableTorusIsDetected) {
 }
 
 TEST(Parity, RepairMakesIcosphereAndCylinderTwoColourable) {
-  // Icosahedron, refined once: 12 valence-5 vertices, nothing else odd.
-  const double g = (1 + std::sqrt(5.0)) / 2;
-  fixtures::Mesh ico;
-  ico.positions = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
-                   {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
-  ico.faces = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-               {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-               {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  // The icosahedron: 12 valence-5 vertices, nothing else odd.
+  const fixtures::Mesh ico = fixtures::icosahedron();
   // A cylinder with one boundary edge split: its apex turns odd and so does the loop's valence sum.
   fixtures::Mesh cyl = fixtures::cylinder(13, 6);
   fixtures::split_edge(cyl, 0, 1);

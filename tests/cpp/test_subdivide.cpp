@@ -151,13 +151,7 @@ TEST(Butterfly, ExtraordinaryStencilWeightsByHand) {
 
 TEST(Butterfly, BothEndpointsExtraordinaryAverage) {
   // Icosahedron: every vertex has valence 5, so every edge point is the mean of two K = 5 stencils.
-  const double g = (1 + std::sqrt(5.0)) / 2;
-  fixtures::Mesh ico;
-  ico.positions = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
-                   {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
-  ico.faces = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-               {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-               {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  const fixtures::Mesh ico = fixtures::icosahedron();
   const Level L = make_level(ico);
   // Independent stencil: neighbours of v sorted by angle in v's tangent plane, starting at w.
   auto stencil = [&](int32_t v, int32_t w) {

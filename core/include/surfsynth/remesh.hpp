@@ -1,8 +1,12 @@
 #pragma once
 // Remeshing the input surface into the base G0 of the surface hierarchy (§4.2, DESIGN.md "Synthesis
-// side" 1, notes §3): isotropic remeshing to a chosen face count with the topology kept, vertices on
-// the input, then (mode "auto") a valence-parity repair that makes genus-0 surfaces face
-// 2-colourable, followed by vertex-only smoothing (which keeps the colouring).
+// side" 1, notes §3, §9): isotropic remeshing to a chosen face count with the topology kept and the
+// vertices on the input. Mode "auto" remeshes 4^s times coarser (s = refine_steps, 1 from 1,000 and 2
+// from 6,000 target faces), repairs the valence parity there (parity_repair.hpp: genus-0 surfaces
+// become face 2-colourable), then refines s times by midpoint splits (which keep the parity and give
+// every new vertex valence 6) with projection and vertex-only smoothing. Several seeded runs; the
+// best-shaped one within the face count is kept. Both modes end with a vertex-only fit into thin
+// features the uniform edge length missed. Vertex moves never break a colouring.
 #include <cstdint>
 #include <string>
 #include <vector>
