@@ -139,3 +139,63 @@ def test_estimate_and_refusal_before_any_work():
     with pytest.raises(ValueError, match="scale"):
         surfsynth.synthesize(v, f, np.zeros((64, 64, 3)), scale=-1.0)
     assert calls == []
+
+
+def _sphere(n=3):
+    import sys
+    import pathlib
+
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
+    from meshio_lite import icosphere
+
+    return icosphere(n)
+
+
+def _disk(n=12):
+    """A flat square patch with a boundary, 2 n^2 triangles."""
+    y, x = np.mgrid[0:n + 1, 0:n + 1]
+    v = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], axis=1).astype(float)
+    idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, 1:].ravel(), idx[1:, :-1].ravel()
+    f = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+    return v, f
+
+
+@pytest.mark.parametrize("mesh", ["sphere", "disk"])
+def test_synthesize_on_a_mesh_end_to_end(sample, mesh):
+    v, f = _sphere() if mesh == "sphere" else _disk()
+    before = (v.copy(), f.copy())
+    r = surfsynth.synthesize(v, f, sample, levels=3, base_faces=200, max_size=32, seed=1)
+    assert np.array_equal(v, before[0]) and np.array_equal(f, before[1]), "inputs untouched"
+    s = r.stats
+    assert s["finest_faces"] == len(r.faces) == len(r.face_colors) == len(r.source)
+    assert s["face_counts"][-1] == 16 * s["face_counts"][0]
+    assert abs(s["base_faces"] - 200) <= 0.15 * 200
+    assert s["upsample_mode"] in ("paper", "centre") and s["remesh"]["two_colourable"] == (s["upsample_mode"] == "paper")
+    assert r.face_colors.dtype == np.float32 and (r.face_colors >= 0).all() and (r.face_colors <= 1).all()
+    assert r.hierarchy.check() == []
+    again = surfsynth.synthesize(v, f, sample, levels=3, base_faces=200, max_size=32, seed=1, threads=1)
+    assert np.array_equal(r.face_colors, again.face_colors)
+    m = surfsynth.metrics.evaluate(r)
+    assert 0 <= m["coverage"] <= 1 and m["w1"] >= 0 and len(m["band_energy_ratio"]) == 2
+
+
+def test_scale_sets_the_base_face_count(sample):
+    v, f = _sphere()
+    small = surfsynth.base_faces_for_scale(v, f, 1.0, 32, 3)
+    large = surfsynth.base_faces_for_scale(v, f, 2.0, 32, 3)
+    assert large == pytest.approx(4 * small)
+    r = surfsynth.synthesize(v, f, sample, levels=3, scale=2.0, max_size=32)
+    assert abs(r.stats["base_faces"] - large) <= 0.15 * large + 8
+
+
+def test_bad_meshes_fail_with_the_face_named(sample):
+    v, f = _sphere(1)
+    bad = f.copy()
+    bad[5] = [0, 0, 1]
+    with pytest.raises(ValueError, match="5"):
+        surfsynth.synthesize(v, bad, sample, levels=3, base_faces=50, max_size=32)
+    nan = v.copy()
+    nan[3, 1] = np.nan
+    with pytest.raises(ValueError, match="NaN|finite"):
+        surfsynth.synthesize(nan, f, sample, levels=3, base_faces=50, max_size=32)
