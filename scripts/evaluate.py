@@ -38,15 +38,18 @@ def bullseye(size=64, rings=6):
 
 
 def parse_penalty(text, levels):
+    """BASE:LEVELS, BASE a number or per-level numbers joined by '/' (e.g. 2/2/2/1.1)."""
     base, _, which = text.partition(":")
     lv = None if which in ("", "all") else [int(k) for k in which.split(",")]
-    return float(base), lv
+    bases = [float(b) for b in base.split("/")]
+    return (bases[0] if len(bases) == 1 else bases), lv
 
 
 def label(sampling, base, lv):
     if sampling == "greedy":
         return "greedy"
-    return f"penalized base {base:g}, levels {'all' if lv is None else ','.join(map(str, lv))}"
+    shown = f"{base:g}" if isinstance(base, float) else "/".join(f"{b:g}" for b in base)
+    return f"penalized base {shown}, levels {'all' if lv is None else ','.join(map(str, lv))}"
 
 
 def main(argv=None):

@@ -63,13 +63,13 @@ void bind_synthesis(py::module_& m) {
 
   m.def("synthesize",
         [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, uint64_t seed,
-           const std::string& sampling, double penalty_base, std::vector<int> penalty_levels, int threads,
+           const std::string& sampling, std::vector<double> penalty_bases, std::vector<int> penalty_levels, int threads,
            bool debug_identity, py::object progress_callback, const std::string& search, int64_t compare_queries,
            bool stop_after_compare) {
           SynthesisOptions options;
           options.seed = seed;
           options.sampling = parse_sampling_mode(sampling);
-          options.penalty_base = penalty_base;
+          options.penalty_bases = std::move(penalty_bases);
           options.penalty_levels = std::move(penalty_levels);
           options.threads = threads;
           options.debug_identity = debug_identity;

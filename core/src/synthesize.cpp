@@ -98,8 +98,16 @@ SynthesisResult synthesize(const PyramidOperators& surface_ops, const AnalysisPy
                      std::to_string(lattice.level_count()));
   if (mode == UpsampleMode::Paper && !surface.coloured())
     throw InputError("upsample='paper' needs a 2-colourable surface; use 'centre'");
-  if (!(options.penalty_base >= 1.0) || !std::isfinite(options.penalty_base))
-    throw InputError("penalty_base must be a finite number >= 1, got " + std::to_string(options.penalty_base));
+  std::vector<double> bases(levels, options.penalty_base);
+  if (!options.penalty_bases.empty()) {
+    if (int(options.penalty_bases.size()) != levels)
+      throw InputError("penalty_base needs one value per level (" + std::to_string(levels) + "), got " +
+                       std::to_string(options.penalty_bases.size()));
+    bases = options.penalty_bases;
+  }
+  for (double b : bases)
+    if (!(b >= 1.0) || !std::isfinite(b))
+      throw InputError("penalty_base must be a finite number >= 1, got " + std::to_string(b));
   if (options.debug_identity && surface.face_counts() != lattice.face_counts())
     throw InputError("debug_identity needs the analysis lattice as the surface");
 
@@ -143,7 +151,7 @@ SynthesisResult synthesize(const PyramidOperators& surface_ops, const AnalysisPy
                              (options.penalty_levels.empty() ||
                               std::find(options.penalty_levels.begin(), options.penalty_levels.end(), k) !=
                                   options.penalty_levels.end());
-      CountPenalty penalty(candidates.count(), options.penalty_base, penalised);
+      CountPenalty penalty(candidates.count(), bases[k], penalised && bases[k] > 1.0);
       std::vector<int32_t> order;
       if (options.debug_identity) {
         order.resize(nf);

@@ -50,6 +50,13 @@ def test_identity_synthesis_copies_the_sample_exactly(sample, upsample):
     assert np.array_equal(r.face_colors, pyr.grids[0].gaussian[-1])
 
 
+def test_per_level_penalty_bases(sample):
+    a = surfsynth.synthesize_plane(sample, penalty_base=[2.0, 2.0, 1.0], **SMALL)
+    b = surfsynth.synthesize_plane(sample, penalty_base=2.0, penalty_levels=[0, 1], **SMALL)
+    assert np.array_equal(a.face_colors, b.face_colors), "base 1 is the same as no penalty"
+    assert a.stats["penalty_by_level"] == [2.0, 2.0, 1.0]
+
+
 def test_centre_mode_and_greedy_run(sample):
     r = surfsynth.synthesize_plane(sample, upsample="centre", sampling="greedy", **SMALL)
     assert r.stats["upsample_mode"] == "centre" and r.stats["sampling"] == "greedy"
@@ -93,6 +100,8 @@ def test_progress_reaches_every_level(sample):
         ({"penalty_base": 0.5}, ValueError, "penalty_base"),
         ({"penalty_base": float("nan")}, ValueError, "penalty_base"),
         ({"penalty_levels": [7]}, ValueError, "penalty_levels"),
+        ({"penalty_base": [2.0, 2.0]}, ValueError, "one value per level"),
+        ({"penalty_base": [2.0, "x", 1.0]}, TypeError, "penalty_base"),
         ({"seed": -1}, ValueError, "seed"),
         ({"seed": "x"}, TypeError, "seed"),
         ({"threads": 0}, ValueError, "threads"),

@@ -9,7 +9,7 @@ import numpy as np
 
 from . import _core
 from ._validate import as_image, check_choice, check_int, check_levels
-from .analysis import DEFAULT_MAX_SIZE, AnalysisPyramid
+from .analysis import AnalysisPyramid
 from .estimate import check_fits
 from .hierarchy import HierarchyView
 
@@ -20,6 +20,9 @@ SAMPLING_MODES = ("penalized", "greedy")
 SEARCH_MODES = ("fast", "exhaustive")
 UPSAMPLE_CHOICES = ("auto", "paper", "centre")
 DEFAULT_SCALE = 3.0
+# Samples are downscaled to this side for synthesis: the search cost grows with the sample's area
+# (about 48k candidates at 128 px, 200k at 256), and the paper's samples were this small too.
+DEFAULT_MAX_SIZE = 128
 MAX_FINEST_FACES = 1 << 24  # refuse before any work: more would not fit a desktop's memory
 
 
@@ -61,20 +64,38 @@ def _check_penalty_levels(penalty_levels, levels):
     return sorted(set(out))
 
 
+def _check_base(value):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"penalty_base must be a number or a list of numbers, got {type(value).__name__}")
+    if not math.isfinite(value) or value < 1.0:
+        raise ValueError(f"penalty_base must be a finite number >= 1 (1 = no penalty), got {value}")
+    return float(value)
+
+
+def _check_penalty_bases(penalty_base, levels):
+    """One base per level: a number applies to every level, a sequence gives each level its own."""
+    if isinstance(penalty_base, numbers.Real) or isinstance(penalty_base, bool):
+        return [_check_base(penalty_base)] * levels
+    try:
+        items = list(penalty_base)
+    except TypeError:
+        raise TypeError(f"penalty_base must be a number or a list of numbers, got {type(penalty_base).__name__}") from None
+    if len(items) != levels:
+        raise ValueError(f"penalty_base as a list needs one value per level ({levels}), got {len(items)}")
+    return [_check_base(b) for b in items]
+
+
 def _check_options(levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress):
     levels = check_levels(levels)
     seed = check_int("seed", seed, 0, 2**63 - 1)
     check_choice("sampling", sampling, SAMPLING_MODES)
-    if isinstance(penalty_base, bool) or not isinstance(penalty_base, numbers.Real):
-        raise TypeError(f"penalty_base must be a number, got {type(penalty_base).__name__}")
-    if not math.isfinite(penalty_base) or penalty_base < 1.0:
-        raise ValueError(f"penalty_base must be a finite number >= 1 (1 = no penalty), got {penalty_base}")
+    penalty_base = _check_penalty_bases(penalty_base, levels)
     penalty_levels = _check_penalty_levels(penalty_levels, levels)
     check_choice("upsample", upsample, UPSAMPLE_CHOICES)
     threads = 0 if threads is None else check_int("threads", threads, 1, 1024)
     if progress is not None and not callable(progress):
         raise TypeError("progress must be None or a callable progress(stage, done, total) -> bool")
-    return levels, seed, float(penalty_base), penalty_levels, threads
+    return levels, seed, penalty_base, penalty_levels, threads
 
 
 def _report(progress, stage, done, total):
@@ -123,6 +144,8 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
         exact_evaluations=[lv["exact_evaluations"] for lv in native["levels"]],
         penalty_base=penalty_base,
         penalty_levels=penalty_levels or list(range(levels)),
+        penalty_by_level=[b if (not penalty_levels or k in penalty_levels) and sampling == "penalized" else 1.0
+                          for k, b in enumerate(penalty_base)],
         seed=seed,
         levels=levels,
         sample_size=analysis.size,
@@ -183,7 +206,7 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
         "paper" or "centre". threads: None = all cores (results never depend on it).
     progress: progress(stage, done, total) called on this thread; returning False cancels the run
         (raises surfsynth.Cancelled, nothing is returned).
-    max_size: samples larger than this are downscaled. two_colourable: "auto" or "off" (remeshing).
+    max_size: samples larger than this are downscaled (default 128; 0 keeps any size). two_colourable: "auto" or "off" (remeshing).
     search: "fast" (exact PCA filter-and-refine) or "exhaustive" (the reference scan): same result.
     """
     from .surface import surface_hierarchy  # the surface side (remesh + butterfly)
