@@ -1,5 +1,4 @@
 // Synthesis on a hierarchy from an analysis pyramid, with progress and cancellation.
-#include <chrono>
 #include <memory>
 
 #include "bindings.hpp"
@@ -78,12 +77,9 @@ void bind_synthesis(py::module_& m) {
           options.stop_after_compare = stop_after_compare;
           Progress progress(python_progress(progress_callback));
           SynthesisResult result;
-          double seconds_pyramid = 0;
           {
             py::gil_scoped_release release;
-            const auto t0 = std::chrono::steady_clock::now();
-            const PyramidOperators ops(surface);
-            seconds_pyramid = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            PyramidOperators ops(surface, false);  // kernels built per level, then dropped
             result = synthesize(ops, *analysis, options, progress);
           }
           py::dict out;
@@ -104,7 +100,6 @@ void bind_synthesis(py::module_& m) {
             levels.append(d);
           }
           out["levels"] = levels;
-          out["seconds_kernels"] = seconds_pyramid;
           out["seconds_project"] = result.seconds_project;
           out["seconds_sampling"] = result.seconds_sampling;
           py::dict cmp;

@@ -14,11 +14,19 @@ UpsampleMode parse_upsample_mode(const std::string& name) {
 
 const char* to_string(UpsampleMode mode) { return mode == UpsampleMode::Paper ? "paper" : "centre"; }
 
-PyramidOperators::PyramidOperators(std::shared_ptr<const Hierarchy> h) : hierarchy(std::move(h)) {
+PyramidOperators::PyramidOperators(std::shared_ptr<const Hierarchy> h, bool build) : hierarchy(std::move(h)) {
   SURFSYNTH_CHECK(hierarchy && hierarchy->level_count() >= 1, "empty hierarchy");
   kernels.resize(hierarchy->level_count());
-  for (int k = 1; k < hierarchy->level_count(); ++k) kernels[k] = build_kernel(hierarchy->levels[k]);
+  if (build)
+    for (int k = 1; k < hierarchy->level_count(); ++k) ensure_kernel(k);
 }
+
+void PyramidOperators::ensure_kernel(int k) {
+  SURFSYNTH_CHECK(k >= 1 && k < hierarchy->level_count(), "kernel level out of range");
+  if (kernels[k].offsets.empty()) kernels[k] = build_kernel(hierarchy->levels[k]);
+}
+
+void PyramidOperators::release_kernel(int k) { kernels.at(k) = Kernel{}; }
 
 namespace {
 
@@ -41,6 +49,7 @@ bool inherits(const Hierarchy& h, int k, int32_t j, UpsampleMode mode) {
 
 FaceColours reduce(const PyramidOperators& ops, int k, const FaceColours& gaussian_k) {
   SURFSYNTH_CHECK(k >= 1, "reduce needs a level above 0");
+  SURFSYNTH_CHECK(!ops.kernels[k].offsets.empty(), "kernel not built");
   check_values(ops, k, gaussian_k, "gaussian level");
   const Level& coarse = ops.hierarchy->levels[k - 1];
   FaceColours out(coarse.faces.size());
@@ -53,6 +62,7 @@ FaceColours reduce(const PyramidOperators& ops, int k, const FaceColours& gaussi
 FaceColours project(const PyramidOperators& ops, int k, const FaceColours& coarse,
                     UpsampleMode mode) {
   SURFSYNTH_CHECK(k >= 1, "project needs a level above 0");
+  SURFSYNTH_CHECK(!ops.kernels[k].offsets.empty(), "kernel not built");
   check_values(ops, k - 1, coarse, "coarse level");
   const Hierarchy& h = *ops.hierarchy;
   if (mode == UpsampleMode::Paper && !(h.levels[k].coloured()))

@@ -87,7 +87,7 @@ class CountPenalty {
 
 }  // namespace
 
-SynthesisResult synthesize(const PyramidOperators& surface_ops, const AnalysisPyramid& analysis,
+SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid& analysis,
                            const SynthesisOptions& options, Progress& progress) {
   const Hierarchy& surface = *surface_ops.hierarchy;
   const Hierarchy& lattice = analysis.hierarchy();
@@ -131,7 +131,10 @@ SynthesisResult synthesize(const PyramidOperators& surface_ops, const AnalysisPy
       auto t0 = Clock::now();
       if (k > 0) {
         progress.report(tag + ": project", 0, 1, true);
+        const bool had_kernel = !surface_ops.kernels[k].offsets.empty();
+        surface_ops.ensure_kernel(k);
         gaussian = inverse_step(surface_ops, k, laplacian, gaussian, mode);
+        if (!had_kernel) surface_ops.release_kernel(k);
         result.seconds_project += since(t0);
       }
       auto t1 = Clock::now();

@@ -32,7 +32,7 @@ def test_stats_are_reported(sample):
     s = r.stats
     assert s["finest_faces"] == len(r.faces) and s["upsample_mode"] == "paper"
     assert s["seconds_total"] > 0 and len(s["candidates"]) == 3 and min(s["candidates"]) > 0
-    assert set(s["seconds_by_stage"]) >= {"analysis", "kernels", "project", "sampling"}
+    assert set(s["seconds_by_stage"]) >= {"analysis", "project", "sampling"}
 
 
 def test_constant_sample_gives_constant_result():

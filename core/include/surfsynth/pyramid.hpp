@@ -21,9 +21,14 @@ enum class UpsampleMode {
 UpsampleMode parse_upsample_mode(const std::string& name);
 const char* to_string(UpsampleMode mode);
 
-// The per-level kernels of a hierarchy, built once and shared by every pyramid over it.
+// The per-level kernels of a hierarchy, shared by every pyramid over it. Built all at once by
+// default; with build = false each level's kernel is built by ensure_kernel and can be dropped by
+// release_kernel, so that synthesis holds one level's kernel at a time (they are the largest arrays).
 struct PyramidOperators {
-  explicit PyramidOperators(std::shared_ptr<const Hierarchy> hierarchy);
+  explicit PyramidOperators(std::shared_ptr<const Hierarchy> hierarchy, bool build = true);
+
+  void ensure_kernel(int k);
+  void release_kernel(int k);
 
   std::shared_ptr<const Hierarchy> hierarchy;
   std::vector<Kernel> kernels;  // kernels[k] for k >= 1; kernels[0] is empty (never needed)

@@ -75,8 +75,9 @@ struct SynthesisResult {
 };
 
 // Synthesises on `surface` from `analysis` (same number of levels, same upsample mode).
-// ops must be the pyramid operators of the surface hierarchy.
-SynthesisResult synthesize(const PyramidOperators& surface, const AnalysisPyramid& analysis,
+// surface holds the pyramid operators of the surface hierarchy; kernels it lacks are built when
+// needed and released after use.
+SynthesisResult synthesize(PyramidOperators& surface, const AnalysisPyramid& analysis,
                            const SynthesisOptions& options, Progress& progress);
 
 }  // namespace surfsynth

@@ -134,7 +134,6 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
 
     native = _core.synthesize(hierarchy.native, analysis.native, seed, sampling, penalty_base, penalty_levels,
                               threads, bool(_debug_identity), progress, search)
-    seconds["kernels"] = native["seconds_kernels"]
     seconds["project"] = native["seconds_project"]
     seconds["sampling"] = native["seconds_sampling"]
     stats.update(
