@@ -158,8 +158,12 @@ int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface*
       if (reference && !reference->boundary.empty() && mesh.is_boundary(e)) {
         // On the boundary: halfway along the input curve, in the direction of the face's edge.
         const HH inner = mesh.is_boundary(h) ? mesh.opposite_halfedge_handle(h) : h;
-        mid = to_point(reference->arc_midpoint(to_vec(mesh.point(mesh.from_vertex_handle(inner))),
-                                               to_vec(mesh.point(mesh.to_vertex_handle(inner)))));
+        const Point along = to_point(reference->arc_midpoint(to_vec(mesh.point(mesh.from_vertex_handle(inner))),
+                                                             to_vec(mesh.point(mesh.to_vertex_handle(inner)))));
+        // Coincident boundary curves (a mesh cut along a seam) can send the arc midpoint to the
+        // other curve; a split must shorten both halves, or splitting would never end.
+        const double limit2 = 0.5625 * (a - b).sqrnorm();  // (3/4 |ab|)^2
+        if ((along - a).sqrnorm() < limit2 && (along - b).sqrnorm() < limit2) mid = along;
       }
       const VH v = mesh.add_vertex(mid);
       mesh.split(e, v);

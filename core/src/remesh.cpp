@@ -139,6 +139,11 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
     equalize_valences(mesh, parity ? o.parity_weight : 0.0, mix_seed(seed * 1000003 + it));
     tangential_relaxation(mesh, reference);
     if (it + 2 < o.iterations) length *= std::clamp(std::sqrt(double(mesh.n_faces()) / goal), 0.8, 1.25);
+    // Never let a mesh the operators cannot tame grow without bound: fail with a clear message.
+    if (double(mesh.n_faces()) > 64.0 * goal + 1e5)
+      throw InputError("remeshing did not converge on this mesh (" + std::to_string(mesh.n_faces()) +
+                       " faces for a target of " + std::to_string(int64_t(goal)) +
+                       "): check for overlapping or duplicated boundaries");
   }
   for (int it = 0; it < 3; ++it) tangential_relaxation(mesh, reference);
 }

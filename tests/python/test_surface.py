@@ -192,3 +192,27 @@ def test_remesh_real_meshes_keep_topology():
             assert s["two_colourable"], name
         else:
             assert s["two_colourable"] or any("not 2-colourable" in n for n in r.notes), name
+
+
+def _torus_cut_along_seams(n=24, m=12, big=1.0, small=0.35):
+    """A torus whose (u, v) grid is not wrapped: the seam vertices are duplicated at the same
+    positions, as in a mesh split along its UV seams. Topologically a disk with coincident borders."""
+    u = np.linspace(0, 2 * np.pi, n + 1)
+    w = np.linspace(0, 2 * np.pi, m + 1)
+    uu, ww = np.meshgrid(u, w, indexing="ij")
+    v = np.stack([(big + small * np.cos(ww)) * np.cos(uu), (big + small * np.cos(ww)) * np.sin(uu),
+                  small * np.sin(ww)], axis=-1).reshape(-1, 3)
+    idx = np.arange((n + 1) * (m + 1)).reshape(n + 1, m + 1)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
+    return v, np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+
+
+@pytest.mark.parametrize("mode", ["off", "auto"])
+def test_coincident_boundaries_terminate(mode):
+    # Regression: the boundary arc midpoint could land on the coincident curve and splitting never
+    # shortened the edge (runaway memory). It must finish and keep the topology.
+    v, f = _torus_cut_along_seams()
+    r = surfsynth.remesh(v, f, 300, two_colourable=mode)
+    s = r.stats
+    assert s["boundary_loops_out"] == s["boundary_loops_in"] and s["genus_out"] == s["genus_in"]
+    assert 0.8 * 300 <= len(r.faces) <= 1.25 * 300

@@ -1,0 +1,34 @@
+"""SurfSynth: grow an isotropic texture on a mesh surface from one sample photo.
+
+Blender 4.2+ reads blender_manifest.toml (an extension, the native core in wheels/); Blender 3.4 -
+4.1 read bl_info (a legacy add-on, the native core vendored in native/). Either way the core is
+loaded from this add-on's own install only (core_loader.py)."""
+
+bl_info = {
+    "name": "SurfSynth",
+    "author": "surfsynth contributors",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "3D View > Sidebar > SurfSynth",
+    "description": "Grow an isotropic texture on a mesh surface from one sample photo",
+    "category": "Material",
+}
+
+import bpy
+
+from . import bridge, operators, panels, properties
+
+classes = (*properties.classes, *operators.classes, *panels.classes)
+
+
+def register():
+    for cls in classes:
+        bpy.utils.register_class(cls)
+    properties.register()
+
+
+def unregister():
+    operators.cancel_running()
+    properties.unregister()
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)

@@ -1,0 +1,80 @@
+"""The sidebar panel: 3D View > Sidebar (N) > SurfSynth."""
+import bpy
+
+from . import bridge, operators
+
+
+def _format_seconds(seconds):
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
+class SURFSYNTH_PT_main(bpy.types.Panel):
+    bl_label = "SurfSynth"
+    bl_idname = "SURFSYNTH_PT_main"
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "SurfSynth"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        settings = context.scene.surfsynth
+
+        layout.label(text="Sample")
+        layout.template_ID(settings, "sample_image", open="image.open")
+        if settings.sample_image is None:
+            layout.prop(settings, "sample_path", text="File")
+        layout.prop(settings, "max_size", text="Max Size")
+
+        column = layout.column(align=True)
+        column.prop(settings, "levels")
+        column.prop(settings, "scale")
+        column.prop(settings, "seed")
+        layout.prop(settings, "sampling")
+
+        layout.separator()
+        layout.prop(settings, "hide_original")
+        layout.prop(settings, "bake")
+        column = layout.column(align=True)
+        column.active = settings.bake
+        column.prop(settings, "bake_size")
+        column.prop(settings, "bake_margin")
+        column.prop(settings, "bake_directory")
+
+        layout.separator()
+        running = next(iter(operators._active_runs), None)
+        if running is not None:
+            box = layout.box()
+            box.label(text=f"Running {running.status}", icon='SORTTIME')
+            box.label(text="ESC cancels")
+            return
+        self.draw_estimate(context, layout.box(), settings)
+        row = layout.row()
+        row.scale_y = 1.4
+        row.operator(operators.SURFSYNTH_OT_synthesize.bl_idname, icon='TEXTURE')
+
+    @staticmethod
+    def draw_estimate(context, box, settings):
+        obj = bridge.target_object(context)
+        image = settings.sample_image
+        if obj is None or obj.type != 'MESH' or image is None:
+            box.label(text="Estimate: pick a mesh and a sample image", icon='INFO')
+            return
+        try:
+            forecast = bridge.estimate(obj, settings, image)
+        except (ValueError, TypeError) as exc:
+            box.label(text=str(exc), icon='ERROR')
+            return
+        column = box.column(align=True)
+        column.label(text=f"About {forecast['finest_faces']:,} faces", icon='MESH_DATA')
+        column.label(text=f"Base {forecast['base_faces']:,}, sample {forecast['sample_size']} px")
+        column.label(text=f"About {_format_seconds(forecast['seconds'])}, {forecast['megabytes']:,.0f} MB",
+                     icon='TIME')
+
+
+classes = (SURFSYNTH_PT_main,)

@@ -1,0 +1,65 @@
+"""The settings of a run, stored on the scene (``scene.surfsynth``). Defaults come from the core."""
+import bpy
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
+
+from . import bridge
+
+DEFAULTS = bridge.core_defaults()
+
+SAMPLING_DESCRIPTIONS = {
+    "penalized": ("Penalized", "The paper's sampling: candidates far from the current match are penalized"),
+    "greedy": ("Greedy", "Always the best-matching candidate, no penalty"),
+}
+
+
+def _sampling_items():
+    return [(mode, *SAMPLING_DESCRIPTIONS.get(mode, (mode.title(), mode))) for mode in DEFAULTS["sampling_modes"]]
+
+
+class SURFSYNTH_PG_settings(bpy.types.PropertyGroup):
+    sample_image: PointerProperty(
+        name="Sample", type=bpy.types.Image,
+        description="The sample photo whose texture is grown on the surface (sRGB; isotropic textures work best)")
+    sample_path: StringProperty(
+        name="Sample File", subtype='FILE_PATH',
+        description="Sample photo file, used when no sample image is picked")
+    levels: IntProperty(
+        name="Levels", default=DEFAULTS["levels"], min=1, max=DEFAULTS["max_levels"], soft_max=6,
+        description="Pyramid levels: each level has 4 times the faces of the one before")
+    scale: FloatProperty(
+        name="Scale", default=DEFAULTS["scale"], min=0.01, soft_min=0.5, soft_max=20.0,
+        description="How many copies of the sample span the object's bounding-box diagonal "
+                    "(larger = finer texture and more faces)")
+    seed: IntProperty(name="Seed", default=DEFAULTS["seed"], min=0, description="Same seed, same texture")
+    sampling: EnumProperty(name="Sampling", items=_sampling_items(), default=DEFAULTS["sampling"],
+                           description="How a face picks its match among the sample's candidates")
+    max_size: IntProperty(
+        name="Sample Size", default=DEFAULTS["max_size"], min=0, soft_max=1024, subtype='PIXEL',
+        description="The sample is downsized to at most this many pixels per side (0 = keep its size); "
+                    "the time grows with its square")
+    hide_original: BoolProperty(
+        name="Hide Original", default=True,
+        description="Hide the original object in the viewport after a run, so the result (which lies on "
+                    "the same surface) is seen alone; Alt+H shows it again")
+    bake: BoolProperty(
+        name="Bake", default=False,
+        description="Also bake the texture into an image on this object's UV map (Smart UV Project adds one "
+                    "if it has none) and show it in a new material slot")
+    bake_size: IntProperty(name="Resolution", default=DEFAULTS["bake_size"], min=16, max=16384,
+                           soft_max=8192, subtype='PIXEL', description="Width and height of the baked image")
+    bake_margin: IntProperty(name="Margin", default=DEFAULTS["bake_margin"], min=0, max=256, subtype='PIXEL',
+                             description="Texels filled beyond the UV islands so that their borders show no seams")
+    bake_directory: StringProperty(
+        name="Folder", default="//textures/", subtype='DIR_PATH',
+        description="Where the baked PNG is saved (relative to the .blend file; packed when the file is unsaved)")
+
+
+classes = (SURFSYNTH_PG_settings,)
+
+
+def register():
+    bpy.types.Scene.surfsynth = PointerProperty(type=SURFSYNTH_PG_settings)
+
+
+def unregister():
+    del bpy.types.Scene.surfsynth

@@ -1,0 +1,98 @@
+"""The add-on installs, enables strictly, registers its parts, and unregisters without leftovers."""
+import inspect
+import os
+import subprocess
+import sys
+
+import bpy
+import pytest
+
+from conftest import ADDON_ZIP, KIND, MODULE, ROOT, disable_addon, enable_addon
+
+PARTS = ("SURFSYNTH_PT_main", "SURFSYNTH_OT_synthesize")  # property groups are not in bpy.types
+
+
+def test_parts_are_registered(addon):
+    assert sorted(cls.__name__ for cls in addon.classes) == sorted(["SURFSYNTH_PG_settings", *PARTS])
+    for cls in addon.classes:
+        assert cls.is_registered, cls.__name__
+    for name in PARTS:
+        assert hasattr(bpy.types, name), name
+    assert hasattr(bpy.types.Scene, "surfsynth")
+    assert bpy.types.SURFSYNTH_PT_main.bl_category == "SurfSynth"
+    assert bpy.types.SURFSYNTH_PT_main.bl_space_type == 'VIEW_3D'
+    assert bpy.ops.surfsynth.synthesize.idname() == "SURFSYNTH_OT_synthesize"
+
+
+def test_core_is_loaded_from_the_addon_itself(addon):
+    core = addon.bridge.core
+    installed = os.path.realpath(os.path.dirname(os.path.dirname(addon.__file__)))
+    if KIND == "extension":  # the wheel's site-packages sits next to the extension repositories
+        installed = os.path.dirname(installed)
+    location = os.path.realpath(core._core.__file__)
+    assert location.startswith(installed + os.sep), location
+    assert not location.startswith(os.path.join(ROOT, "build"))
+    assert core.__name__ == MODULE + ".native"
+    with open(os.path.join(ROOT, "CMakeLists.txt")) as f:
+        assert f"project(surfsynth VERSION {core.__version__} " in f.read()
+
+
+def test_settings_defaults_come_from_the_core(addon, scene):
+    core = addon.bridge.core
+    defaults = inspect.signature(core.synthesize).parameters
+    settings = scene.surfsynth
+    assert settings.levels == defaults["levels"].default
+    assert settings.seed == defaults["seed"].default
+    assert settings.sampling == defaults["sampling"].default
+    assert settings.max_size == defaults["max_size"].default
+    assert abs(settings.scale - core.synthesis.DEFAULT_SCALE) < 1e-6
+    bake = inspect.signature(core.bake).parameters
+    assert settings.bake_size == bake["size"].default and settings.bake_margin == bake["margin"].default
+
+
+def test_unregister_leaves_nothing(addon):
+    classes = addon.classes
+    disable_addon()
+    try:
+        assert not any(cls.is_registered for cls in classes)
+        for name in PARTS:
+            assert not hasattr(bpy.types, name), name
+        assert not hasattr(bpy.types.Scene, "surfsynth")
+        assert "surfsynth" not in dir(bpy.ops)
+    finally:
+        module = enable_addon()
+    assert module is sys.modules[MODULE]
+    assert hasattr(bpy.types, "SURFSYNTH_OT_synthesize")
+
+
+@pytest.mark.skipif(KIND != "extension", reason="the extension zip is tested in Blender 4.2+")
+def test_extension_zip_passes_blenders_validation(addon):
+    import addon_utils
+
+    tool = next((os.path.join(p, "bl_pkg", "cli", "blender_ext.py") for p in addon_utils.paths()
+                 if os.path.isfile(os.path.join(p, "bl_pkg", "cli", "blender_ext.py"))), None)
+    if tool is None:
+        pytest.skip("this Blender has no extension command-line tool")
+    done = subprocess.run([sys.executable, tool, "validate", ADDON_ZIP], capture_output=True, text=True)
+    assert done.returncode == 0 and "Success" in done.stdout, done.stdout + done.stderr
+
+
+@pytest.mark.skipif(KIND != "legacy", reason="the legacy zip layout")
+def test_an_addon_without_its_core_fails_to_enable(addon, tmp_path):
+    """Strictness both ways: without its vendored core the add-on does not enable (and it never
+    falls back to a core found elsewhere, such as the one already loaded)."""
+    import zipfile
+
+    import addon_utils
+
+    broken = str(tmp_path / "surfsynth_without_core.zip")
+    with zipfile.ZipFile(ADDON_ZIP) as source, zipfile.ZipFile(broken, "w") as target:
+        for item in source.infolist():
+            if not item.filename.startswith("surfsynth/native/"):
+                target.writestr(item.filename.replace("surfsynth/", "surfsynth_without_core/", 1),
+                                source.read(item))
+    assert 'FINISHED' in bpy.ops.preferences.addon_install(filepath=broken, overwrite=True)
+    errors = []
+    assert addon_utils.enable("surfsynth_without_core", default_set=False, handle_error=errors.append) is None
+    assert errors and "native core is not installed" in str(errors[0])
+    assert "surfsynth_without_core.native" not in sys.modules
