@@ -4,6 +4,7 @@
     PYTHONPATH=build/python /usr/bin/python3 scripts/evaluate.py --sample S.png --plane --out DIR
         [--levels 4] [--max-size 64] [--plane-size N] [--seed 0]
         [--penalty "2.0:all" --penalty "1.25:all" --penalty "2.0:0,1" ...]
+        (default: the library's default base and the paper's 2, both on every level)
     ... --mesh MESH.obj [--scale 3]   (a surface; the picture then shows the sample and the numbers)
 
 Writes DIR/metrics.json and DIR/compare.png (the sample beside each plane result).
@@ -70,7 +71,7 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
 
     runs = [("greedy", 2.0, None)]
-    for text in args.penalty or ["2.0:all"]:
+    for text in args.penalty or [f"{surfsynth.synthesis.DEFAULT_PENALTY_BASE:g}:all", "2.0:all"]:
         base, lv = parse_penalty(text, args.levels)
         runs.append(("penalized", base, lv))
 

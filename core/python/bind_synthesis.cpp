@@ -19,6 +19,8 @@ ProgressCallback python_progress(py::object callback) {
 }
 
 void bind_synthesis(py::module_& m) {
+  // Defaults live in the C++ options struct; Python and the add-on read them from here.
+  m.attr("DEFAULT_PENALTY_BASE") = SynthesisOptions{}.penalty_base;
   m.def("lattice_hierarchy", [](int32_t size, int levels) {
     if (size < 1 || levels < 1 || levels > 10) throw InputError("lattice_hierarchy needs size >= 1 and levels 1..10");
     return std::make_shared<Hierarchy>(build_lattice_hierarchy(size, levels));

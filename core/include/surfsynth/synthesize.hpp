@@ -33,7 +33,9 @@ SearchMode parse_search_mode(const std::string& name);
 struct SynthesisOptions {
   uint64_t seed = 0;                              // drives the initial values and the visiting orders
   SamplingMode sampling = SamplingMode::Penalized;
-  double penalty_base = 2.0;                      // the paper's 2: distance scaled by base^(c - cmin)
+  double penalty_base = 1.12;                     // distance scaled by base^(c - cmin); the paper's 2
+                                                  // restores the histogram more strictly but turns
+                                                  // veins to pepper noise (issue 4 closing note)
   std::vector<double> penalty_bases;              // per level, overriding penalty_base where given
   std::vector<int> penalty_levels;                // levels the penalty applies to; empty = every level
   int threads = 0;                                // 0 = all cores; results never depend on it

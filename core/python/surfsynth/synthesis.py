@@ -16,6 +16,7 @@ from .hierarchy import HierarchyView
 Cancelled = _core.Cancelled
 Cancelled.__doc__ = "Raised when the progress callback returned False; nothing half-made is returned."
 
+DEFAULT_PENALTY_BASE = _core.DEFAULT_PENALTY_BASE  # chosen by measurement, see the issue 4 note
 SAMPLING_MODES = ("penalized", "greedy")
 SEARCH_MODES = ("fast", "exhaustive")
 UPSAMPLE_CHOICES = ("auto", "paper", "centre")
@@ -103,7 +104,7 @@ def _report(progress, stage, done, total):
         raise Cancelled("surfsynth: cancelled by the progress callback")
 
 
-def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", penalty_base=2.0,
+def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", penalty_base=DEFAULT_PENALTY_BASE,
                             penalty_levels=None, upsample="auto", threads=None, progress=None,
                             max_size=DEFAULT_MAX_SIZE, search="fast", _debug_identity=False, _stats=None):
     """Synthesizes on an existing hierarchy (a HierarchyView: a surface, or a flat lattice for a
@@ -190,7 +191,7 @@ def base_faces_for_scale(vertices, faces, scale, sample_size, levels):
 
 
 def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, seed=0, sampling="penalized",
-               penalty_base=2.0, penalty_levels=None, upsample="auto", threads=None, progress=None,
+               penalty_base=DEFAULT_PENALTY_BASE, penalty_levels=None, upsample="auto", threads=None, progress=None,
                max_size=DEFAULT_MAX_SIZE, two_colourable="auto", search="fast"):
     """Synthesizes the texture of a sample image on a triangle mesh.
 
@@ -201,7 +202,8 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
         of the sample span the object's bounding-box diagonal (default 3).
     seed: same seed, same texture. sampling: "penalized" (the paper) or "greedy" (no penalty).
     penalty_base / penalty_levels: distance scaled by penalty_base^(c - cmin) on the listed levels
-        (None = all). upsample: "auto" (paper where the base is 2-colourable, else centre),
+        (None = all); penalty_base may also be one value per level. The default 1.12 keeps the
+        sample's histogram (W1 about half of greedy's) without the pepper noise of the paper's 2. upsample: "auto" (paper where the base is 2-colourable, else centre),
         "paper" or "centre". threads: None = all cores (results never depend on it).
     progress: progress(stage, done, total) called on this thread; returning False cancels the run
         (raises surfsynth.Cancelled, nothing is returned).
