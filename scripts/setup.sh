@@ -3,7 +3,7 @@
 # Idempotent and non-interactive; needs root (or sudo) only when something must be installed.
 set -euo pipefail
 PACKAGES=(build-essential cmake ninja-build libopenmesh-dev libeigen3-dev libtbb-dev pybind11-dev
-          libgtest-dev googletest python3-numpy python3-pytest python3-pil python3-dev)
+          libgtest-dev googletest python3-numpy python3-pytest python3-pil python3-dev python3-venv)
 PACKAGES+=(${SURFSYNTH_EXTRA_PACKAGES:-})
 missing=()
 for p in "${PACKAGES[@]}"; do
