@@ -98,9 +98,14 @@ BakeResult bake(const std::vector<Vec3>& source_positions, const std::vector<Tri
     for (int32_t row0 = 0; row0 < n; row0 += chunk) {
       const int32_t row1 = std::min(n, row0 + chunk);
       tbb::parallel_for(row0, row1, [&](int32_t y) {
+        // Neighbouring texels have neighbouring closest faces: the previous answer in the row bounds
+        // the search from the start (rows are independent, so threads do not change the result).
+        int32_t hint = kNone;
         for (int32_t x = 0; x < n; ++x) {
           const size_t t = size_t(y) * n + x;
-          if (out.filled[t]) out.image[t] = source_colours[tree.closest(point[t]).primitive];
+          if (!out.filled[t]) continue;
+          hint = tree.closest(point[t], hint).primitive;
+          out.image[t] = source_colours[hint];
         }
       });
       progress.report("bake: closest points", row1, n);

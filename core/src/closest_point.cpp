@@ -101,17 +101,23 @@ int32_t ClosestPointTree::build_node(int32_t begin, int32_t end) {
   return id;
 }
 
-ClosestHit ClosestPointTree::closest(const Vec3& q) const {
+ClosestHit ClosestPointTree::closest(const Vec3& q, int32_t hint) const {
   SURFSYNTH_CHECK(!tris_.empty(), "closest point query on an empty tree");
   ClosestHit best;
   best.distance2 = std::numeric_limits<double>::infinity();
+  if (hint >= 0 && size_t(hint) < tris_.size()) {
+    const auto& t = tris_[hint];
+    const Vec3 p = closest_point_on_triangle(q, t[0], t[1], t[2]);
+    const Vec3 d = sub(p, q);
+    best = {p, dot(d, d), hint};
+  }
   int32_t stack[128];
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
     const int32_t id = stack[--top];
     const Node& n = nodes_[id];
-    if (box_distance2(q, n.lo, n.hi) >= best.distance2) continue;
+    if (box_distance2(q, n.lo, n.hi) > best.distance2) continue;
     if (n.count > 0) {
       for (int32_t i = n.first; i < n.first + n.count; ++i) {
         const auto& t = tris_[order_[i]];

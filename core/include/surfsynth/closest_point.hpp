@@ -25,8 +25,9 @@ class ClosestPointTree {
                                         const std::vector<std::array<int32_t, 2>>& segments);
 
   bool empty() const { return tris_.empty(); }
-  // The closest point to q. Must not be called on an empty tree.
-  ClosestHit closest(const Vec3& q) const;
+  // The closest point to q. Must not be called on an empty tree. A valid `hint` (a primitive likely
+  // to be close, e.g. the previous query's answer) starts the search with a tight bound.
+  ClosestHit closest(const Vec3& q, int32_t hint = kNone) const;
 
  private:
   struct Node {
