@@ -25,7 +25,7 @@ sys.path.insert(0, os.environ.get("SURFSYNTH_PYTHONPATH", str(HERE.parent / "bui
 sys.path.insert(0, str(HERE))
 import surfsynth  # noqa: E402
 from surfsynth import _core  # noqa: E402
-from meshio_lite import icosphere  # noqa: E402
+from surface_fixtures import sphere  # noqa: E402
 
 DEFAULT_SAMPLE = HERE.parent.parent / "shared" / "data" / "textures" / "granite.png"
 
@@ -60,7 +60,7 @@ def main(argv=None):
 
     image, sample_name = load_sample(args.sample, args.sample_size)
     base_faces = (16384 if args.large else 4096) * 4 ** (4 - args.levels)
-    vertices, faces = icosphere(4)
+    vertices, faces = sphere(5)  # 8,192 faces: remeshed to the base anyway
     out = {"case": "large" if args.large else "standard", "sample": sample_name, "sample_size": args.sample_size,
            "levels": args.levels, "base_faces": base_faces, "threads": args.threads or "all"}
 

@@ -51,30 +51,3 @@ def read_mesh(path):
         return read_off(path)
     raise ValueError(f"{path}: only .obj and .off meshes are read here")
 
-
-def icosphere(subdivisions=3, radius=1.0):
-    """A unit icosphere: an icosahedron split 1-to-4 `subdivisions` times, vertices on the sphere."""
-    t = (1 + 5 ** 0.5) / 2
-    verts = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t), (0, 1, -t),
-             (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
-    faces = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4), (11, 10, 2),
-             (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8), (3, 8, 9), (4, 9, 5), (2, 4, 11),
-             (6, 2, 10), (8, 6, 7), (9, 8, 1)]
-    verts = [np.asarray(v, np.float64) / np.linalg.norm(v) for v in verts]
-    for _ in range(subdivisions):
-        mid = {}
-
-        def middle(a, b):
-            key = (min(a, b), max(a, b))
-            if key not in mid:
-                p = verts[a] + verts[b]
-                verts.append(p / np.linalg.norm(p))
-                mid[key] = len(verts) - 1
-            return mid[key]
-
-        new = []
-        for a, b, c in faces:
-            ab, bc, ca = middle(a, b), middle(b, c), middle(c, a)
-            new += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
-        faces = new
-    return np.asarray(verts) * radius, np.asarray(faces, np.int64)

@@ -1,11 +1,15 @@
 """The surface side through the binding: surfsynth.surface.remesh and surface_hierarchy (issue 3)."""
 import os
+import sys
 
 import numpy as np
 import pytest
 
 import surfsynth
 from surfsynth.surface import remesh, surface_hierarchy
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "scripts"))
+from surface_fixtures import sphere as sphere_fixture  # noqa: E402
 
 DATA = os.path.join(os.environ.get("SURFSYNTH_SHARED_DATA", os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "data")), "meshes")
 STAT_KEYS = {"genus_in", "genus_out", "boundary_loops_in", "boundary_loops_out", "components_in", "components_out",
@@ -14,25 +18,8 @@ STAT_KEYS = {"genus_in", "genus_out", "boundary_loops_in", "boundary_loops_out",
 
 
 def octasphere(n):
-    """Octahedron refined n times by midpoint splits, on the unit sphere."""
-    v = [np.array(p, float) for p in [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]]
-    f = [(0, 2, 4), (2, 1, 4), (1, 3, 4), (3, 0, 4), (2, 0, 5), (1, 2, 5), (3, 1, 5), (0, 3, 5)]
-    for _ in range(n):
-        mids, out = {}, []
-
-        def mid(a, b):
-            key = (min(a, b), max(a, b))
-            if key not in mids:
-                p = v[a] + v[b]
-                v.append(p / np.linalg.norm(p))
-                mids[key] = len(v) - 1
-            return mids[key]
-
-        for a, b, c in f:
-            x, y, z = mid(a, b), mid(b, c), mid(c, a)
-            out += [(x, y, z), (a, x, z), (b, y, x), (c, z, y)]
-        f = out
-    return np.array(v), np.array(f, dtype=np.int64)
+    """Octahedron refined n times by midpoint splits, on the unit sphere (scripts/surface_fixtures.py)."""
+    return sphere_fixture(n)
 
 
 def cylinder(n, m):

@@ -151,13 +151,13 @@ def test_estimate_and_refusal_before_any_work():
 
 
 def _sphere(n=3):
-    import sys
     import pathlib
+    import sys
 
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
-    from meshio_lite import icosphere
+    from surface_fixtures import sphere
 
-    return icosphere(n)
+    return sphere(n)
 
 
 def _disk(n=12):
