@@ -19,6 +19,16 @@ status=0
 echo "== C++ tests (ctest)"
 ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" || status=1
 
+if [ "${SURFSYNTH_SANITIZE_TESTS:-1}" != 0 ]; then
+  # The C++ suite again in an AddressSanitizer + UndefinedBehaviorSanitizer build (leaks checked too).
+  echo "== C++ tests with ASan + UBSan"
+  cmake -S "$ROOT" -B "$BUILD-asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSURFSYNTH_SANITIZE=ON \
+    -DSURFSYNTH_BUILD_PYTHON=OFF -DSURFSYNTH_BUILD_TESTS=ON >/dev/null
+  cmake --build "$BUILD-asan" -j "$JOBS" --target surfsynth_tests
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 \
+    "$BUILD-asan/tests/surfsynth_tests" --gtest_brief=1 || status=1
+fi
+
 echo "== Python tests (pytest)"
 set +e
 SURFSYNTH_PYTHONPATH="$BUILD/python" /usr/bin/python3 -m pytest -q -p no:cacheprovider "$ROOT/tests/python"
