@@ -15,7 +15,8 @@ endif()
 
 add_compile_options(-Wall -Wextra)
 if(SURFSYNTH_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+                      -Wno-maybe-uninitialized)  # GCC's false positives in OpenMesh headers under ASan
   add_link_options(-fsanitize=address,undefined)
 endif()
 
