@@ -81,7 +81,7 @@ void bind_hierarchy(py::module_& m) {
         for (size_t i = 0; i < e.size(); ++i) out.mutable_at(i) = e[i] != 0;
         return out;
       })
-      .def("sigma", [](const Hierarchy& h, int k) { return build_kernel(level_at(h, k)).sigma; })
+      .def("sigma", [](const Hierarchy& h, int k) { return max_adjacent_centroid_distance(level_at(h, k)); })
       .def("check", &check_hierarchy, "List of violated invariants (empty when the hierarchy is sound).");
 
   py::class_<PyramidHandle, std::shared_ptr<PyramidHandle>>(m, "Pyramid")

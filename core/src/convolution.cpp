@@ -91,16 +91,9 @@ Kernel build_kernel(const Level& level, double support_sigmas) {
 }
 
 Rgb convolve_face(const Kernel& kernel, const FaceColours& values, int32_t face) {
-  double acc[3] = {0, 0, 0}, total = 0;
-  for (int64_t e = kernel.offsets[face]; e < kernel.offsets[face + 1]; ++e) {
-    const double w = kernel.weights[e];
-    const Rgb& v = values[kernel.indices[e]];
-    acc[0] += w * v[0];
-    acc[1] += w * v[1];
-    acc[2] += w * v[2];
-    total += w;
-  }
-  return {float(acc[0] / total), float(acc[1] / total), float(acc[2] / total)};
+  Rgb out{0, 0, 0};
+  weighted_mean(kernel, face, [](int32_t) { return true; }, [&](int32_t j) -> const Rgb& { return values[j]; }, out);
+  return out;
 }
 
 FaceColours convolve(const Kernel& kernel, const FaceColours& values) {

@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <unordered_map>
 
@@ -130,13 +131,15 @@ int32_t minimum_sample_size(int levels) {
     throw InputError("levels must be between 1 and " + std::to_string(kMaxLevels) + ", got " +
                      std::to_string(levels));
   // Eligibility only depends on the number of level-0 rows r; levels 0 and 1 are the hardest.
-  static int32_t cached[kMaxLevels + 1] = {};
-  if (cached[levels] == 0) {
-    int32_t r = 1;
+  // Computed once per level count; atomic because callers release the GIL and may run concurrently.
+  static std::atomic<int32_t> cached[kMaxLevels + 1] = {};
+  int32_t r = cached[levels].load();
+  if (r == 0) {
+    r = 1;
     while (!every_level_has_candidates(build_lattice_hierarchy(levels == 1 ? r : 2 * r, levels == 1 ? 1 : 2))) ++r;
-    cached[levels] = r;
+    cached[levels].store(r);
   }
-  return cached[levels] << (levels - 1);
+  return r << (levels - 1);
 }
 
 int32_t prepared_sample_size(int64_t height, int64_t width, const SampleOptions& options) {

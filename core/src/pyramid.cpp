@@ -73,21 +73,9 @@ FaceColours project(const PyramidOperators& ops, int k, const FaceColours& coars
   tbb::parallel_for(int32_t(0), level.face_count(), [&](int32_t j) { s[j] = inherits(h, k, j, mode); });
   FaceColours out(level.faces.size());
   tbb::parallel_for(int32_t(0), level.face_count(), [&](int32_t i) {
-    double acc[3] = {0, 0, 0}, total = 0;
-    for (int64_t e = kernel.offsets[i]; e < kernel.offsets[i + 1]; ++e) {
-      const int32_t j = kernel.indices[e];
-      if (!s[j]) continue;
-      const double w = kernel.weights[e];
-      const Rgb& v = coarse[level.parents[j]];
-      acc[0] += w * v[0];
-      acc[1] += w * v[1];
-      acc[2] += w * v[2];
-      total += w;
-    }
     // Every support holds an inheriting face (an edge neighbour or i itself); keep a safe fallback.
-    if (total > 0)
-      out[i] = {float(acc[0] / total), float(acc[1] / total), float(acc[2] / total)};
-    else
+    if (!weighted_mean(kernel, i, [&](int32_t j) { return s[j] != 0; },
+                       [&](int32_t j) -> const Rgb& { return coarse[level.parents[j]]; }, out[i]))
       out[i] = coarse[level.parents[i]];
   });
   return out;

@@ -17,12 +17,11 @@ namespace surfsynth {
 namespace {
 
 constexpr int32_t kLeafSize = 32;
-constexpr int kBoxDims = 8;  // coordinates bounded by each leaf's box
 constexpr int32_t kCovarianceSample = 8192;  // any orthonormal basis gives valid bounds: a sample will do
 
 struct ProjectedQuery {
   std::array<std::array<float, kFineDims>, 3> y;  // per rotation
-  std::array<float, 3> residual_coarse, residual_box, residual_fine;
+  std::array<float, 3> residual_coarse, residual_fine;
   double norm2 = 0;  // largest |q - mean|^2 over the rotations
 };
 
@@ -37,7 +36,7 @@ ProjectedQuery project_query(const SearchIndex& index, const Query& q) {
       d[i] = double(x[i]) - index.mean[i];
       n2 += d[i] * d[i];
     }
-    double head = 0, box = 0, all = 0;
+    double head = 0, all = 0;
     for (int k = 0; k < kFineDims; ++k) {
       const double* b = index.basis.data() + size_t(k) * index.stride;
       double acc[4] = {0, 0, 0, 0};  // independent lanes: vectorised, and the same sum every time
@@ -47,10 +46,8 @@ ProjectedQuery project_query(const SearchIndex& index, const Query& q) {
       p.y[rho][k] = float(y);
       all += y * y;
       if (k < kCoarseDims) head += y * y;
-      if (k < kBoxDims) box += y * y;
     }
     p.residual_coarse[rho] = float(std::sqrt(std::max(0.0, n2 - head)));
-    p.residual_box[rho] = float(std::sqrt(std::max(0.0, n2 - box)));
     p.residual_fine[rho] = float(std::sqrt(std::max(0.0, n2 - all)));
     p.norm2 = std::max(p.norm2, n2);
   }
@@ -62,7 +59,7 @@ ProjectedQuery project_query(const SearchIndex& index, const Query& q) {
 __attribute__((target_clones("avx2", "default"))) void leaf_bounds(const SearchIndex& index,
                                                                     const ProjectedQuery& p, float slack,
                                                                     float* __restrict out) {
-  constexpr int K = kBoxDims + 1;
+  constexpr int K = kCoarseDims + 1;
   const int32_t n = int32_t(index.leaves.size());
   const float* __restrict lo = index.leaf_lo.data();
   const float* __restrict hi = index.leaf_hi.data();
@@ -70,8 +67,8 @@ __attribute__((target_clones("avx2", "default"))) void leaf_bounds(const SearchI
   for (int32_t i = 0; i < n; ++i) out[i] = std::numeric_limits<float>::infinity();
   for (int rho = 0; rho < 3; ++rho) {
     float x[K];
-    for (int k = 0; k < kBoxDims; ++k) x[k] = p.y[rho][k];
-    x[kBoxDims] = p.residual_box[rho];
+    for (int k = 0; k < kCoarseDims; ++k) x[k] = p.y[rho][k];
+    x[kCoarseDims] = p.residual_coarse[rho];
     for (int32_t l = 0; l < n; ++l) {
       float s = 0;
 #pragma GCC unroll 33
@@ -152,12 +149,7 @@ void split(SearchIndex& index, const std::vector<std::array<float, kCoarseDims>>
       hi[k] = std::max(hi[k], y[index.order[s]][k]);
     }
   if (end - begin <= kLeafSize) {
-    SearchLeaf leaf;
-    leaf.begin = begin;
-    leaf.end = end;
-    leaf.lo = lo;
-    leaf.hi = hi;
-    index.leaves.push_back(leaf);
+    index.leaves.push_back({begin, end});
     return;
   }
   int axis = 0;
@@ -201,7 +193,7 @@ SearchIndex build_search_index(const CandidateSet& candidates) {
 
   // Projections of every candidate, in candidate order.
   std::vector<std::array<float, kFineDims>> y(M);
-  std::vector<float> rc(M), rb(M), rf(M);
+  std::vector<float> rc(M), rf(M);
   std::vector<double> norms(M);
   tbb::parallel_for(tbb::blocked_range<int32_t>(0, M, 256), [&](const tbb::blocked_range<int32_t>& r) {
     std::vector<double> d(D);
@@ -211,7 +203,7 @@ SearchIndex build_search_index(const CandidateSet& candidates) {
         d[i] = row(m)[i] - index.mean[i];
         n2 += d[i] * d[i];
       }
-      double head = 0, box = 0, all = 0;
+      double head = 0, all = 0;
       for (int k = 0; k < kFineDims; ++k) {
         const double* b = index.basis.data() + size_t(k) * D;
         double v = 0;
@@ -219,10 +211,8 @@ SearchIndex build_search_index(const CandidateSet& candidates) {
         y[m][k] = float(v);
         all += v * v;
         if (k < kCoarseDims) head += v * v;
-        if (k < kBoxDims) box += v * v;
       }
       rc[m] = float(std::sqrt(std::max(0.0, n2 - head)));
-      rb[m] = float(std::sqrt(std::max(0.0, n2 - box)));
       rf[m] = float(std::sqrt(std::max(0.0, n2 - all)));
       norms[m] = n2;
     }
@@ -242,9 +232,7 @@ SearchIndex build_search_index(const CandidateSet& candidates) {
   index.residual_fine.resize(M);
   index.fine.resize(size_t(M) * kFineDims);
   for (size_t l = 0; l < index.leaves.size(); ++l) {
-    SearchLeaf& leaf = index.leaves[l];
-    leaf.residual_lo = std::numeric_limits<float>::infinity();
-    leaf.residual_hi = -leaf.residual_lo;
+    const SearchLeaf& leaf = index.leaves[l];
     for (int32_t s = leaf.begin; s < leaf.end; ++s) {
       const int32_t m = index.order[s];
       index.position[m] = s;
@@ -253,19 +241,17 @@ SearchIndex build_search_index(const CandidateSet& candidates) {
       std::copy(y[m].begin(), y[m].end(), index.fine.begin() + size_t(s) * kFineDims);
       index.residual_coarse[s] = rc[m];
       index.residual_fine[s] = rf[m];
-      leaf.residual_lo = std::min(leaf.residual_lo, rc[m]);
-      leaf.residual_hi = std::max(leaf.residual_hi, rc[m]);
     }
   }
   const size_t nl = index.leaves.size();
-  index.leaf_lo.assign((kBoxDims + 1) * nl, std::numeric_limits<float>::infinity());
-  index.leaf_hi.assign((kBoxDims + 1) * nl, -std::numeric_limits<float>::infinity());
+  index.leaf_lo.assign((kCoarseDims + 1) * nl, std::numeric_limits<float>::infinity());
+  index.leaf_hi.assign((kCoarseDims + 1) * nl, -std::numeric_limits<float>::infinity());
   for (size_t l = 0; l < nl; ++l) {
     const SearchLeaf& leaf = index.leaves[l];
     for (int32_t s = leaf.begin; s < leaf.end; ++s) {
       const int32_t m = index.order[s];
-      for (int k = 0; k <= kBoxDims; ++k) {
-        const float v = k < kBoxDims ? y[m][k] : rb[m];
+      for (int k = 0; k <= kCoarseDims; ++k) {
+        const float v = k < kCoarseDims ? y[m][k] : rc[m];
         index.leaf_lo[k * nl + l] = std::min(index.leaf_lo[k * nl + l], v);
         index.leaf_hi[k * nl + l] = std::max(index.leaf_hi[k * nl + l], v);
       }

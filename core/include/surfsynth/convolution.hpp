@@ -26,6 +26,27 @@ double max_adjacent_centroid_distance(const Level& level);
 // Builds the kernel of a level; support_sigmas = 3 is the paper's cut-off.
 Kernel build_kernel(const Level& level, double support_sigmas = 3.0);
 
+// The normalised weighted sum over face's support of value_of(j), for the j that take(j) accepts:
+// eq. 6 when every face is taken, eq. 7-8 when only the faces that inherited a value are (project).
+// Returns false, leaving out alone, when no face of the support was taken.
+template <class Take, class ValueOf>
+bool weighted_mean(const Kernel& kernel, int32_t face, Take take, ValueOf value_of, Rgb& out) {
+  double acc[3] = {0, 0, 0}, total = 0;
+  for (int64_t e = kernel.offsets[face]; e < kernel.offsets[face + 1]; ++e) {
+    const int32_t j = kernel.indices[e];
+    if (!take(j)) continue;
+    const double w = kernel.weights[e];
+    const Rgb& v = value_of(j);
+    acc[0] += w * v[0];
+    acc[1] += w * v[1];
+    acc[2] += w * v[2];
+    total += w;
+  }
+  if (!(total > 0)) return false;
+  out = {float(acc[0] / total), float(acc[1] / total), float(acc[2] / total)};
+  return true;
+}
+
 // v'_i = sum_j W_ij v_j / sum_j W_ij (eq. 6) for one face.
 Rgb convolve_face(const Kernel& kernel, const FaceColours& values, int32_t face);
 

@@ -20,9 +20,7 @@ inline constexpr int kCoarseDims = 8;
 inline constexpr int kFineDims = 32;
 
 struct SearchLeaf {
-  int32_t begin = 0, end = 0;                  // positions in the leaf order
-  std::array<float, kCoarseDims> lo{}, hi{};   // bounding box of the 8 coordinates
-  float residual_lo = 0, residual_hi = 0;      // range of the coarse residual norms
+  int32_t begin = 0, end = 0;  // positions in the leaf order
 };
 
 struct SearchIndex {
@@ -33,8 +31,8 @@ struct SearchIndex {
   std::vector<int32_t> position;               // candidate -> leaf position
   std::vector<int32_t> leaf_of;                // leaf position -> leaf
   std::vector<SearchLeaf> leaves;
-  // The leaves' boxes over the first 16 coordinates by coordinate, leaf_lo[k * #leaves + l] (k = 16:
-  // the range of the norm outside them), so that all leaves are bounded in SIMD lanes.
+  // The leaves' boxes over the first 8 coordinates by coordinate, leaf_lo[k * #leaves + l] (k = 8:
+  // the range of the coarse residual norm), so that all leaves are bounded in SIMD lanes.
   std::vector<float> leaf_lo, leaf_hi;
   std::array<std::vector<float>, kCoarseDims> coarse;  // coarse[k][position]
   std::vector<float> residual_coarse;          // per position: norm outside the first 8 directions

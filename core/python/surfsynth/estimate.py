@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 import os
 
-from . import _core
 
 BASE_MB = 150.0
 BYTES_PER_FINEST_FACE = 2900.0
@@ -30,9 +29,8 @@ def available_memory_mb():
     return None
 
 
-def candidate_count(sample_size, levels):
+def candidate_count(sample_size):
     """Eligible analysis faces of the finest level over both grids (about 2 * 0.9 * sqrt(3) m^2)."""
-    del levels
     return int(2 * 0.9 * math.sqrt(3.0) * sample_size**2)
 
 
@@ -41,8 +39,8 @@ def estimate(base_faces, levels=4, sample_size=128, threads=None):
     sample_size px."""
     finest = int(base_faces) * 4 ** (int(levels) - 1)
     cores = threads or os.cpu_count() or 1
-    memory = BASE_MB + finest * BYTES_PER_FINEST_FACE / 2**20 + candidate_count(sample_size, levels) * 1200 / 2**20
-    per_face = SECONDS_PER_FACE_AT_48K * candidate_count(sample_size, levels) / 48000.0
+    memory = BASE_MB + finest * BYTES_PER_FINEST_FACE / 2**20 + candidate_count(sample_size) * 1200 / 2**20
+    per_face = SECONDS_PER_FACE_AT_48K * candidate_count(sample_size) / 48000.0
     speed = 1 + PARALLEL_EFFICIENCY * (cores - 1)
     seconds = finest * 4 / 3 * per_face / speed
     return {"finest_faces": finest, "memory_mb": round(memory, 1), "seconds": round(seconds, 1),
@@ -59,6 +57,3 @@ def check_fits(base_faces, levels, sample_size, threads=None):
             f"the {available:,.0f} MB available: lower the scale, the levels or base_faces")
     return e
 
-
-def minimum_sample_size(levels):
-    return _core.minimum_sample_size(levels)
