@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 import os
 
+from ._validate import check_int, check_levels
+
 
 BASE_MB = 150.0
 BYTES_PER_FINEST_FACE = 2900.0
@@ -37,7 +39,11 @@ def candidate_count(sample_size):
 def estimate(base_faces, levels=4, sample_size=128, threads=None):
     """Returns finest_faces, memory_mb and seconds for base_faces faces of G0 and a sample of
     sample_size px."""
-    finest = int(base_faces) * 4 ** (int(levels) - 1)
+    base_faces = check_int("base_faces", base_faces, 1)
+    levels = check_levels(levels)
+    sample_size = check_int("sample_size", sample_size, 1)
+    threads = None if threads is None else check_int("threads", threads, 1, 1024)
+    finest = base_faces * 4 ** (levels - 1)
     cores = threads or os.cpu_count() or 1
     memory = BASE_MB + finest * BYTES_PER_FINEST_FACE / 2**20 + candidate_count(sample_size) * 1200 / 2**20
     per_face = SECONDS_PER_FACE_AT_48K * candidate_count(sample_size) / 48000.0

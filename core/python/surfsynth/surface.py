@@ -48,7 +48,7 @@ def _mesh_arrays(vertices, faces):
             raise ValueError(f"faces must be an integer (F, 3) array, got dtype {f.dtype}")
     if f.ndim != 2 or f.shape[1] != 3:
         raise ValueError(f"faces must be an (F, 3) array of triangles, got shape {f.shape}")
-    if f.dtype.kind == "u" and f.size and f.max() > np.iinfo(np.int64).max:
+    if f.dtype.kind == "u" and f.size and int(f.max()) > np.iinfo(np.int64).max:  # int(): no float rounding
         raise ValueError("faces has indices beyond the int64 range")
     return np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(f, dtype=np.int64)
 
