@@ -152,6 +152,14 @@ def _read_off(path):
             at += 1 + n
     except (ValueError, IndexError):
         raise BadInput(f"--mesh: {path} is not a valid OFF file") from None
+    # Checked here: Blender's mesh.validate() would silently drop such faces or zero such coordinates.
+    for i, p in enumerate(vertices):
+        if not all(math.isfinite(c) for c in p):
+            raise BadInput(f"--mesh: {path}: vertex {i} has a NaN or infinite coordinate")
+    for i, face in enumerate(faces):
+        bad = [v for v in face if not 0 <= v < nv]
+        if bad:
+            raise BadInput(f"--mesh: {path}: face {i} refers to vertex {bad[0]}, outside 0..{nv - 1}")
     mesh = bpy.data.meshes.new(os.path.splitext(os.path.basename(path))[0])
     mesh.from_pydata(vertices, [], faces)
     mesh.validate()

@@ -314,12 +314,24 @@ def metrics(result):
 Cancelled = core.Cancelled
 
 
+def check_writable(obj):
+    """Raises ValueError when `obj` or its mesh comes from a linked library: Bake adds a material slot
+    (and maybe a UV map) to the original, which Blender does not allow on linked data."""
+    library = obj.library or obj.data.library
+    if library is not None:
+        raise ValueError(f"{obj.name!r} is linked from the library {bpy.path.abspath(library.filepath)} and cannot "
+                         f"be changed here, which Bake needs: turn off Bake, or make the object and its mesh "
+                         f"local first (Object > Relations > Make Local)")
+
+
 class SynthesisJob:
     """Everything a run needs, copied out of Blender on the main thread so that the worker never
     touches bpy: world-space arrays, the sample pixels and the options."""
 
     def __init__(self, context, obj, settings):
         self.object_name = obj.name
+        if settings.bake:
+            check_writable(obj)
         self.pixels = read_sample(settings)
         vertices, faces, _ = mesh_triangles(obj, context.evaluated_depsgraph_get())
         if len(faces) == 0:

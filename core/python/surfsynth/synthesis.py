@@ -218,6 +218,9 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     pixels = as_image(image)
     max_size = check_int("max_size", max_size, 0)
     m = _core.prepared_sample_size(pixels.shape[0], pixels.shape[1], levels, max_size)
+    if 0 < max_size < _core.minimum_sample_size(levels):  # the image may be big enough: say what is not
+        raise ValueError(f"max_size {max_size} is below the smallest sample {_core.minimum_sample_size(levels)} px "
+                         f"that levels={levels} needs (raise max_size or use fewer levels)")
     if m < _core.minimum_sample_size(levels):
         raise ValueError(f"image of {pixels.shape[1]} x {pixels.shape[0]} pixels is too small for levels={levels}: "
                          f"it needs at least {_core.minimum_sample_size(levels)} px")
