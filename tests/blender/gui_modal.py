@@ -2,7 +2,10 @@
     xvfb-run -a blender --factory-startup --enable-event-simulate --python-exit-code 1 \
         --python gui_modal.py -- ZIP
 The worker-thread run finishes through the timer with a result object; undo and redo take it back
-and forth; ESC pressed while a run is working cancels it and leaves the scene exactly as it was. Exits 0 on success, 1 with a message."""
+and forth; ESC pressed while a run is working cancels it and leaves the scene exactly as it was; an
+exception on the worker thread becomes an ERROR report with the scene intact. Exits 0 on success, 1
+with a message."""
+import io
 import os
 import sys
 import traceback
@@ -124,6 +127,35 @@ class Script:
         assert not operators._active_runs, "the cancelled run did not end"
         assert operators.last_run.get("error_kind") == "cancelled", operators.last_run
         assert scene_state() == before and mesh_fingerprint(sphere) == fingerprint
+        print("gui_modal: ESC cancelled the run, scene unchanged", flush=True)
+
+        # 4. An exception raised on the worker thread reaches the main thread as an ERROR report; the
+        # scene stays as it was and the next run works.
+        bridge = addon.bridge
+        real = bridge.synthesize
+
+        def broken(job, progress):
+            progress("remesh", 0, 1)
+            raise RuntimeError("simulated failure on the worker thread")
+
+        bridge.synthesize = broken
+        console, sys.stderr = sys.stderr, io.StringIO()  # the expected traceback, kept out of the log
+        try:
+            with bpy.context.temp_override(**view3d_override()):
+                assert bpy.ops.surfsynth.synthesize('INVOKE_DEFAULT') == {'RUNNING_MODAL'}
+            for _ in range(TIMEOUT_TICKS):
+                yield
+                if not operators._active_runs:
+                    break
+        finally:
+            bridge.synthesize = real
+            printed, sys.stderr = sys.stderr.getvalue(), console
+        assert "Traceback" in printed and "simulated failure" in printed, "details go to the console"
+        assert not operators._active_runs, "the failed run did not end"
+        assert operators.last_run.get("error_kind") == "internal", operators.last_run
+        assert "simulated failure on the worker thread" in operators.last_run["error"]
+        assert scene_state() == before and mesh_fingerprint(sphere) == fingerprint
+        print("gui_modal: worker exception reported, scene unchanged", flush=True)
 
 
 script = Script()
