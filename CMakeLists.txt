@@ -4,6 +4,7 @@ project(surfsynth VERSION 0.1.0 LANGUAGES CXX)
 option(SURFSYNTH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SURFSYNTH_BUILD_PYTHON "Build the pybind11 module surfsynth._core" ON)
 option(SURFSYNTH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SURFSYNTH_FUZZ "Build the libFuzzer harnesses in tests/fuzz (needs clang; ASan + UBSan)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -19,6 +20,15 @@ if(SURFSYNTH_SANITIZE)
                       -Wno-maybe-uninitialized)  # GCC's false positives in OpenMesh headers under ASan
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(SURFSYNTH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SURFSYNTH_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++-16")
+  endif()
+  # Coverage instrumentation everywhere; only the harnesses link libFuzzer's main (tests/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(TBB 2021 CONFIG REQUIRED)
 find_package(OpenMesh CONFIG REQUIRED)  # no version file in Debian's package
@@ -29,4 +39,7 @@ add_subdirectory(core)
 if(SURFSYNTH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SURFSYNTH_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -1,0 +1,58 @@
+// libFuzzer harness: bytes -> a small vertex/face array -> validate_mesh -> remesh -> butterfly
+// subdivision. Bad meshes must be refused with InputError; everything else must remesh and
+// subdivide into a hierarchy that passes check_hierarchy. Any other exception, a sanitizer report
+// or a crash is a finding.
+#include <cstdio>
+#include <cstdlib>
+
+#include "fuzz_bytes.hpp"
+#include "surfsynth/errors.hpp"
+#include "surfsynth/mesh_input.hpp"
+#include "surfsynth/remesh.hpp"
+#include "surfsynth/surface_hierarchy.hpp"
+
+using namespace surfsynth;
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  fuzz::Bytes in(data, size);
+  const int nv = int(in.range(0, 40));
+  const int nf = int(in.range(0, 48));
+  const uint8_t flags = in.u8();
+  std::vector<Vec3> vertices(nv);
+  for (Vec3& p : vertices)
+    for (double& c : p) c = in.coordinate();
+  std::vector<Triangle> faces(nf);
+  for (Triangle& t : faces)
+    for (int32_t& i : t) {
+      const uint8_t b = in.u8();
+      // Mostly valid indices, sometimes just past the end, negative or huge.
+      i = b < 250 || nv == 0 ? (nv ? b % nv : b) : b == 250 ? nv : b == 251 ? -1 : b == 252 ? INT32_MAX : INT32_MIN;
+    }
+
+  InputMesh mesh;
+  try {
+    mesh = validate_mesh(vertices, faces);
+  } catch (const InputError&) {
+    return 0;  // refused with a message: what should happen to bad input
+  }
+  RemeshOptions options;
+  options.target_faces = 8 + int64_t(flags & 0x3f) * 4;  // 8 .. 260 faces
+  options.two_colourable = (flags & 0x40) ? "off" : "auto";
+  options.attempts = 1 + ((flags >> 7) & 1);
+  options.iterations = 6;
+  options.seed = in.u8();
+  RemeshResult base;
+  try {
+    base = remesh(mesh, options);
+  } catch (const InputError&) {
+    return 0;  // e.g. a surface the remesher refuses with a message
+  }
+  if (base.faces.empty()) return 0;
+  const Hierarchy h = subdivide_hierarchy(base, 2);
+  const auto problems = check_hierarchy(h);
+  if (!problems.empty()) {
+    std::fprintf(stderr, "fuzz_mesh: hierarchy check failed: %s\n", problems.front().c_str());
+    std::abort();
+  }
+  return 0;
+}
