@@ -119,14 +119,24 @@ def missing_file(tmp_path):
     return image
 
 
-def grey_alpha_png(tmp_path):
-    """A 2-channel (grey + alpha) 16-bit PNG, loaded by Blender as a float image."""
-    from PIL import Image  # Debian's python3-pil; skipped where missing
+def grey16_png(tmp_path):
+    """A 16-bit grey PNG (written by hand: no Pillow in every runtime), loaded by Blender as a float image."""
+    import struct
+    import zlib
+
+    ramp = (np.random.default_rng(3).random((32, 32)) * 65535).astype(">u2")
+    raw = b"".join(b"\0" + row.tobytes() for row in ramp)
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
 
     path = str(tmp_path / "grey16.png")
-    ramp = (np.random.default_rng(3).random((32, 32)) * 65535).astype(np.uint16)
-    Image.fromarray(ramp).save(path)
-    return bpy.data.images.load(path)
+    with open(path, "wb") as f:
+        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 32, 32, 16, 0, 0, 0, 0))
+                + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+    image = bpy.data.images.load(path)
+    assert image.is_float and tuple(image.size) == (32, 32)
+    return image
 
 
 def default_sample(tmp_path):
@@ -151,7 +161,7 @@ OPERATOR_ROWS = [
     ("sample-200x8", ico, very_wide, {}, "200 x 8 pixels is too small"),
     ("sample-constant", ico, constant, {}, WORKS),
     ("sample-file-gone", ico, missing_file, {}, "has no pixels"),
-    ("sample-16-bit-grey", ico, grey_alpha_png, {}, WORKS),
+    ("sample-16-bit-grey", ico, grey16_png, {}, WORKS),
     ("levels-1", ico, default_sample, {"levels": 1}, WORKS),
     ("scale-billions-of-faces", ico, default_sample, {"scale": 1e5}, "the limit is"),
     ("sample-size-too-small", ico, default_sample, {"levels": 3, "max_size": 8}, "max_size 8 is below"),

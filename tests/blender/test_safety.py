@@ -228,7 +228,8 @@ def test_the_native_module_mapped_into_the_process_is_the_addons_own(addon):
     finally:
         sys.path.remove(os.path.join(ROOT, "build", "python"))
     with open("/proc/self/maps") as f:
-        mapped = {line.split()[-1] for line in f if "_core.cpython" in line}
+        # address perms offset dev inode path [(deleted): the extension's wheel was unpacked again]
+        mapped = {line.split(None, 5)[5].strip().removesuffix(" (deleted)") for line in f if "_core.cpython" in line}
     assert mapped, "the core is not mapped"
     for path in mapped:
         assert os.path.realpath(path).startswith(installed + os.sep), path

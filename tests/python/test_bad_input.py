@@ -15,9 +15,10 @@ from __future__ import annotations
 import copy
 import json
 import os
+import re
 import subprocess
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
@@ -149,7 +150,6 @@ class Row:
     check: Callable | None = None  # check(result, args, kwargs) for rows that work
     isolated: bool = False  # run in a subprocess
     what: str = ""  # the input in words, for the summary
-    progress_calls: list = field(default_factory=list)
 
 
 def _synth(args, kwargs):
@@ -516,7 +516,6 @@ def test_bad_input(row, tmp_path):
     else:
         assert out["outcome"] == "raised", f"{row.id}: expected {row.raises.__name__}, it worked"
         assert out["type"] == row.raises.__name__, f"{row.id}: expected {row.raises.__name__}, got {out['type']}: {out['message']}"
-        import re
         assert re.search(row.fragment, out["message"]), f"{row.id}: message {out['message']!r} lacks {row.fragment!r}"
 
 
