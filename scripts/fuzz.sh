@@ -22,6 +22,9 @@ cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_
 cmake --build "$BUILD" -j "$(nproc)" --target $(printf 'fuzz_%s ' "${HARNESSES[@]}")
 
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:symbolize=1
+# stacks with file:line when a symbolizer is installed (any version reads clang 16's DWARF well enough)
+ASAN_SYMBOLIZER_PATH=$(command -v "llvm-symbolizer-$CLANG_VERSION" || command -v llvm-symbolizer || true)
+[ -z "$ASAN_SYMBOLIZER_PATH" ] || export ASAN_SYMBOLIZER_PATH
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 status=0
 for h in "${HARNESSES[@]}"; do
