@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace surfsynth {
 namespace {
@@ -126,6 +127,13 @@ double ReferenceSurface::forward_arc(int32_t loop, double s0, double s1) const {
 
 double ReferenceSurface::loop_length(int32_t loop) const { return loop_arc_[loop].back(); }
 
+double ReferenceSurface::boundary_arc(const Vec3& a, const Vec3& b) const {
+  const CurvePoint pa = locate(a), pb = locate(b);
+  if (pa.loop == kNone || pa.loop != pb.loop) return std::numeric_limits<double>::infinity();
+  const double forward = forward_arc(pa.loop, pa.s, pb.s);
+  return std::min(forward, loop_length(pa.loop) - forward);
+}
+
 Vec3 ReferenceSurface::arc_midpoint(const Vec3& a, const Vec3& b) const {
   const CurvePoint pa = locate(a), pb = locate(b);
   if (pa.loop == kNone || pa.loop != pb.loop) {
@@ -175,7 +183,8 @@ int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface*
   return total;
 }
 
-int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high) {
+int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high, const ReferenceSurface* reference) {
+  const bool curve = reference && !reference->boundary.empty();
   const double low2 = low * low, high2 = high * high;
   int64_t total = 0;
   for (int pass = 0; pass < 12; ++pass) {
@@ -212,6 +221,18 @@ int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high) {
           if (l2 > high2) ok = false;
         }
         if (!ok || move_flips_face(mesh, from, mesh.point(to), to)) continue;
+        if (curve && mesh.is_boundary(e)) {
+          // The boundary edge that replaces (prev, from) and (from, to) spans both arcs.
+          const HH hb = mesh.is_boundary(hd) ? hd : mesh.opposite_halfedge_handle(hd);  // from -> to or to -> from
+          const VH other = mesh.from_vertex_handle(hb) == from ? mesh.from_vertex_handle(mesh.prev_halfedge_handle(hb))
+                                                                : mesh.to_vertex_handle(mesh.next_halfedge_handle(hb));
+          const Vec3 pf = to_vec(mesh.point(from));
+          // Twice `high`: a scanned boundary is a staircase whose arc is up to ~1.5 times its chord;
+          // the chord test above already bounds the edge, this one only stops zipping.
+          if (reference->boundary_arc(to_vec(mesh.point(other)), pf) + reference->boundary_arc(pf, to_vec(mesh.point(to))) >
+              2.0 * high)
+            continue;
+        }
         if (!best.is_valid() || longest < best_len) best = hd, best_len = longest;
       }
       if (!best.is_valid()) continue;
@@ -224,11 +245,74 @@ int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high) {
   return total;
 }
 
-int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed, int passes) {
+namespace {
+
+// Would flipping interior edge e keep both new faces well oriented (normals within 60 degrees of
+// each other and of the old pair)?
+bool flip_keeps_shape(const SurfaceMesh& mesh, EH e) {
+  const HH h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
+  const VH a = mesh.from_vertex_handle(h0), b = mesh.to_vertex_handle(h0);
+  const VH c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h0));
+  const VH d = mesh.to_vertex_handle(mesh.next_halfedge_handle(h1));
+  const Point &pa = mesh.point(a), &pb = mesh.point(b), &pc = mesh.point(c), &pd = mesh.point(d);
+  const Point n_old = tri_normal(pa, pb, pc) + tri_normal(pb, pa, pd);
+  const Point n1 = tri_normal(pa, pd, pc), n2 = tri_normal(pd, pb, pc);
+  const double l1 = n1.norm(), l2 = n2.norm(), lo = n_old.norm();
+  if (l1 <= 0 || l2 <= 0 || lo <= 0) return false;
+  if (OpenMesh::dot(n1, n2) < 0.5 * l1 * l2) return false;
+  return OpenMesh::dot(n1, n_old) >= 0.5 * l1 * lo && OpenMesh::dot(n2, n_old) >= 0.5 * l2 * lo;
+}
+
+// Sum of the two angles opposite interior edge e, minus pi: positive when e is not Delaunay.
+double delaunay_excess(const SurfaceMesh& mesh, EH e) {
+  double sum = 0;
+  for (int s = 0; s < 2; ++s) {
+    const HH h = mesh.halfedge_handle(e, s);
+    const Point& p = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
+    const Point u = mesh.point(mesh.from_vertex_handle(h)) - p, w = mesh.point(mesh.to_vertex_handle(h)) - p;
+    sum += std::atan2(OpenMesh::cross(u, w).norm(), OpenMesh::dot(u, w));
+  }
+  return sum - M_PI;
+}
+
+}  // namespace
+
+int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed, int passes, bool lookahead) {
+  // Boundary vertices aim at the valence whose faces would be near-equilateral: one face per 60
+  // degrees of the surface angle at the vertex (4 on a straight boundary, more around small holes,
+  // where a fixed 4 leaves stretched slivers between boundary vertices).
+  std::vector<int8_t> boundary_target(mesh.n_vertices(), 4);
+  for (auto v : mesh.vertices()) {
+    if (!mesh.is_boundary(v) || mesh.status(v).deleted()) continue;
+    double angle = 0;
+    for (auto h : mesh.voh_range(v)) {
+      if (mesh.is_boundary(h)) continue;
+      const Point u = mesh.point(mesh.to_vertex_handle(h)) - mesh.point(v);
+      const Point w = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h))) - mesh.point(v);
+      angle += std::atan2(OpenMesh::cross(u, w).norm(), OpenMesh::dot(u, w));
+    }
+    boundary_target[v.idx()] = int8_t(std::clamp(int(std::lround(angle / (M_PI / 3))) + 1, 2, 8));
+  }
   auto energy = [&](VH v, int valence) {
     const bool boundary = mesh.is_boundary(v);
-    const double d = valence - (boundary ? 4 : 6);
+    const double d = valence - (boundary ? boundary_target[v.idx()] : 6);
     return d * d + ((!boundary && (valence & 1)) ? parity_weight : 0.0);
+  };
+  // Energy change of flipping interior edge e at the current valences, or +inf if the flip would
+  // take an endpoint below valence 3 inside (2 on the boundary) or break the mesh.
+  auto flip_delta = [&](EH e) {
+    if (mesh.is_boundary(e)) return std::numeric_limits<double>::infinity();
+    const HH h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
+    const VH a = mesh.from_vertex_handle(h0), b = mesh.to_vertex_handle(h0);
+    const VH c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h0));
+    const VH d = mesh.to_vertex_handle(mesh.next_halfedge_handle(h1));
+    const int va = int(mesh.valence(a)), vb = int(mesh.valence(b)), vc = int(mesh.valence(c)),
+              vd = int(mesh.valence(d));
+    if (va <= (mesh.is_boundary(a) ? 2 : 3) || vb <= (mesh.is_boundary(b) ? 2 : 3))
+      return std::numeric_limits<double>::infinity();
+    const double before = energy(a, va) + energy(b, vb) + energy(c, vc) + energy(d, vd);
+    const double after = energy(a, va - 1) + energy(b, vb - 1) + energy(c, vc + 1) + energy(d, vd + 1);
+    return after - before;
   };
   int64_t total = 0;
   for (int pass = 0; pass < passes; ++pass) {
@@ -237,28 +321,37 @@ int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed
     for (int32_t i : order) {
       const EH e = mesh.edge_handle(i);
       if (mesh.status(e).deleted() || mesh.is_boundary(e)) continue;
-      const HH h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
-      const VH a = mesh.from_vertex_handle(h0), b = mesh.to_vertex_handle(h0);
-      const VH c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h0));
-      const VH d = mesh.to_vertex_handle(mesh.next_halfedge_handle(h1));
-      const int va = int(mesh.valence(a)), vb = int(mesh.valence(b)), vc = int(mesh.valence(c)),
-                vd = int(mesh.valence(d));
-      // Do not take an endpoint below valence 3 inside (or 2 on the boundary).
-      if (va <= (mesh.is_boundary(a) ? 2 : 3) || vb <= (mesh.is_boundary(b) ? 2 : 3)) continue;
-      const double before = energy(a, va) + energy(b, vb) + energy(c, vc) + energy(d, vd);
-      const double after = energy(a, va - 1) + energy(b, vb - 1) + energy(c, vc + 1) + energy(d, vd + 1);
-      if (after >= before - 1e-9) continue;
-      if (!mesh.is_flip_ok(e)) continue;
-      // Geometry: the new faces (a, d, c) and (d, b, c) must not fold over the old ones.
-      const Point &pa = mesh.point(a), &pb = mesh.point(b), &pc = mesh.point(c), &pd = mesh.point(d);
-      const Point n_old = tri_normal(pa, pb, pc) + tri_normal(pb, pa, pd);
-      const Point n1 = tri_normal(pa, pd, pc), n2 = tri_normal(pd, pb, pc);
-      const double l1 = n1.norm(), l2 = n2.norm(), lo = n_old.norm();
-      if (l1 <= 0 || l2 <= 0 || lo <= 0) continue;
-      if (OpenMesh::dot(n1, n2) < 0.5 * l1 * l2) continue;
-      if (OpenMesh::dot(n1, n_old) < 0.5 * l1 * lo || OpenMesh::dot(n2, n_old) < 0.5 * l2 * lo) continue;
+      const double d1 = flip_delta(e);
+      // Energy-neutral flips are taken where they make the edge Delaunay: that moves 5-7 pairs
+      // towards better-shaped places (and towards each other) instead of leaving them stuck.
+      const bool take = d1 < -1e-9 || (lookahead && std::abs(d1) <= 1e-9 && delaunay_excess(mesh, e) > 1e-3);
+      if (take) {
+        if (!mesh.is_flip_ok(e) || !flip_keeps_shape(mesh, e)) continue;
+        mesh.flip(e);
+        ++flips;
+        continue;
+      }
+      if (!lookahead || !(d1 < 3.0 - 1e-9) || !mesh.is_flip_ok(e) || !flip_keeps_shape(mesh, e)) continue;
+      // Two flips in a row whose sum lowers the energy (the first alone does not): flip e, then
+      // the best of the four edges of its quad; undo the first if none helps.
       mesh.flip(e);
-      ++flips;
+      const HH g0 = mesh.halfedge_handle(e, 0), g1 = mesh.halfedge_handle(e, 1);
+      const EH quad[4] = {mesh.edge_handle(mesh.next_halfedge_handle(g0)),
+                          mesh.edge_handle(mesh.prev_halfedge_handle(g0)),
+                          mesh.edge_handle(mesh.next_halfedge_handle(g1)),
+                          mesh.edge_handle(mesh.prev_halfedge_handle(g1))};
+      EH best;
+      double best_delta = -1e-9 - d1;
+      for (const EH q : quad) {
+        const double d2 = flip_delta(q);
+        if (d2 < best_delta && mesh.is_flip_ok(q) && flip_keeps_shape(mesh, q)) best = q, best_delta = d2;
+      }
+      if (best.is_valid()) {
+        mesh.flip(best);
+        flips += 2;
+      } else {
+        mesh.flip(e);
+      }
     }
     total += flips;
     if (flips == 0) break;
@@ -298,8 +391,10 @@ void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference,
       for (auto h : mesh.voh_range(v))
         if (mesh.is_boundary(h)) out = h;
       if (!out.is_valid()) continue;
-      const VH next = mesh.to_vertex_handle(out);
-      const VH prev = mesh.from_vertex_handle(mesh.prev_halfedge_handle(out));
+      // Face-less halfedges run against the faces' boundary edges (the input loops' direction):
+      // `out` leads to the neighbour behind v on its loop.
+      const VH prev = mesh.to_vertex_handle(out);
+      const VH next = mesh.from_vertex_handle(mesh.prev_halfedge_handle(out));
       if (!reference.boundary.empty()) {
         // Slide along the input boundary curve, halfway between the neighbours' places on it, so
         // that boundary vertices never snap onto the same point of the curve.
@@ -523,6 +618,60 @@ int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& referenc
     improve_angles(mesh, reference, 30.0, 2);  // let the neighbours follow without thin faces
   }
   return pulled;
+}
+
+namespace {
+
+double smallest_angle(const Point& a, const Point& b, const Point& c) {
+  const Point* q[3] = {&a, &b, &c};
+  double worst = M_PI;
+  for (int i = 0; i < 3; ++i) {
+    const Point u = *q[(i + 1) % 3] - *q[i], w = *q[(i + 2) % 3] - *q[i];
+    worst = std::min(worst, std::atan2(OpenMesh::cross(u, w).norm(), OpenMesh::dot(u, w)));
+  }
+  return worst;
+}
+
+}  // namespace
+
+int64_t remove_slivers(SurfaceMesh& mesh, double below_deg, int sweeps) {
+  const double below = below_deg * M_PI / 180.0;
+  int64_t fixed = 0;
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    int64_t now = 0;
+    for (auto f : mesh.faces()) {
+      if (mesh.status(f).deleted()) continue;
+      HH h = mesh.halfedge_handle(f);
+      const Point &a = mesh.point(mesh.from_vertex_handle(h)), &b = mesh.point(mesh.to_vertex_handle(h)),
+                  &c = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
+      const double worst = smallest_angle(a, b, c);
+      if (worst >= below) continue;
+      // The longest edge is opposite the widest angle: flipping it splits that angle, which is what
+      // a sliver between three nearly collinear (often boundary) vertices needs.
+      HH longest = h;
+      for (HH g : {mesh.next_halfedge_handle(h), mesh.prev_halfedge_handle(h)})
+        if (mesh.calc_edge_sqr_length(g) > mesh.calc_edge_sqr_length(longest)) longest = g;
+      const EH e = mesh.edge_handle(longest);
+      if (mesh.is_boundary(e) || !mesh.is_flip_ok(e)) continue;
+      const HH o = mesh.opposite_halfedge_handle(longest);
+      const VH p = mesh.from_vertex_handle(longest), q = mesh.to_vertex_handle(longest);
+      const VH r = mesh.to_vertex_handle(mesh.next_halfedge_handle(longest));
+      const VH s = mesh.to_vertex_handle(mesh.next_halfedge_handle(o));
+      if (mesh.valence(p) <= 3 || mesh.valence(q) <= 3) continue;
+      const Point &pp = mesh.point(p), &pq = mesh.point(q), &pr = mesh.point(r), &ps = mesh.point(s);
+      const double before = std::min(worst, smallest_angle(pq, pp, ps));
+      const double after = std::min(smallest_angle(pp, ps, pr), smallest_angle(ps, pq, pr));
+      if (after <= before + 1e-9) continue;
+      // The new faces (p, s, r) and (s, q, r) must face the way the old pair did.
+      const Point n_old = tri_normal(pp, pq, pr) + tri_normal(pq, pp, ps);
+      if (OpenMesh::dot(tri_normal(pp, ps, pr), n_old) <= 0 || OpenMesh::dot(tri_normal(ps, pq, pr), n_old) <= 0) continue;
+      mesh.flip(e);
+      ++now;
+    }
+    fixed += now;
+    if (now == 0) break;
+  }
+  return fixed;
 }
 
 int64_t count_odd_interior(const SurfaceMesh& mesh) {

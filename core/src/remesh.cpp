@@ -134,9 +134,10 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
   double length = std::sqrt(4.0 * area / (std::sqrt(3.0) * goal));
   for (int it = 0; it < o.iterations; ++it) {
     split_long_edges(mesh, 4.0 / 3.0 * length, &reference);
-    collapse_short_edges(mesh, 4.0 / 5.0 * length, 4.0 / 3.0 * length);
+    collapse_short_edges(mesh, 4.0 / 5.0 * length, 4.0 / 3.0 * length, &reference);
     mesh.garbage_collection();
-    equalize_valences(mesh, parity ? o.parity_weight : 0.0, mix_seed(seed * 1000003 + it));
+    equalize_valences(mesh, parity ? o.parity_weight : 0.0, mix_seed(seed * 1000003 + it), 4, o.valence_lookahead);
+    remove_slivers(mesh);
     tangential_relaxation(mesh, reference);
     if (it + 2 < o.iterations) length *= std::clamp(std::sqrt(double(mesh.n_faces()) / goal), 0.8, 1.25);
     // Never let a mesh the operators cannot tame grow without bound: fail with a clear message.
@@ -146,6 +147,7 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
                        "): check for overlapping or duplicated boundaries");
   }
   for (int it = 0; it < 3; ++it) tangential_relaxation(mesh, reference);
+  remove_slivers(mesh);
 }
 
 }  // namespace

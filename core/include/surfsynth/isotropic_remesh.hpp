@@ -30,6 +30,9 @@ struct ReferenceSurface {
   // Arc length going forward (the loop's direction) from s0 to s1, in [0, length).
   double forward_arc(int32_t loop, double s0, double s1) const;
   double loop_length(int32_t loop) const;
+  // The shorter arc along the input boundary between the boundary points closest to a and b, or
+  // +infinity if those are on different loops.
+  double boundary_arc(const Vec3& a, const Vec3& b) const;
 
  private:
   std::vector<int32_t> segment_loop_;             // per boundary segment (tree primitive): its loop
@@ -44,14 +47,19 @@ struct ReferenceSurface {
 int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface* reference = nullptr);
 
 // Collapses edges shorter than `low` unless that would create an edge longer than `high`, flip a
-// face, or change the topology; boundary vertices only move along the boundary. Deletes elements
-// (call garbage_collection afterwards).
-int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high);
+// face, or change the topology; boundary vertices only move along the boundary. With a reference,
+// a boundary collapse must also leave boundary edges that span at most 2 `high` of the input
+// boundary curve: otherwise a hole narrower than `low` would be zipped shut from its ends (its two sides
+// collapsed onto each other). Deletes elements (call garbage_collection afterwards).
+int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high,
+                             const ReferenceSurface* reference = nullptr);
 
 // Flips edges that lower sum over the four touched vertices of (valence - target)^2
 // + parity_weight * [interior and odd valence]; target 6 inside, 4 on the boundary. Visits edges in
-// an order drawn from `seed`; at most `passes` passes.
-int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed, int passes = 4);
+// an order drawn from `seed`; at most `passes` passes. With `lookahead`, also energy-neutral flips
+// that make an edge Delaunay and pairs of flips whose sum lowers the energy.
+int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed, int passes = 4,
+                          bool lookahead = false);
 
 // One round of tangential smoothing towards the mean of the neighbours weighted by their vertex
 // area^area_exponent (1: Botsch-Kobbelt's area weights, which even out areas; 0: plain mean, which
@@ -80,6 +88,11 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
 // Returns the number of vertex moves.
 int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& reference_points,
                             const ReferenceSurface& reference, double threshold, int iterations);
+
+// Flips the longest edge of every face with an angle below `below_deg` when that raises the smaller
+// of the two faces' smallest angles (slivers along boundaries and creases). At most `sweeps` sweeps;
+// returns the number of flips. Changes valences, so it belongs before any parity repair.
+int64_t remove_slivers(SurfaceMesh& mesh, double below_deg = 25.0, int sweeps = 4);
 
 // Interior vertices of odd valence.
 int64_t count_odd_interior(const SurfaceMesh& mesh);

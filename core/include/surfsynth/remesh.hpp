@@ -28,6 +28,7 @@ struct RemeshOptions {
   int attempts = 4;                     // "auto": runs with derived seeds; the best-shaped one is kept
   int refine_steps = -1;                // "auto" only: repair a 4^s times coarser mesh, then refine it s
                                         // times by midpoint splits (-1: s from target_faces)
+  bool valence_lookahead = true;        // flips also by Delaunay ties and by pairs (more valence 6)
   int fit_iterations = 10;              // rounds pulling vertices into missed thin features (0: off)
   bool measure_distance = true;         // compute the two-sided Hausdorff figures
 };
