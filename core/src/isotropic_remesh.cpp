@@ -46,6 +46,35 @@ bool move_flips_face(const SurfaceMesh& mesh, VH v, const Point& target, VH igno
   return false;
 }
 
+// Unit area-weighted normal at v (zero if its faces cancel).
+Point vertex_normal(const SurfaceMesh& mesh, VH v) {
+  Point n(0, 0, 0);
+  for (auto h : mesh.voh_range(v)) {
+    if (mesh.is_boundary(h)) continue;
+    n += tri_normal(mesh.point(v), mesh.point(mesh.to_vertex_handle(h)),
+                    mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h))));
+  }
+  const double l = n.norm();
+  return l > 0 ? n / l : n;
+}
+
+// Do two faces around interior vertex v face apart by more than 120 degrees?
+bool on_rim(const SurfaceMesh& mesh, VH v) {
+  Point normals[16];
+  int n = 0;
+  for (auto h : mesh.voh_range(v)) {
+    if (mesh.is_boundary(h) || n == 16) continue;
+    const Point t = tri_normal(mesh.point(v), mesh.point(mesh.to_vertex_handle(h)),
+                               mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h))));
+    const double l = t.norm();
+    if (l > 0) normals[n++] = t / l;
+  }
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      if (OpenMesh::dot(normals[i], normals[j]) < -0.5) return true;
+  return false;
+}
+
 }  // namespace
 
 uint64_t mix_seed(uint64_t x) {
@@ -221,6 +250,9 @@ int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high, const R
           if (l2 > high2) ok = false;
         }
         if (!ok || move_flips_face(mesh, from, mesh.point(to), to)) continue;
+        // Ends facing opposite ways sit on the two sides of a sheet thinner than `low` (a fin, a
+        // flattened tip): merging them would erode the sheet by an edge per round.
+        if (OpenMesh::dot(vertex_normal(mesh, from), vertex_normal(mesh, to)) < -0.5) continue;
         if (curve && mesh.is_boundary(e)) {
           // The boundary edge that replaces (prev, from) and (from, to) spans both arcs.
           const HH hb = mesh.is_boundary(hd) ? hd : mesh.opposite_halfedge_handle(hd);  // from -> to or to -> from
@@ -415,6 +447,10 @@ void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference,
       target[v.idx()] = p + (q - p) * step;
       continue;
     }
+    // A vertex on a rim or crease (two of its faces more than 120 degrees apart: the edge of a fin,
+    // the tip of a thin part) stays where it is: the neighbour mean lies inside the thin part, and
+    // following it erodes the part by about an edge per round.
+    if (on_rim(mesh, v)) continue;
     Point q(0, 0, 0);
     double w = 0;
     for (auto u : mesh.vv_range(v)) {

@@ -64,7 +64,8 @@ int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed
 // One round of tangential smoothing towards the mean of the neighbours weighted by their vertex
 // area^area_exponent (1: Botsch-Kobbelt's area weights, which even out areas; 0: plain mean, which
 // evens out angles), interior vertices within their tangent plane, boundary vertices along the
-// boundary; then projection onto the reference. `step` in (0, 1].
+// boundary; then projection onto the reference. Vertices on a rim or crease sharper than 120 degrees
+// (thin fins, tips) are only projected. `step` in (0, 1].
 void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference, double step = 1.0,
                            double area_exponent = 1.0);
 
