@@ -97,6 +97,7 @@ void bind_synthesis(py::module_& m) {
             d["seconds"] = s.seconds;
             d["seconds_index"] = s.seconds_index;
             d["exact_evaluations"] = s.exact_evaluations;
+            d["recomputed_queries"] = s.recomputed_queries;
             d["fine_evaluations"] = s.fine_evaluations;
             d["coarse_evaluations"] = s.coarse_evaluations;
             levels.append(d);

@@ -2,7 +2,9 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
+#include <tbb/parallel_invoke.h>
+
+#include <immintrin.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -16,173 +18,281 @@ namespace surfsynth {
 
 namespace {
 
-constexpr int32_t kLeafSize = 32;
 constexpr int32_t kCovarianceSample = 8192;  // any orthonormal basis gives valid bounds: a sample will do
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr int kMaxBatch = 32;  // queries bounded together in SIMD lanes
 
-struct ProjectedQuery {
-  std::array<std::array<float, kFineDims>, 3> y;  // per rotation
-  std::array<float, 3> residual_coarse, residual_fine;
-  double norm2 = 0;  // largest |q - mean|^2 over the rotations
+// Candidate m's vector as seen by a query compared unrotated: the query's rotation rho puts its block
+// (t + rho) mod 3 against block t of the candidate, so the candidate's block t moves to (t + rho) mod 3.
+void rotated_vector(const CandidateSet& candidates, int32_t m, int rho, double* out) {
+  const float* a = candidates.vectors.data() + size_t(m) * candidates.stride;
+  const int block = 3 * candidates.size / 3;  // floats per block: 3p
+  std::fill(out, out + candidates.stride, 0.0);
+  for (int t = 0; t < 3; ++t)
+    for (int i = 0; i < block; ++i) out[((t + rho) % 3) * block + i] = a[t * block + i];
+}
+
+struct Projection {
+  std::array<float, kFineDims> y;
+  float residual_box = 0, residual_coarse = 0, residual_fine = 0;
+  double norm2 = 0;
 };
 
-ProjectedQuery project_query(const SearchIndex& index, const Query& q) {
-  ProjectedQuery p;
+// y = basis (x - mean), with the norms of what the first 8, 16 and all 32 directions leave out.
+Projection project(const SearchIndex& index, const double* x) {
   thread_local std::vector<double> d;
   d.resize(index.stride);
-  for (int rho = 0; rho < 3; ++rho) {
-    const float* x = q.rotated[rho].data();
-    double n2 = 0;
-    for (int i = 0; i < index.stride; ++i) {
-      d[i] = double(x[i]) - index.mean[i];
-      n2 += d[i] * d[i];
-    }
-    double head = 0, all = 0;
-    for (int k = 0; k < kFineDims; ++k) {
-      const double* b = index.basis.data() + size_t(k) * index.stride;
-      double acc[4] = {0, 0, 0, 0};  // independent lanes: vectorised, and the same sum every time
-      for (int i = 0; i < index.stride; i += 4)
-        for (int l = 0; l < 4; ++l) acc[l] += b[i + l] * d[i + l];
-      const double y = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-      p.y[rho][k] = float(y);
-      all += y * y;
-      if (k < kCoarseDims) head += y * y;
-    }
-    p.residual_coarse[rho] = float(std::sqrt(std::max(0.0, n2 - head)));
-    p.residual_fine[rho] = float(std::sqrt(std::max(0.0, n2 - all)));
-    p.norm2 = std::max(p.norm2, n2);
+  Projection p;
+  for (int i = 0; i < index.stride; ++i) {
+    d[i] = x[i] - index.mean[i];
+    p.norm2 += d[i] * d[i];
   }
+  double box = 0, coarse = 0, all = 0;
+  for (int k = 0; k < kFineDims; ++k) {
+    const double* b = index.basis.data() + size_t(k) * index.stride;
+    double acc[4] = {0, 0, 0, 0};  // independent lanes: vectorised, and the same sum every time
+    for (int i = 0; i < index.stride; i += 4)
+      for (int l = 0; l < 4; ++l) acc[l] += b[i + l] * d[i + l];
+    const double y = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    p.y[k] = float(y);
+    all += y * y;
+    if (k < kBoxDims) box += y * y;
+    if (k < kCoarseDims) coarse += y * y;
+  }
+  p.residual_box = float(std::sqrt(std::max(0.0, p.norm2 - box)));
+  p.residual_coarse = float(std::sqrt(std::max(0.0, p.norm2 - coarse)));
+  p.residual_fine = float(std::sqrt(std::max(0.0, p.norm2 - all)));
   return p;
 }
 
-// Bounds of every leaf, times its smallest penalty: for each rotation, the distance from the query to
-// the leaf's box in the 8 coordinates plus that of its residual norm to the leaf's range.
-__attribute__((target_clones("avx2", "default"))) void leaf_bounds(const SearchIndex& index,
-                                                                    const ProjectedQuery& p, float slack,
-                                                                    float* __restrict out) {
-  constexpr int K = kCoarseDims + 1;
-  const int32_t n = int32_t(index.leaves.size());
+// The query's coordinates as the leaf boxes and the coarse rows see them.
+void query_rows(const Projection& p, float* box, float* coarse) {
+  for (int k = 0; k < kBoxDims; ++k) box[k] = p.y[k];
+  box[kBoxDims] = p.residual_box;
+  for (int k = 0; k < kCoarseDims; ++k) coarse[k] = p.y[k];
+  coarse[kCoarseDims] = p.residual_coarse;
+}
+
+// Penalised bounds of every leaf: the distance from the query to the leaf's box in the 8 coordinates
+// and the residual norm, less the slack, times the leaf's smallest penalty.
+__attribute__((target_clones("avx2", "default"))) void leaf_bounds(const SearchIndex& index, const float* x,
+                                                                    float slack, float* __restrict out) {
+  const int32_t n = index.leaf_count;
   const float* __restrict lo = index.leaf_lo.data();
   const float* __restrict hi = index.leaf_hi.data();
   const float* __restrict f = index.leaf_factor.data();
-  for (int32_t i = 0; i < n; ++i) out[i] = std::numeric_limits<float>::infinity();
-  for (int rho = 0; rho < 3; ++rho) {
-    float x[K];
-    for (int k = 0; k < kCoarseDims; ++k) x[k] = p.y[rho][k];
-    x[kCoarseDims] = p.residual_coarse[rho];
-    for (int32_t l = 0; l < n; ++l) {
-      float s = 0;
-#pragma GCC unroll 33
-      for (int k = 0; k < K; ++k) {
-        // max(0, t) = (t + |t|) / 2 exactly; written so because it vectorises without fast-math.
-        const float below = lo[size_t(k) * n + l] - x[k], above = x[k] - hi[size_t(k) * n + l];
-        const float d = 0.5f * (below + std::fabs(below)) + 0.5f * (above + std::fabs(above));
-        s += d * d;
-      }
-      out[l] = s < out[l] ? s : out[l];
+  for (int32_t l = 0; l < n; ++l) {
+    float s = 0;
+#pragma GCC unroll 9
+    for (int k = 0; k < kBoxRows; ++k) {
+      // max(0, t) = (t + |t|) / 2 exactly; written so because it vectorises without fast-math.
+      const float below = lo[size_t(k) * n + l] - x[k], above = x[k] - hi[size_t(k) * n + l];
+      const float d = 0.5f * (below + std::fabs(below)) + 0.5f * (above + std::fabs(above));
+      s += d * d;
     }
-  }
-  for (int32_t l = 0; l < n; ++l) out[l] = (out[l] - slack) * f[l];
-}
-
-// Coarse bounds of one leaf's members (positions begin..end), times their penalties, into out.
-__attribute__((target_clones("avx2", "default"))) void coarse_bounds(const SearchIndex& index,
-                                                                      const ProjectedQuery& p, float slack,
-                                                                      int32_t begin, int32_t end, float* out) {
-  float yq[3][kCoarseDims], rq[3];
-  for (int rho = 0; rho < 3; ++rho) {
-    for (int k = 0; k < kCoarseDims; ++k) yq[rho][k] = p.y[rho][k];
-    rq[rho] = p.residual_coarse[rho];
-  }
-  const float* r = index.residual_coarse.data();
-  const float* f = index.factor.data();
-  const float* c[kCoarseDims];
-  for (int k = 0; k < kCoarseDims; ++k) c[k] = index.coarse[k].data();
-  for (int32_t s = begin; s < end; ++s) {
-    float best = std::numeric_limits<float>::infinity();
-    for (int rho = 0; rho < 3; ++rho) {
-      const float e = rq[rho] - r[s];
-      float acc = e * e;
-      for (int k = 0; k < kCoarseDims; ++k) {
-        const float d = yq[rho][k] - c[k][s];
-        acc += d * d;
-      }
-      best = acc < best ? acc : best;
-    }
-    out[s - begin] = (best - slack) * f[s];
+    out[l] = (s - slack) * f[l];
   }
 }
 
-float fine_bound(const SearchIndex& index, const ProjectedQuery& p, int32_t s) {
+// Penalised coarse bounds of the 32 points of one leaf into out, and the mask of those below limit; x
+// holds the query's 16 coordinates and residual. Portable code and an AVX2 version picked at run time
+// (only pruning depends on them: any version gives the same results).
+uint32_t coarse_pass_portable(const float* __restrict rows, const float* __restrict factor, const float* x,
+                              float slack, float limit, float* __restrict out) {
+  float acc[kLeafSize];
+  const float* r = rows + kCoarseDims * kLeafSize;  // the residual row
+  for (int s = 0; s < kLeafSize; ++s) {
+    const float e = x[kCoarseDims] - r[s];
+    acc[s] = e * e;
+  }
+  for (int k = 0; k < kCoarseDims; ++k) {
+    const float* c = rows + k * kLeafSize;
+    for (int s = 0; s < kLeafSize; ++s) {
+      const float d = x[k] - c[s];
+      acc[s] += d * d;
+    }
+  }
+  uint32_t mask = 0;
+  for (int s = 0; s < kLeafSize; ++s) {
+    out[s] = (acc[s] - slack) * factor[s];
+    mask |= uint32_t(out[s] < limit) << s;
+  }
+  return mask;
+}
+
+__attribute__((target("avx2"))) uint32_t coarse_pass_avx2(const float* __restrict rows,
+                                                          const float* __restrict factor, const float* x,
+                                                          float slack, float limit, float* __restrict out) {
+  static_assert(kLeafSize == 32, "four lanes of eight");
+  __m256 acc[4];
+  const __m256 xr = _mm256_set1_ps(x[kCoarseDims]);
+  for (int v = 0; v < 4; ++v) {
+    const __m256 e = _mm256_sub_ps(xr, _mm256_loadu_ps(rows + kCoarseDims * kLeafSize + 8 * v));
+    acc[v] = _mm256_mul_ps(e, e);
+  }
+  for (int k = 0; k < kCoarseDims; ++k) {
+    const __m256 xk = _mm256_set1_ps(x[k]);
+    for (int v = 0; v < 4; ++v) {
+      const __m256 d = _mm256_sub_ps(xk, _mm256_loadu_ps(rows + k * kLeafSize + 8 * v));
+      acc[v] = _mm256_add_ps(acc[v], _mm256_mul_ps(d, d));
+    }
+  }
+  const __m256 sl = _mm256_set1_ps(slack), lim = _mm256_set1_ps(limit);
+  uint32_t mask = 0;
+  for (int v = 0; v < 4; ++v) {
+    const __m256 b = _mm256_mul_ps(_mm256_sub_ps(acc[v], sl), _mm256_loadu_ps(factor + 8 * v));
+    _mm256_storeu_ps(out + 8 * v, b);
+    mask |= uint32_t(_mm256_movemask_ps(_mm256_cmp_ps(b, lim, _CMP_LT_OQ))) << (8 * v);
+  }
+  return mask;
+}
+
+using CoarsePass = uint32_t (*)(const float*, const float*, const float*, float, float, float*);
+const CoarsePass coarse_pass = __builtin_cpu_supports("avx2") ? coarse_pass_avx2 : coarse_pass_portable;
+
+float fine_bound(const SearchIndex& index, const Projection& p, int32_t s) {
   const float* y = index.fine.data() + size_t(s) * kFineDims;
-  float best = std::numeric_limits<float>::infinity();
-  for (int rho = 0; rho < 3; ++rho) {
-    const float e = p.residual_fine[rho] - index.residual_fine[s];
-    float acc[8] = {e * e, 0, 0, 0, 0, 0, 0, 0};
-    for (int k = 0; k < kFineDims; k += 8)
-      for (int l = 0; l < 8; ++l) {
-        const float d = p.y[rho][k + l] - y[k + l];
-        acc[l] += d * d;
-      }
-    best = std::min(best, ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7])));
-  }
-  return best;
-}
-
-void consider(const CandidateSet& candidates, const Query& q, const std::vector<double>& factor, int32_t m,
-              Choice& best) {
-  float d[3];
-  distances(q, candidates.vectors.data() + size_t(m) * candidates.stride, d);
-  for (int rho = 0; rho < 3; ++rho) {
-    const Choice c{double(d[rho]) * factor[m], m, rho};
-    if (c < best) best = c;
-  }
-}
-
-// Median splits on the widest of the 8 coordinates until leaves hold at most kLeafSize candidates.
-void split(SearchIndex& index, const std::vector<std::array<float, kCoarseDims>>& y, int32_t begin, int32_t end) {
-  std::array<float, kCoarseDims> lo, hi;
-  lo.fill(std::numeric_limits<float>::infinity());
-  hi.fill(-std::numeric_limits<float>::infinity());
-  for (int32_t s = begin; s < end; ++s)
-    for (int k = 0; k < kCoarseDims; ++k) {
-      lo[k] = std::min(lo[k], y[index.order[s]][k]);
-      hi[k] = std::max(hi[k], y[index.order[s]][k]);
+  const float e = p.residual_fine - index.residual_fine[s];
+  float acc[8] = {e * e, 0, 0, 0, 0, 0, 0, 0};
+  for (int k = 0; k < kFineDims; k += 8)
+    for (int l = 0; l < 8; ++l) {
+      const float d = p.y[k + l] - y[k + l];
+      acc[l] += d * d;
     }
+  return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+}
+
+// Inserts candidate m's choice unless the list already ranks it (a candidate is in the index three times).
+void insert(RankedList& list, int top, const Ranked& r) {
+  for (int i = 0; i < list.size; ++i)
+    if (list.entries[i].choice.candidate == r.choice.candidate) {
+      if (!(r.choice < list.entries[i].choice)) return;
+      for (int j = i; j + 1 < list.size; ++j) list.entries[j] = list.entries[j + 1];  // re-inserted below
+      --list.size;
+      break;
+    }
+  if (list.size == top && !(r.choice < list.entries[top - 1].choice)) return;
+  int i = std::min(list.size, top - 1);
+  while (i > 0 && r.choice < list.entries[i - 1].choice) {
+    list.entries[i] = list.entries[i - 1];
+    --i;
+  }
+  list.entries[i] = r;
+  list.size = std::min(list.size + 1, top);
+}
+
+double threshold(const RankedList& list, int top) {
+  return list.size == top ? list.entries[top - 1].choice.score : std::numeric_limits<double>::infinity();
+}
+
+// The threshold as a float no smaller than it, for comparisons with float bounds.
+float threshold_above(const RankedList& list, int top) {
+  const double t = threshold(list, top);
+  float f = float(t);
+  if (double(f) < t) f = std::nextafter(f, kInf);
+  return f;
+}
+
+// Visits leaf l for one query: points whose coarse, then fine bound can still beat the list's threshold
+// get the exact distance. `limit` is threshold_above(list, top), kept current.
+void visit_leaf(const CandidateSet& candidates, const SearchIndex& index, const Query& q, const Projection& p,
+                const float* coarse, float slack, const std::vector<double>& factor, int top, int32_t l,
+                RankedList& list, float& limit, SearchStats& stats) {
+  float member[kLeafSize];
+  ++stats.leaves_visited;
+  stats.coarse_evaluations += kLeafSize;
+  const uint32_t pass = coarse_pass(index.coarse.data() + size_t(l) * kCoarseRows * kLeafSize,
+                                    index.factor.data() + size_t(l) * kLeafSize, coarse, slack, limit, member);
+  // The survivors' fine rows are scattered in memory: fetch them all before using any.
+  for (uint32_t bits = pass; bits; bits &= bits - 1) {
+    const int32_t s = l * kLeafSize + __builtin_ctz(bits);
+    __builtin_prefetch(index.fine.data() + size_t(s) * kFineDims);
+    __builtin_prefetch(index.fine.data() + size_t(s) * kFineDims + 16);
+    __builtin_prefetch(index.residual_fine.data() + s);
+  }
+  for (uint32_t bits = pass; bits; bits &= bits - 1) {
+    const int lane = __builtin_ctz(bits);
+    const int32_t s = l * kLeafSize + lane;
+    if (!(member[lane] < limit)) continue;
+    ++stats.fine_evaluations;
+    if (!((fine_bound(index, p, s) - slack) * index.factor[s] < limit)) continue;
+    ++stats.exact_evaluations;
+    const int32_t m = index.point_candidate[s];
+    const int rho = index.point_rotation[s];
+    float d[3];
+    distances(q, candidates.vectors.data() + size_t(m) * candidates.stride, d);
+    insert(list, top, {{double(d[rho]) * factor[m], m, rho}, d[rho]});
+    limit = threshold_above(list, top);
+  }
+}
+
+// Median splits of slots [begin, end) on the widest of the 8 coordinates, at multiples of a leaf; node
+// `node` (heap numbering) records the split.
+void split(SearchIndex& index, std::vector<int32_t>& order, const std::vector<Projection>& y, int32_t begin,
+           int32_t end, int32_t node) {
   if (end - begin <= kLeafSize) {
-    index.leaves.push_back({begin, end});
+    index.splits[node] = {-1, 0.0f, begin / kLeafSize};
     return;
   }
+  std::array<float, kBoxDims> lo, hi;
+  lo.fill(kInf);
+  hi.fill(-kInf);
+  for (int32_t s = begin; s < end; ++s)
+    for (int k = 0; k < kBoxDims; ++k) {
+      lo[k] = std::min(lo[k], y[order[s]].y[k]);
+      hi[k] = std::max(hi[k], y[order[s]].y[k]);
+    }
   int axis = 0;
-  for (int k = 1; k < kCoarseDims; ++k)
+  for (int k = 1; k < kBoxDims; ++k)
     if (hi[k] - lo[k] > hi[axis] - lo[axis]) axis = k;
-  const int32_t mid = begin + (end - begin) / 2;
-  std::nth_element(index.order.begin() + begin, index.order.begin() + mid, index.order.begin() + end,
-                   [&](int32_t a, int32_t b) { return y[a][axis] != y[b][axis] ? y[a][axis] < y[b][axis] : a < b; });
-  split(index, y, begin, mid);
-  split(index, y, mid, end);
+  const int32_t half_leaves = (end - begin + kLeafSize - 1) / kLeafSize / 2;
+  const int32_t mid = begin + std::max<int32_t>(1, half_leaves) * kLeafSize;
+  std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](int32_t a, int32_t b) {
+    return y[a].y[axis] != y[b].y[axis] ? y[a].y[axis] < y[b].y[axis] : a < b;
+  });
+  index.splits[node] = {int8_t(axis), y[order[mid]].y[axis], -1};
+  // The halves are disjoint: splitting them concurrently gives the same order.
+  if (end - begin > 8192)
+    tbb::parallel_invoke([&] { split(index, order, y, begin, mid, 2 * node); },
+                         [&] { split(index, order, y, mid, end, 2 * node + 1); });
+  else {
+    split(index, order, y, begin, mid, 2 * node);
+    split(index, order, y, mid, end, 2 * node + 1);
+  }
 }
 
 }  // namespace
+
+void SearchStats::add(const SearchStats& o) {
+  queries += o.queries;
+  leaves_visited += o.leaves_visited;
+  coarse_evaluations += o.coarse_evaluations;
+  fine_evaluations += o.fine_evaluations;
+  exact_evaluations += o.exact_evaluations;
+}
 
 SearchIndex build_search_index(const CandidateSet& candidates) {
   SearchIndex index;
   const int D = candidates.stride;
   const int32_t M = candidates.count();
+  const int32_t points = 3 * M;
   index.stride = D;
-  SURFSYNTH_CHECK(M > 0 && D >= kFineDims, "search index needs candidates of at least 32 values");
-  auto row = [&](int32_t m) { return candidates.vectors.data() + size_t(m) * D; };
+  SURFSYNTH_CHECK(M > 0 && D >= kFineDims && D % 4 == 0, "search index needs candidates of at least 32 values");
 
-  // Mean and covariance of an evenly spaced sample: deterministic, and exact bounds need no optimality.
-  const int32_t step = std::max<int32_t>(1, M / kCovarianceSample);
+  // Mean and covariance of an evenly spaced sample of the points: deterministic, and exact bounds need
+  // no optimal basis.
+  const int32_t step = std::max<int32_t>(1, points / kCovarianceSample);
   std::vector<int32_t> sample;
-  for (int32_t m = 0; m < M; m += step) sample.push_back(m);
-  index.mean.assign(D, 0.0);
-  for (int32_t m : sample)
-    for (int i = 0; i < D; ++i) index.mean[i] += row(m)[i];
-  for (double& v : index.mean) v /= double(sample.size());
+  for (int32_t p = 0; p < points; p += step) sample.push_back(p);
   Eigen::MatrixXd centred(D, sample.size());
-  for (size_t s = 0; s < sample.size(); ++s)
-    for (int i = 0; i < D; ++i) centred(i, s) = row(sample[s])[i] - index.mean[i];
+  std::vector<double> x(D);
+  for (size_t s = 0; s < sample.size(); ++s) {
+    rotated_vector(candidates, sample[s] / 3, sample[s] % 3, x.data());
+    for (int i = 0; i < D; ++i) centred(i, s) = x[i];
+  }
+  const Eigen::VectorXd mean = centred.rowwise().mean();
+  centred.colwise() -= mean;
+  index.mean.assign(mean.data(), mean.data() + D);
   const Eigen::MatrixXd covariance = centred * centred.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(covariance);
   index.basis.resize(size_t(kFineDims) * D);
@@ -191,166 +301,243 @@ SearchIndex build_search_index(const CandidateSet& candidates) {
     for (int i = 0; i < D; ++i) index.basis[size_t(k) * D + i] = v(i);
   }
 
-  // Projections of every candidate, in candidate order.
-  std::vector<std::array<float, kFineDims>> y(M);
-  std::vector<float> rc(M), rf(M);
-  std::vector<double> norms(M);
-  tbb::parallel_for(tbb::blocked_range<int32_t>(0, M, 256), [&](const tbb::blocked_range<int32_t>& r) {
-    std::vector<double> d(D);
-    for (int32_t m = r.begin(); m < r.end(); ++m) {
-      double n2 = 0;
-      for (int i = 0; i < D; ++i) {
-        d[i] = row(m)[i] - index.mean[i];
-        n2 += d[i] * d[i];
-      }
-      double head = 0, all = 0;
-      for (int k = 0; k < kFineDims; ++k) {
-        const double* b = index.basis.data() + size_t(k) * D;
-        double v = 0;
-        for (int i = 0; i < D; ++i) v += b[i] * d[i];
-        y[m][k] = float(v);
-        all += v * v;
-        if (k < kCoarseDims) head += v * v;
-      }
-      rc[m] = float(std::sqrt(std::max(0.0, n2 - head)));
-      rf[m] = float(std::sqrt(std::max(0.0, n2 - all)));
-      norms[m] = n2;
+  // Projections of every point p = 3 m + rho.
+  std::vector<Projection> y(points);
+  tbb::parallel_for(tbb::blocked_range<int32_t>(0, points, 256), [&](const tbb::blocked_range<int32_t>& r) {
+    std::vector<double> v(D);
+    for (int32_t p = r.begin(); p < r.end(); ++p) {
+      rotated_vector(candidates, p / 3, p % 3, v.data());
+      y[p] = project(index, v.data());
     }
   });
-  index.max_norm2 = *std::max_element(norms.begin(), norms.end());
+  index.max_norm2 = 0;
+  for (const Projection& p : y) index.max_norm2 = std::max(index.max_norm2, p.norm2);
 
-  // Leaves, then every per-candidate array in leaf order so that a leaf is contiguous in memory.
-  std::vector<std::array<float, kCoarseDims>> head(M);
-  for (int32_t m = 0; m < M; ++m) std::copy_n(y[m].begin(), kCoarseDims, head[m].begin());
-  index.order.resize(M);
-  std::iota(index.order.begin(), index.order.end(), 0);
-  split(index, head, 0, M);
-  index.position.resize(M);
-  index.leaf_of.resize(M);
-  for (auto& c : index.coarse) c.resize(M);
-  index.residual_coarse.resize(M);
-  index.residual_fine.resize(M);
-  index.fine.resize(size_t(M) * kFineDims);
-  for (size_t l = 0; l < index.leaves.size(); ++l) {
-    const SearchLeaf& leaf = index.leaves[l];
-    for (int32_t s = leaf.begin; s < leaf.end; ++s) {
-      const int32_t m = index.order[s];
-      index.position[m] = s;
-      index.leaf_of[s] = int32_t(l);
-      for (int k = 0; k < kCoarseDims; ++k) index.coarse[k][s] = y[m][k];
-      std::copy(y[m].begin(), y[m].end(), index.fine.begin() + size_t(s) * kFineDims);
-      index.residual_coarse[s] = rc[m];
-      index.residual_fine[s] = rf[m];
-    }
-  }
-  const size_t nl = index.leaves.size();
-  index.leaf_lo.assign((kCoarseDims + 1) * nl, std::numeric_limits<float>::infinity());
-  index.leaf_hi.assign((kCoarseDims + 1) * nl, -std::numeric_limits<float>::infinity());
-  for (size_t l = 0; l < nl; ++l) {
-    const SearchLeaf& leaf = index.leaves[l];
-    for (int32_t s = leaf.begin; s < leaf.end; ++s) {
-      const int32_t m = index.order[s];
-      for (int k = 0; k <= kCoarseDims; ++k) {
-        const float v = k < kCoarseDims ? y[m][k] : rc[m];
-        index.leaf_lo[k * nl + l] = std::min(index.leaf_lo[k * nl + l], v);
-        index.leaf_hi[k * nl + l] = std::max(index.leaf_hi[k * nl + l], v);
+  // Leaves, then every per-point array in slot order so that a leaf is contiguous in memory.
+  std::vector<int32_t> order(points);
+  std::iota(order.begin(), order.end(), 0);
+  const int32_t leaves = (points + kLeafSize - 1) / kLeafSize;
+  int32_t heap = 2;  // halves differ by at most a leaf: the depth is at most ceil(log2(leaves))
+  while (heap < 2 * leaves) heap *= 2;
+  index.splits.assign(2 * size_t(heap), SplitNode{});
+  split(index, order, y, 0, points, 1);
+  const int32_t slots = leaves * kLeafSize;
+  index.leaf_count = leaves;
+  index.point_candidate.assign(slots, -1);
+  index.point_rotation.assign(slots, 0);
+  index.slot_of.resize(M);
+  index.coarse.assign(size_t(slots) * kCoarseRows, 0.0f);
+  index.fine.assign(size_t(slots) * kFineDims, 0.0f);
+  index.residual_fine.assign(slots, kInf);
+  index.leaf_lo.assign(size_t(kBoxRows) * leaves, kInf);
+  index.leaf_hi.assign(size_t(kBoxRows) * leaves, -kInf);
+  tbb::parallel_for(int32_t(0), leaves, [&](int32_t l) {
+    float* rows = index.coarse.data() + size_t(l) * kCoarseRows * kLeafSize;
+    std::fill(rows + kCoarseDims * kLeafSize, rows + kCoarseRows * kLeafSize, kInf);  // padding never passes
+    for (int32_t s = l * kLeafSize; s < std::min(points, (l + 1) * kLeafSize); ++s) {
+      const int32_t p = order[s];
+      const Projection& q = y[p];
+      index.point_candidate[s] = p / 3;
+      index.point_rotation[s] = int8_t(p % 3);
+      index.slot_of[p / 3][p % 3] = s;
+      const int lane = s - l * kLeafSize;
+      for (int k = 0; k < kCoarseRows; ++k)
+        rows[k * kLeafSize + lane] = k < kCoarseDims ? q.y[k] : q.residual_coarse;
+      for (int k = 0; k < kBoxRows; ++k) {
+        const float v = k < kBoxDims ? q.y[k] : q.residual_box;
+        float& lo = index.leaf_lo[size_t(k) * leaves + l];
+        float& hi = index.leaf_hi[size_t(k) * leaves + l];
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
       }
+      std::copy(q.y.begin(), q.y.end(), index.fine.begin() + size_t(s) * kFineDims);
+      index.residual_fine[s] = q.residual_fine;
     }
-  }
-  index.factor.assign(M, 1.0f);
-  index.leaf_factor.assign(index.leaves.size(), 1.0f);
+  });
+  index.factor.assign(slots, 1.0f);
+  index.leaf_factor.assign(leaves, 1.0f);
   return index;
 }
 
 void update_factors(SearchIndex& index, const std::vector<float>& factor_lower, int32_t changed) {
   auto refresh_leaf = [&](int32_t l) {
-    const SearchLeaf& leaf = index.leaves[l];
-    float lo = std::numeric_limits<float>::infinity();
-    for (int32_t s = leaf.begin; s < leaf.end; ++s) lo = std::min(lo, index.factor[s]);
+    float lo = kInf;
+    for (int32_t s = l * kLeafSize; s < (l + 1) * kLeafSize; ++s)
+      if (index.point_candidate[s] >= 0) lo = std::min(lo, index.factor[s]);
     index.leaf_factor[l] = lo;
   };
   if (changed >= 0) {
-    const int32_t s = index.position[changed];
-    index.factor[s] = factor_lower[changed];
-    refresh_leaf(index.leaf_of[s]);
+    for (int32_t s : index.slot_of[changed]) index.factor[s] = factor_lower[changed];
+    for (int32_t s : index.slot_of[changed]) refresh_leaf(s / kLeafSize);
     return;
   }
-  for (size_t s = 0; s < index.order.size(); ++s) index.factor[s] = factor_lower[index.order[s]];
-  for (size_t l = 0; l < index.leaves.size(); ++l) refresh_leaf(int32_t(l));
+  tbb::parallel_for(int32_t(0), index.leaf_count, [&](int32_t l) {
+    for (int32_t s = l * kLeafSize; s < (l + 1) * kLeafSize; ++s)
+      if (index.point_candidate[s] >= 0) index.factor[s] = factor_lower[index.point_candidate[s]];
+    refresh_leaf(l);
+  });
+}
+
+RankedList fast_top_candidates(const CandidateSet& candidates, const SearchIndex& index, const Query& q,
+                               const std::vector<double>& factor, int top, SearchStats& stats) {
+  SURFSYNTH_CHECK(top >= 1 && top <= kMaxTop, "ranked list length out of range");
+  RankedList list;
+  if (!q.complete) {
+    const Choice c = best_candidate(candidates, q, factor);
+    float d[3];
+    distances(q, candidates.vectors.data() + size_t(c.candidate) * candidates.stride, d);
+    list.size = 1;
+    list.entries[0] = {c, d[c.rotation]};
+    return list;
+  }
+  ++stats.queries;
+  thread_local std::vector<double> x;
+  x.assign(q.rotated[0].begin(), q.rotated[0].end());
+  const Projection p = project(index, x.data());
+  float box[kBoxRows], coarse[kCoarseRows];
+  query_rows(p, box, coarse);
+  // Float rounding of the bounds stays far below this; it only lets a few more points through.
+  const float slack = float(1e-5 * (1.0 + p.norm2 + index.max_norm2));
+  thread_local std::vector<float> bound;
+  bound.resize(index.leaf_count);
+  leaf_bounds(index, box, slack, bound.data());
+
+  float limit = kInf;
+  auto visit = [&](int32_t l) { visit_leaf(candidates, index, q, p, coarse, slack, factor, top, l, list, limit, stats); };
+  // The most promising leaf first gives a tight threshold early; then every leaf whose bound can still
+  // beat it, in order. Scan order changes only the work, never the (totally ordered) result.
+  const int32_t first = int32_t(std::min_element(bound.begin(), bound.end()) - bound.begin());
+  visit(first);
+  for (int32_t l = 0; l < index.leaf_count; ++l)
+    if (l != first && bound[l] < limit) visit(l);
+  return list;
+}
+
+
+namespace {
+
+// One query of a batch: its projection, box coordinates, slack and ranked list so far.
+struct BatchQuery {
+  const Query* query = nullptr;
+  Projection p;
+  float box[kBoxRows], coarse[kCoarseRows];
+  float slack = 0;
+  RankedList list;
+  float limit = kInf;  // threshold_above(list)
+};
+
+int32_t home_leaf(const SearchIndex& index, const float* box) {
+  int32_t node = 1;
+  while (index.splits[node].axis >= 0)
+    node = 2 * node + (box[index.splits[node].axis] < index.splits[node].value ? 0 : 1);
+  return index.splits[node].leaf;
+}
+
+// The mask of the batch's queries (at most 32, box rows by dimension: x[k * kMaxBatch + b]) for which
+// the penalised bound of leaf l's box is below their limit. Padding queries have limit -inf.
+uint32_t leaf_pass_portable(const SearchIndex& index, int32_t l, const float* __restrict x,
+                            const float* __restrict slack, const float* __restrict limit) {
+  const int32_t n = index.leaf_count;
+  float acc[kMaxBatch] = {};
+  for (int k = 0; k < kBoxRows; ++k) {
+    const float lo = index.leaf_lo[size_t(k) * n + l], hi = index.leaf_hi[size_t(k) * n + l];
+    const float* xk = x + k * kMaxBatch;
+    for (int b = 0; b < kMaxBatch; ++b) {
+      const float d = std::max(0.0f, lo - xk[b]) + std::max(0.0f, xk[b] - hi);
+      acc[b] += d * d;
+    }
+  }
+  const float f = index.leaf_factor[l];
+  uint32_t mask = 0;
+  for (int b = 0; b < kMaxBatch; ++b) mask |= uint32_t((acc[b] - slack[b]) * f < limit[b]) << b;
+  return mask;
+}
+
+__attribute__((target("avx2"))) uint32_t leaf_pass_avx2(const SearchIndex& index, int32_t l,
+                                                        const float* __restrict x, const float* __restrict slack,
+                                                        const float* __restrict limit) {
+  static_assert(kMaxBatch == 32, "four lanes of eight");
+  const int32_t n = index.leaf_count;
+  const __m256 zero = _mm256_setzero_ps();
+  __m256 acc[4] = {zero, zero, zero, zero};
+  for (int k = 0; k < kBoxRows; ++k) {
+    const __m256 lo = _mm256_set1_ps(index.leaf_lo[size_t(k) * n + l]);
+    const __m256 hi = _mm256_set1_ps(index.leaf_hi[size_t(k) * n + l]);
+    for (int v = 0; v < 4; ++v) {
+      const __m256 xk = _mm256_loadu_ps(x + k * kMaxBatch + 8 * v);
+      const __m256 d = _mm256_add_ps(_mm256_max_ps(zero, _mm256_sub_ps(lo, xk)), _mm256_max_ps(zero, _mm256_sub_ps(xk, hi)));
+      acc[v] = _mm256_add_ps(acc[v], _mm256_mul_ps(d, d));
+    }
+  }
+  const __m256 f = _mm256_set1_ps(index.leaf_factor[l]);
+  uint32_t mask = 0;
+  for (int v = 0; v < 4; ++v) {
+    const __m256 b = _mm256_mul_ps(_mm256_sub_ps(acc[v], _mm256_loadu_ps(slack + 8 * v)), f);
+    mask |= uint32_t(_mm256_movemask_ps(_mm256_cmp_ps(b, _mm256_loadu_ps(limit + 8 * v), _CMP_LT_OQ))) << (8 * v);
+  }
+  return mask;
+}
+
+using LeafPass = uint32_t (*)(const SearchIndex&, int32_t, const float*, const float*, const float*);
+const LeafPass leaf_pass = __builtin_cpu_supports("avx2") ? leaf_pass_avx2 : leaf_pass_portable;
+
+}  // namespace
+
+void fast_top_candidates_batch(const CandidateSet& candidates, const SearchIndex& index,
+                               const Query* const* queries, int count, const std::vector<double>& factor, int top,
+                               RankedList* out, SearchStats& stats) {
+  SURFSYNTH_CHECK(top >= 1 && top <= kMaxTop, "ranked list length out of range");
+  if (count > kMaxBatch) {
+    fast_top_candidates_batch(candidates, index, queries, kMaxBatch, factor, top, out, stats);
+    fast_top_candidates_batch(candidates, index, queries + kMaxBatch, count - kMaxBatch, factor, top, out + kMaxBatch,
+                              stats);
+    return;
+  }
+  std::vector<BatchQuery> batch;
+  std::vector<int> slot;  // batch member -> position in out
+  for (int b = 0; b < count; ++b) {
+    if (!queries[b]->complete) {
+      out[b] = RankedList{};
+      continue;
+    }
+    BatchQuery bq;
+    bq.query = queries[b];
+    std::vector<double> x(queries[b]->rotated[0].begin(), queries[b]->rotated[0].end());
+    bq.p = project(index, x.data());
+    query_rows(bq.p, bq.box, bq.coarse);
+    bq.slack = float(1e-5 * (1.0 + bq.p.norm2 + index.max_norm2));
+    batch.push_back(bq);
+    slot.push_back(b);
+  }
+  const int n = int(batch.size());
+  if (n == 0) return;
+  stats.queries += n;
+  // Box coordinates by dimension, slacks and limits, for bounds over the whole batch in SIMD lanes.
+  float x[kBoxRows * kMaxBatch] = {}, slack[kMaxBatch] = {}, limit[kMaxBatch];
+  std::fill(limit, limit + kMaxBatch, -kInf);
+  for (int b = 0; b < n; ++b) {
+    BatchQuery& bq = batch[b];
+    for (int k = 0; k < kBoxRows; ++k) x[k * kMaxBatch + b] = bq.box[k];
+    slack[b] = bq.slack;
+    // The leaf the query falls in gives a tight threshold before the sweep.
+    visit_leaf(candidates, index, *bq.query, bq.p, bq.coarse, bq.slack, factor, top, home_leaf(index, bq.box), bq.list,
+               bq.limit, stats);
+    limit[b] = bq.limit;
+  }
+  // (A second visit of the home leaf changes nothing: insert() keeps candidates distinct.)
+  for (int32_t l = 0; l < index.leaf_count; ++l)
+    for (uint32_t bits = leaf_pass(index, l, x, slack, limit); bits; bits &= bits - 1) {
+      const int b = __builtin_ctz(bits);
+      BatchQuery& bq = batch[b];
+      visit_leaf(candidates, index, *bq.query, bq.p, bq.coarse, bq.slack, factor, top, l, bq.list, bq.limit, stats);
+      limit[b] = bq.limit;
+    }
+  for (int b = 0; b < n; ++b) out[slot[b]] = batch[b].list;
 }
 
 Choice fast_best_candidate(const CandidateSet& candidates, const SearchIndex& index, const Query& q,
                            const std::vector<double>& factor, SearchStats& stats) {
-  if (!q.complete) return best_candidate(candidates, q, factor);
-  ++stats.queries;
-  const ProjectedQuery p = project_query(index, q);
-  // Float rounding of the bounds stays far below this; it only lets a few more candidates through.
-  const float slack = float(1e-5 * (1.0 + p.norm2 + index.max_norm2));
-  const int32_t leaves = int32_t(index.leaves.size());
-  thread_local std::vector<float> bound;
-  thread_local std::vector<std::pair<float, int32_t>> ranked;
-  bound.resize(leaves);
-  leaf_bounds(index, p, slack, bound.data());
-
-  Choice best;
-  best.score = std::numeric_limits<double>::infinity();
-  best.candidate = std::numeric_limits<int32_t>::max();
-  // Visits one leaf: members whose coarse, then fine bound can still beat `best` get the exact distance.
-  auto visit = [&](int32_t l, Choice& best, SearchStats& counts) {
-    const SearchLeaf& leaf = index.leaves[l];
-    float member[kLeafSize];
-    ++counts.leaves_visited;
-    counts.coarse_evaluations += leaf.end - leaf.begin;
-    coarse_bounds(index, p, slack, leaf.begin, leaf.end, member);
-    for (int32_t s = leaf.begin; s < leaf.end; ++s) {
-      if (member[s - leaf.begin] > best.score) continue;
-      ++counts.fine_evaluations;
-      if ((fine_bound(index, p, s) - slack) * index.factor[s] > best.score) continue;
-      ++counts.exact_evaluations;
-      consider(candidates, q, factor, index.order[s], best);
-    }
-  };
-  // Best-first: the most promising leaves give a tight score early; every other leaf whose bound can
-  // still beat it is then visited in parallel. Each task prunes with its own best, which is always an
-  // upper bound of the true minimum, so the minimum over the tasks is exact and independent of the
-  // split (ties break by candidate and rotation).
-  ranked.clear();
-  for (int32_t l = 0; l < leaves; ++l) ranked.push_back({bound[l], l});
-  const size_t head = std::min<size_t>(ranked.size(), 16);
-  std::partial_sort(ranked.begin(), ranked.begin() + head, ranked.end());
-  for (size_t i = 0; i < head && !(ranked[i].first > best.score); ++i) visit(ranked[i].second, best, stats);
-  thread_local std::vector<int32_t> rest;
-  rest.clear();
-  for (size_t i = head; i < ranked.size(); ++i)
-    if (!(ranked[i].first > best.score)) rest.push_back(ranked[i].second);
-  struct Partial {
-    Choice best;
-    SearchStats counts;
-  };
-  // (thread_local names would mean another thread's copy inside the tasks: take plain references.)
-  const std::vector<int32_t>& todo = rest;
-  const float* leaf_bound_of = bound.data();
-  const Partial start{best, {}};
-  const Partial total = tbb::parallel_reduce(
-      tbb::blocked_range<size_t>(0, todo.size(), 32), start,
-      [&](const tbb::blocked_range<size_t>& r, Partial acc) {
-        for (size_t i = r.begin(); i < r.end(); ++i)
-          if (!(leaf_bound_of[todo[i]] > acc.best.score)) visit(todo[i], acc.best, acc.counts);
-        return acc;
-      },
-      [](Partial a, const Partial& b) {
-        if (b.best < a.best) a.best = b.best;
-        a.counts.leaves_visited += b.counts.leaves_visited;
-        a.counts.coarse_evaluations += b.counts.coarse_evaluations;
-        a.counts.fine_evaluations += b.counts.fine_evaluations;
-        a.counts.exact_evaluations += b.counts.exact_evaluations;
-        return a;
-      });
-  stats.leaves_visited += total.counts.leaves_visited;
-  stats.coarse_evaluations += total.counts.coarse_evaluations;
-  stats.fine_evaluations += total.counts.fine_evaluations;
-  stats.exact_evaluations += total.counts.exact_evaluations;
-  return total.best;
+  return fast_top_candidates(candidates, index, q, factor, 1, stats).entries[0].choice;
 }
 
 }  // namespace surfsynth

@@ -1,5 +1,8 @@
 #include "surfsynth/synthesize.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -85,6 +88,82 @@ class CountPenalty {
   bool active_;
 };
 
+
+// The fast path's sampling of one level from visit `begin` on, in speculate-and-validate windows (notes
+// 7.5, option B), exactly the one-by-one result: the queries of a window are searched in parallel on the
+// state at its start, each keeping its best few candidates; then, in visiting order, a face whose
+// neighbourhood no earlier face of the window changed takes the best of its list rescored with the
+// current counts, which is exact because counts only grew (scores of the others are unchanged and
+// every unlisted candidate was at least the list's last). Otherwise, or when all listed candidates grew
+// past the last, the face is searched again. A rise of cmin rescales every score, so it ends the window.
+template <class Commit>
+void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, const SearchIndex& index,
+                       const std::vector<int32_t>& order, int32_t begin, const FaceColours& gaussian,
+                       const std::vector<double>& factor, Commit&& commit, LevelStats& stats,
+                       SearchStats& search_stats) {
+  // One candidate per face suffices: a list fails only when its candidate was picked earlier in the
+  // same window (measured: longer lists loosen the pruning more than they save searches).
+  constexpr int kTop = 1;
+  const int32_t nf = int32_t(order.size());
+  // Queries conflict with about 36 W / 2F of the window: about 2% at this size.
+  const int32_t window = std::clamp<int32_t>(nf / 1024, 16, 1024);
+  std::vector<RankedList> lists(window);
+  std::vector<uint8_t> wildcard(window);
+  std::vector<int32_t> changed_in(nf, -1);  // face -> window that committed it
+  constexpr int32_t kBatch = 32;  // queries sharing one pass over the index
+  std::vector<Query> queries(window);
+  std::vector<const Query*> pointers(window);
+  for (int32_t u = 0; u < window; ++u) pointers[u] = &queries[u];
+  tbb::enumerable_thread_specific<SearchStats> per_thread;
+  Query query;
+  int32_t t = begin;
+  for (int32_t w = 0; t < nf; ++w) {
+    const int32_t end = std::min(nf, t + window);
+    tbb::parallel_for(tbb::blocked_range<int32_t>(0, end - t, 1), [&](const tbb::blocked_range<int32_t>& r) {
+      for (int32_t u = r.begin(); u < r.end(); ++u) {
+        gather_query(n, order[t + u], gaussian, candidates.stride, queries[u]);
+        wildcard[u] = !queries[u].complete;
+      }
+    });
+    const int32_t batches = (end - t + kBatch - 1) / kBatch;
+    tbb::parallel_for(int32_t(0), batches, [&](int32_t b) {
+      const int32_t from = b * kBatch, count = std::min(kBatch, end - t - from);
+      fast_top_candidates_batch(candidates, index, pointers.data() + from, count, factor, kTop, lists.data() + from,
+                                per_thread.local());
+    });
+    const int32_t start = t;
+    for (; t < end; ++t) {
+      const int32_t i = order[t];
+      const RankedList& list = lists[t - start];
+      bool valid = !wildcard[t - start];
+      stats.wildcard_queries += wildcard[t - start];
+      const int32_t* nb = n.of(i);
+      for (int q = 0; valid && q < n.size; ++q) valid = nb[q] == kNone || changed_in[nb[q]] != w;
+      Choice choice;
+      choice.score = std::numeric_limits<double>::infinity();
+      if (valid) {
+        for (int e = 0; e < list.size; ++e) {
+          const Ranked& r = list.entries[e];
+          const Choice now{double(r.distance) * factor[r.choice.candidate], r.choice.candidate, r.choice.rotation};
+          if (now < choice) choice = now;
+        }
+        valid = list.size < kTop || !(list.entries[list.size - 1].choice < choice);
+      }
+      if (!valid) {
+        ++stats.recomputed_queries;
+        gather_query(n, i, gaussian, candidates.stride, query);
+        choice = fast_best_candidate(candidates, index, query, factor, search_stats);
+      }
+      changed_in[i] = w;
+      if (commit(t, choice)) {
+        ++t;
+        break;
+      }
+    }
+  }
+  for (const SearchStats& s : per_thread) search_stats.add(s);
+}
+
 }  // namespace
 
 SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid& analysis,
@@ -146,8 +225,9 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
       if (candidates.count() == 0) throw InputError("the sample has no candidate faces at level " + std::to_string(k));
       const Neighbourhoods n = build_neighbourhoods(level, candidates.size);
       const bool fast = options.search == SearchMode::Fast && !options.debug_identity;
+      const int64_t compared = finest ? std::min<int64_t>(options.compare_queries, nf) : 0;
       auto t_index = Clock::now();
-      SearchIndex index = fast ? build_search_index(candidates) : SearchIndex{};
+      SearchIndex index = fast || compared > 0 ? build_search_index(candidates) : SearchIndex{};
       SearchStats search_stats;
       const double seconds_index = since(t_index);
       const bool penalised = options.sampling == SamplingMode::Penalized &&
@@ -170,15 +250,32 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
       LevelStats stats;
       stats.faces = nf;
       stats.candidates = candidates.count();
+      const std::string stage = tag + ": sampling";
+      // Commits face order[t]'s choice: its value, its children's details, the count of the pick.
+      auto commit = [&](int32_t t, const Choice& choice) {
+        const int32_t i = order[t];
+        gaussian[i] = candidates.values[choice.candidate];
+        if (!finest) copy_children(level, i, candidates, choice, next_laplacian);
+        else {
+          result.source[i] = candidates.ids[choice.candidate];
+          result.rotation[i] = static_cast<int8_t>(choice.rotation);
+        }
+        const bool all_changed = penalty.picked(choice.candidate);
+        if (!index.factor.empty()) update_factors(index, penalty.factor_lower(), all_changed ? -1 : choice.candidate);
+        progress.report(stage, t + 1, nf);
+        return all_changed;
+      };
       Query query;
-      for (int32_t t = 0; t < nf; ++t) {
+      // Visits one face at a time: the reference paths, and the benchmark's side-by-side comparison.
+      const int32_t one_by_one = fast || (compared > 0 && options.stop_after_compare) ? int32_t(compared) : nf;
+      for (int32_t t = 0; t < one_by_one; ++t) {
         const int32_t i = order[t];
         gather_query(n, i, gaussian, candidates.stride, query);
         stats.wildcard_queries += !query.complete;
         Choice choice;
         if (options.debug_identity) {
           choice = Choice{0.0, i, 0};
-        } else if (finest && t < options.compare_queries) {
+        } else if (t < compared) {
           // Benchmark: both searches on the very same state; the exhaustive pick is committed.
           const auto a = Clock::now();
           choice = best_candidate(candidates, query, penalty.factor());
@@ -190,22 +287,14 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
           result.comparison.identical += other.candidate == choice.candidate && other.rotation == choice.rotation;
           result.comparison.seconds_exhaustive += std::chrono::duration<double>(b - a).count();
           result.comparison.seconds_fast += std::chrono::duration<double>(c - b).count();
-        } else if (fast) {
-          choice = fast_best_candidate(candidates, index, query, penalty.factor(), search_stats);
         } else {
           choice = best_candidate(candidates, query, penalty.factor());
         }
-        gaussian[i] = candidates.values[choice.candidate];
-        if (!finest) copy_children(level, i, candidates, choice, next_laplacian);
-        else {
-          result.source[i] = candidates.ids[choice.candidate];
-          result.rotation[i] = static_cast<int8_t>(choice.rotation);
-        }
-        const bool all_changed = penalty.picked(choice.candidate);
-        if (fast) update_factors(index, penalty.factor_lower(), all_changed ? -1 : choice.candidate);
-        progress.report(tag + ": sampling", t + 1, nf);
-        if (finest && options.stop_after_compare && t + 1 == options.compare_queries) break;
+        commit(t, choice);
       }
+      if (fast && !(options.stop_after_compare && compared > 0))
+        sample_in_windows(n, candidates, index, order, one_by_one, gaussian, penalty.factor(), commit, stats,
+                          search_stats);
       stats.exact_evaluations = search_stats.exact_evaluations;
       stats.fine_evaluations = search_stats.fine_evaluations;
       stats.coarse_evaluations = search_stats.coarse_evaluations;

@@ -128,6 +128,20 @@ def test_fast_search_picks_exactly_what_the_exhaustive_scan_picks(sample, sampli
     assert sum(fast.stats["exact_evaluations"]) > 0
 
 
+def test_speculative_windows_on_a_closed_mesh_pick_what_the_exhaustive_scan_picks(sample):
+    # A closed surface has no wildcard queries: every fast pick goes through a speculative window, and
+    # some are searched again at commit (a neighbour changed in the same window, or cmin rose).
+    v, f = _sphere(3)
+    opts = dict(levels=3, base_faces=320, max_size=32, seed=2, penalty_base=1.5)
+    fast = surfsynth.synthesize(v, f, sample, search="fast", threads=2, **opts)
+    slow = surfsynth.synthesize(v, f, sample, search="exhaustive", threads=1, **opts)
+    assert sum(fast.stats["wildcard_queries"]) == 0
+    assert sum(fast.stats["recomputed_queries"]) > 0
+    assert np.array_equal(fast.source, slow.source)
+    assert np.array_equal(fast.rotation, slow.rotation)
+    assert np.array_equal(fast.face_colors, slow.face_colors)
+
+
 def test_fast_search_is_thread_count_independent_on_a_larger_sample():
     rng = np.random.default_rng(9)
     img = rng.random((64, 64, 3)).astype(np.float32)

@@ -1,13 +1,15 @@
 #pragma once
 // Exact accelerated search for the penalised argmin of the sampler (issue 6): filter and refine.
-// Candidate vectors are projected on their principal directions (PCA, the thesis's "eigenvector
-// transform"); LB^2 = |y_q - y_j|^2 + (r_q - r_j)^2, r the norm of the part outside the kept
-// directions, bounds the squared distance from below, and the count penalty only scales it up.
-// Candidates are grouped into leaves of a median-split tree over the first 8 coordinates; a leaf is
-// skipped when the bound of its bounding box times its smallest penalty cannot beat the best score so
-// far, a candidate when its 8-coordinate bound cannot, then its 32-coordinate bound, and only the rest
-// get the exact distance. A small slack makes float rounding unable to drop the true winner, so the
-// result is exactly the exhaustive scan's (score, candidate, rotation).
+// Every candidate enters the index three times, once per block rotation, so that a query is compared
+// unrotated and each (candidate, rotation) point is pruned on its own. Points are projected on their
+// principal directions (PCA, the thesis's "eigenvector transform");
+// LB^2 = |y_q - y_j|^2 + (r_q - r_j)^2, r the norm of the part outside the kept directions, bounds the
+// squared distance from below, and the count penalty only scales it up. Points are grouped into leaves
+// of 32 by median splits over the first 8 coordinates; a leaf is skipped when the bound of its box times
+// its smallest penalty cannot beat the threshold, a point when its 16-coordinate bound cannot, then its
+// 32-coordinate bound, and only the rest get the exact distance. A small slack makes float rounding
+// unable to drop the true winner, so the result is exactly the exhaustive scan's (score, candidate,
+// rotation).
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -16,35 +18,44 @@
 
 namespace surfsynth {
 
-inline constexpr int kCoarseDims = 8;
-inline constexpr int kFineDims = 32;
+inline constexpr int kBoxDims = 8;       // leaf boxes and splits: the first 8 coordinates
+inline constexpr int kCoarseDims = 16;   // first bound per point
+inline constexpr int kFineDims = 32;     // second bound per point
+inline constexpr int kLeafSize = 32;     // points per leaf; the last leaf is padded
+inline constexpr int kBoxRows = kBoxDims + 1;        // the box coordinates and the norm outside them
+inline constexpr int kCoarseRows = kCoarseDims + 1;  // the coarse coordinates and the norm outside them
+inline constexpr int kMaxTop = 4;      // longest ranked list a search can return
 
-struct SearchLeaf {
-  int32_t begin = 0, end = 0;  // positions in the leaf order
+// A node of the median-split tree: inner nodes split on `axis` at `value` (children 2n, 2n + 1); leaf
+// nodes (axis -1) name their leaf.
+struct SplitNode {
+  int8_t axis = -1;
+  float value = 0;
+  int32_t leaf = -1;
 };
 
 struct SearchIndex {
   int stride = 0;
-  std::vector<double> mean;                    // stride
-  std::vector<double> basis;                   // kFineDims x stride, orthonormal rows, by decreasing variance
-  std::vector<int32_t> order;                  // leaf position -> candidate
-  std::vector<int32_t> position;               // candidate -> leaf position
-  std::vector<int32_t> leaf_of;                // leaf position -> leaf
-  std::vector<SearchLeaf> leaves;
-  // The leaves' boxes over the first 8 coordinates by coordinate, leaf_lo[k * #leaves + l] (k = 8:
-  // the range of the coarse residual norm), so that all leaves are bounded in SIMD lanes.
-  std::vector<float> leaf_lo, leaf_hi;
-  std::array<std::vector<float>, kCoarseDims> coarse;  // coarse[k][position]
-  std::vector<float> residual_coarse;          // per position: norm outside the first 8 directions
-  std::vector<float> fine;                     // per position x kFineDims
-  std::vector<float> residual_fine;            // per position: norm outside the first 32 directions
-  double max_norm2 = 0;                        // largest |a - mean|^2, for the rounding slack
-  // Penalties in leaf order (rounded down) and each leaf's smallest; kept current by update_factors.
+  int32_t leaf_count = 0;
+  std::vector<double> mean;                 // stride
+  std::vector<double> basis;                // kFineDims x stride, orthonormal rows, by decreasing variance
+  // Slots: point s = (candidate point_candidate[s], rotation point_rotation[s]) in leaf order; leaf l is
+  // slots [32 l, 32 l + 32). Padding slots have candidate -1 and an infinite residual.
+  std::vector<int32_t> point_candidate;
+  std::vector<int8_t> point_rotation;
+  std::vector<std::array<int32_t, 3>> slot_of;  // candidate -> slot of each rotation
+  std::vector<float> coarse;                // per leaf, kCoarseRows rows of kLeafSize lanes (last: residual)
+  std::vector<float> fine;                  // per slot, kFineDims coordinates
+  std::vector<float> residual_fine;         // per slot: norm outside the first 32 directions
+  std::vector<float> leaf_lo, leaf_hi;      // leaf boxes by row (kBoxRows): leaf_lo[k * leaf_count + l]
+  std::vector<SplitNode> splits;            // root at 1
+  double max_norm2 = 0;                     // largest |a - mean|^2, for the rounding slack
+  // Penalties per slot (rounded down) and each leaf's smallest; kept current by update_factors.
   std::vector<float> factor;
   std::vector<float> leaf_factor;
 };
 
-// PCA of the candidate vectors, their projections and the leaves (the same for any thread count).
+// PCA of the rotated candidate vectors, their projections and the leaves (the same for any thread count).
 SearchIndex build_search_index(const CandidateSet& candidates);
 
 // Refreshes the penalties after candidate `changed` was picked, or all of them when changed < 0.
@@ -58,10 +69,34 @@ struct SearchStats {
   int64_t coarse_evaluations = 0;
   int64_t fine_evaluations = 0;
   int64_t exact_evaluations = 0;
+  void add(const SearchStats& o);
 };
 
-// The same Choice as best_candidate(candidates, q, factor), faster. Queries with wildcards fall
-// back to the exhaustive scan (the bounds do not hold for masked distances).
+// The best few distinct candidates in the order of Choice, each with its best rotation and the raw
+// squared distance behind its score, so that a caller can rescore them under changed penalties.
+struct Ranked {
+  Choice choice;
+  float distance = 0;
+};
+struct RankedList {
+  int size = 0;
+  std::array<Ranked, kMaxTop> entries;
+};
+
+// The `top` (1..kMaxTop) best distinct candidates for q, exactly as an exhaustive scan would rank them:
+// every candidate missing from the list scores no better than the last entry. Queries with wildcards
+// fall back to the exhaustive scan (the bounds do not hold for masked distances).
+RankedList fast_top_candidates(const CandidateSet& candidates, const SearchIndex& index, const Query& q,
+                               const std::vector<double>& factor, int top, SearchStats& stats);
+
+// fast_top_candidates for several queries at once, out[b] for queries[b]; each leaf's data is read once
+// for all of them (a window's queries share one pass over the candidates). Queries with wildcards get an
+// empty list: the caller scans them exhaustively.
+void fast_top_candidates_batch(const CandidateSet& candidates, const SearchIndex& index,
+                               const Query* const* queries, int count, const std::vector<double>& factor, int top,
+                               RankedList* out, SearchStats& stats);
+
+// The same Choice as best_candidate(candidates, q, factor), faster.
 Choice fast_best_candidate(const CandidateSet& candidates, const SearchIndex& index, const Query& q,
                            const std::vector<double>& factor, SearchStats& stats);
 

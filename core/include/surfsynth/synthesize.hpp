@@ -54,6 +54,7 @@ struct LevelStats {
   double seconds_index = 0;       // PCA index build
   int64_t candidates = 0;       // eligible analysis faces, both grids
   int64_t wildcard_queries = 0; // faces whose neighbourhood left the surface
+  int64_t recomputed_queries = 0; // fast path: speculative searches redone at commit (notes 7.5)
   double seconds = 0;
 };
 
