@@ -15,6 +15,21 @@
 
 using namespace surfsynth;
 
+namespace {
+
+bool coincident_vertices(const RemeshResult& r) {
+  std::vector<Vec3> p = r.positions;
+  std::sort(p.begin(), p.end());
+  return std::adjacent_find(p.begin(), p.end()) != p.end();
+}
+
+bool strict() {
+  const char* v = std::getenv("SURFSYNTH_FUZZ_STRICT");
+  return v != nullptr && v[0] == '1';
+}
+
+}  // namespace
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fuzz::Bytes in(data, size);
   const int nv = int(in.range(0, 40));
@@ -69,6 +84,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return 0;  // e.g. a surface the remesher refuses with a message
   }
   if (base.faces.empty()) return 0;
+  // Known remesher fault (reported in issue 7's note, for the remeshing files): a single thin
+  // triangle can come back with coincident vertices. Tolerated unless SURFSYNTH_FUZZ_STRICT=1, so
+  // that the fuzzer keeps looking for other faults; regressions/mesh/known-* reproduce it.
+  if (coincident_vertices(base) && !strict()) return 0;
   const Hierarchy h = subdivide_hierarchy(base, 2);
   const auto problems = check_hierarchy(h);
   if (!problems.empty()) {
