@@ -15,20 +15,6 @@
 
 using namespace surfsynth;
 
-namespace {
-
-bool coincident_vertices(const RemeshResult& r) {
-  std::vector<Vec3> p = r.positions;
-  std::sort(p.begin(), p.end());
-  return std::adjacent_find(p.begin(), p.end()) != p.end();
-}
-
-bool strict() {
-  const char* v = std::getenv("SURFSYNTH_FUZZ_STRICT");
-  return v != nullptr && v[0] == '1';
-}
-
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fuzz::Bytes in(data, size);
@@ -55,8 +41,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   RemeshOptions options;
   options.target_faces = 8 + int64_t(flags & 0x3f) * 4;  // 8 .. 260 faces
   options.two_colourable = (flags & 0x40) ? "off" : "auto";
-  // attempts and iterations stay at their defaults, what every caller of the Python API gets (with
-  // attempts <= 2 and 6 iterations a single thin triangle remeshes into coincident vertices: reported).
+  // attempts and iterations stay at their defaults, what every caller of the Python API gets.
   options.seed = in.u8() + ((flags & 0x80) ? 256 : 0);
   // Known limitation, left to the remesher (reported in issue 7's note): on needle-shaped input, an
   // edge thousands of target edge lengths long, the first split pass of the isotropic stage runs for
@@ -84,10 +69,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return 0;  // e.g. a surface the remesher refuses with a message
   }
   if (base.faces.empty()) return 0;
-  // Known remesher fault (reported in issue 7's note, for the remeshing files): a single thin
-  // triangle can come back with coincident vertices. Tolerated unless SURFSYNTH_FUZZ_STRICT=1, so
-  // that the fuzzer keeps looking for other faults; regressions/mesh/known-* reproduce it.
-  if (coincident_vertices(base) && !strict()) return 0;
   const Hierarchy h = subdivide_hierarchy(base, 2);
   const auto problems = check_hierarchy(h);
   if (!problems.empty()) {
