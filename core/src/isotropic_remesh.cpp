@@ -400,7 +400,8 @@ void project_to_reference(SurfaceMesh& mesh, const ReferenceSurface& reference) 
   }
 }
 
-void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference, double step, double area_exponent) {
+void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference, double step, double area_exponent,
+                           bool hold_rims) {
   const size_t nv = mesh.n_vertices();
   std::vector<Point> normal(nv, Point(0, 0, 0));
   std::vector<double> area(nv, 0.0);
@@ -450,7 +451,7 @@ void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference,
     // A vertex on a rim or crease (two of its faces more than 120 degrees apart: the edge of a fin,
     // the tip of a thin part) stays where it is: the neighbour mean lies inside the thin part, and
     // following it erodes the part by about an edge per round.
-    if (on_rim(mesh, v)) continue;
+    if (hold_rims && on_rim(mesh, v)) continue;
     Point q(0, 0, 0);
     double w = 0;
     for (auto u : mesh.vv_range(v)) {
@@ -610,10 +611,9 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
   return moved;
 }
 
-constexpr double kFitMinAngle = 22.0 * M_PI / 180.0;  // fitting never makes angles smaller than this
-
 int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& reference_points,
-                            const ReferenceSurface& reference, double threshold, int iterations) {
+                            const ReferenceSurface& reference, double threshold, int iterations, double min_angle_deg) {
+  const double floor_angle = min_angle_deg * M_PI / 180.0;
   int64_t pulled = 0;
   const size_t stride = std::max<size_t>(1, reference_points.size() / 40000);  // bound the cost
   for (int it = 0; it < iterations; ++it) {
@@ -647,7 +647,7 @@ int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& referenc
       // Never fold a face or make a thin one to reach a feature.
       const double now = star_min_angle(mesh, v, mesh.point(v));
       const double then = star_min_angle(mesh, v, moved);
-      if (then < std::min(now, kFitMinAngle)) continue;
+      if (then < std::min(now, floor_angle)) continue;
       mesh.set_point(v, moved);
       ++pulled;
     }
@@ -672,7 +672,7 @@ double smallest_angle(const Point& a, const Point& b, const Point& c) {
 
 int64_t remove_slivers(SurfaceMesh& mesh, double below_deg, int sweeps) {
   const double below = below_deg * M_PI / 180.0;
-  int64_t fixed = 0;
+  int64_t fixed = 0, collapsed = 0;
   for (int sweep = 0; sweep < sweeps; ++sweep) {
     int64_t now = 0;
     for (auto f : mesh.faces()) {
@@ -688,6 +688,17 @@ int64_t remove_slivers(SurfaceMesh& mesh, double below_deg, int sweeps) {
       for (HH g : {mesh.next_halfedge_handle(h), mesh.prev_halfedge_handle(h)})
         if (mesh.calc_edge_sqr_length(g) > mesh.calc_edge_sqr_length(longest)) longest = g;
       const EH e = mesh.edge_handle(longest);
+      const VH apex = mesh.to_vertex_handle(mesh.next_halfedge_handle(longest));
+      if (mesh.valence(apex) == 2 && !mesh.status(apex).locked()) {
+        // An ear (a boundary vertex in this face only): no flip splits its angle, so it goes
+        // (collapsed onto a boundary neighbour), and the longest edge becomes the boundary.
+        const HH in = mesh.prev_halfedge_handle(longest);  // apex -> from(longest)
+        if (mesh.is_collapse_ok(in)) {
+          mesh.collapse(in);
+          ++now, ++collapsed;
+        }
+        continue;
+      }
       if (mesh.is_boundary(e) || !mesh.is_flip_ok(e)) continue;
       const HH o = mesh.opposite_halfedge_handle(longest);
       const VH p = mesh.from_vertex_handle(longest), q = mesh.to_vertex_handle(longest);
@@ -707,6 +718,7 @@ int64_t remove_slivers(SurfaceMesh& mesh, double below_deg, int sweeps) {
     fixed += now;
     if (now == 0) break;
   }
+  if (collapsed > 0) mesh.garbage_collection();
   return fixed;
 }
 

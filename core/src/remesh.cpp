@@ -6,6 +6,7 @@
 #include <limits>
 #include <optional>
 
+#include "surfsynth/closest_point.hpp"
 #include "surfsynth/errors.hpp"
 #include "surfsynth/isotropic_remesh.hpp"
 #include "surfsynth/parity_repair.hpp"
@@ -96,16 +97,41 @@ int refine_steps_for(const RemeshOptions& o) {
 
 // Ranks the runs of remesh(): a face count off by more than 8% loses, then a colouring wins, then
 // the shape (1st-percentile and minimum angle, area spread, regular valences).
-double attempt_score(const MeshStats& s, bool coloured, double count_error) {
+double attempt_score(const MeshStats& s, bool coloured, double count_error, double distance_rel) {
   double q = coloured ? 100.0 : 0.0;
   if (count_error > 0.08) q -= 1000.0 * count_error;
+  // A thin part lost (input farther than 1.5% of the diagonal from the result) costs like 4 degrees
+  // of 1st-percentile angle per 1%: repairing a finer mesh keeps it.
+  q -= 400.0 * std::max(0.0, distance_rel - 0.015);
   return q + std::min(s.angle_p1_deg, 40.0) + 0.5 * std::min(s.min_angle_deg, 30.0) - 40.0 * s.area_cv +
-         20.0 * s.valence6_fraction;
+         60.0 * s.valence6_fraction;
+}
+
+// Largest distance from (up to 20,000 of) the input vertices to the candidate, over `diagonal`:
+// the half of the Hausdorff distance that grows when a thin part is lost.
+double input_distance(const std::vector<Vec3>& input_points, const RemeshResult& candidate, double diagonal) {
+  if (diagonal <= 0) return 0;
+  const ClosestPointTree tree(candidate.positions, candidate.faces);
+  const size_t stride = std::max<size_t>(1, input_points.size() / 20000);
+  double worst = 0;
+  int32_t hint = kNone;
+  for (size_t i = 0; i < input_points.size(); i += stride) {
+    const ClosestHit hit = tree.closest(input_points[i], hint);
+    hint = hit.primitive;
+    worst = std::max(worst, hit.distance2);
+  }
+  return std::sqrt(worst) / diagonal;
 }
 
 // A run that needs no further tries.
-bool good_enough(const MeshStats& s, bool coloured, double count_error) {
-  return coloured && count_error <= 0.05 && s.angle_p1_deg >= 34 && s.min_angle_deg >= 22 && s.area_cv <= 0.22;
+bool good_enough(const MeshStats& s, bool coloured, double count_error, double distance_rel) {
+  return coloured && count_error <= 0.05 && distance_rel <= 0.015 && s.angle_p1_deg >= 34 && s.min_angle_deg >= 22 && s.area_cv <= 0.22;
+}
+
+// The same for mode "off" (plain isotropic): the targets with a margin.
+bool good_enough_isotropic(const MeshStats& s, double count_error, double distance_rel) {
+  return count_error <= 0.03 && distance_rel <= 0.015 && s.valence6_fraction >= 0.8 && s.min_angle_deg >= 32 &&
+         s.area_cv <= 0.18;
 }
 
 void check_options(const RemeshOptions& o) {
@@ -136,9 +162,12 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
     split_long_edges(mesh, 4.0 / 3.0 * length, &reference);
     collapse_short_edges(mesh, 4.0 / 5.0 * length, 4.0 / 3.0 * length, &reference);
     mesh.garbage_collection();
-    equalize_valences(mesh, parity ? o.parity_weight : 0.0, mix_seed(seed * 1000003 + it), 4, o.valence_lookahead);
+    // The lookahead flips leave valence 4/8 pairs that the parity repair handles badly (measured:
+    // failed repairs on the sphere), so the parity mode uses plain flips.
+    equalize_valences(mesh, parity ? o.parity_weight : 0.0, mix_seed(seed * 1000003 + it), 4,
+                      o.valence_lookahead && !parity);
     remove_slivers(mesh);
-    tangential_relaxation(mesh, reference);
+    tangential_relaxation(mesh, reference, 1.0, 1.0, true);
     if (it + 2 < o.iterations) length *= std::clamp(std::sqrt(double(mesh.n_faces()) / goal), 0.8, 1.25);
     // Never let a mesh the operators cannot tame grow without bound: fail with a clear message.
     if (double(mesh.n_faces()) > 64.0 * goal + 1e5)
@@ -146,7 +175,7 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
                        " faces for a target of " + std::to_string(int64_t(goal)) +
                        "): check for overlapping or duplicated boundaries");
   }
-  for (int it = 0; it < 3; ++it) tangential_relaxation(mesh, reference);
+  for (int it = 0; it < 3; ++it) tangential_relaxation(mesh, reference, 1.0, 1.0, true);
   remove_slivers(mesh);
 }
 
@@ -160,12 +189,15 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
   const ReferenceSurface reference(input.positions, input.faces);
   const double area = surface_area(input.positions, input.faces);
   const double target = double(o.target_faces);
+  const double diagonal = bbox_diagonal(input.positions);
 
   RemeshResult result;
   result.notes = input.notes;
   result.stats.input = mesh_topology(input.positions, input.faces);
-  // Up to three runs: the repair adds (or removes) faces, so the next run aims the isotropic stage
-  // at the target minus what the repair changed last time. The run closest to the target is kept.
+  // Several seeded runs (`attempts`, 3 in mode "off"): the repair adds (or removes) faces, so the
+  // next run aims the isotropic stage at the target minus what the repair changed last time. The
+  // best-scored run is kept (face count, colouring, shape, lost thin parts); one that meets the
+  // targets with a margin ends the search.
   // With refinement, odd attempts try one refinement step fewer (a finer repaired mesh keeps thin
   // features and small holes better); the score decides.
   const int most_steps = parity ? refine_steps_for(o) : 0;
@@ -198,7 +230,10 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
       candidate.stats.repair_splits = rep.splits;
       candidate.stats.repair_collapses = rep.collapses + rep.unsplits;
       candidate.stats.repair_double_flips = rep.double_flips;
-      for (int it = 0; it < o.relax_iterations; ++it)
+      // Areas are evened out here, on the coarse mesh, where a round is cheap and a round's reach
+      // (one ring) is a larger part of the surface; refinement keeps the area ratios.
+      const int coarse_rounds = o.relax_iterations * (steps > 0 ? 4 : 1);
+      for (int it = 0; it < coarse_rounds; ++it)
         tangential_relaxation(mesh, reference, 1.0, o.relax_area_exponent);
       improve_angles(mesh, reference);
       Level level;
@@ -227,7 +262,8 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
     }
     const double error = std::abs(double(candidate.faces.size()) / target - 1.0);
     const MeshStats st = mesh_stats(candidate.positions, candidate.faces);
-    const double score = attempt_score(st, !candidate.colours.empty(), error);
+    const double distance = input_distance(input.positions, candidate, diagonal);
+    const double score = attempt_score(st, !candidate.colours.empty(), error, distance);
     if (score > best_score) {
       best_score = score;
       result.positions = std::move(candidate.positions);
@@ -239,10 +275,11 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
       result.stats.repair_double_flips = candidate.stats.repair_double_flips;
       attempt_notes = notes;
       best_error = error;
-      best_good = good_enough(st, !result.colours.empty() || !parity, error);
+      best_good = parity ? good_enough(st, !result.colours.empty(), error, distance)
+                         : good_enough_isotropic(st, error, distance);
     }
     result.stats.attempts = attempt + 1;
-    if (parity ? best_good : best_error <= 0.03) break;
+    if (best_good) break;
     // Aim the isotropic stage so that isotropic faces + repair change = target, correcting for
     // how far the isotropic stage itself missed its goal.
     const double repair_change = repaired_faces_count - iso_faces_count;
@@ -257,7 +294,10 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
     for (auto e : mesh.edges()) total += mesh.calc_edge_length(e);
     const double mean_edge = total / double(std::max<size_t>(1, mesh.n_edges()));
     lock_boundary_corners(mesh, 40.0, 2.0 * mean_edge);
-    fit_missed_features(mesh, input.positions, reference, 0.3 * mean_edge, o.fit_iterations);
+    // The plain isotropic mode keeps its 30-degree target; after a repair 22 is the useful floor.
+    fit_missed_features(mesh, input.positions, reference, 0.3 * mean_edge, o.fit_iterations, parity ? 22.0 : 30.0);
+    // Without a colouring to keep, flips may still fix the odd thin face (a boundary ear).
+    if (result.colours.empty()) remove_slivers(mesh, 30.0);
     improve_angles(mesh, reference);
     from_surface_mesh(mesh, result.positions, result.faces);
   }

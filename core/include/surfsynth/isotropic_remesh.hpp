@@ -64,10 +64,10 @@ int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed
 // One round of tangential smoothing towards the mean of the neighbours weighted by their vertex
 // area^area_exponent (1: Botsch-Kobbelt's area weights, which even out areas; 0: plain mean, which
 // evens out angles), interior vertices within their tangent plane, boundary vertices along the
-// boundary; then projection onto the reference. Vertices on a rim or crease sharper than 120 degrees
-// (thin fins, tips) are only projected. `step` in (0, 1].
+// boundary; then projection onto the reference. With `hold_rims`, vertices on a rim or crease
+// sharper than 120 degrees (thin fins, tips) are only projected. `step` in (0, 1].
 void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference, double step = 1.0,
-                           double area_exponent = 1.0);
+                           double area_exponent = 1.0, bool hold_rims = false);
 
 // Moves every vertex to its closest point on the reference (boundary vertices: on its boundary).
 void project_to_reference(SurfaceMesh& mesh, const ReferenceSurface& reference);
@@ -85,14 +85,17 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
 
 // Vertex-only fitting of features the mesh misses (thin parts, slits): reference points farther than
 // `threshold` from the mesh pull the corners of their closest mesh face towards them (then projection
-// and an angle repair round), for `iterations` rounds; no move makes an angle below 22 degrees. Keeps connectivity (and any colouring).
-// Returns the number of vertex moves.
+// and an angle repair round), for `iterations` rounds; no move makes an angle below `min_angle_deg`.
+// Keeps connectivity (and any colouring). Returns the number of vertex moves.
 int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& reference_points,
-                            const ReferenceSurface& reference, double threshold, int iterations);
+                            const ReferenceSurface& reference, double threshold, int iterations,
+                            double min_angle_deg = 22.0);
 
 // Flips the longest edge of every face with an angle below `below_deg` when that raises the smaller
-// of the two faces' smallest angles (slivers along boundaries and creases). At most `sweeps` sweeps;
-// returns the number of flips. Changes valences, so it belongs before any parity repair.
+// of the two faces' smallest angles (slivers along boundaries and creases); a boundary ear (a vertex
+// in one face only) is collapsed onto its neighbour instead. At most `sweeps` sweeps; returns the
+// number of changes (garbage-collects after collapses). Changes valences, so it belongs before any
+// parity repair.
 int64_t remove_slivers(SurfaceMesh& mesh, double below_deg = 25.0, int sweeps = 4);
 
 // Interior vertices of odd valence.
