@@ -26,7 +26,7 @@ constexpr int kMaxBatch = 32;  // queries bounded together in SIMD lanes
 // (t + rho) mod 3 against block t of the candidate, so the candidate's block t moves to (t + rho) mod 3.
 void rotated_vector(const CandidateSet& candidates, int32_t m, int rho, double* out) {
   const float* a = candidates.vectors.data() + size_t(m) * candidates.stride;
-  const int block = 3 * candidates.size / 3;  // floats per block: 3p
+  const int block = candidates.size;  // floats per block: p faces of RGB, 3p
   std::fill(out, out + candidates.stride, 0.0);
   for (int t = 0; t < 3; ++t)
     for (int i = 0; i < block; ++i) out[((t + rho) % 3) * block + i] = a[t * block + i];
@@ -124,20 +124,29 @@ __attribute__((target("avx2"))) uint32_t coarse_pass_avx2(const float* __restric
                                                           const float* __restrict factor, const float* x,
                                                           float slack, float limit, float* __restrict out) {
   static_assert(kLeafSize == 32, "four lanes of eight");
+  const __m256 sl = _mm256_set1_ps(slack), lim = _mm256_set1_ps(limit);
   __m256 acc[4];
-  const __m256 xr = _mm256_set1_ps(x[kCoarseDims]);
-  for (int v = 0; v < 4; ++v) {
-    const __m256 e = _mm256_sub_ps(xr, _mm256_loadu_ps(rows + kCoarseDims * kLeafSize + 8 * v));
-    acc[v] = _mm256_mul_ps(e, e);
-  }
-  for (int k = 0; k < kCoarseDims; ++k) {
+  for (int v = 0; v < 4; ++v) acc[v] = _mm256_setzero_ps();
+  // The first 8 coordinates alone already bound the distance: most leaves stop there. (Rows 8..16,
+  // the last the residual, add the rest the same way.)
+  for (int k = 0; k < kCoarseRows; ++k) {
     const __m256 xk = _mm256_set1_ps(x[k]);
     for (int v = 0; v < 4; ++v) {
       const __m256 d = _mm256_sub_ps(xk, _mm256_loadu_ps(rows + k * kLeafSize + 8 * v));
       acc[v] = _mm256_add_ps(acc[v], _mm256_mul_ps(d, d));
     }
+    if (k + 1 == kBoxDims) {
+      __m256 any = _mm256_setzero_ps();
+      for (int v = 0; v < 4; ++v)
+        any = _mm256_or_ps(
+            any, _mm256_cmp_ps(_mm256_mul_ps(_mm256_sub_ps(acc[v], sl), _mm256_loadu_ps(factor + 8 * v)), lim,
+                               _CMP_LT_OQ));
+      if (_mm256_movemask_ps(any) == 0) {
+        for (int v = 0; v < 4; ++v) _mm256_storeu_ps(out + 8 * v, lim);
+        return 0;
+      }
+    }
   }
-  const __m256 sl = _mm256_set1_ps(slack), lim = _mm256_set1_ps(limit);
   uint32_t mask = 0;
   for (int v = 0; v < 4; ++v) {
     const __m256 b = _mm256_mul_ps(_mm256_sub_ps(acc[v], sl), _mm256_loadu_ps(factor + 8 * v));
@@ -301,13 +310,31 @@ SearchIndex build_search_index(const CandidateSet& candidates) {
     for (int i = 0; i < D; ++i) index.basis[size_t(k) * D + i] = v(i);
   }
 
-  // Projections of every point p = 3 m + rho.
+  // Projections of every point p = 3 m + rho, a block of points per matrix product.
   std::vector<Projection> y(points);
-  tbb::parallel_for(tbb::blocked_range<int32_t>(0, points, 256), [&](const tbb::blocked_range<int32_t>& r) {
-    std::vector<double> v(D);
-    for (int32_t p = r.begin(); p < r.end(); ++p) {
-      rotated_vector(candidates, p / 3, p % 3, v.data());
-      y[p] = project(index, v.data());
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> basis(
+      index.basis.data(), kFineDims, D);
+  constexpr int32_t kBlock = 1024;
+  tbb::parallel_for(int32_t(0), (points + kBlock - 1) / kBlock, [&](int32_t block) {
+    const int32_t from = block * kBlock, count = std::min(kBlock, points - from);
+    Eigen::MatrixXd x(D, count);
+    for (int32_t c = 0; c < count; ++c) rotated_vector(candidates, (from + c) / 3, (from + c) % 3, x.col(c).data());
+    x.colwise() -= mean;
+    const Eigen::MatrixXd coordinates = basis * x;
+    for (int32_t c = 0; c < count; ++c) {
+      Projection& p = y[from + c];
+      p.norm2 = x.col(c).squaredNorm();
+      double box = 0, coarse = 0, all = 0;
+      for (int k = 0; k < kFineDims; ++k) {
+        const double v = coordinates(k, c);
+        p.y[k] = float(v);
+        all += v * v;
+        if (k < kBoxDims) box += v * v;
+        if (k < kCoarseDims) coarse += v * v;
+      }
+      p.residual_box = float(std::sqrt(std::max(0.0, p.norm2 - box)));
+      p.residual_coarse = float(std::sqrt(std::max(0.0, p.norm2 - coarse)));
+      p.residual_fine = float(std::sqrt(std::max(0.0, p.norm2 - all)));
     }
   });
   index.max_norm2 = 0;

@@ -102,15 +102,18 @@ void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, 
                        const std::vector<double>& factor, Commit&& commit, LevelStats& stats,
                        SearchStats& search_stats) {
   // One candidate per face suffices: a list fails only when its candidate was picked earlier in the
-  // same window (measured: longer lists loosen the pruning more than they save searches).
+  // same window (measured on granite: lists of 2 loosen the pruning by 11% and save 8% of the searches
+  // again, which are 2% of all).
   constexpr int kTop = 1;
   const int32_t nf = int32_t(order.size());
-  // Queries conflict with about 36 W / 2F of the window: about 2% at this size.
-  const int32_t window = std::clamp<int32_t>(nf / 1024, 16, 1024);
+  // Queries conflict with about 36 W / 2F of the window: about 2% at this size. The window fixes the
+  // results, so it must not depend on the thread count; the batches (queries sharing one pass over the
+  // index) only share work out, so they are sized to give every thread a few.
+  const int32_t window = std::clamp<int32_t>(nf / 1024 / 32 * 32, 32, 1024);
+  const int32_t batch_size = std::clamp<int32_t>(window / (2 * tbb::this_task_arena::max_concurrency()), 8, 32);
   std::vector<RankedList> lists(window);
   std::vector<uint8_t> wildcard(window);
   std::vector<int32_t> changed_in(nf, -1);  // face -> window that committed it
-  constexpr int32_t kBatch = 32;  // queries sharing one pass over the index
   std::vector<Query> queries(window);
   std::vector<const Query*> pointers(window);
   for (int32_t u = 0; u < window; ++u) pointers[u] = &queries[u];
@@ -125,9 +128,9 @@ void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, 
         wildcard[u] = !queries[u].complete;
       }
     });
-    const int32_t batches = (end - t + kBatch - 1) / kBatch;
+    const int32_t batches = (end - t + batch_size - 1) / batch_size;
     tbb::parallel_for(int32_t(0), batches, [&](int32_t b) {
-      const int32_t from = b * kBatch, count = std::min(kBatch, end - t - from);
+      const int32_t from = b * batch_size, count = std::min(batch_size, end - t - from);
       fast_top_candidates_batch(candidates, index, pointers.data() + from, count, factor, kTop, lists.data() + from,
                                 per_thread.local());
     });

@@ -85,7 +85,7 @@ struct RankedList {
 
 // The `top` (1..kMaxTop) best distinct candidates for q, exactly as an exhaustive scan would rank them:
 // every candidate missing from the list scores no better than the last entry. Queries with wildcards
-// fall back to the exhaustive scan (the bounds do not hold for masked distances).
+// fall back to the exhaustive scan (the bounds do not hold for masked distances) and get a list of one.
 RankedList fast_top_candidates(const CandidateSet& candidates, const SearchIndex& index, const Query& q,
                                const std::vector<double>& factor, int top, SearchStats& stats);
 
