@@ -166,7 +166,9 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
     // failed repairs on the sphere), so the parity mode uses plain flips.
     equalize_valences(mesh, parity ? o.parity_weight : 0.0, mix_seed(seed * 1000003 + it), 4,
                       o.valence_lookahead && !parity);
-    remove_slivers(mesh);
+    // Sliver flips ignore parity; in "auto" on a closed surface they cost more in the repair than
+    // they gain (measured on the sphere), while along boundaries they are needed.
+    if (!parity || reference.has_boundary()) remove_slivers(mesh);
     tangential_relaxation(mesh, reference, 1.0, 1.0, true);
     if (it + 2 < o.iterations) length *= std::clamp(std::sqrt(double(mesh.n_faces()) / goal), 0.8, 1.25);
     // Never let a mesh the operators cannot tame grow without bound: fail with a clear message.
@@ -176,7 +178,7 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
                        "): check for overlapping or duplicated boundaries");
   }
   for (int it = 0; it < 3; ++it) tangential_relaxation(mesh, reference, 1.0, 1.0, true);
-  remove_slivers(mesh);
+  if (!parity || reference.has_boundary()) remove_slivers(mesh);
 }
 
 }  // namespace

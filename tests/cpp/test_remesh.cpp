@@ -216,6 +216,77 @@ TEST(Remesh, TinyTargetsStayValid) {
   }
 }
 
+// The unit square as an n x n grid of split cells, without the cells whose centre lies in the slit
+// [0.2, 0.8] x [0.48, 0.52]: a disk with a hole narrower than the remeshing edge length.
+fixtures::Mesh square_with_slit(int n) {
+  fixtures::Mesh m;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) m.positions.push_back({double(i) / n, double(j) / n, 0.0});
+  auto id = [&](int i, int j) { return int32_t(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double x = (i + 0.5) / n, y = (j + 0.5) / n;
+      if (x > 0.2 && x < 0.8 && y > 0.48 && y < 0.52) continue;
+      m.faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.faces.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return m;
+}
+
+TEST(Remesh, NarrowHoleStaysOpen) {
+  // Regression (the bunny's holes): a hole narrower than an edge was zipped shut from its ends by
+  // boundary collapses, leaving faces over the hole and slivers along it.
+  const fixtures::Mesh m = square_with_slit(100);
+  const RemeshResult r = run(m, 400, "off");
+  expect_sound(r, 400);
+  EXPECT_EQ(r.stats.output.topology.boundary_loops, 2);
+  EXPECT_GE(r.stats.output.min_angle_deg, 25.0);
+  for (const Triangle& t : r.faces) {
+    double c[2] = {0, 0};
+    for (int32_t v : t)
+      for (int k = 0; k < 2; ++k) c[k] += r.positions[v][k] / 3.0;
+    EXPECT_FALSE(c[0] > 0.21 && c[0] < 0.79 && c[1] > 0.485 && c[1] < 0.515)
+        << "a face covers the hole at " << c[0] << ", " << c[1];
+  }
+}
+
+TEST(Remesh, PlainModeMeetsQualityTargets) {
+  // Issue 3 without the colouring: >= 78% interior valence 6, angles >= 30 degrees, area CV <= 0.2,
+  // on the procedural surfaces of scripts/remesh_report.py (closed, genus 1, two boundary loops).
+  const std::vector<std::pair<std::string, fixtures::Mesh>> cases = {
+      {"sphere", fixtures::octasphere(5)}, {"torus", fixtures::torus(120, 48)}, {"cylinder", fixtures::cylinder(120, 60)}};
+  for (const auto& [name, m] : cases) {
+    SCOPED_TRACE(name);
+    const RemeshResult r = run(m, 2000, "off");
+    expect_sound(r, 2000);
+    EXPECT_GE(r.stats.output.valence6_fraction, 0.78);
+    EXPECT_GE(r.stats.output.min_angle_deg, 30.0);
+    EXPECT_LE(r.stats.output.area_cv, 0.2);
+    EXPECT_LE(r.stats.hausdorff_rel, 0.02);
+    EXPECT_LE(r.stats.hausdorff_mean_rel, 0.002);
+  }
+}
+
+TEST(Remesh, TwoColourableModeMeetsQualityTargets) {
+  // Issue 3 with the colouring on genus 0: minimum angle >= 20, 1st percentile >= 32, area CV <= 0.25,
+  // >= 70% valence 6 and the rest 4 and 8.
+  const std::vector<std::pair<std::string, fixtures::Mesh>> cases = {
+      {"sphere", fixtures::octasphere(5)}, {"cylinder", fixtures::cylinder(120, 60)}};
+  for (const auto& [name, m] : cases) {
+    SCOPED_TRACE(name);
+    const RemeshResult r = run(m, 2000, "auto");
+    expect_sound(r, 2000);
+    ASSERT_TRUE(r.stats.two_colourable);
+    const MeshStats& s = r.stats.output;
+    EXPECT_GE(s.min_angle_deg, 20.0);
+    EXPECT_GE(s.angle_p1_deg, 32.0);
+    EXPECT_LE(s.area_cv, 0.25);
+    EXPECT_GE(s.valence6_fraction, 0.70);
+    for (size_t k = 0; k < s.valence_interior.size(); ++k)
+      if (k != 4 && k != 6 && k != 8) EXPECT_EQ(s.valence_interior[k], 0) << "valence " << k;
+  }
+}
+
 TEST(Remesh, SharedMeshes) {
   const std::string dir = fixtures::data_dir() + "/meshes/";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no shared data at " << dir;
@@ -230,6 +301,12 @@ TEST(Remesh, SharedMeshes) {
       EXPECT_TRUE(r.stats.two_colourable);
     }
   }
+  // The camel's thin fin (a sheet ~0.3% of the diagonal thick) used to erode away (5.4% Hausdorff).
+  const RemeshResult camel = run(fixtures::read_mesh(dir + "camelhead.off"), 8000, "off");
+  expect_sound(camel, 8000);
+  EXPECT_LE(camel.stats.hausdorff_rel, 0.02);
+  EXPECT_LE(camel.stats.hausdorff_mean_rel, 0.002);
+  EXPECT_GE(camel.stats.output.min_angle_deg, 30.0);
 }
 
 TEST(ReferenceSurface, BoundaryCurvePlacesAndArcMidpoints) {

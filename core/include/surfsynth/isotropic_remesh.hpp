@@ -30,6 +30,7 @@ struct ReferenceSurface {
   // Arc length going forward (the loop's direction) from s0 to s1, in [0, length).
   double forward_arc(int32_t loop, double s0, double s1) const;
   double loop_length(int32_t loop) const;
+  bool has_boundary() const { return !boundary.empty(); }
   // The shorter arc along the input boundary between the boundary points closest to a and b, or
   // +infinity if those are on different loops.
   double boundary_arc(const Vec3& a, const Vec3& b) const;
