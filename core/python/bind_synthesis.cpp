@@ -98,6 +98,8 @@ void bind_synthesis(py::module_& m) {
             d["seconds_index"] = s.seconds_index;
             d["exact_evaluations"] = s.exact_evaluations;
             d["recomputed_queries"] = s.recomputed_queries;
+            d["wildcard_patterns"] = s.wildcard_patterns;
+            d["wildcard_exhaustive"] = s.wildcard_exhaustive;
             d["fine_evaluations"] = s.fine_evaluations;
             d["coarse_evaluations"] = s.coarse_evaluations;
             levels.append(d);

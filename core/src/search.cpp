@@ -24,12 +24,17 @@ constexpr int kMaxBatch = 32;  // queries bounded together in SIMD lanes
 
 // Candidate m's vector as seen by a query compared unrotated: the query's rotation rho puts its block
 // (t + rho) mod 3 against block t of the candidate, so the candidate's block t moves to (t + rho) mod 3.
-void rotated_vector(const CandidateSet& candidates, int32_t m, int rho, double* out) {
+// A masked index keeps only the entries present in its pattern, as a masked query does.
+void rotated_vector(const CandidateSet& candidates, const std::vector<uint8_t>& present, int32_t m, int rho,
+                    double* out) {
   const float* a = candidates.vectors.data() + size_t(m) * candidates.stride;
   const int block = candidates.size;  // floats per block: p faces of RGB, 3p
   std::fill(out, out + candidates.stride, 0.0);
   for (int t = 0; t < 3; ++t)
-    for (int i = 0; i < block; ++i) out[((t + rho) % 3) * block + i] = a[t * block + i];
+    for (int i = 0; i < block; ++i) {
+      const int to = ((t + rho) % 3) * block + i;
+      if (present.empty() || present[to]) out[to] = a[t * block + i];
+    }
 }
 
 struct Projection {
@@ -63,6 +68,16 @@ Projection project(const SearchIndex& index, const double* x) {
   p.residual_coarse = float(std::sqrt(std::max(0.0, p.norm2 - coarse)));
   p.residual_fine = float(std::sqrt(std::max(0.0, p.norm2 - all)));
   return p;
+}
+
+// The query compared unrotated, reduced to the entries the index keeps.
+Projection project_query(const SearchIndex& index, const Query& q) {
+  thread_local std::vector<double> x;
+  x.assign(q.rotated[0].begin(), q.rotated[0].end());
+  if (!index.present.empty())
+    for (int i = 0; i < index.stride; ++i)
+      if (!index.present[i]) x[i] = 0;
+  return project(index, x.data());
 }
 
 // The query's coordinates as the leaf boxes and the coarse rows see them.
@@ -280,13 +295,23 @@ void SearchStats::add(const SearchStats& o) {
   exact_evaluations += o.exact_evaluations;
 }
 
-SearchIndex build_search_index(const CandidateSet& candidates) {
+bool serves(const SearchIndex& index, const Query& q) {
+  if (index.present.empty()) return q.complete;
+  if (int(index.present.size()) != q.stride) return false;
+  for (int i = 0; i < q.stride; ++i)
+    if (index.present[i] && q.weight[0][i] == 0.0f) return false;
+  return true;
+}
+
+SearchIndex build_search_index(const CandidateSet& candidates, const std::vector<uint8_t>& present) {
   SearchIndex index;
+  index.present = present;
   const int D = candidates.stride;
   const int32_t M = candidates.count();
   const int32_t points = 3 * M;
   index.stride = D;
   SURFSYNTH_CHECK(M > 0 && D >= kFineDims && D % 4 == 0, "search index needs candidates of at least 32 values");
+  SURFSYNTH_CHECK(present.empty() || int(present.size()) == D, "wildcard pattern of the wrong length");
 
   // Mean and covariance of an evenly spaced sample of the points: deterministic, and exact bounds need
   // no optimal basis.
@@ -296,7 +321,7 @@ SearchIndex build_search_index(const CandidateSet& candidates) {
   Eigen::MatrixXd centred(D, sample.size());
   std::vector<double> x(D);
   for (size_t s = 0; s < sample.size(); ++s) {
-    rotated_vector(candidates, sample[s] / 3, sample[s] % 3, x.data());
+    rotated_vector(candidates, present, sample[s] / 3, sample[s] % 3, x.data());
     for (int i = 0; i < D; ++i) centred(i, s) = x[i];
   }
   const Eigen::VectorXd mean = centred.rowwise().mean();
@@ -318,7 +343,8 @@ SearchIndex build_search_index(const CandidateSet& candidates) {
   tbb::parallel_for(int32_t(0), (points + kBlock - 1) / kBlock, [&](int32_t block) {
     const int32_t from = block * kBlock, count = std::min(kBlock, points - from);
     Eigen::MatrixXd x(D, count);
-    for (int32_t c = 0; c < count; ++c) rotated_vector(candidates, (from + c) / 3, (from + c) % 3, x.col(c).data());
+    for (int32_t c = 0; c < count; ++c)
+      rotated_vector(candidates, present, (from + c) / 3, (from + c) % 3, x.col(c).data());
     x.colwise() -= mean;
     const Eigen::MatrixXd coordinates = basis * x;
     for (int32_t c = 0; c < count; ++c) {
@@ -409,7 +435,7 @@ RankedList fast_top_candidates(const CandidateSet& candidates, const SearchIndex
                                const std::vector<double>& factor, int top, SearchStats& stats) {
   SURFSYNTH_CHECK(top >= 1 && top <= kMaxTop, "ranked list length out of range");
   RankedList list;
-  if (!q.complete) {
+  if (!serves(index, q)) {
     const Choice c = best_candidate(candidates, q, factor);
     float d[3];
     distances(q, candidates.vectors.data() + size_t(c.candidate) * candidates.stride, d);
@@ -418,9 +444,7 @@ RankedList fast_top_candidates(const CandidateSet& candidates, const SearchIndex
     return list;
   }
   ++stats.queries;
-  thread_local std::vector<double> x;
-  x.assign(q.rotated[0].begin(), q.rotated[0].end());
-  const Projection p = project(index, x.data());
+  const Projection p = project_query(index, q);
   float box[kBoxRows], coarse[kCoarseRows];
   query_rows(p, box, coarse);
   // Float rounding of the bounds stays far below this; it only lets a few more points through.
@@ -523,14 +547,13 @@ void fast_top_candidates_batch(const CandidateSet& candidates, const SearchIndex
   std::vector<BatchQuery> batch;
   std::vector<int> slot;  // batch member -> position in out
   for (int b = 0; b < count; ++b) {
-    if (!queries[b]->complete) {
+    if (!serves(index, *queries[b])) {
       out[b] = RankedList{};
       continue;
     }
     BatchQuery bq;
     bq.query = queries[b];
-    std::vector<double> x(queries[b]->rotated[0].begin(), queries[b]->rotated[0].end());
-    bq.p = project(index, x.data());
+    bq.p = project_query(index, *queries[b]);
     query_rows(bq.p, bq.box, bq.coarse);
     bq.slack = float(1e-5 * (1.0 + bq.p.norm2 + index.max_norm2));
     batch.push_back(bq);

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "surfsynth/errors.hpp"
 #include "surfsynth/neighbourhood.hpp"
@@ -89,6 +90,66 @@ class CountPenalty {
 };
 
 
+// Search indexes for the wildcard queries (faces near a boundary miss some neighbourhood entries;
+// notes 7.3.6). An index that keeps only entries every query of a group has bounds the masked distances
+// of the whole group: the bound leaves out more, the exact distance stays each query's own. Masks are
+// chosen greedily among the patterns present, by how many faces they would serve.
+struct PatternIndexes {
+  std::vector<SearchIndex> indexes;
+  std::vector<int8_t> of;  // face -> the index serving it, -1 when none (then: exhaustive scan)
+};
+
+PatternIndexes index_wildcard_patterns(const Neighbourhoods& n, const CandidateSet& candidates) {
+  constexpr int32_t kMinFaces = 256;  // scanning that many queries exhaustively costs about one build
+  constexpr size_t kMaxIndexes = 8;   // each index is about the size of the main one
+  const int32_t nf = int32_t(n.faces.size() / n.size);
+  std::vector<uint64_t> key(nf, 0);  // bit q: entry q of the neighbourhood is missing
+  tbb::parallel_for(int32_t(0), nf, [&](int32_t f) {
+    const int32_t* nb = n.of(f);
+    for (int q = 0; q < n.size; ++q) key[f] |= uint64_t(nb[q] == kNone) << q;
+  });
+  std::map<uint64_t, int32_t> count;  // ordered: the choice below does not depend on hashing
+  for (uint64_t k : key)
+    if (k != 0) ++count[k];
+  auto covers = [](uint64_t mask, uint64_t pattern) { return (pattern & ~mask) == 0; };
+  std::vector<uint64_t> masks;
+  std::map<uint64_t, bool> served;
+  while (masks.size() < kMaxIndexes) {
+    uint64_t best = 0;
+    int32_t best_faces = 0;
+    for (const auto& [mask, c] : count) {
+      if (2 * __builtin_popcountll(mask) > n.size) continue;  // keeps at least half the entries
+      int32_t faces = 0;
+      for (const auto& [pattern, c2] : count)
+        if (!served[pattern] && covers(mask, pattern)) faces += c2;
+      if (faces > best_faces) best = mask, best_faces = faces;
+    }
+    if (best_faces < kMinFaces) break;
+    masks.push_back(best);
+    for (const auto& [pattern, c] : count)
+      if (covers(best, pattern)) served[pattern] = true;
+  }
+  PatternIndexes patterns;
+  patterns.of.assign(nf, -1);
+  for (uint64_t mask : masks) {
+    std::vector<uint8_t> present(candidates.stride, 0);
+    for (int q = 0; q < n.size; ++q)
+      for (int c = 0; c < 3; ++c) present[3 * q + c] = !((mask >> q) & 1);
+    patterns.indexes.push_back(build_search_index(candidates, present));
+  }
+  // Each face goes to the serving mask that keeps the most entries (the tightest bounds).
+  tbb::parallel_for(int32_t(0), nf, [&](int32_t f) {
+    if (key[f] == 0) return;
+    int missing = n.size + 1;
+    for (size_t i = 0; i < masks.size(); ++i)
+      if (covers(masks[i], key[f]) && __builtin_popcountll(masks[i]) < missing) {
+        missing = __builtin_popcountll(masks[i]);
+        patterns.of[f] = int8_t(i);
+      }
+  });
+  return patterns;
+}
+
 // The fast path's sampling of one level from visit `begin` on, in speculate-and-validate windows (notes
 // 7.5, option B), exactly the one-by-one result: the queries of a window are searched in parallel on the
 // state at its start, each keeping its best few candidates; then, in visiting order, a face whose
@@ -98,7 +159,7 @@ class CountPenalty {
 // past the last, the face is searched again. A rise of cmin rescales every score, so it ends the window.
 template <class Commit>
 void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, const SearchIndex& index,
-                       const std::vector<int32_t>& order, int32_t begin, const FaceColours& gaussian,
+                       const PatternIndexes& patterns, const std::vector<int32_t>& order, int32_t begin, const FaceColours& gaussian,
                        const std::vector<double>& factor, Commit&& commit, LevelStats& stats,
                        SearchStats& search_stats) {
   // One candidate per face suffices: a list fails only when its candidate was picked earlier in the
@@ -131,15 +192,21 @@ void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, 
     const int32_t batches = (end - t + batch_size - 1) / batch_size;
     tbb::parallel_for(int32_t(0), batches, [&](int32_t b) {
       const int32_t from = b * batch_size, count = std::min(batch_size, end - t - from);
-      fast_top_candidates_batch(candidates, index, pointers.data() + from, count, factor, kTop, lists.data() + from,
-                                per_thread.local());
+      SearchStats& s = per_thread.local();
+      fast_top_candidates_batch(candidates, index, pointers.data() + from, count, factor, kTop, lists.data() + from, s);
+      for (int32_t u = from; u < from + count; ++u)
+        if (const int8_t p = patterns.of[order[t + u]]; p >= 0) {
+          lists[u] = fast_top_candidates(candidates, patterns.indexes[p], queries[u], factor, kTop, s);
+          wildcard[u] = 2;  // searched like the complete ones
+        }
     });
     const int32_t start = t;
     for (; t < end; ++t) {
       const int32_t i = order[t];
       const RankedList& list = lists[t - start];
-      bool valid = !wildcard[t - start];
-      stats.wildcard_queries += wildcard[t - start];
+      bool valid = wildcard[t - start] != 1;  // 1: left for the exhaustive scan
+      stats.wildcard_queries += wildcard[t - start] != 0;
+      stats.wildcard_exhaustive += wildcard[t - start] == 1;
       const int32_t* nb = n.of(i);
       for (int q = 0; valid && q < n.size; ++q) valid = nb[q] == kNone || changed_in[nb[q]] != w;
       Choice choice;
@@ -155,7 +222,8 @@ void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, 
       if (!valid) {
         ++stats.recomputed_queries;
         gather_query(n, i, gaussian, candidates.stride, query);
-        choice = fast_best_candidate(candidates, index, query, factor, search_stats);
+        const SearchIndex& serving = patterns.of[i] >= 0 ? patterns.indexes[patterns.of[i]] : index;
+        choice = fast_best_candidate(candidates, serving, query, factor, search_stats);
       }
       changed_in[i] = w;
       if (commit(t, choice)) {
@@ -231,6 +299,7 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
       const int64_t compared = finest ? std::min<int64_t>(options.compare_queries, nf) : 0;
       auto t_index = Clock::now();
       SearchIndex index = fast || compared > 0 ? build_search_index(candidates) : SearchIndex{};
+      PatternIndexes patterns = fast ? index_wildcard_patterns(n, candidates) : PatternIndexes{};
       SearchStats search_stats;
       const double seconds_index = since(t_index);
       const bool penalised = options.sampling == SamplingMode::Penalized &&
@@ -253,6 +322,7 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
       LevelStats stats;
       stats.faces = nf;
       stats.candidates = candidates.count();
+      stats.wildcard_patterns = int64_t(patterns.indexes.size());
       const std::string stage = tag + ": sampling";
       // Commits face order[t]'s choice: its value, its children's details, the count of the pick.
       auto commit = [&](int32_t t, const Choice& choice) {
@@ -265,6 +335,8 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
         }
         const bool all_changed = penalty.picked(choice.candidate);
         if (!index.factor.empty()) update_factors(index, penalty.factor_lower(), all_changed ? -1 : choice.candidate);
+        for (SearchIndex& p : patterns.indexes)
+          update_factors(p, penalty.factor_lower(), all_changed ? -1 : choice.candidate);
         progress.report(stage, t + 1, nf);
         return all_changed;
       };
@@ -296,7 +368,7 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
         commit(t, choice);
       }
       if (fast && !(options.stop_after_compare && compared > 0))
-        sample_in_windows(n, candidates, index, order, one_by_one, gaussian, penalty.factor(), commit, stats,
+        sample_in_windows(n, candidates, index, patterns, order, one_by_one, gaussian, penalty.factor(), commit, stats,
                           search_stats);
       stats.exact_evaluations = search_stats.exact_evaluations;
       stats.fine_evaluations = search_stats.fine_evaluations;

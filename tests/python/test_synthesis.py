@@ -142,6 +142,22 @@ def test_speculative_windows_on_a_closed_mesh_pick_what_the_exhaustive_scan_pick
     assert np.array_equal(fast.face_colors, slow.face_colors)
 
 
+def test_masked_indexes_serve_boundary_queries_exactly():
+    # A plane large enough that wildcard patterns along its edges get indexes of their own.
+    rng = np.random.default_rng(4)
+    img = rng.random((32, 32, 3)).astype(np.float32)
+    img = (img + np.roll(img, 1, 0) + np.roll(img, 1, 1)) / 3
+    opts = dict(levels=3, size=110, max_size=32, seed=1)
+    fast = surfsynth.synthesize_plane(img, search="fast", threads=2, **opts)
+    slow = surfsynth.synthesize_plane(img, search="exhaustive", threads=2, **opts)
+    st = fast.stats
+    assert st["wildcard_patterns"][-1] > 0
+    assert st["wildcard_exhaustive"][-1] < st["wildcard_queries"][-1]
+    assert np.array_equal(fast.source, slow.source)
+    assert np.array_equal(fast.rotation, slow.rotation)
+    assert np.array_equal(fast.face_colors, slow.face_colors)
+
+
 def test_fast_search_is_thread_count_independent_on_a_larger_sample():
     rng = np.random.default_rng(9)
     img = rng.random((64, 64, 3)).astype(np.float32)

@@ -36,6 +36,9 @@ struct SplitNode {
 
 struct SearchIndex {
   int stride = 0;
+  // Empty for complete queries; else the entries (per float, rotation-0 layout) the index keeps: it
+  // serves queries with wildcards that have all of them, whose masked distances it bounds from below.
+  std::vector<uint8_t> present;
   int32_t leaf_count = 0;
   std::vector<double> mean;                 // stride
   std::vector<double> basis;                // kFineDims x stride, orthonormal rows, by decreasing variance
@@ -56,7 +59,12 @@ struct SearchIndex {
 };
 
 // PCA of the rotated candidate vectors, their projections and the leaves (the same for any thread count).
-SearchIndex build_search_index(const CandidateSet& candidates);
+// With `present`, the index keeps only those entries and serves the wildcard queries that have them.
+SearchIndex build_search_index(const CandidateSet& candidates, const std::vector<uint8_t>& present = {});
+
+// Whether the bounds of `index` hold for q: q is complete and the index is not masked, or q has every
+// entry the masked index keeps.
+bool serves(const SearchIndex& index, const Query& q);
 
 // Refreshes the penalties after candidate `changed` was picked, or all of them when changed < 0.
 // factor_lower[m] <= the exact factor of candidate m.
@@ -84,14 +92,14 @@ struct RankedList {
 };
 
 // The `top` (1..kMaxTop) best distinct candidates for q, exactly as an exhaustive scan would rank them:
-// every candidate missing from the list scores no better than the last entry. Queries with wildcards
-// fall back to the exhaustive scan (the bounds do not hold for masked distances) and get a list of one.
+// every candidate missing from the list scores no better than the last entry. Queries the index does not
+// serve fall back to the exhaustive scan and get a list of one.
 RankedList fast_top_candidates(const CandidateSet& candidates, const SearchIndex& index, const Query& q,
                                const std::vector<double>& factor, int top, SearchStats& stats);
 
 // fast_top_candidates for several queries at once, out[b] for queries[b]; each leaf's data is read once
-// for all of them (a window's queries share one pass over the candidates). Queries with wildcards get an
-// empty list: the caller scans them exhaustively.
+// for all of them (a window's queries share one pass over the candidates). Queries the index does not
+// serve get an empty list.
 void fast_top_candidates_batch(const CandidateSet& candidates, const SearchIndex& index,
                                const Query* const* queries, int count, const std::vector<double>& factor, int top,
                                RankedList* out, SearchStats& stats);

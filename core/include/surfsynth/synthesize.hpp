@@ -55,6 +55,8 @@ struct LevelStats {
   int64_t candidates = 0;       // eligible analysis faces, both grids
   int64_t wildcard_queries = 0; // faces whose neighbourhood left the surface
   int64_t recomputed_queries = 0; // fast path: speculative searches redone at commit (notes 7.5)
+  int64_t wildcard_patterns = 0;  // fast path: masked indexes built for wildcard queries
+  int64_t wildcard_exhaustive = 0; // wildcard queries no masked index served: scanned exhaustively
   double seconds = 0;
 };
 

@@ -143,6 +143,8 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
         search=search,
         exact_evaluations=[lv["exact_evaluations"] for lv in native["levels"]],
         recomputed_queries=[lv["recomputed_queries"] for lv in native["levels"]],
+        wildcard_patterns=[lv["wildcard_patterns"] for lv in native["levels"]],
+        wildcard_exhaustive=[lv["wildcard_exhaustive"] for lv in native["levels"]],
         penalty_base=penalty_base,
         penalty_levels=penalty_levels or list(range(levels)),
         penalty_by_level=[b if (not penalty_levels or k in penalty_levels) and sampling == "penalized" else 1.0
