@@ -221,7 +221,8 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     pixels = as_image(image)
     max_size = check_int("max_size", max_size, 0)
     m = _core.prepared_sample_size(pixels.shape[0], pixels.shape[1], levels, max_size)
-    if 0 < max_size < _core.minimum_sample_size(levels):  # the image may be big enough: say what is not
+    # The image would do but max_size cuts it below the minimum: name max_size, not the image.
+    if min(pixels.shape[:2]) >= _core.minimum_sample_size(levels) and 0 < max_size < _core.minimum_sample_size(levels):
         raise ValueError(f"max_size {max_size} is below the smallest sample {_core.minimum_sample_size(levels)} px "
                          f"that levels={levels} needs (raise max_size or use fewer levels)")
     if m < _core.minimum_sample_size(levels):
