@@ -101,7 +101,7 @@ struct PatternIndexes {
 
 PatternIndexes index_wildcard_patterns(const Neighbourhoods& n, const CandidateSet& candidates) {
   constexpr int32_t kMinFaces = 256;  // scanning that many queries exhaustively costs about one build
-  constexpr size_t kMaxIndexes = 8;   // each index is about the size of the main one
+  constexpr size_t kMaxIndexes = 4;   // each index is about the size of the main one (~640 B a candidate)
   const int32_t nf = int32_t(n.faces.size() / n.size);
   std::vector<uint64_t> key(nf, 0);  // bit q: entry q of the neighbourhood is missing
   tbb::parallel_for(int32_t(0), nf, [&](int32_t f) {
@@ -152,16 +152,17 @@ PatternIndexes index_wildcard_patterns(const Neighbourhoods& n, const CandidateS
 
 // The fast path's sampling of one level from visit `begin` on, in speculate-and-validate windows (notes
 // 7.5, option B), exactly the one-by-one result: the queries of a window are searched in parallel on the
-// state at its start, each keeping its best few candidates; then, in visiting order, a face whose
+// state at its start, each keeping its best candidate(s); then, in visiting order, a face whose
 // neighbourhood no earlier face of the window changed takes the best of its list rescored with the
 // current counts, which is exact because counts only grew (scores of the others are unchanged and
 // every unlisted candidate was at least the list's last). Otherwise, or when all listed candidates grew
 // past the last, the face is searched again. A rise of cmin rescales every score, so it ends the window.
 template <class Commit>
 void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, const SearchIndex& index,
-                       const PatternIndexes& patterns, const std::vector<int32_t>& order, int32_t begin, const FaceColours& gaussian,
-                       const std::vector<double>& factor, Commit&& commit, LevelStats& stats,
-                       SearchStats& search_stats) {
+                       const PatternIndexes& patterns, const std::vector<int32_t>& order, int32_t begin,
+                       const FaceColours& gaussian, const std::vector<double>& factor, Commit&& commit,
+                       LevelStats& stats, SearchStats& search_stats) {
+  enum Kind : uint8_t { kComplete, kMasked, kExhaustive };  // how a visit's query is searched
   // One candidate per face suffices: a list fails only when its candidate was picked earlier in the
   // same window (measured on granite: lists of 2 loosen the pruning by 11% and save 8% of the searches
   // again, which are 2% of all).
@@ -173,7 +174,7 @@ void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, 
   const int32_t window = std::clamp<int32_t>(nf / 1024 / 32 * 32, 32, 1024);
   const int32_t batch_size = std::clamp<int32_t>(window / (2 * tbb::this_task_arena::max_concurrency()), 8, 32);
   std::vector<RankedList> lists(window);
-  std::vector<uint8_t> wildcard(window);
+  std::vector<Kind> kind(window);
   std::vector<int32_t> changed_in(nf, -1);  // face -> window that committed it
   std::vector<Query> queries(window);
   std::vector<const Query*> pointers(window);
@@ -186,7 +187,9 @@ void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, 
     tbb::parallel_for(tbb::blocked_range<int32_t>(0, end - t, 1), [&](const tbb::blocked_range<int32_t>& r) {
       for (int32_t u = r.begin(); u < r.end(); ++u) {
         gather_query(n, order[t + u], gaussian, candidates.stride, queries[u]);
-        wildcard[u] = !queries[u].complete;
+        kind[u] = queries[u].complete ? kComplete
+                  : patterns.of[order[t + u]] >= 0 ? kMasked
+                                                   : kExhaustive;  // left for the commit
       }
     });
     const int32_t batches = (end - t + batch_size - 1) / batch_size;
@@ -195,18 +198,18 @@ void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, 
       SearchStats& s = per_thread.local();
       fast_top_candidates_batch(candidates, index, pointers.data() + from, count, factor, kTop, lists.data() + from, s);
       for (int32_t u = from; u < from + count; ++u)
-        if (const int8_t p = patterns.of[order[t + u]]; p >= 0) {
-          lists[u] = fast_top_candidates(candidates, patterns.indexes[p], queries[u], factor, kTop, s);
-          wildcard[u] = 2;  // searched like the complete ones
-        }
+        if (kind[u] == kMasked)
+          lists[u] = fast_top_candidates(candidates, patterns.indexes[patterns.of[order[t + u]]], queries[u], factor,
+                                         kTop, s);
     });
     const int32_t start = t;
     for (; t < end; ++t) {
       const int32_t i = order[t];
       const RankedList& list = lists[t - start];
-      bool valid = wildcard[t - start] != 1;  // 1: left for the exhaustive scan
-      stats.wildcard_queries += wildcard[t - start] != 0;
-      stats.wildcard_exhaustive += wildcard[t - start] == 1;
+      const Kind k = kind[t - start];
+      bool valid = k != kExhaustive && list.size > 0;
+      stats.wildcard_queries += k != kComplete;
+      stats.wildcard_exhaustive += k == kExhaustive;
       const int32_t* nb = n.of(i);
       for (int q = 0; valid && q < n.size; ++q) valid = nb[q] == kNone || changed_in[nb[q]] != w;
       Choice choice;
@@ -220,7 +223,7 @@ void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, 
         valid = list.size < kTop || !(list.entries[list.size - 1].choice < choice);
       }
       if (!valid) {
-        ++stats.recomputed_queries;
+        stats.recomputed_queries += k != kExhaustive;
         gather_query(n, i, gaussian, candidates.stride, query);
         const SearchIndex& serving = patterns.of[i] >= 0 ? patterns.indexes[patterns.of[i]] : index;
         choice = fast_best_candidate(candidates, serving, query, factor, search_stats);

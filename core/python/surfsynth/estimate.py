@@ -1,9 +1,11 @@
 """Face count, memory and time that a request implies, known before any work starts.
 
-The model is calibrated on scripts/bench.py runs (2-core x86-64, granite 128 px, K = 4): peak
-resident memory grew by about 2.9 KB per finest face over a ~150 MB base, and the sampling of the
-finest level cost about 0.35 ms per face on one core with 48k candidates, roughly linear in the
-candidate count. Treat the figures as estimates: they guide the panel and refuse requests that
+The model is calibrated on scripts/bench.py runs (2-core x86-64, granite, K = 4, issue 6 closing
+note): peak resident memory grew by about 0.65 KB per finest face over a ~250 MB base, and each
+candidate face of the sample costs about 1.2 KB for its vectors and search index plus 0.64 KB for
+each of the up to 4 masked indexes a mesh with boundaries gets. The sampling of the finest level cost
+about 0.13 ms per face on one core with up to 48k candidates (128 px), growing as the 1.3 power of the
+candidate count beyond. Treat the figures as estimates: they guide the panel and refuse requests that
 cannot fit, they are not promises."""
 from __future__ import annotations
 
@@ -13,10 +15,12 @@ import os
 from ._validate import check_int, check_levels
 
 
-BASE_MB = 150.0
-BYTES_PER_FINEST_FACE = 2900.0
-SECONDS_PER_FACE_AT_48K = 3.5e-4
-PARALLEL_EFFICIENCY = 0.8
+BASE_MB = 250.0
+BYTES_PER_FINEST_FACE = 650.0
+BYTES_PER_CANDIDATE = 1200.0 + 4 * 640.0
+SECONDS_PER_FACE_AT_48K = 1.3e-4
+CANDIDATE_EXPONENT = 1.3
+PARALLEL_EFFICIENCY = 0.9
 
 
 def available_memory_mb():
@@ -45,8 +49,9 @@ def estimate(base_faces, levels=4, sample_size=128, threads=None):
     threads = None if threads is None else check_int("threads", threads, 1, 1024)
     finest = base_faces * 4 ** (levels - 1)
     cores = threads or os.cpu_count() or 1
-    memory = BASE_MB + finest * BYTES_PER_FINEST_FACE / 2**20 + candidate_count(sample_size) * 1200 / 2**20
-    per_face = SECONDS_PER_FACE_AT_48K * candidate_count(sample_size) / 48000.0
+    candidates = candidate_count(sample_size)
+    memory = BASE_MB + finest * BYTES_PER_FINEST_FACE / 2**20 + candidates * BYTES_PER_CANDIDATE / 2**20
+    per_face = SECONDS_PER_FACE_AT_48K * max(1.0, candidates / 48000.0) ** CANDIDATE_EXPONENT
     speed = 1 + PARALLEL_EFFICIENCY * (cores - 1)
     seconds = finest * 4 / 3 * per_face / speed
     return {"finest_faces": finest, "memory_mb": round(memory, 1), "seconds": round(seconds, 1),
