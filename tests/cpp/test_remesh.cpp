@@ -282,8 +282,11 @@ TEST(Remesh, TwoColourableModeMeetsQualityTargets) {
     EXPECT_GE(s.angle_p1_deg, 32.0);
     EXPECT_LE(s.area_cv, 0.25);
     EXPECT_GE(s.valence6_fraction, 0.70);
-    for (size_t k = 0; k < s.valence_interior.size(); ++k)
-      if (k != 4 && k != 6 && k != 8) EXPECT_EQ(s.valence_interior[k], 0) << "valence " << k;
+    for (size_t k = 0; k < s.valence_interior.size(); ++k) {
+      if (k != 4 && k != 6 && k != 8) {
+        EXPECT_EQ(s.valence_interior[k], 0) << "valence " << k;
+      }
+    }
   }
 }
 
