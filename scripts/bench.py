@@ -2,13 +2,14 @@
 """Benchmark of the whole pipeline and of the fast exact search (not a test): prints one JSON object.
 
     /usr/bin/python3 scripts/bench.py [--large] [--threads N] [--sample PATH] [--sample-size 128]
-                                      [--queries 2000] [--levels 4]
+                                      [--queries 2000] [--levels 4] [--compare-threads]
 
 Standard case: the granite sample at 128 x 128, K = 4, a sphere with 4,096 base faces (262,144 finest
 faces); --large: 16,384 base faces (1,048,576 finest). Reports the seconds of each stage and in total,
 the peak resident memory, and, measured side by side in one run on the same fixed set of finest-level
 queries (same synthesis state and counts, single thread), the exhaustive scan's time over the fast
-search's with a check that every selection is identical.
+search's with a check that every selection is identical. --compare-threads runs the whole pipeline
+again on one thread in the same process and reports the one-thread time over the main run's.
 """
 import argparse
 import os
@@ -56,6 +57,8 @@ def main(argv=None):
     ap.add_argument("--levels", type=int, default=4)
     ap.add_argument("--queries", type=int, default=2000, help="finest-level queries compared (0: skip)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--compare-threads", action="store_true",
+                    help="also run on one thread and report seconds_one_thread / seconds_total")
     args = ap.parse_args(argv)
 
     image, sample_name = load_sample(args.sample, args.sample_size)
@@ -73,6 +76,8 @@ def main(argv=None):
                seconds_by_stage={k: round(v, 3) for k, v in st["seconds_by_stage"].items()},
                seconds_by_level=[round(x, 3) for x in st["seconds_by_level"]], candidates=st["candidates"],
                upsample_mode=st["upsample_mode"],
+               search={k: st[k] for k in ("coarse_evaluations", "fine_evaluations", "exact_evaluations",
+                                          "recomputed_queries", "wildcard_queries", "wildcard_exhaustive")},
                remesh={k: st["remesh"][k] for k in ("valence6_fraction", "min_angle_deg", "area_cv", "two_colourable")})
 
     if args.queries > 0:
@@ -88,6 +93,15 @@ def main(argv=None):
                    ratio_exhaustive_over_fast=round(cmp["seconds_exhaustive"] / max(cmp["seconds_fast"], 1e-12), 2),
                    comparison_threads=1)
     out["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
+    if args.compare_threads:
+        t0 = time.perf_counter()
+        single = surfsynth.synthesize(vertices, faces, image, levels=args.levels, base_faces=base_faces,
+                                      seed=args.seed, threads=1, max_size=args.sample_size)
+        one = time.perf_counter() - t0
+        out.update(seconds_one_thread=round(one, 3),
+                   seconds_by_stage_one_thread={k: round(v, 3) for k, v in single.stats["seconds_by_stage"].items()},
+                   ratio_one_thread_over_main=round(one / total, 2),
+                   identical_across_threads=bool(np.array_equal(single.face_colors, result.face_colors)))
     print(json.dumps(out, indent=1))
 
 

@@ -142,6 +142,8 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
         sampling=sampling,
         search=search,
         exact_evaluations=[lv["exact_evaluations"] for lv in native["levels"]],
+        fine_evaluations=[lv["fine_evaluations"] for lv in native["levels"]],
+        coarse_evaluations=[lv["coarse_evaluations"] for lv in native["levels"]],
         recomputed_queries=[lv["recomputed_queries"] for lv in native["levels"]],
         wildcard_patterns=[lv["wildcard_patterns"] for lv in native["levels"]],
         wildcard_exhaustive=[lv["wildcard_exhaustive"] for lv in native["levels"]],
