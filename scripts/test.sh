@@ -2,6 +2,8 @@
 # The one test command: installs what is missing (apt, non-interactive, idempotent), builds, and runs
 # every test suite (GoogleTest via ctest, pytest on the binding, the Blender tests when present).
 # Usage: scripts/test.sh            (build dir: build/, override with SURFSYNTH_BUILD_DIR)
+# Skip parts with SURFSYNTH_SANITIZE_TESTS=0 (ASan + UBSan: C++ suite and Python smoke run) or
+# SURFSYNTH_FUZZ_TESTS=0 (libFuzzer, SURFSYNTH_FUZZ_SECONDS per harness, default 60).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -23,10 +25,35 @@ if [ "${SURFSYNTH_SANITIZE_TESTS:-1}" != 0 ]; then
   # The C++ suite again in an AddressSanitizer + UndefinedBehaviorSanitizer build (leaks checked too).
   echo "== C++ tests with ASan + UBSan"
   cmake -S "$ROOT" -B "$BUILD-asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSURFSYNTH_SANITIZE=ON \
-    -DSURFSYNTH_BUILD_PYTHON=OFF -DSURFSYNTH_BUILD_TESTS=ON >/dev/null
-  cmake --build "$BUILD-asan" -j "$JOBS" --target surfsynth_tests
+    -DPython_EXECUTABLE=/usr/bin/python3.11 -DSURFSYNTH_BUILD_PYTHON=ON -DSURFSYNTH_BUILD_TESTS=ON >/dev/null
+  cmake --build "$BUILD-asan" -j "$JOBS" --target surfsynth_tests _core
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 \
     "$BUILD-asan/tests/surfsynth_tests" --gtest_brief=1 || status=1
+
+  # A short Python run on the sanitized module: the bad-input matrix (its isolated rows inherit the
+  # preload), determinism across thread counts and runs, cancel, and small end-to-end runs. The
+  # interpreter is not instrumented, so the runtimes are preloaded and its leaks are not reported.
+  echo "== Python smoke run with ASan + UBSan"
+  started=$(date +%s)
+  set +e
+  LD_PRELOAD="$(gcc -print-file-name=libasan.so) $(gcc -print-file-name=libubsan.so)" \
+  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  SURFSYNTH_PYTHONPATH="$BUILD-asan/python" /usr/bin/python3 -m pytest -q -p no:cacheprovider \
+    "$ROOT/tests/python/test_bad_input.py" \
+    "$ROOT/tests/python/test_synthesis.py::test_same_seed_same_texture_any_thread_count" \
+    "$ROOT/tests/python/test_synthesis.py::test_cancel_is_prompt_and_leaves_nothing" \
+    "$ROOT/tests/python/test_synthesis.py::test_synthesize_on_a_mesh_end_to_end" \
+    "$ROOT/tests/python/test_analysis.py" "$ROOT/tests/python/test_bake.py"
+  rc=$?
+  set -e
+  [ $rc -eq 0 ] || status=1
+  echo "Python smoke run with ASan + UBSan: $(( $(date +%s) - started )) s"
+fi
+
+if [ "${SURFSYNTH_FUZZ_TESTS:-1}" != 0 ]; then
+  # libFuzzer (clang): replays the regression inputs, then fuzzes each harness for a short while.
+  echo "== Fuzzing (${SURFSYNTH_FUZZ_SECONDS:-60} s per harness)"
+  SURFSYNTH_FUZZ_BUILD_DIR="$BUILD-fuzz" scripts/fuzz.sh "${SURFSYNTH_FUZZ_SECONDS:-60}" || status=1
 fi
 
 echo "== Python tests (pytest)"
