@@ -216,9 +216,10 @@ TEST(Remesh, TinyTargetsStayValid) {
   }
 }
 
-// The unit square as an n x n grid of split cells, without the cells whose centre lies in the slit
-// [0.2, 0.8] x [0.48, 0.52]: a disk with a hole narrower than the remeshing edge length.
-fixtures::Mesh square_with_slit(int n) {
+// The unit square as an n x n grid of split cells, without the cells whose centre lies in a band
+// 0.04 wide along the diagonal (|x - y| / sqrt 2 < 0.02, 0.35 < (x + y) / sqrt 2 < 1.05): a disk
+// with a hole narrower than the remeshing edge length, its sides staircases like a scan's.
+fixtures::Mesh square_with_diagonal_slit(int n) {
   fixtures::Mesh m;
   for (int j = 0; j <= n; ++j)
     for (int i = 0; i <= n; ++i) m.positions.push_back({double(i) / n, double(j) / n, 0.0});
@@ -226,7 +227,8 @@ fixtures::Mesh square_with_slit(int n) {
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const double x = (i + 0.5) / n, y = (j + 0.5) / n;
-      if (x > 0.2 && x < 0.8 && y > 0.48 && y < 0.52) continue;
+      const double u = (x - y) / std::sqrt(2.0), t = (x + y) / std::sqrt(2.0);
+      if (std::abs(u) < 0.02 && t > 0.35 && t < 1.05) continue;
       m.faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
       m.faces.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
     }
@@ -234,19 +236,21 @@ fixtures::Mesh square_with_slit(int n) {
 }
 
 TEST(Remesh, NarrowHoleStaysOpen) {
-  // Regression (the bunny's holes): a hole narrower than an edge was zipped shut from its ends by
-  // boundary collapses, leaving faces over the hole and slivers along it.
-  const fixtures::Mesh m = square_with_slit(100);
-  const RemeshResult r = run(m, 400, "off");
-  expect_sound(r, 400);
+  // Regression (the bunny's holes): boundary vertices slid the wrong way along the input curve and
+  // a hole narrower than an edge was zipped from its ends, leaving faces over the hole and angles of
+  // 0 degrees (measured before the fix: minimum angle 0, area CV 0.89 on this case).
+  const fixtures::Mesh m = square_with_diagonal_slit(100);
+  const RemeshResult r = run(m, 1000, "off");
+  expect_sound(r, 1000);
   EXPECT_EQ(r.stats.output.topology.boundary_loops, 2);
   EXPECT_GE(r.stats.output.min_angle_deg, 25.0);
+  EXPECT_LE(r.stats.output.area_cv, 0.25);
   for (const Triangle& t : r.faces) {
     double c[2] = {0, 0};
     for (int32_t v : t)
       for (int k = 0; k < 2; ++k) c[k] += r.positions[v][k] / 3.0;
-    EXPECT_FALSE(c[0] > 0.21 && c[0] < 0.79 && c[1] > 0.485 && c[1] < 0.515)
-        << "a face covers the hole at " << c[0] << ", " << c[1];
+    const double u = (c[0] - c[1]) / std::sqrt(2.0), s = (c[0] + c[1]) / std::sqrt(2.0);
+    EXPECT_FALSE(std::abs(u) < 0.015 && s > 0.37 && s < 1.03) << "a face covers the hole at " << c[0] << ", " << c[1];
   }
 }
 
