@@ -30,16 +30,16 @@ if [ "${SURFSYNTH_SANITIZE_TESTS:-1}" != 0 ]; then
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 \
     "$BUILD-asan/tests/surfsynth_tests" --gtest_brief=1 || status=1
 
-  # A short Python run on the sanitized module: the bad-input matrix (its isolated rows inherit the
-  # preload), determinism across thread counts and runs, cancel, and small end-to-end runs. The
-  # interpreter is not instrumented, so the runtimes are preloaded and its leaks are not reported.
+  # A short Python run on the sanitized module: the bad-input matrix (in one process: a sanitizer
+  # report aborts the run), determinism across thread counts and runs, cancel, and small end-to-end
+  # runs. The interpreter is not instrumented: the runtimes are preloaded, its leaks not reported.
   echo "== Python smoke run with ASan + UBSan"
   started=$(date +%s)
   set +e
   LD_PRELOAD="$(gcc -print-file-name=libasan.so) $(gcc -print-file-name=libubsan.so)" \
   ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  SURFSYNTH_PYTHONPATH="$BUILD-asan/python" /usr/bin/python3 -m pytest -q -p no:cacheprovider \
-    "$ROOT/tests/python/test_bad_input.py" \
+  SURFSYNTH_MATRIX_ISOLATE=0 SURFSYNTH_PYTHONPATH="$BUILD-asan/python" /usr/bin/python3 -m pytest -q \
+    -p no:cacheprovider "$ROOT/tests/python/test_bad_input.py" \
     "$ROOT/tests/python/test_synthesis.py::test_same_seed_same_texture_any_thread_count" \
     "$ROOT/tests/python/test_synthesis.py::test_cancel_is_prompt_and_leaves_nothing" \
     "$ROOT/tests/python/test_synthesis.py::test_synthesize_on_a_mesh_end_to_end" \

@@ -456,6 +456,9 @@ ROWS = [
 ROWS_BY_ID = {row.id: row for row in ROWS}
 assert len(ROWS_BY_ID) == len(ROWS), "row ids must be distinct"
 CRASH_SELFTEST = "_selftest-segfault"
+# SURFSYNTH_MATRIX_ISOLATE=0 runs every row in this process (the sanitizer smoke run in scripts/test.sh:
+# a fault there aborts pytest with the sanitizer's report, which fails the run just as well).
+ISOLATE = os.environ.get("SURFSYNTH_MATRIX_ISOLATE", "1") != "0"
 
 
 # --- running one row -------------------------------------------------------------------------------------------
@@ -511,7 +514,7 @@ def run_isolated(row, tmp):
 
 @pytest.mark.parametrize("row", ROWS, ids=[r.id for r in ROWS])
 def test_bad_input(row, tmp_path):
-    out = run_isolated(row, tmp_path) if row.isolated else run_row(row, str(tmp_path))
+    out = run_isolated(row, tmp_path) if row.isolated and ISOLATE else run_row(row, str(tmp_path))
     assert out["modified"] == [], f"{row.id} modified its inputs: {out['modified']}"
     if row.raises is None:
         assert out["outcome"] == "works", f"{row.id}: expected to work, raised {out['type']}: {out['message']}"
