@@ -2,7 +2,7 @@
 # Builds the libFuzzer harnesses (tests/fuzz, clang, ASan + UBSan) and runs each for a bounded time.
 # Usage: scripts/fuzz.sh [SECONDS] [mesh|image ...]     (default 60 s each, both harnesses)
 # First replays every regression input (tests/fuzz/regressions/<harness>/, crashes found earlier) and
-# the seed corpus, then fuzzes from the seeds plus a corpus kept in the build dir between runs.
+# the seed corpus, reports on tests/fuzz/pending/<harness>/ (found, reported, not fixed), then fuzzes from the seeds plus a corpus kept in the build dir between runs.
 # Findings land in $BUILD/findings/ and make the script fail. Build dir: build-fuzz/
 # (SURFSYNTH_FUZZ_BUILD_DIR). Installs clang through scripts/setup.sh when it is missing.
 set -euo pipefail
@@ -38,6 +38,15 @@ for h in "${HARNESSES[@]}"; do
   if compgen -G "$regressions/*" >/dev/null; then replay+=("$regressions"/*); fi
   echo "== fuzz_$h: replaying ${#replay[@]} seed and regression inputs"
   "$bin" -runs=0 "${replay[@]}" >"$BUILD/replay-$h.log" 2>&1 || { tail -40 "$BUILD/replay-$h.log"; status=1; continue; }
+  # Findings reported to the owners of the code but not fixed yet: shown, not failed on.
+  for f in "$ROOT/tests/fuzz/pending/$h"/*; do
+    [ -e "$f" ] || continue
+    if "$bin" -runs=0 "$f" >/dev/null 2>&1; then
+      echo "fuzz_$h: pending finding $(basename "$f") no longer reproduces: move it to regressions/$h/"
+    else
+      echo "fuzz_$h: pending finding $(basename "$f") still reproduces (reported, not fixed yet)"
+    fi
+  done
   echo "== fuzz_$h: fuzzing for $SECONDS_EACH s"
   log=$BUILD/fuzz-$h.log
   if "$bin" -max_total_time="$SECONDS_EACH" -max_len=8192 -timeout=20 -rss_limit_mb=2048 -print_final_stats=1 \

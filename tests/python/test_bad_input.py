@@ -150,6 +150,7 @@ class Row:
     check: Callable | None = None  # check(result, args, kwargs) for rows that work
     isolated: bool = False  # run in a subprocess
     what: str = ""  # the input in words, for the summary
+    known_bug: str = ""  # a fault found and reported, not fixed yet: the row is expected to fail (strict xfail)
 
 
 def _synth(args, kwargs):
@@ -350,6 +351,14 @@ ROWS = [
     mesh_row("mesh-strided-float32", lambda: (np.asfortranarray(octa()[0].astype(np.float32)),
                                               np.repeat(octa()[1], 2, axis=0)[::2]),
              check=lambda r, a, k: remeshed(1, 0)(r, a, k), what="Fortran-order float32 vertices, strided faces"),
+    Row("mesh-folded-grid-hierarchy", "surface_hierarchy",
+        lambda tmp: ((np.array([[-1, -1, 0], [0, -1, 0], [1, -1, 0], [-1, 0, 0], [0, 0, 0], [1, 0, 0], [-1, 1, 0],
+                                [-4, -4, 0], [-1, 1, 0]], float),
+                      np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4], [3, 4, 7], [3, 7, 6], [4, 5, 8], [4, 8, 7]])),
+                     dict(levels=2, base_faces=32, seed=256)),
+        check=hierarchy_levels(2), isolated=True, what="a flat grid folded over itself (found by fuzz_mesh)",
+        known_bug="the remesher returns coincident vertices here (passed with f3c4073's remesher; issue 7 note, "
+                  "tests/fuzz/pending/mesh/folded-grid-coincident-vertices)"),
     mesh_row("mesh-surface-hierarchy-nan", with_vertices(lambda v: (v.__setitem__((0, 2), np.nan), v)[1]),
              entry="surface_hierarchy", raises=ValueError, fragment="NaN", what="NaN through surface_hierarchy"),
 
@@ -513,7 +522,9 @@ def run_isolated(row, tmp):
 
 
 @pytest.mark.parametrize("row", ROWS, ids=[r.id for r in ROWS])
-def test_bad_input(row, tmp_path):
+def test_bad_input(row, tmp_path, request):
+    if row.known_bug:
+        request.applymarker(pytest.mark.xfail(reason=row.known_bug, strict=True))
     out = run_isolated(row, tmp_path) if row.isolated and ISOLATE else run_row(row, str(tmp_path))
     assert out["modified"] == [], f"{row.id} modified its inputs: {out['modified']}"
     if row.raises is None:
