@@ -43,7 +43,22 @@ struct Projection {
   double norm2 = 0;
 };
 
-// y = basis (x - mean), with the norms of what the first 8, 16 and all 32 directions leave out.
+// Stores the coordinates y (kFineDims) and the norms of what the first 8, 16 and all 32 directions
+// leave out of p.norm2.
+void set_coordinates(Projection& p, const double* y) {
+  double box = 0, coarse = 0, all = 0;
+  for (int k = 0; k < kFineDims; ++k) {
+    p.y[k] = float(y[k]);
+    all += y[k] * y[k];
+    if (k < kBoxDims) box += y[k] * y[k];
+    if (k < kCoarseDims) coarse += y[k] * y[k];
+  }
+  p.residual_box = float(std::sqrt(std::max(0.0, p.norm2 - box)));
+  p.residual_coarse = float(std::sqrt(std::max(0.0, p.norm2 - coarse)));
+  p.residual_fine = float(std::sqrt(std::max(0.0, p.norm2 - all)));
+}
+
+// y = basis (x - mean).
 Projection project(const SearchIndex& index, const double* x) {
   thread_local std::vector<double> d;
   d.resize(index.stride);
@@ -52,21 +67,15 @@ Projection project(const SearchIndex& index, const double* x) {
     d[i] = x[i] - index.mean[i];
     p.norm2 += d[i] * d[i];
   }
-  double box = 0, coarse = 0, all = 0;
+  double y[kFineDims];
   for (int k = 0; k < kFineDims; ++k) {
     const double* b = index.basis.data() + size_t(k) * index.stride;
     double acc[4] = {0, 0, 0, 0};  // independent lanes: vectorised, and the same sum every time
     for (int i = 0; i < index.stride; i += 4)
       for (int l = 0; l < 4; ++l) acc[l] += b[i + l] * d[i + l];
-    const double y = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    p.y[k] = float(y);
-    all += y * y;
-    if (k < kBoxDims) box += y * y;
-    if (k < kCoarseDims) coarse += y * y;
+    y[k] = (acc[0] + acc[1]) + (acc[2] + acc[3]);
   }
-  p.residual_box = float(std::sqrt(std::max(0.0, p.norm2 - box)));
-  p.residual_coarse = float(std::sqrt(std::max(0.0, p.norm2 - coarse)));
-  p.residual_fine = float(std::sqrt(std::max(0.0, p.norm2 - all)));
+  set_coordinates(p, y);
   return p;
 }
 
@@ -350,17 +359,7 @@ SearchIndex build_search_index(const CandidateSet& candidates, const std::vector
     for (int32_t c = 0; c < count; ++c) {
       Projection& p = y[from + c];
       p.norm2 = x.col(c).squaredNorm();
-      double box = 0, coarse = 0, all = 0;
-      for (int k = 0; k < kFineDims; ++k) {
-        const double v = coordinates(k, c);
-        p.y[k] = float(v);
-        all += v * v;
-        if (k < kBoxDims) box += v * v;
-        if (k < kCoarseDims) coarse += v * v;
-      }
-      p.residual_box = float(std::sqrt(std::max(0.0, p.norm2 - box)));
-      p.residual_coarse = float(std::sqrt(std::max(0.0, p.norm2 - coarse)));
-      p.residual_fine = float(std::sqrt(std::max(0.0, p.norm2 - all)));
+      set_coordinates(p, coordinates.col(c).data());
     }
   });
   index.max_norm2 = 0;

@@ -117,14 +117,18 @@ def test_bad_options_fail_before_any_work(sample, kwargs, exc, fragment):
     assert calls == []
 
 
+def assert_same_picks(a, b):
+    assert np.array_equal(a.source, b.source)
+    assert np.array_equal(a.rotation, b.rotation)
+    assert np.array_equal(a.face_colors, b.face_colors)
+
+
 @pytest.mark.parametrize("sampling, base", [("penalized", 2.0), ("penalized", 1.25), ("greedy", 2.0)])
 def test_fast_search_picks_exactly_what_the_exhaustive_scan_picks(sample, sampling, base):
     opts = dict(SMALL, size=48, sampling=sampling, penalty_base=base)
     fast = surfsynth.synthesize_plane(sample, search="fast", **opts)
     slow = surfsynth.synthesize_plane(sample, search="exhaustive", **opts)
-    assert np.array_equal(fast.source, slow.source)
-    assert np.array_equal(fast.rotation, slow.rotation)
-    assert np.array_equal(fast.face_colors, slow.face_colors)
+    assert_same_picks(fast, slow)
     assert sum(fast.stats["exact_evaluations"]) > 0
 
 
@@ -137,9 +141,7 @@ def test_speculative_windows_on_a_closed_mesh_pick_what_the_exhaustive_scan_pick
     slow = surfsynth.synthesize(v, f, sample, search="exhaustive", threads=1, **opts)
     assert sum(fast.stats["wildcard_queries"]) == 0
     assert sum(fast.stats["recomputed_queries"]) > 0
-    assert np.array_equal(fast.source, slow.source)
-    assert np.array_equal(fast.rotation, slow.rotation)
-    assert np.array_equal(fast.face_colors, slow.face_colors)
+    assert_same_picks(fast, slow)
 
 
 def test_masked_indexes_serve_boundary_queries_exactly():
@@ -153,9 +155,7 @@ def test_masked_indexes_serve_boundary_queries_exactly():
     st = fast.stats
     assert st["wildcard_patterns"][-1] > 0
     assert st["wildcard_exhaustive"][-1] < st["wildcard_queries"][-1]
-    assert np.array_equal(fast.source, slow.source)
-    assert np.array_equal(fast.rotation, slow.rotation)
-    assert np.array_equal(fast.face_colors, slow.face_colors)
+    assert_same_picks(fast, slow)
 
 
 def test_fast_search_is_thread_count_independent_on_a_larger_sample():
