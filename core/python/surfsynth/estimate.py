@@ -1,12 +1,12 @@
 """Face count, memory and time that a request implies, known before any work starts.
 
 The model is calibrated on scripts/bench.py runs (2-core x86-64, granite, K = 4, issue 6 closing
-note): peak resident memory grew by about 0.65 KB per finest face over a ~250 MB base, and each
+note): peak resident memory grew by about 1.6 KB per finest face (1.7 GB at 1.1M faces), and each
 candidate face of the sample costs about 1.2 KB for its vectors and search index plus 0.64 KB for
-each of the up to 4 masked indexes a mesh with boundaries gets. The sampling of the finest level cost
-about 0.13 ms per face on one core with up to 48k candidates (128 px), growing as the 1.3 power of the
-candidate count beyond. Treat the figures as estimates: they guide the panel and refuse requests that
-cannot fit, they are not promises."""
+each of the up to 4 masked indexes a mesh with boundaries gets. Sampling cost about 65 us per finest
+face on one thread with up to 48k candidates (128 px), growing as the 0.8 power of the candidate count
+beyond and as the 1.2 power of the face count beyond 262k; two threads gave 1.5x. Treat the figures as
+estimates: they guide the panel and refuse requests that cannot fit, they are not promises."""
 from __future__ import annotations
 
 import math
@@ -15,12 +15,13 @@ import os
 from ._validate import check_int, check_levels
 
 
-BASE_MB = 250.0
-BYTES_PER_FINEST_FACE = 650.0
+BASE_MB = 100.0
+BYTES_PER_FINEST_FACE = 1600.0
 BYTES_PER_CANDIDATE = 1200.0 + 4 * 640.0
-SECONDS_PER_FACE_AT_48K = 1.3e-4
-CANDIDATE_EXPONENT = 1.3
-PARALLEL_EFFICIENCY = 0.9
+SECONDS_PER_FACE_AT_48K = 6.5e-5
+CANDIDATE_EXPONENT = 0.8
+FACE_EXPONENT = 1.2
+PARALLEL_EFFICIENCY = 0.5
 
 
 def available_memory_mb():
@@ -53,6 +54,7 @@ def estimate(base_faces, levels=4, sample_size=128, threads=None):
     memory = BASE_MB + finest * BYTES_PER_FINEST_FACE / 2**20 + candidates * BYTES_PER_CANDIDATE / 2**20
     per_face = SECONDS_PER_FACE_AT_48K * max(1.0, candidates / 48000.0) ** CANDIDATE_EXPONENT
     speed = 1 + PARALLEL_EFFICIENCY * (cores - 1)
+    per_face *= max(1.0, finest / 262144.0) ** (FACE_EXPONENT - 1.0)
     seconds = finest * 4 / 3 * per_face / speed
     return {"finest_faces": finest, "memory_mb": round(memory, 1), "seconds": round(seconds, 1),
             "available_mb": available_memory_mb()}
