@@ -178,7 +178,7 @@ Vec3 ReferenceSurface::arc_midpoint(const Vec3& a, const Vec3& b) const {
   return point_at(pa.loop, pa.s + 0.5 * forward);
 }
 
-int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface* reference) {
+int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface* reference, int64_t max_faces) {
   const double high2 = high * high;
   int64_t total = 0;
   for (int pass = 0; pass < 12; ++pass) {
@@ -205,6 +205,7 @@ int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface*
       const VH v = mesh.add_vertex(mid);
       mesh.split(e, v);
       ++splits;
+      if (int64_t(mesh.n_faces()) > max_faces) return total + splits;
     }
     total += splits;
     if (splits == 0) break;

@@ -158,8 +158,17 @@ void check_options(const RemeshOptions& o) {
 void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, double area, double goal,
                      bool parity, uint64_t seed, const RemeshOptions& o) {
   double length = std::sqrt(4.0 * area / (std::sqrt(3.0) * goal));
+  // Never let a mesh the operators cannot tame grow without bound: fail with a clear message.
+  const int64_t max_faces = int64_t(64.0 * goal + 1e5);
+  auto check_growth = [&] {
+    if (int64_t(mesh.n_faces()) > max_faces)
+      throw InputError("remeshing did not converge on this mesh (" + std::to_string(mesh.n_faces()) +
+                       " faces for a target of " + std::to_string(int64_t(goal)) +
+                       "): check for overlapping or duplicated boundaries, or needle-thin parts");
+  };
   for (int it = 0; it < o.iterations; ++it) {
-    split_long_edges(mesh, 4.0 / 3.0 * length, &reference);
+    split_long_edges(mesh, 4.0 / 3.0 * length, &reference, max_faces);
+    check_growth();
     collapse_short_edges(mesh, 4.0 / 5.0 * length, 4.0 / 3.0 * length, &reference);
     mesh.garbage_collection();
     // The lookahead flips leave valence 4/8 pairs that the parity repair handles badly (measured:
@@ -171,11 +180,7 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
     if (!parity || reference.has_boundary()) remove_slivers(mesh);
     tangential_relaxation(mesh, reference, 1.0, 1.0, true);
     if (it + 2 < o.iterations) length *= std::clamp(std::sqrt(double(mesh.n_faces()) / goal), 0.8, 1.25);
-    // Never let a mesh the operators cannot tame grow without bound: fail with a clear message.
-    if (double(mesh.n_faces()) > 64.0 * goal + 1e5)
-      throw InputError("remeshing did not converge on this mesh (" + std::to_string(mesh.n_faces()) +
-                       " faces for a target of " + std::to_string(int64_t(goal)) +
-                       "): check for overlapping or duplicated boundaries");
+    check_growth();
   }
   for (int it = 0; it < 3; ++it) tangential_relaxation(mesh, reference, 1.0, 1.0, true);
   if (!parity || reference.has_boundary()) remove_slivers(mesh);

@@ -216,6 +216,20 @@ TEST(Remesh, TinyTargetsStayValid) {
   }
 }
 
+// A needle (one side 1e8 times the others) needs about 1e8 / high splits along it: the split pass
+// stops at its face budget instead of tripling the faces every pass (a fuzzing finding), and remesh()
+// reports the failure.
+TEST(Remesh, NeedleStopsAtTheFaceBudget) {
+  fixtures::Mesh needle;
+  needle.positions = {{0, 0, 0}, {1.3e8, 0, 0}, {0, 1, 0}};
+  needle.faces = {{0, 1, 2}};
+  SurfaceMesh mesh = to_surface_mesh(needle.positions, needle.faces);
+  split_long_edges(mesh, 1.0, nullptr, 1000);
+  EXPECT_LE(mesh.n_faces(), 1002u);
+  EXPECT_GT(mesh.n_faces(), 1000u);
+  EXPECT_THROW(run(needle, 12, "off"), InputError);
+}
+
 // The unit square as an n x n grid of split cells, without the cells whose centre lies in a band
 // 0.04 wide along the diagonal (|x - y| / sqrt 2 < 0.02, 0.35 < (x + y) / sqrt 2 < 1.05): a disk
 // with a hole narrower than the remeshing edge length, its sides staircases like a scan's.

@@ -3,6 +3,7 @@
 // multiresolution modeling"; notes §3.4) on an OpenMesh mesh, used by remesh() (§4.2). Each step
 // returns how many operations it performed. None changes the topology (components, genus, loops).
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "surfsynth/closest_point.hpp"
@@ -43,9 +44,11 @@ struct ReferenceSurface {
   std::vector<std::vector<double>> loop_arc_;     // per loop: arc length at each vertex, then the total
 };
 
-// Splits every edge longer than `high` at its midpoint, repeatedly (at most 12 passes). With a
-// reference, boundary edges are split halfway along the input boundary curve instead.
-int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface* reference = nullptr);
+// Splits every edge longer than `high` at its midpoint, repeatedly (at most 12 passes), and stops
+// once the mesh has more than max_faces faces (a needle-thin input can otherwise triple its faces every
+// pass). With a reference, boundary edges are split halfway along the input boundary curve instead.
+int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface* reference = nullptr,
+                         int64_t max_faces = std::numeric_limits<int64_t>::max());
 
 // Collapses edges shorter than `low` unless that would create an edge longer than `high`, flip a
 // face, or change the topology; boundary vertices only move along the boundary. With a reference,
