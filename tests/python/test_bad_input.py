@@ -356,9 +356,8 @@ ROWS = [
                                 [-4, -4, 0], [-1, 1, 0]], float),
                       np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4], [3, 4, 7], [3, 7, 6], [4, 5, 8], [4, 8, 7]])),
                      dict(levels=2, base_faces=32, seed=256)),
-        check=hierarchy_levels(2), isolated=True, what="a flat grid folded over itself (found by fuzz_mesh)",
-        known_bug="the remesher returns coincident vertices here (passed with f3c4073's remesher; issue 7 note, "
-                  "tests/fuzz/pending/mesh/folded-grid-coincident-vertices)"),
+        raises=ValueError, fragment="folds or overlaps itself", isolated=True,
+        what="a flat grid folded over itself (found by fuzz_mesh: the remesher brought vertices together)"),
     mesh_row("mesh-surface-hierarchy-nan", with_vertices(lambda v: (v.__setitem__((0, 2), np.nan), v)[1]),
              entry="surface_hierarchy", raises=ValueError, fragment="NaN", what="NaN through surface_hierarchy"),
 
