@@ -33,6 +33,17 @@ struct HalfedgeKey {
 
 }  // namespace
 
+bool degenerate_triangle(const Vec3& p, const Vec3& q, const Vec3& r) {
+  const double u[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+  const double w[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
+  const double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+  const double n2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+  const double uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+  const double ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+  // |u x w| = |u||w| sin(angle); written as !(>) so that NaN counts as degenerate.
+  return !(n2 > 1e-24 * uu * ww);
+}
+
 InputMesh validate_mesh(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces) {
   if (vertices.empty() || faces.empty())
     throw InputError("empty mesh: " + std::to_string(vertices.size()) + " vertices and " +
@@ -58,18 +69,9 @@ InputMesh validate_mesh(const std::vector<Vec3>& vertices, const std::vector<Tri
         if (!std::isfinite(c))
           throw InputError("vertex " + std::to_string(v) + " (used by " + face_str(f) +
                            ") has a NaN or infinite coordinate");
-  for (size_t f = 0; f < nf; ++f) {
-    const Vec3 &p = vertices[faces[f][0]], &q = vertices[faces[f][1]], &r = vertices[faces[f][2]];
-    const double u[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
-    const double w[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
-    const double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-    const double n2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
-    const double uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-    const double ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-    // |u x w| = |u||w| sin(angle): relative test so that the unit of length does not matter.
-    if (!(n2 > 1e-24 * uu * ww))
+  for (size_t f = 0; f < nf; ++f)
+    if (degenerate_triangle(vertices[faces[f][0]], vertices[faces[f][1]], vertices[faces[f][2]]))
       throw InputError(face_str(f) + " has zero area (degenerate triangle)");
-  }
   {
     std::vector<std::pair<std::array<int32_t, 3>, int32_t>> sorted(nf);
     for (size_t f = 0; f < nf; ++f) {

@@ -309,24 +309,15 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
     from_surface_mesh(mesh, result.positions, result.faces);
   }
   // A folded or self-overlapping input can bring two parts of the result onto each other; a face of no
-  // area would break the subdivision's invariants downstream (fuzzing finding C), so say so here.
-  {
-    auto length2 = [](const Vec3& p, const Vec3& q) {
-      return (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
-    };
-    for (size_t f = 0; f < result.faces.size(); ++f) {
-      const Vec3& a = result.positions[result.faces[f][0]];
-      const Vec3& b = result.positions[result.faces[f][1]];
-      const Vec3& c = result.positions[result.faces[f][2]];
-      const Vec3 u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-      const Vec3 n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-      // Relative to the face's own size: components of any scale are judged alike.
-      const double longest2 = std::max({length2(a, b), length2(b, c), length2(c, a)});
-      if (std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) <= 1e-12 * longest2)
-        throw InputError("remeshing produced a face of no area near (" + std::to_string(a[0]) + ", " +
-                         std::to_string(a[1]) + ", " + std::to_string(a[2]) +
-                         "): the input folds or overlaps itself there (remove the overlap, or try another seed or base_faces)");
-    }
+  // area would break the subdivision's invariants downstream (fuzzing finding C): the same test as the
+  // input's validation, so the result meets what the input had to.
+  for (const Triangle& t : result.faces) {
+    const Vec3& a = result.positions[t[0]];
+    if (degenerate_triangle(a, result.positions[t[1]], result.positions[t[2]]))
+      throw InputError("remeshing produced a face of no area near (" + std::to_string(a[0]) + ", " +
+                       std::to_string(a[1]) + ", " + std::to_string(a[2]) +
+                       "): the input folds or overlaps itself there (remove the overlap, or try another seed or "
+                       "base_faces)");
   }
   result.notes.insert(result.notes.end(), attempt_notes.begin(), attempt_notes.end());
   result.stats.two_colourable = !result.colours.empty();

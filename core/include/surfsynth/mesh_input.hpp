@@ -17,6 +17,10 @@ struct InputMesh {
   std::vector<std::string> notes;      // what was repaired (dropped vertices, flipped faces)
 };
 
+// Whether triangle (p, q, r) has no area: |u x w| <= 1e-12 |u| |w| for its edges u, w from p, a test
+// relative to the triangle's own size, so that neither the unit nor the scale of a part matters.
+bool degenerate_triangle(const Vec3& p, const Vec3& q, const Vec3& r);
+
 // Validates `vertices` (#V x 3) and `faces` (#F x 3, indices into vertices) and returns the clean mesh.
 // Throws InputError, naming the first offending face, for: an empty mesh, out-of-range, negative or
 // repeated indices, NaN or infinite coordinates, zero-area faces, duplicate faces, non-manifold edges
