@@ -47,9 +47,12 @@ def main(argv=None):
     ap.add_argument("--meshes", nargs="+", default=None, help="names (shared file names or sphere/torus/cylinder)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", default=None)
+    ap.add_argument("--tuning", nargs="*", default=[], metavar="KEY=VALUE",
+                    help="remesher knobs, e.g. refine_steps=1 attempts=8")
     args = ap.parse_args(argv)
     import surfsynth.surface as surface
 
+    tuning = {k: (float(x) if "." in x else int(x)) for k, x in (t.split("=", 1) for t in args.tuning)}
     names = args.meshes or [n for n in SHARED if os.path.exists(os.path.join(DATA, "meshes", n))] + list(PROCEDURAL)
     rows = []
     head = (f"{'mesh':22s} {'target':>6s} {'mode':4s} {'faces':>6s} {'topo':4s} {'2col':4s} {'val6':>5s} {'min':>5s} "
@@ -59,7 +62,7 @@ def main(argv=None):
         v, f = PROCEDURAL[name]() if name in PROCEDURAL else read_mesh(os.path.join(DATA, "meshes", name))
         for n in args.faces:
             for mode in args.modes:
-                r = surface.remesh(v, f, n, seed=args.seed, two_colourable=mode)
+                r = surface.remesh(v, f, n, seed=args.seed, two_colourable=mode, tuning=tuning)
                 s = dict(r.stats)
                 row = dict(mesh=name, target=n, mode=mode, **s, notes=r.notes)
                 row["met"] = targets_met(row)

@@ -65,6 +65,7 @@ py::dict stats_dict(const RemeshStats& s) {
   d["odd_nodes_before_repair"] = s.odd_nodes_before_repair;
   d["repair_splits"] = s.repair_splits;
   d["attempts"] = s.attempts;
+  d["refine_steps"] = s.refine_steps;
   d["seconds"] = s.seconds;
   return d;
 }
@@ -81,19 +82,34 @@ py::dict result_dict(const RemeshResult& r) {
   return d;
 }
 
+// The remesher's knobs by name, for experiments and reports (scripts/remesh_report.py --tuning).
+void apply_tuning(RemeshOptions& o, const py::dict& tuning) {
+  for (const auto& [key, value] : tuning) {
+    const std::string k = py::str(key);
+    if (k == "iterations") o.iterations = value.cast<int>();
+    else if (k == "attempts") o.attempts = value.cast<int>();
+    else if (k == "refine_steps") o.refine_steps = value.cast<int>();
+    else if (k == "relax_iterations") o.relax_iterations = value.cast<int>();
+    else if (k == "fit_iterations") o.fit_iterations = value.cast<int>();
+    else if (k == "parity_weight") o.parity_weight = value.cast<double>();
+    else throw InputError("unknown remesh tuning key \"" + k + "\"");
+  }
+}
+
 }  // namespace
 
 void bind_surface(py::module_& m) {
   m.def(
       "remesh",
       [](const InArray<double>& vertices, const InArray<int64_t>& faces, int64_t target_faces, uint64_t seed,
-         const std::string& two_colourable) {
+         const std::string& two_colourable, const py::dict& tuning) {
         std::vector<Vec3> v = vertices_from(vertices);
         std::vector<Triangle> f = faces_from(faces);
         RemeshOptions options;
         options.target_faces = target_faces;
         options.seed = seed;
         options.two_colourable = two_colourable;
+        apply_tuning(options, tuning);
         RemeshResult r;
         {
           py::gil_scoped_release release;
@@ -102,8 +118,10 @@ void bind_surface(py::module_& m) {
         return result_dict(r);
       },
       py::arg("vertices"), py::arg("faces"), py::arg("target_faces"), py::arg("seed") = 0,
-      py::arg("two_colourable") = "auto",
+      py::arg("two_colourable") = "auto", py::arg("tuning") = py::dict(),
       "Remeshes (V, 3) vertices and (F, 3) faces to about target_faces near-equilateral faces (§4.2).\n"
+      "tuning: optional dict of RemeshOptions fields (iterations, attempts, refine_steps, relax_iterations,\n"
+      "fit_iterations, parity_weight) for experiments; unknown keys raise ValueError.\n"
       "Returns a dict: vertices, faces, colors (None or (F,) uint8 0/1), stats, notes.");
   m.def(
       "build_surface_hierarchy",

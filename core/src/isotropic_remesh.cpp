@@ -86,6 +86,12 @@ uint64_t mix_seed(uint64_t x) {
 
 ReferenceSurface::ReferenceSurface(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces)
     : surface(positions, faces) {
+  face_normals_.reserve(faces.size());
+  for (const Triangle& t : faces) {
+    const Point n = tri_normal(to_point(positions[t[0]]), to_point(positions[t[1]]), to_point(positions[t[2]]));
+    const double l = n.norm();
+    face_normals_.push_back(l > 0 ? to_vec(n / l) : Vec3{0, 0, 0});
+  }
   Level level;
   level.positions = positions;
   level.faces = faces;
@@ -118,6 +124,14 @@ ReferenceSurface::ReferenceSurface(const std::vector<Vec3>& positions, const std
     loop_arc_[loop].push_back(arc);
   }
   if (!segments.empty()) boundary = ClosestPointTree::from_segments(positions, segments);
+}
+
+bool ReferenceSurface::project_facing(const Vec3& p, const Vec3& normal, Vec3& out) const {
+  const ClosestHit hit = surface.closest(p);
+  const Vec3& n = face_normals_[size_t(hit.primitive)];
+  if (n[0] * normal[0] + n[1] * normal[1] + n[2] * normal[2] < 0) return false;
+  out = hit.point;
+  return true;
 }
 
 ReferenceSurface::CurvePoint ReferenceSurface::locate(const Vec3& p) const {
@@ -414,7 +428,7 @@ void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference,
     const double ar = 0.5 * n.norm();
     for (VH v : {a, b, c}) normal[v.idx()] += n, area[v.idx()] += ar / 3.0;
   }
-  std::vector<Point> target(nv);
+  std::vector<Point> target(nv), facing(nv, Point(0, 0, 0));
   for (auto v : mesh.vertices()) {
     const Point& p = mesh.point(v);
     target[v.idx()] = p;
@@ -468,9 +482,21 @@ void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference,
     Point d = q - p;
     d -= n * OpenMesh::dot(n, d);
     target[v.idx()] = p + d * step;
+    facing[v.idx()] = n;
   }
-  for (auto v : mesh.vertices()) mesh.set_point(v, target[v.idx()]);
-  project_to_reference(mesh, reference);
+  for (auto v : mesh.vertices()) {
+    const Point& t = target[v.idx()];
+    if (mesh.status(v).locked()) continue;
+    if (mesh.is_boundary(v) && !reference.boundary.empty()) {
+      mesh.set_point(v, to_point(reference.boundary.closest(to_vec(t)).point));
+      continue;
+    }
+    const Point& n = facing[v.idx()];
+    Vec3 q;
+    if (n.sqrnorm() == 0) mesh.set_point(v, to_point(reference.surface.closest(to_vec(t)).point));
+    else if (reference.project_facing(to_vec(t), to_vec(n), q)) mesh.set_point(v, to_point(q));
+    // else: the move would land on the far side of a thin sheet; the vertex stays.
+  }
 }
 
 int64_t lock_boundary_corners(SurfaceMesh& mesh, double min_turn_deg, double window) {
@@ -552,7 +578,45 @@ double star_min_angle(const SurfaceMesh& mesh, VH v, const Point& p) {
 
 }  // namespace
 
-int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, double below_deg, int sweeps) {
+int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rounds, double floor_deg) {
+  const double floor = floor_deg * M_PI / 180.0;
+  int64_t moved = 0;
+  std::vector<double> area(mesh.n_vertices());
+  for (int round = 0; round < rounds; ++round) {
+    std::fill(area.begin(), area.end(), 0.0);
+    for (auto f : mesh.faces()) {
+      auto h = mesh.halfedge_handle(f);
+      const VH a = mesh.from_vertex_handle(h), b = mesh.to_vertex_handle(h),
+               c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h));
+      const double ar = tri_normal(mesh.point(a), mesh.point(b), mesh.point(c)).norm() / 6.0;
+      for (VH v : {a, b, c}) area[v.idx()] += ar;
+    }
+    int64_t moved_now = 0;
+    for (auto v : mesh.vertices()) {
+      if (mesh.status(v).locked() || mesh.is_boundary(v)) continue;
+      const Point p = mesh.point(v);
+      Point q(0, 0, 0);
+      double w = 0;
+      for (auto u : mesh.vv_range(v)) q += mesh.point(u) * area[u.idx()], w += area[u.idx()];
+      const Point n = vertex_normal(mesh, v);
+      if (w <= 0 || n.sqrnorm() == 0) continue;
+      Point d = q / w - p;
+      d -= n * OpenMesh::dot(n, d);
+      Vec3 hit;
+      if (!reference.project_facing(to_vec(p + d), to_vec(n), hit)) continue;
+      const Point c = to_point(hit);
+      if (star_min_angle(mesh, v, c) < std::min(star_min_angle(mesh, v, p), floor)) continue;
+      mesh.set_point(v, c);
+      ++moved_now;
+    }
+    moved += moved_now;
+    if (moved_now == 0) break;
+  }
+  return moved;
+}
+
+int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, double below_deg, int sweeps,
+                       double search_below_deg) {
   const double below = below_deg * M_PI / 180.0;
   int64_t moved = 0;
   for (int sweep = 0; sweep < sweeps; ++sweep) {
@@ -565,10 +629,18 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
       // The best of a few points from p towards each target, projected on `tree`.
       double best = now;
       Point best_p = p;
+      const Point normal = vertex_normal(mesh, v);
       auto try_towards = [&](const Point& q, const ClosestPointTree& tree) {
         for (double t : {0.25, 0.5, 0.75, 1.0}) {
           const Point c = p + (q - p) * t;
-          const Point cp = to_point(tree.closest(to_vec(c)).point);
+          Point cp;
+          if (&tree == &reference.surface) {
+            Vec3 hit;
+            if (!reference.project_facing(to_vec(c), to_vec(normal), hit)) continue;  // across a sheet
+            cp = to_point(hit);
+          } else {
+            cp = to_point(tree.closest(to_vec(c)).point);
+          }
           const double a = star_min_angle(mesh, v, cp);
           if (a > best + 1e-9) best = a, best_p = cp;
         }
@@ -580,10 +652,29 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
         for (auto h : mesh.voh_range(v))
           if (mesh.is_boundary(h)) out = h;
         if (!out.is_valid()) continue;
-        try_towards((mesh.point(mesh.to_vertex_handle(out)) +
-                     mesh.point(mesh.from_vertex_handle(mesh.prev_halfedge_handle(out)))) * 0.5,
-                    reference.boundary);
+        const Point& behind = mesh.point(mesh.to_vertex_handle(out));
+        const Point& ahead = mesh.point(mesh.from_vertex_handle(mesh.prev_halfedge_handle(out)));
+        try_towards((behind + ahead) * 0.5, reference.boundary);
+        // Or a short way towards either neighbour (an obtuse boundary face needs the vertex off centre).
+        try_towards(p + (behind - p) * 0.4, reference.boundary);
+        try_towards(p + (ahead - p) * 0.4, reference.boundary);
       } else {
+        // Short steps in eight directions of the tangent plane: the mean of the neighbours is not
+        // always where the smallest angle grows (an obtuse face next to the boundary).
+        double ring = 0;
+        int count = 0;
+        for (auto u : mesh.vv_range(v)) ring += (mesh.point(u) - p).norm(), ++count;
+        // Only below search_below_deg: these moves trade area evenness for angle.
+        if (count > 0 && normal.sqrnorm() > 0 && now < search_below_deg * M_PI / 180.0) {
+          ring /= count;
+          const Point t1 = (std::abs(normal[0]) < 0.9 ? OpenMesh::cross(normal, Point(1, 0, 0))
+                                                       : OpenMesh::cross(normal, Point(0, 1, 0))).normalized();
+          const Point t2 = OpenMesh::cross(normal, t1);
+          for (int k = 0; k < 8; ++k) {
+            const double a = k * M_PI / 4;
+            try_towards(p + (t1 * std::cos(a) + t2 * std::sin(a)) * (0.4 * ring), reference.surface);
+          }
+        }
         // Towards the plain and the area-weighted mean of the neighbours.
         Point plain(0, 0, 0), weighted(0, 0, 0);
         double n = 0, wsum = 0;

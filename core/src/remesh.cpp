@@ -80,6 +80,7 @@ void refine_on_reference(std::vector<Vec3>& positions, std::vector<Triangle>& fa
     project_to_reference(mesh, reference);
     for (int it = 0; it < relax_iterations; ++it) tangential_relaxation(mesh, reference, 1.0, area_exponent);
     improve_angles(mesh, reference);
+    even_areas(mesh, reference);
     from_surface_mesh(mesh, positions, faces);
   }
 }
@@ -103,6 +104,10 @@ double attempt_score(const MeshStats& s, bool coloured, double count_error, doub
   // A thin part lost (input farther than 1.5% of the diagonal from the result) costs like 4 degrees
   // of 1st-percentile angle per 1%: repairing a finer mesh keeps it.
   q -= 400.0 * std::max(0.0, distance_rel - 0.015);
+  // A run that meets every shape floor of a 2-colourable base (min angle 20, 1st percentile 32, area
+  // CV 0.25, 70% valence 6) beats one that misses any.
+  if (coloured)
+    q -= 25.0 * ((s.min_angle_deg < 20) + (s.angle_p1_deg < 32) + (s.area_cv > 0.25) + (s.valence6_fraction < 0.7));
   return q + std::min(s.angle_p1_deg, 40.0) + 0.5 * std::min(s.min_angle_deg, 30.0) - 40.0 * s.area_cv +
          60.0 * s.valence6_fraction;
 }
@@ -121,6 +126,15 @@ double input_distance(const std::vector<Vec3>& input_points, const RemeshResult&
     worst = std::max(worst, hit.distance2);
   }
   return std::sqrt(worst) / diagonal;
+}
+
+// The first face of no area (input validation's test), or -1.
+int64_t first_degenerate(const RemeshResult& r) {
+  for (size_t f = 0; f < r.faces.size(); ++f) {
+    const Triangle& t = r.faces[f];
+    if (degenerate_triangle(r.positions[t[0]], r.positions[t[1]], r.positions[t[2]])) return int64_t(f);
+  }
+  return -1;
 }
 
 // A run that needs no further tries.
@@ -270,7 +284,10 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
     const double error = std::abs(double(candidate.faces.size()) / target - 1.0);
     const MeshStats st = mesh_stats(candidate.positions, candidate.faces);
     const double distance = input_distance(input.positions, candidate, diagonal);
-    const double score = attempt_score(st, !candidate.colours.empty(), error, distance);
+    // A run with a face of no area is never kept (another seed usually has none).
+    const double score = first_degenerate(candidate) >= 0
+                             ? -std::numeric_limits<double>::max()
+                             : attempt_score(st, !candidate.colours.empty(), error, distance);
     if (score > best_score) {
       best_score = score;
       result.positions = std::move(candidate.positions);
@@ -280,6 +297,7 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
       result.stats.repair_splits = candidate.stats.repair_splits;
       result.stats.repair_collapses = candidate.stats.repair_collapses;
       result.stats.repair_double_flips = candidate.stats.repair_double_flips;
+      result.stats.refine_steps = steps;
       attempt_notes = notes;
       best_error = error;
       best_good = parity ? good_enough(st, !result.colours.empty(), error, distance)
@@ -305,19 +323,28 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
     fit_missed_features(mesh, input.positions, reference, 0.3 * mean_edge, o.fit_iterations, parity ? 22.0 : 30.0);
     // Without a colouring to keep, flips may still fix the odd thin face (a boundary ear).
     if (result.colours.empty()) remove_slivers(mesh, 30.0);
-    improve_angles(mesh, reference);
-    from_surface_mesh(mesh, result.positions, result.faces);
+    // The plain mode has area slack to spend on its 30-degree floor.
+    improve_angles(mesh, reference, 35.0, 8, parity ? 25.0 : 35.0);
+    // The angle repair's moves uneven the areas; a 2-colourable base has less slack there. The plain
+    // mode keeps its higher angles instead.
+    if (parity) even_areas(mesh, reference);
+    RemeshResult fitted;
+    from_surface_mesh(mesh, fitted.positions, fitted.faces);
+    // The fit only moves vertices to make things better; should it ever flatten a face, keep the run.
+    if (first_degenerate(fitted) < 0 && (fitted.faces.size() == result.faces.size() || result.colours.empty())) {
+      result.positions = std::move(fitted.positions);
+      result.faces = std::move(fitted.faces);
+    }
   }
   // A folded or self-overlapping input can bring two parts of the result onto each other; a face of no
   // area would break the subdivision's invariants downstream (fuzzing finding C): the same test as the
   // input's validation, so the result meets what the input had to.
-  for (const Triangle& t : result.faces) {
-    const Vec3& a = result.positions[t[0]];
-    if (degenerate_triangle(a, result.positions[t[1]], result.positions[t[2]]))
-      throw InputError("remeshing produced a face of no area near (" + std::to_string(a[0]) + ", " +
-                       std::to_string(a[1]) + ", " + std::to_string(a[2]) +
-                       "): the input folds or overlaps itself there (remove the overlap, or try another seed or "
-                       "base_faces)");
+  if (const int64_t f = first_degenerate(result); f >= 0) {
+    const Vec3& a = result.positions[result.faces[f][0]];
+    throw InputError("remeshing produced a face of no area near (" + std::to_string(a[0]) + ", " +
+                     std::to_string(a[1]) + ", " + std::to_string(a[2]) +
+                     "): the input folds or overlaps itself there (remove the overlap, or try another seed or "
+                     "base_faces)");
   }
   result.notes.insert(result.notes.end(), attempt_notes.begin(), attempt_notes.end());
   result.stats.two_colourable = !result.colours.empty();

@@ -214,6 +214,14 @@ def param_row(id, entry, overrides, **kw):
 
 # checks for rows that work --------------------------------------------------------------------------------------
 
+def folded_base_has_area(h):
+    """A complete hierarchy whose base faces all have area (the remesher keeps no run with a flat face)."""
+    assert list(h.face_counts) == [h.face_counts[0], 4 * h.face_counts[0]], h.face_counts
+    v, f = np.asarray(h.vertices(0)), np.asarray(h.faces(0))
+    area = np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1)
+    assert (area > 1e-12 * np.abs(v).max() ** 2).all(), area.min()
+
+
 def remeshed(components=1, boundary_loops=None, near=None):
     def check(r, args, kwargs):
         s = r.stats
@@ -356,8 +364,9 @@ ROWS = [
                                 [-4, -4, 0], [-1, 1, 0]], float),
                       np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4], [3, 4, 7], [3, 7, 6], [4, 5, 8], [4, 8, 7]])),
                      dict(levels=2, base_faces=32, seed=256)),
-        raises=ValueError, fragment="folds or overlaps itself", isolated=True,
-        what="a flat grid folded over itself (found by fuzz_mesh: the remesher brought vertices together)"),
+        check=lambda h, a, k: folded_base_has_area(h), isolated=True,
+        what="a flat grid folded over itself (found by fuzz_mesh: a run brought vertices together; runs with a "
+             "face of no area are not kept, so another seeded run is)"),
     mesh_row("mesh-surface-hierarchy-nan", with_vertices(lambda v: (v.__setitem__((0, 2), np.nan), v)[1]),
              entry="surface_hierarchy", raises=ValueError, fragment="NaN", what="NaN through surface_hierarchy"),
 

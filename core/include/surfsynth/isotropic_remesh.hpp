@@ -17,6 +17,11 @@ struct ReferenceSurface {
   ClosestPointTree boundary;  // the input boundary edges, loop by loop; empty for a closed input
   ReferenceSurface(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces);
 
+  // The closest input point to p on the side that `normal` (the mesh's normal there) faces: a point
+  // on the far side of a sheet thinner than the move (a lip, an ear) is refused, because jumping
+  // there folds the mesh across the sheet and loses the sheet's rim. False when refused.
+  bool project_facing(const Vec3& p, const Vec3& normal, Vec3& out) const;
+
   // A place on the input boundary: loop and arc length from the loop's first vertex.
   struct CurvePoint {
     int32_t loop = kNone;
@@ -37,6 +42,7 @@ struct ReferenceSurface {
   double boundary_arc(const Vec3& a, const Vec3& b) const;
 
  private:
+  std::vector<Vec3> face_normals_;                 // unit normals of the input faces
   std::vector<int32_t> segment_loop_;             // per boundary segment (tree primitive): its loop
   std::vector<double> segment_start_;             // arc length at the segment's first point
   std::vector<int32_t> segment_index_;            // index of that point in its loop
@@ -85,7 +91,16 @@ int64_t lock_boundary_corners(SurfaceMesh& mesh, double min_turn_deg, double win
 // to the best of a few points towards the mean of its neighbours (projected on the reference) if that
 // raises its smallest angle. At most `sweeps` sweeps; returns the number of moves. Keeps connectivity
 // (and so any colouring).
-int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, double below_deg = 35.0, int sweeps = 8);
+// Vertices with an angle below `search_below_deg` also try short steps in eight tangent directions,
+// which raise angles the mean cannot (an obtuse face at the boundary) but uneven the areas more.
+int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, double below_deg = 35.0, int sweeps = 8,
+                       double search_below_deg = 25.0);
+
+// Vertex-only area evening: `rounds` rounds moving each interior vertex towards the area-weighted
+// mean of its neighbours (in its tangent plane, then onto the reference), each move kept only if the
+// smallest angle of its faces stays at least min(what it was, floor_deg). For after improve_angles,
+// whose moves trade area evenness for angle. Keeps connectivity. Returns the number of moves.
+int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rounds = 20, double floor_deg = 30.0);
 
 // Vertex-only fitting of features the mesh misses (thin parts, slits): reference points farther than
 // `threshold` from the mesh pull the corners of their closest mesh face towards them (then projection

@@ -44,6 +44,7 @@ struct RemeshStats {
   int64_t repair_collapses = 0;         // edge collapses the repair made
   int64_t repair_double_flips = 0;      // flip pairs the repair made
   int attempts = 0;                     // isotropic runs made to meet the face count
+  int refine_steps = 0;                 // midpoint refinements after the repair in the kept run
   double seconds = 0;                   // wall time of remesh(), measuring included
 };
 

@@ -57,7 +57,7 @@ def _seed(seed):
     return check_int("seed", seed, 0, 2**64 - 1)
 
 
-def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto"):
+def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=None):
     """Remeshes a triangle mesh into about ``target_faces`` near-equilateral, near-uniform faces with
     the input's topology (components, genus, boundary loops) and its vertices on the input surface.
 
@@ -66,11 +66,13 @@ def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto"):
     Returns a RemeshResult; ``stats`` holds the valence histograms (interior, boundary),
     valence6_fraction, min_angle_deg, angle_p1_deg, area_cv, components/genus/boundary_loops _in and
     _out, hausdorff_rel and hausdorff_mean_rel (relative to the input's bounding-box diagonal),
-    two_colourable, face_count and seconds. Raises ValueError for an invalid mesh or argument."""
+    two_colourable, face_count and seconds. ``tuning`` (for experiments) overrides remesher knobs by
+    name: iterations, attempts, refine_steps, relax_iterations, fit_iterations, parity_weight.
+    Raises ValueError for an invalid mesh or argument."""
     v, f = _mesh_arrays(vertices, faces)
     target_faces = check_int("target_faces", target_faces, 4, 50_000_000)
     check_choice("two_colourable", two_colourable, TWO_COLOURABLE_MODES)
-    return RemeshResult(_core.remesh(v, f, target_faces, _seed(seed), two_colourable))
+    return RemeshResult(_core.remesh(v, f, target_faces, _seed(seed), two_colourable, dict(tuning or {})))
 
 
 def surface_hierarchy(vertices, faces, levels=4, base_faces=2000, seed=0, two_colourable="auto"):
