@@ -92,6 +92,8 @@ void apply_tuning(RemeshOptions& o, const py::dict& tuning) {
     else if (k == "relax_iterations") o.relax_iterations = value.cast<int>();
     else if (k == "fit_iterations") o.fit_iterations = value.cast<int>();
     else if (k == "parity_weight") o.parity_weight = value.cast<double>();
+    else if (k == "feature_attempts") o.feature_attempts = value.cast<int>();
+    else if (k == "feature_tolerance") o.feature_tolerance = value.cast<double>();
     else throw InputError("unknown remesh tuning key \"" + k + "\"");
   }
 }

@@ -192,8 +192,10 @@ Vec3 ReferenceSurface::arc_midpoint(const Vec3& a, const Vec3& b) const {
   return point_at(pa.loop, pa.s + 0.5 * forward);
 }
 
-int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface* reference, int64_t max_faces) {
+int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface* reference, int64_t max_faces,
+                         const SizeField* size) {
   const double high2 = high * high;
+  const double shortest2 = size ? high2 * size->smallest() * size->smallest() : high2;
   int64_t total = 0;
   for (int pass = 0; pass < 12; ++pass) {
     int64_t splits = 0;
@@ -204,8 +206,13 @@ int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface*
       const HH h = mesh.halfedge_handle(e, 0);
       const Point& a = mesh.point(mesh.from_vertex_handle(h));
       const Point& b = mesh.point(mesh.to_vertex_handle(h));
-      if ((a - b).sqrnorm() <= high2) continue;
+      const double len2 = (a - b).sqrnorm();
+      if (len2 <= shortest2) continue;
       Point mid = (a + b) * 0.5;
+      if (size && len2 <= high2) {  // shorter edges wanted here?
+        const double r = size->at(to_vec(mid));
+        if (len2 <= high2 * r * r) continue;
+      }
       if (reference && !reference->boundary.empty() && mesh.is_boundary(e)) {
         // On the boundary: halfway along the input curve, in the direction of the face's edge.
         const HH inner = mesh.is_boundary(h) ? mesh.opposite_halfedge_handle(h) : h;
@@ -227,9 +234,10 @@ int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface*
   return total;
 }
 
-int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high, const ReferenceSurface* reference) {
+int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high, const ReferenceSurface* reference,
+                             const SizeField* size) {
   const bool curve = reference && !reference->boundary.empty();
-  const double low2 = low * low, high2 = high * high;
+  const double low2_uniform = low * low, high2_uniform = high * high;
   int64_t total = 0;
   for (int pass = 0; pass < 12; ++pass) {
     int64_t collapses = 0;
@@ -238,7 +246,14 @@ int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high, const R
       const EH e = mesh.edge_handle(int(i));
       if (mesh.status(e).deleted()) continue;
       HH h = mesh.halfedge_handle(e, 0);
-      if ((mesh.point(mesh.from_vertex_handle(h)) - mesh.point(mesh.to_vertex_handle(h))).sqrnorm() >= low2) continue;
+      const Point& pa = mesh.point(mesh.from_vertex_handle(h));
+      const Point& pb = mesh.point(mesh.to_vertex_handle(h));
+      const double len2 = (pa - pb).sqrnorm();
+      if (len2 >= low2_uniform) continue;
+      // Where the size field wants shorter edges, both bounds shrink (its factor is at most 1).
+      const double r = size ? size->at(to_vec((pa + pb) * 0.5)) : 1.0;
+      const double low2 = low2_uniform * r * r, high2 = high2_uniform * r * r;
+      if (len2 >= low2) continue;
       // Try both directions; collapse from -> to removes `from` and keeps `to` where it is.
       HH best;
       double best_len = 0;

@@ -160,6 +160,10 @@ void check_options(const RemeshOptions& o) {
     throw InputError("relax_iterations must be in 0..10000, got " + std::to_string(o.relax_iterations));
   if (o.fit_iterations < 0 || o.fit_iterations > 1000)
     throw InputError("fit_iterations must be in 0..1000, got " + std::to_string(o.fit_iterations));
+  if (o.feature_attempts < 0 || o.feature_attempts > 32)
+    throw InputError("feature_attempts must be in 0..32, got " + std::to_string(o.feature_attempts));
+  if (!(o.feature_tolerance > 0 && o.feature_tolerance < 1))
+    throw InputError("feature_tolerance must be in (0, 1)");
   if (o.attempts < 1 || o.attempts > 32)
     throw InputError("attempts must be in 1..32, got " + std::to_string(o.attempts));
   if (o.refine_steps < -1 || o.refine_steps > 4)
@@ -170,7 +174,7 @@ void check_options(const RemeshOptions& o) {
 
 // The isotropic stage: edge length steered so that the face count lands on `goal`.
 void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, double area, double goal,
-                     bool parity, uint64_t seed, const RemeshOptions& o) {
+                     bool parity, uint64_t seed, const RemeshOptions& o, const SizeField* size = nullptr) {
   double length = std::sqrt(4.0 * area / (std::sqrt(3.0) * goal));
   // Never let a mesh the operators cannot tame grow without bound: fail with a clear message.
   const int64_t max_faces = int64_t(64.0 * goal + 1e5);
@@ -181,9 +185,9 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
                        "): check for overlapping or duplicated boundaries, or needle-thin parts");
   };
   for (int it = 0; it < o.iterations; ++it) {
-    split_long_edges(mesh, 4.0 / 3.0 * length, &reference, max_faces);
+    split_long_edges(mesh, 4.0 / 3.0 * length, &reference, max_faces, size);
     check_growth();
-    collapse_short_edges(mesh, 4.0 / 5.0 * length, 4.0 / 3.0 * length, &reference);
+    collapse_short_edges(mesh, 4.0 / 5.0 * length, 4.0 / 3.0 * length, &reference, size);
     mesh.garbage_collection();
     // The lookahead flips leave valence 4/8 pairs that the parity repair handles badly (measured:
     // failed repairs on the sphere), so the parity mode uses plain flips.
@@ -230,7 +234,17 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
   bool best_good = false;
   const int attempts = parity ? o.attempts : 3;
   // A best run still off the face count by more than 8% earns up to as many runs again.
-  for (int attempt = 0; attempt < attempts || (attempt < 2 * attempts && best_error > 0.08); ++attempt) {
+  // A best run that lost a thin part (input farther than 1.5% of the diagonal from it) earns more
+  // runs whose coarse mesh has shorter edges where it missed the input (SizeField); the score still
+  // decides, so such a run only replaces one it beats.
+  double best_distance = 0;
+  int feature_runs = 0;
+  for (int attempt = 0;
+       attempt < attempts || (attempt < 2 * attempts && best_error > 0.08) ||
+       (parity && feature_runs < o.feature_attempts && best_distance > 0.015);
+       ++attempt) {
+    const bool shorten = parity && attempt >= attempts && best_distance > 0.015 && feature_runs < o.feature_attempts;
+    feature_runs += shorten;
     const int steps = most_steps > 0 && (attempt & 1) && o.refine_steps < 0 ? most_steps - 1 : most_steps;
     const double scale = std::pow(4.0, steps);  // faces of the result per face of the repaired mesh
     double& goal = goals[steps];
@@ -239,6 +253,17 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
     lock_boundary_corners(mesh, 40.0, 0.5 * std::sqrt(4.0 * area / (std::sqrt(3.0) * (goal / scale))));
     const uint64_t seed = attempt == 0 ? o.seed : mix_seed(o.seed + 7777 * uint64_t(attempt));
     isotropic_stage(mesh, reference, area, goal / scale, parity, seed, o);
+    if (shorten && steps > 0) {
+      SizeField field(input.positions, input.faces, reference.surface);
+      const double coarse_length = std::sqrt(4.0 * area / (std::sqrt(3.0) * (goal / scale)));
+      for (int round = 0; round < 2; ++round) {
+        std::vector<Vec3> p;
+        std::vector<Triangle> t;
+        from_surface_mesh(mesh, p, t);
+        if (field.shorten_where_missed(p, t, o.feature_tolerance * diagonal, 0.35, coarse_length) == 0) break;
+        isotropic_stage(mesh, reference, area, goal / scale, parity, mix_seed(seed + uint64_t(round) + 1), o, &field);
+      }
+    }
     RemeshResult candidate;
     from_surface_mesh(mesh, candidate.positions, candidate.faces);
     const double iso_faces_count = double(candidate.faces.size()) * scale;
@@ -300,6 +325,7 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
       result.stats.refine_steps = steps;
       attempt_notes = notes;
       best_error = error;
+      best_distance = distance;
       best_good = parity ? good_enough(st, !result.colours.empty(), error, distance)
                          : good_enough_isotropic(st, error, distance);
     }

@@ -365,3 +365,67 @@ TEST(Remesh, VertexOnlyStepsKeepConnectivity) {
   }
   for (const Vec3& q : p) EXPECT_NEAR(std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]), 1.0, 0.05);
 }
+
+TEST(ReferenceSurface, ProjectFacingRefusesTheFarSideOfASheet) {
+  // A slab 0.01 thick: bottom face at z = 0 facing down, top face at z = 0.01 facing up.
+  const std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 0.01}, {1, 0, 0.01}, {0, 1, 0.01}};
+  const std::vector<Triangle> f = {{0, 2, 1}, {3, 4, 5}};
+  const ReferenceSurface ref(p, f);
+  Vec3 out;
+  // A vertex of the top sheet (normal +z) moved to z = 0.004 is closer to the bottom: refused.
+  EXPECT_FALSE(ref.project_facing({0.2, 0.2, 0.004}, {0, 0, 1}, out));
+  // At z = 0.008 the top is closest: projected onto it.
+  ASSERT_TRUE(ref.project_facing({0.2, 0.2, 0.008}, {0, 0, 1}, out));
+  EXPECT_NEAR(out[2], 0.01, 1e-12);
+  // A vertex of the bottom sheet (normal -z) at z = 0.004 lands on the bottom.
+  ASSERT_TRUE(ref.project_facing({0.2, 0.2, 0.004}, {0, 0, -1}, out));
+  EXPECT_NEAR(out[2], 0.0, 1e-12);
+}
+
+TEST(Remesh, EvenAreasNeverLowersAnglesBelowItsFloor) {
+  const fixtures::Mesh m = fixtures::octasphere(6);
+  SurfaceMesh om = to_surface_mesh(m.positions, m.faces);
+  // Squeeze one cap of the sphere: uneven areas, still on the sphere.
+  for (auto v : om.vertices()) {
+    auto q = om.point(v);
+    if (q[2] > 0) q[2] *= 1.6, om.set_point(v, q.normalized());
+  }
+  const ReferenceSurface ref(m.positions, m.faces);
+  std::vector<Vec3> p0, p1;
+  std::vector<Triangle> f;
+  from_surface_mesh(om, p0, f);
+  const MeshStats before = mesh_stats(p0, f);
+  EXPECT_GT(even_areas(om, ref, 20, 30.0), 0);
+  from_surface_mesh(om, p1, f);
+  const MeshStats after = mesh_stats(p1, f);
+  EXPECT_LT(after.area_cv, 0.8 * before.area_cv) << before.area_cv << " -> " << after.area_cv;
+  EXPECT_GE(after.min_angle_deg, std::min(before.min_angle_deg, 30.0) - 1e-9);
+  for (const Vec3& q : p1) EXPECT_NEAR(std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]), 1.0, 0.02);
+}
+
+TEST(SizeField, ShortensWhereTheMeshMissesAndGrades) {
+  const fixtures::Mesh plane = fixtures::lattice(20, 20);  // edge 1, x in [0, 30], y in [0, 17.3]
+  const ClosestPointTree tree(plane.positions, plane.faces);
+  SizeField field(plane.positions, plane.faces, tree);
+  EXPECT_EQ(field.at({10, 5, 0}), 1.0);
+  // A "remesh" that covers only x <= 12: everything beyond is missed by up to ~18.
+  const std::vector<Vec3> mesh = {{0, 0, 0}, {12, 0, 0}, {12, 18, 0}, {0, 18, 0}};
+  const std::vector<Triangle> faces = {{0, 1, 2}, {0, 2, 3}};
+  const double length = 4.0;
+  EXPECT_GT(field.shorten_where_missed(mesh, faces, 1.0, 0.35, length), 0);
+  EXPECT_NEAR(field.at({25, 8, 0}), 0.5, 1e-9);  // at most halved per call
+  EXPECT_EQ(field.at({6, 8, 0}), 1.0);           // away from the miss: untouched (graded back to 1)
+  // Just beyond the covered part (distance ~1.5) by sqrt(1 / 1.5), then less the farther the miss.
+  EXPECT_LT(field.at({13, 8, 0}), 0.9);
+  EXPECT_LT(field.at({16, 8, 0}), field.at({13, 8, 0}));
+  // Grading: along a row the factor grows by at most 0.5 * distance / length.
+  for (double x = 4; x < 20; x += 1) {
+    const double a = field.at({x, 8.66, 0}), b = field.at({x + 1, 8.66, 0});
+    EXPECT_LE(std::abs(a - b), 0.5 * 1.0 / length + 0.05) << x;
+  }
+  // A second call shortens again, but never below the floor.
+  field.shorten_where_missed(mesh, faces, 1.0, 0.35, length);
+  field.shorten_where_missed(mesh, faces, 1.0, 0.35, length);
+  EXPECT_NEAR(field.at({25, 8, 0}), 0.35, 1e-9);
+  EXPECT_NEAR(field.smallest(), 0.35, 1e-9);
+}

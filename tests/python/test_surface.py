@@ -107,6 +107,18 @@ def test_remesh_rejects_bad_arguments(kwargs, words):
         remesh(v, f, **kwargs)
 
 
+def test_remesh_tuning_sets_knobs_and_rejects_unknown_ones():
+    v, f = octasphere(4)
+    r = remesh(v, f, 2000, tuning={"refine_steps": 0, "attempts": 1})
+    assert r.stats["refine_steps"] == 0 and r.stats["attempts"] == 1
+    r = remesh(v, f, 2000, tuning={"refine_steps": 1, "attempts": 1})
+    assert r.stats["refine_steps"] == 1
+    with pytest.raises(ValueError, match="tuning key"):
+        remesh(v, f, 200, tuning={"refine": 1})
+    with pytest.raises(ValueError, match="refine_steps"):
+        remesh(v, f, 200, tuning={"refine_steps": 9})
+
+
 def test_remesh_rejects_bad_arrays_with_value_errors():
     v, f = octasphere(2)
     with pytest.raises(ValueError, match="vertices"):

@@ -4,9 +4,12 @@
 // vertices on the input. Mode "auto" remeshes 4^s times coarser (s = refine_steps, 1 from 1,000 and 2
 // from 6,000 target faces), repairs the valence parity there (parity_repair.hpp: genus-0 surfaces
 // become face 2-colourable), then refines s times by midpoint splits (which keep the parity and give
-// every new vertex valence 6) with projection and vertex-only smoothing. Several seeded runs; the
-// best-shaped one within the face count is kept. Both modes end with a vertex-only fit into thin
-// features the uniform edge length missed. Vertex moves never break a colouring.
+// every new vertex valence 6) with projection, vertex-only smoothing, angle repair and area evening.
+// Several seeded runs; the best-shaped one within the face count is kept (one with a face of no area
+// never is); when the best one lost a thin part, further runs shorten the coarse edges where the input
+// was missed (size_field.hpp). Both modes end with a vertex-only fit into thin features the uniform edge
+// length missed. Projections never land on the far side of a thin sheet (project_facing). Vertex moves
+// never break a colouring.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -29,6 +32,8 @@ struct RemeshOptions {
   int refine_steps = -1;                // "auto" only: repair a 4^s times coarser mesh, then refine it s
                                         // times by midpoint splits (-1: s from target_faces)
   bool valence_lookahead = true;        // flips also by Delaunay ties and by pairs (more valence 6)
+  int feature_attempts = 4;             // "auto": runs more when the best lost a thin part, with shorter
+  double feature_tolerance = 0.01;      // coarse edges where input is farther than this x diagonal
   int fit_iterations = 10;              // rounds pulling vertices into missed thin features (0: off)
   bool measure_distance = true;         // compute the two-sided Hausdorff figures
 };
