@@ -98,16 +98,18 @@ int refine_steps_for(const RemeshOptions& o) {
 
 // Ranks the runs of remesh(): a face count off by more than 8% loses, then a colouring wins, then
 // the shape (1st-percentile and minimum angle, area spread, regular valences).
-double attempt_score(const MeshStats& s, bool coloured, double count_error, double distance_rel) {
+double attempt_score(const MeshStats& s, bool parity, bool coloured, double count_error, double distance_rel) {
   double q = coloured ? 100.0 : 0.0;
   if (count_error > 0.08) q -= 1000.0 * count_error;
   // A thin part lost (input farther than 1.5% of the diagonal from the result) costs like 4 degrees
   // of 1st-percentile angle per 1%: repairing a finer mesh keeps it.
-  q -= 400.0 * std::max(0.0, distance_rel - 0.015);
+  q -= 400.0 * std::max(0.0, distance_rel - 0.015) + (distance_rel > 0.02 ? 25.0 : 0.0);
   // A run that meets every shape floor of a 2-colourable base (min angle 20, 1st percentile 32, area
   // CV 0.25, 70% valence 6) beats one that misses any.
   if (coloured)
     q -= 25.0 * ((s.min_angle_deg < 20) + (s.angle_p1_deg < 32) + (s.area_cv > 0.25) + (s.valence6_fraction < 0.7));
+  // Likewise the floors of the plain mode (min angle 30, area CV 0.2, 78% valence 6).
+  if (!parity) q -= 25.0 * ((s.min_angle_deg < 30) + (s.area_cv > 0.2) + (s.valence6_fraction < 0.78));
   return q + std::min(s.angle_p1_deg, 40.0) + 0.5 * std::min(s.min_angle_deg, 30.0) - 40.0 * s.area_cv +
          60.0 * s.valence6_fraction;
 }
@@ -219,7 +221,7 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
   RemeshResult result;
   result.notes = input.notes;
   result.stats.input = mesh_topology(input.positions, input.faces);
-  // Several seeded runs (`attempts`, 3 in mode "off"): the repair adds (or removes) faces, so the
+  // Several seeded runs (`attempts`, 6 in mode "off"): the repair adds (or removes) faces, so the
   // next run aims the isotropic stage at the target minus what the repair changed last time. The
   // best-scored run is kept (face count, colouring, shape, lost thin parts); one that meets the
   // targets with a margin ends the search.
@@ -232,7 +234,7 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
   double best_error = std::numeric_limits<double>::infinity();
   double best_score = -std::numeric_limits<double>::infinity();
   bool best_good = false;
-  const int attempts = parity ? o.attempts : 3;
+  const int attempts = parity ? o.attempts : 6;
   // A best run still off the face count by more than 8% earns up to as many runs again.
   // A best run that lost a thin part (input farther than 1.5% of the diagonal from it) earns more
   // runs whose coarse mesh has shorter edges where it missed the input (SizeField); the score still
@@ -312,7 +314,7 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
     // A run with a face of no area is never kept (another seed usually has none).
     const double score = first_degenerate(candidate) >= 0
                              ? -std::numeric_limits<double>::max()
-                             : attempt_score(st, !candidate.colours.empty(), error, distance);
+                             : attempt_score(st, parity, !candidate.colours.empty(), error, distance);
     if (score > best_score) {
       best_score = score;
       result.positions = std::move(candidate.positions);

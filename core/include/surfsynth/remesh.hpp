@@ -28,7 +28,7 @@ struct RemeshOptions {
   double parity_weight = 2.0;           // flip-energy penalty on odd interior valences in "auto" (notes §9)
   int relax_iterations = 40;            // vertex-only smoothing rounds after the parity repair
   double relax_area_exponent = 1.0;     // their neighbour weights: vertex area^this (1 evens areas, 0 angles)
-  int attempts = 4;                     // "auto": runs with derived seeds; the best-shaped one is kept
+  int attempts = 6;                     // "auto": runs with derived seeds; the best-shaped one is kept
   int refine_steps = -1;                // "auto" only: repair a 4^s times coarser mesh, then refine it s
                                         // times by midpoint splits (-1: s from target_faces)
   bool valence_lookahead = true;        // flips also by Delaunay ties and by pairs (more valence 6)
