@@ -103,7 +103,9 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
 // mean of its neighbours (in its tangent plane, then onto the reference), each move kept only if the
 // smallest angle of its faces stays at least min(what it was, floor_deg). For after improve_angles,
 // whose moves trade area evenness for angle. Keeps connectivity. Returns the number of moves.
-int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rounds = 20, double floor_deg = 30.0);
+// The default floor sits above the 1st-percentile target of a 2-colourable base (32 degrees): at 30 the
+// evened runs landed at 31.3-31.8 there (bunny 2000, seeds 1 and 2), at 33 at 33.1-33.9.
+int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rounds = 20, double floor_deg = 33.0);
 
 // Vertex-only fitting of features the mesh misses (thin parts, slits): reference points farther than
 // `threshold` from the mesh pull the corners of their closest mesh face towards them (then projection
