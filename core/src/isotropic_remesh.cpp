@@ -749,7 +749,8 @@ int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& referenc
     for (auto v : mesh.vertices()) {
       if (weight[v.idx()] <= 0 || mesh.status(v).locked() || mesh.is_boundary(v)) continue;
       const Point target = mesh.point(v) + shift[v.idx()] * (0.5 / weight[v.idx()]);
-      const Vec3 r = reference.surface.closest({target[0], target[1], target[2]}).point;
+      Vec3 r;
+      if (!reference.project_facing(to_vec(target), to_vec(vertex_normal(mesh, v)), r)) continue;  // across a sheet
       const Point moved(r[0], r[1], r[2]);
       // Never fold a face or make a thin one to reach a feature.
       const double now = star_min_angle(mesh, v, mesh.point(v));

@@ -348,7 +348,9 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
     const double mean_edge = total / double(std::max<size_t>(1, mesh.n_edges()));
     lock_boundary_corners(mesh, 40.0, 2.0 * mean_edge);
     // The plain isotropic mode keeps its 30-degree target; after a repair 22 is the useful floor.
-    fit_missed_features(mesh, input.positions, reference, 0.3 * mean_edge, o.fit_iterations, parity ? 22.0 : 30.0);
+    // A base refined twice from its repaired mesh misses more (horn tips): three times the rounds.
+    const int rounds = o.fit_iterations * (parity && result.stats.refine_steps >= 2 ? 3 : 1);
+    fit_missed_features(mesh, input.positions, reference, 0.3 * mean_edge, rounds, parity ? 22.0 : 30.0);
     // Without a colouring to keep, flips may still fix the odd thin face (a boundary ear).
     if (result.colours.empty()) remove_slivers(mesh, 30.0);
     // The plain mode has area slack to spend on its 30-degree floor.
