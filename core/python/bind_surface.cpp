@@ -123,7 +123,8 @@ void bind_surface(py::module_& m) {
       py::arg("two_colourable") = "auto", py::arg("tuning") = py::dict(),
       "Remeshes (V, 3) vertices and (F, 3) faces to about target_faces near-equilateral faces (§4.2).\n"
       "tuning: optional dict of RemeshOptions fields (iterations, attempts, refine_steps, relax_iterations,\n"
-      "fit_iterations, parity_weight) for experiments; unknown keys raise ValueError.\n"
+      "fit_iterations, parity_weight, feature_attempts, feature_tolerance) for experiments; unknown keys\n"
+      "raise ValueError.\n"
       "Returns a dict: vertices, faces, colors (None or (F,) uint8 0/1), stats, notes.");
   m.def(
       "build_surface_hierarchy",

@@ -12,6 +12,7 @@
 
 namespace surfsynth {
 
+// Not for concurrent use: queries share a search hint.
 class SizeField {
  public:
   // Factor 1 everywhere on the input (positions, faces); `surface` must be a closest-point tree of

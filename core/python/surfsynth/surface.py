@@ -67,7 +67,8 @@ def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=
     valence6_fraction, min_angle_deg, angle_p1_deg, area_cv, components/genus/boundary_loops _in and
     _out, hausdorff_rel and hausdorff_mean_rel (relative to the input's bounding-box diagonal),
     two_colourable, face_count and seconds. ``tuning`` (for experiments) overrides remesher knobs by
-    name: iterations, attempts, refine_steps, relax_iterations, fit_iterations, parity_weight.
+    name: iterations, attempts, refine_steps, relax_iterations, fit_iterations, parity_weight,
+    feature_attempts, feature_tolerance.
     Raises ValueError for an invalid mesh or argument."""
     v, f = _mesh_arrays(vertices, faces)
     target_faces = check_int("target_faces", target_faces, 4, 50_000_000)
