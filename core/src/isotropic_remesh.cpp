@@ -75,6 +75,48 @@ bool on_rim(const SurfaceMesh& mesh, VH v) {
   return false;
 }
 
+// Vertex areas (a third of each face's area), and with `normals` the unnormalised vertex normals (the
+// sum of the faces' area vectors).
+std::vector<double> vertex_areas(const SurfaceMesh& mesh, std::vector<Point>* normals = nullptr) {
+  std::vector<double> area(mesh.n_vertices(), 0.0);
+  if (normals) normals->assign(mesh.n_vertices(), Point(0, 0, 0));
+  for (auto f : mesh.faces()) {
+    auto h = mesh.halfedge_handle(f);
+    const VH a = mesh.from_vertex_handle(h), b = mesh.to_vertex_handle(h),
+             c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h));
+    const Point n = tri_normal(mesh.point(a), mesh.point(b), mesh.point(c));
+    const double ar = 0.5 * n.norm();
+    for (VH v : {a, b, c}) {
+      area[v.idx()] += ar / 3.0;
+      if (normals) (*normals)[v.idx()] += n;
+    }
+  }
+  return area;
+}
+
+// The move `d` of v towards the mean of its neighbours weighted by their area^exponent, within the
+// tangent plane of unit normal n (the smoothing of relaxation and of area evening). False when the
+// weights vanish.
+bool tangential_move(const SurfaceMesh& mesh, VH v, const std::vector<double>& area, double exponent, const Point& n,
+                     Point& d) {
+  Point q(0, 0, 0);
+  double w = 0;
+  for (auto u : mesh.vv_range(v)) {
+    const double wu = exponent == 1.0 ? area[u.idx()] : std::pow(area[u.idx()], exponent);
+    q += mesh.point(u) * wu, w += wu;
+  }
+  if (w <= 0) return false;
+  d = q / w - mesh.point(v);
+  d -= n * OpenMesh::dot(n, d);
+  return true;
+}
+
+std::vector<Point> mesh_points(const SurfaceMesh& mesh) {
+  std::vector<Point> out(mesh.n_vertices());
+  for (auto v : mesh.vertices()) out[v.idx()] = mesh.point(v);
+  return out;
+}
+
 }  // namespace
 
 uint64_t mix_seed(uint64_t x) {
@@ -421,10 +463,18 @@ int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed
   return total;
 }
 
-void project_to_reference(SurfaceMesh& mesh, const ReferenceSurface& reference) {
+void project_to_reference(SurfaceMesh& mesh, const ReferenceSurface& reference, const std::vector<Point>* normals,
+                          const std::vector<Point>* fallback) {
   for (auto v : mesh.vertices()) {
     if (mesh.status(v).locked()) continue;  // boundary corners sit on the input already
     const bool on_boundary = mesh.is_boundary(v) && !reference.boundary.empty();
+    const Point* n = normals && !on_boundary && (*normals)[v.idx()].sqrnorm() > 0 ? &(*normals)[v.idx()] : nullptr;
+    if (n) {
+      Vec3 q;
+      if (reference.project_facing(to_vec(mesh.point(v)), to_vec(*n), q)) mesh.set_point(v, to_point(q));
+      else mesh.set_point(v, (*fallback)[v.idx()]);
+      continue;
+    }
     const ClosestHit hit = (on_boundary ? reference.boundary : reference.surface).closest(to_vec(mesh.point(v)));
     mesh.set_point(v, to_point(hit.point));
   }
@@ -433,16 +483,8 @@ void project_to_reference(SurfaceMesh& mesh, const ReferenceSurface& reference) 
 void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference, double step, double area_exponent,
                            bool hold_rims) {
   const size_t nv = mesh.n_vertices();
-  std::vector<Point> normal(nv, Point(0, 0, 0));
-  std::vector<double> area(nv, 0.0);
-  for (auto f : mesh.faces()) {
-    auto h = mesh.halfedge_handle(f);
-    const VH a = mesh.from_vertex_handle(h), b = mesh.to_vertex_handle(h),
-             c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h));
-    const Point n = tri_normal(mesh.point(a), mesh.point(b), mesh.point(c));
-    const double ar = 0.5 * n.norm();
-    for (VH v : {a, b, c}) normal[v.idx()] += n, area[v.idx()] += ar / 3.0;
-  }
+  std::vector<Point> normal;
+  const std::vector<double> area = vertex_areas(mesh, &normal);
   std::vector<Point> target(nv), facing(nv, Point(0, 0, 0));
   for (auto v : mesh.vertices()) {
     const Point& p = mesh.point(v);
@@ -482,36 +524,19 @@ void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference,
     // the tip of a thin part) stays where it is: the neighbour mean lies inside the thin part, and
     // following it erodes the part by about an edge per round.
     if (hold_rims && on_rim(mesh, v)) continue;
-    Point q(0, 0, 0);
-    double w = 0;
-    for (auto u : mesh.vv_range(v)) {
-      const double wu = area_exponent == 1.0 ? area[u.idx()] : std::pow(area[u.idx()], area_exponent);
-      q += mesh.point(u) * wu, w += wu;
-    }
-    if (w <= 0) continue;
-    q /= w;
     Point n = normal[v.idx()];
     const double nl = n.norm();
     if (nl <= 0) continue;
     n /= nl;
-    Point d = q - p;
-    d -= n * OpenMesh::dot(n, d);
+    Point d;
+    if (!tangential_move(mesh, v, area, area_exponent, n, d)) continue;
     target[v.idx()] = p + d * step;
     facing[v.idx()] = n;
   }
-  for (auto v : mesh.vertices()) {
-    const Point& t = target[v.idx()];
-    if (mesh.status(v).locked()) continue;
-    if (mesh.is_boundary(v) && !reference.boundary.empty()) {
-      mesh.set_point(v, to_point(reference.boundary.closest(to_vec(t)).point));
-      continue;
-    }
-    const Point& n = facing[v.idx()];
-    Vec3 q;
-    if (n.sqrnorm() == 0) mesh.set_point(v, to_point(reference.surface.closest(to_vec(t)).point));
-    else if (reference.project_facing(to_vec(t), to_vec(n), q)) mesh.set_point(v, to_point(q));
-    // else: the move would land on the far side of a thin sheet; the vertex stays.
-  }
+  // A vertex whose move would land on the far side of a thin sheet stays where it was.
+  const std::vector<Point> old = mesh_points(mesh);
+  for (auto v : mesh.vertices()) mesh.set_point(v, target[v.idx()]);
+  project_to_reference(mesh, reference, &facing, &old);
 }
 
 int64_t lock_boundary_corners(SurfaceMesh& mesh, double min_turn_deg, double window) {
@@ -596,27 +621,15 @@ double star_min_angle(const SurfaceMesh& mesh, VH v, const Point& p) {
 int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rounds, double floor_deg) {
   const double floor = floor_deg * M_PI / 180.0;
   int64_t moved = 0;
-  std::vector<double> area(mesh.n_vertices());
   for (int round = 0; round < rounds; ++round) {
-    std::fill(area.begin(), area.end(), 0.0);
-    for (auto f : mesh.faces()) {
-      auto h = mesh.halfedge_handle(f);
-      const VH a = mesh.from_vertex_handle(h), b = mesh.to_vertex_handle(h),
-               c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h));
-      const double ar = tri_normal(mesh.point(a), mesh.point(b), mesh.point(c)).norm() / 6.0;
-      for (VH v : {a, b, c}) area[v.idx()] += ar;
-    }
+    const std::vector<double> area = vertex_areas(mesh);
     int64_t moved_now = 0;
     for (auto v : mesh.vertices()) {
       if (mesh.status(v).locked() || mesh.is_boundary(v)) continue;
       const Point p = mesh.point(v);
-      Point q(0, 0, 0);
-      double w = 0;
-      for (auto u : mesh.vv_range(v)) q += mesh.point(u) * area[u.idx()], w += area[u.idx()];
       const Point n = vertex_normal(mesh, v);
-      if (w <= 0 || n.sqrnorm() == 0) continue;
-      Point d = q / w - p;
-      d -= n * OpenMesh::dot(n, d);
+      Point d;
+      if (n.sqrnorm() == 0 || !tangential_move(mesh, v, area, 1.0, n, d)) continue;
       Vec3 hit;
       if (!reference.project_facing(to_vec(p + d), to_vec(n), hit)) continue;
       const Point c = to_point(hit);
@@ -645,16 +658,19 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
       double best = now;
       Point best_p = p;
       const Point normal = vertex_normal(mesh, v);
-      auto try_towards = [&](const Point& q, const ClosestPointTree& tree) {
+      // Candidates go onto the input boundary curve for a boundary vertex, else onto the surface on the
+      // side the vertex faces.
+      const bool on_curve = mesh.is_boundary(v);
+      auto try_towards = [&](const Point& q) {
         for (double t : {0.25, 0.5, 0.75, 1.0}) {
           const Point c = p + (q - p) * t;
           Point cp;
-          if (&tree == &reference.surface) {
+          if (on_curve) {
+            cp = to_point(reference.boundary.closest(to_vec(c)).point);
+          } else {
             Vec3 hit;
             if (!reference.project_facing(to_vec(c), to_vec(normal), hit)) continue;  // across a sheet
             cp = to_point(hit);
-          } else {
-            cp = to_point(tree.closest(to_vec(c)).point);
           }
           const double a = star_min_angle(mesh, v, cp);
           if (a > best + 1e-9) best = a, best_p = cp;
@@ -669,25 +685,25 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
         if (!out.is_valid()) continue;
         const Point& behind = mesh.point(mesh.to_vertex_handle(out));
         const Point& ahead = mesh.point(mesh.from_vertex_handle(mesh.prev_halfedge_handle(out)));
-        try_towards((behind + ahead) * 0.5, reference.boundary);
+        try_towards((behind + ahead) * 0.5);
         // Or a short way towards either neighbour (an obtuse boundary face needs the vertex off centre).
-        try_towards(p + (behind - p) * 0.4, reference.boundary);
-        try_towards(p + (ahead - p) * 0.4, reference.boundary);
+        try_towards(p + (behind - p) * 0.4);
+        try_towards(p + (ahead - p) * 0.4);
       } else {
         // Short steps in eight directions of the tangent plane: the mean of the neighbours is not
         // always where the smallest angle grows (an obtuse face next to the boundary).
-        double ring = 0;
-        int count = 0;
-        for (auto u : mesh.vv_range(v)) ring += (mesh.point(u) - p).norm(), ++count;
         // Only below search_below_deg: these moves trade area evenness for angle.
-        if (count > 0 && normal.sqrnorm() > 0 && now < search_below_deg * M_PI / 180.0) {
-          ring /= count;
+        if (normal.sqrnorm() > 0 && now < search_below_deg * M_PI / 180.0) {
+          double ring = 0;
+          int count = 0;
+          for (auto u : mesh.vv_range(v)) ring += (mesh.point(u) - p).norm(), ++count;
+          ring /= std::max(count, 1);
           const Point t1 = (std::abs(normal[0]) < 0.9 ? OpenMesh::cross(normal, Point(1, 0, 0))
                                                        : OpenMesh::cross(normal, Point(0, 1, 0))).normalized();
           const Point t2 = OpenMesh::cross(normal, t1);
           for (int k = 0; k < 8; ++k) {
             const double a = k * M_PI / 4;
-            try_towards(p + (t1 * std::cos(a) + t2 * std::sin(a)) * (0.4 * ring), reference.surface);
+            try_towards(p + (t1 * std::cos(a) + t2 * std::sin(a)) * (0.4 * ring));
           }
         }
         // Towards the plain and the area-weighted mean of the neighbours.
@@ -704,8 +720,8 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
           weighted += mesh.point(u) * a, wsum += a;
         }
         if (n == 0 || wsum <= 0) continue;
-        try_towards(plain / n, reference.surface);
-        try_towards(weighted / wsum, reference.surface);
+        try_towards(plain / n);
+        try_towards(weighted / wsum);
       }
       if (best > now) {
         mesh.set_point(v, best_p);

@@ -174,10 +174,13 @@ void check_options(const RemeshOptions& o) {
     throw InputError("parity_weight must be in [0, 1e6)");
 }
 
+// The edge length of equilateral triangles that cover `area` with `faces` faces.
+double uniform_edge_length(double area, double faces) { return std::sqrt(4.0 * area / (std::sqrt(3.0) * faces)); }
+
 // The isotropic stage: edge length steered so that the face count lands on `goal`.
 void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, double area, double goal,
                      bool parity, uint64_t seed, const RemeshOptions& o, const SizeField* size = nullptr) {
-  double length = std::sqrt(4.0 * area / (std::sqrt(3.0) * goal));
+  double length = uniform_edge_length(area, goal);
   // Never let a mesh the operators cannot tame grow without bound: fail with a clear message.
   const int64_t max_faces = int64_t(64.0 * goal + 1e5);
   auto check_growth = [&] {
@@ -241,23 +244,22 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
   // decides, so such a run only replaces one it beats.
   double best_distance = 0;
   int feature_runs = 0;
+  auto wants_feature_run = [&] { return parity && feature_runs < o.feature_attempts && best_distance > 0.015; };
   for (int attempt = 0;
-       attempt < attempts || (attempt < 2 * attempts && best_error > 0.08) ||
-       (parity && feature_runs < o.feature_attempts && best_distance > 0.015);
-       ++attempt) {
-    const bool shorten = parity && attempt >= attempts && best_distance > 0.015 && feature_runs < o.feature_attempts;
+       attempt < attempts || (attempt < 2 * attempts && best_error > 0.08) || wants_feature_run(); ++attempt) {
+    const bool shorten = attempt >= attempts && wants_feature_run();
     feature_runs += shorten;
     const int steps = most_steps > 0 && (attempt & 1) && o.refine_steps < 0 ? most_steps - 1 : most_steps;
     const double scale = std::pow(4.0, steps);  // faces of the result per face of the repaired mesh
     double& goal = goals[steps];
     std::vector<std::string> notes;
     SurfaceMesh mesh = to_surface_mesh(input.positions, input.faces);
-    lock_boundary_corners(mesh, 40.0, 0.5 * std::sqrt(4.0 * area / (std::sqrt(3.0) * (goal / scale))));
+    const double coarse_length = uniform_edge_length(area, goal / scale);
+    lock_boundary_corners(mesh, 40.0, 0.5 * coarse_length);
     const uint64_t seed = attempt == 0 ? o.seed : mix_seed(o.seed + 7777 * uint64_t(attempt));
     isotropic_stage(mesh, reference, area, goal / scale, parity, seed, o);
     if (shorten && steps > 0) {
       SizeField field(input.positions, input.faces, reference.surface);
-      const double coarse_length = std::sqrt(4.0 * area / (std::sqrt(3.0) * (goal / scale)));
       for (int round = 0; round < 2; ++round) {
         std::vector<Vec3> p;
         std::vector<Triangle> t;

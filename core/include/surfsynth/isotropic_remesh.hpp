@@ -83,7 +83,11 @@ void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference,
                            double area_exponent = 1.0, bool hold_rims = false);
 
 // Moves every vertex to its closest point on the reference (boundary vertices: on its boundary).
-void project_to_reference(SurfaceMesh& mesh, const ReferenceSurface& reference);
+// With `normals` (per vertex; zero for none), an interior vertex with a normal goes to the closest
+// point on the side it faces (project_facing), or, where that is refused, to its `fallback` position.
+void project_to_reference(SurfaceMesh& mesh, const ReferenceSurface& reference,
+                          const std::vector<SurfaceMesh::Point>* normals = nullptr,
+                          const std::vector<SurfaceMesh::Point>* fallback = nullptr);
 
 // Locks (status bit) the boundary vertices where the boundary turns by more than `min_turn_deg`,
 // measured between the boundary points about `window` (a length) ahead and behind: collapses,
