@@ -6,7 +6,7 @@
 MESH is an OBJ or OFF file, or one of the procedural names sphere, torus, cylinder. Faces are painted
 by their 2-colouring (light / dark), or, without one, grey with the faces around odd vertices
 highlighted (valence 5 blue, 7 red). Vertices of valence other than 6 are dotted: 4 green, 8 magenta,
-5 blue, 7 red, 10 and up black. Four views side by side, flat shaded, painter's algorithm."""
+5 blue, 7 red, 10 and up black. A red ring marks where the Hausdorff distance to the input is reached. Four views side by side, flat shaded, painter's algorithm."""
 from __future__ import annotations
 
 import argparse
@@ -47,10 +47,11 @@ def valences(faces, n):
     return val, boundary
 
 
-def render(vertices, faces, face_rgb, dots, yaw, pitch, size=480):
+def render(vertices, faces, face_rgb, dots, yaw, pitch, size=480, mark=None):
     scale = 2  # super-sampling
     big = size * scale
-    p = (vertices - vertices.mean(0)) @ rotation(yaw, pitch).T
+    centre, turn = vertices.mean(0), rotation(yaw, pitch).T
+    p = (vertices - centre) @ turn
     radius = np.max(np.linalg.norm(p[:, :2], axis=1)) * 1.05
     xy = p[:, :2] / radius * (big / 2) + big / 2
     xy[:, 1] = big - xy[:, 1]
@@ -75,6 +76,11 @@ def render(vertices, faces, face_rgb, dots, yaw, pitch, size=480):
             x, y = xy[v]
             r = 2.5 * scale
             draw.ellipse([x - r, y - r, x + r, y + r], fill=dots[v])
+    if mark is not None:  # a ring, drawn over everything (the place may be hidden in this view)
+        m = (np.asarray(mark) - centre) @ turn
+        x, y = m[0] / radius * (big / 2) + big / 2, big - (m[1] / radius * (big / 2) + big / 2)
+        r = 9 * scale
+        draw.ellipse([x - r, y - r, x + r, y + r], outline=(230, 0, 0), width=2 * scale)
     return img.resize((size, size), Image.LANCZOS)
 
 
@@ -104,15 +110,15 @@ def main(argv=None):
             face_rgb[hit] = rgb
     dots = {int(i): DOT.get(int(val[i]), (0, 0, 0)) for i in np.nonzero((~boundary) & (val != 6))[0]}
     views = [(0.0, 0.0), (np.pi / 2, 0.0), (np.pi, 0.0), (0.6, -1.1)]
-    panels = [render(verts, faces, face_rgb, dots, yaw, pitch, args.size) for yaw, pitch in views]
     s = r.stats
+    panels = [render(verts, faces, face_rgb, dots, yaw, pitch, args.size, s["hausdorff_at"]) for yaw, pitch in views]
     hist = {k: c for k, c in enumerate(s["valence_interior"]) if c}
     line1 = (f"{os.path.basename(args.mesh)}  {len(faces)} faces  mode {args.mode}  2-colourable {s['two_colourable']}  "
              f"genus {s['genus_out']}  loops {s['boundary_loops_out']}  {s['seconds']:.2f} s   "
              f"(faces: light/dark = colouring; dots: valence 4 green, 8 magenta, 5 blue, 7 red)")
     line2 = (f"valence6 {100 * s['valence6_fraction']:.1f}%  min angle {s['min_angle_deg']:.1f}  "
              f"p1 {s['angle_p1_deg']:.1f}  area CV {s['area_cv']:.3f}  Hausdorff {100 * s['hausdorff_rel']:.2f}% "
-             f"mean {100 * s['hausdorff_mean_rel']:.3f}%  interior valences {hist}")
+             f"mean {100 * s['hausdorff_mean_rel']:.3f}% (red ring: where)  interior valences {hist}")
     text = line1 + "\n" + line2
     blank = lambda t: captioned(Image.new("RGB", (side_by_side(panels).width, 1), (255, 255, 255)), t)
     rows = [blank(line1), blank(line2), side_by_side(panels)]

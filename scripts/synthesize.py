@@ -407,8 +407,8 @@ def _run_with_addon(args, out, addon, addon_zip, started):
         "seconds": seconds,
         "seconds_core_by_stage": stats.get("seconds_by_stage", {}),
         "metrics": metrics,
-        "notes": info["notes"] + list(stats.get("notes", [])),
-        "warnings": list(stats.get("warnings", [])),
+        "notes": list(info["notes"]),  # the add-on's (seam closing) and the core's
+        "warnings": list(info["warnings"]),
         "remesh": stats.get("remesh"),
         "sample_size": stats.get("sample_size"),
         "upsample_mode": stats.get("upsample_mode"),

@@ -590,7 +590,8 @@ def finish(context, job, result, baked):
     t = time.perf_counter()
     new, seconds_attribute = create_result_object(context, obj, result)
     info = {"seconds_attribute": seconds_attribute, "seconds_result_object": time.perf_counter() - t,
-            "object": new.name, "notes": list(job.notes)}
+            "object": new.name, "notes": [*job.notes, *result.stats.get("notes", [])],
+            "warnings": list(result.stats.get("warnings", []))}
     if baked is not None:
         t = time.perf_counter()
         image = write_baked_image(obj, baked, job.options["bake_directory"])

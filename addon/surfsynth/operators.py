@@ -265,6 +265,12 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
         last_run.clear()
         last_run.update(result=result, baked=baked, info=info, options=dict(job.options),
                         input_faces=job.input_faces, object_name=job.object_name)
+        # What the core could not do (a base that is not 2-colourable, detail the base lost) and what it
+        # did to the input (repairs, sample crops) go to the Info log next to the summary.
+        for text in info["warnings"]:
+            self.report({'WARNING'}, f"SurfSynth: {text}")
+        for text in info["notes"]:
+            self.report({'INFO'}, f"SurfSynth: {text}")
         self.report({'INFO'}, _finish_message(info, result))
         return {'FINISHED'}
 

@@ -61,6 +61,7 @@ py::dict stats_dict(const RemeshStats& s) {
   d["area_cv"] = s.output.area_cv;
   d["hausdorff_rel"] = s.hausdorff_rel;
   d["hausdorff_mean_rel"] = s.hausdorff_mean_rel;
+  d["hausdorff_at"] = py::make_tuple(s.hausdorff_at[0], s.hausdorff_at[1], s.hausdorff_at[2]);
   d["two_colourable"] = s.two_colourable;
   d["odd_nodes_before_repair"] = s.odd_nodes_before_repair;
   d["repair_splits"] = s.repair_splits;

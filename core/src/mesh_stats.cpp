@@ -126,22 +126,28 @@ MeshStats mesh_stats(const std::vector<Vec3>& positions, const std::vector<Trian
 
 namespace {
 
-// Max and area-weighted mean distance from sample points on A to the surface B.
-std::pair<double, double> one_sided(const std::vector<Vec3>& ap, const std::vector<Triangle>& af,
+struct OneSided {
+  double max = 0, mean = 0;
+  Vec3 max_at{};
+};
+
+// Max (and where) and area-weighted mean distance from sample points on A to the surface B.
+OneSided one_sided(const std::vector<Vec3>& ap, const std::vector<Triangle>& af,
                                     const ClosestPointTree& b) {
   // Barycentric samples per face: corners, edge midpoints, centroid and three inner points.
   static const double kBary[10][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {.5, .5, 0}, {0, .5, .5},
                                       {.5, 0, .5}, {1. / 3, 1. / 3, 1. / 3}, {2. / 3, 1. / 6, 1. / 6},
                                       {1. / 6, 2. / 3, 1. / 6}, {1. / 6, 1. / 6, 2. / 3}};
   std::vector<double> face_max(af.size()), face_sum(af.size()), face_area(af.size());
+  std::vector<Vec3> face_max_at(af.size());
   tbb::parallel_for(size_t(0), af.size(), [&](size_t f) {
     const Vec3 &p = ap[af[f][0]], &q = ap[af[f][1]], &r = ap[af[f][2]];
-    double mx = 0, sum = 0;
+    double mx = -1, sum = 0;  // -1: the first sample sets max_at
     for (const auto& w : kBary) {
       const Vec3 x = {w[0] * p[0] + w[1] * q[0] + w[2] * r[0], w[0] * p[1] + w[1] * q[1] + w[2] * r[1],
                       w[0] * p[2] + w[1] * q[2] + w[2] * r[2]};
       const double d = std::sqrt(b.closest(x).distance2);
-      mx = std::max(mx, d);
+      if (d > mx) mx = d, face_max_at[f] = x;
       sum += d;
     }
     const double u[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]}, v[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
@@ -150,13 +156,15 @@ std::pair<double, double> one_sided(const std::vector<Vec3>& ap, const std::vect
     face_max[f] = mx;
     face_sum[f] = sum / 10.0;
   });
-  double mx = 0, weighted = 0, area = 0;
+  OneSided out;
+  double weighted = 0, area = 0;
   for (size_t f = 0; f < af.size(); ++f) {  // sequential sums: the result never depends on threads
-    mx = std::max(mx, face_max[f]);
+    if (f == 0 || face_max[f] > out.max) out.max = face_max[f], out.max_at = face_max_at[f];
     weighted += face_sum[f] * face_area[f];
     area += face_area[f];
   }
-  return {mx, area > 0 ? weighted / area : 0.0};
+  out.mean = area > 0 ? weighted / area : 0.0;
+  return out;
 }
 
 }  // namespace
@@ -164,9 +172,10 @@ std::pair<double, double> one_sided(const std::vector<Vec3>& ap, const std::vect
 SurfaceDistance surface_distance(const std::vector<Vec3>& a_positions, const std::vector<Triangle>& a_faces,
                                  const std::vector<Vec3>& b_positions, const std::vector<Triangle>& b_faces) {
   const ClosestPointTree ta(a_positions, a_faces), tb(b_positions, b_faces);
-  const auto ab = one_sided(a_positions, a_faces, tb);
-  const auto ba = one_sided(b_positions, b_faces, ta);
-  return {std::max(ab.first, ba.first), 0.5 * (ab.second + ba.second)};
+  const OneSided ab = one_sided(a_positions, a_faces, tb);
+  const OneSided ba = one_sided(b_positions, b_faces, ta);
+  const OneSided& worse = ba.max > ab.max ? ba : ab;
+  return {worse.max, 0.5 * (ab.mean + ba.mean), worse.max_at};
 }
 
 double bbox_diagonal(const std::vector<Vec3>& positions) {

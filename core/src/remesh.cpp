@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <cstdio>
 #include <optional>
 
 #include "surfsynth/closest_point.hpp"
@@ -393,6 +394,19 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
     const SurfaceDistance d = surface_distance(input.positions, input.faces, result.positions, result.faces);
     result.stats.hausdorff_rel = diag > 0 ? d.max / diag : 0.0;
     result.stats.hausdorff_mean_rel = diag > 0 ? d.mean / diag : 0.0;
+    result.stats.hausdorff_at = d.max_at;
+    // A part thinner than the base's edges (a slit, a horn tip) is smoothed over; say where, so that
+    // the user can decide (more base faces keep it; so does the plain mode, which repairs nothing).
+    if (result.stats.hausdorff_rel > kLostDetail) {
+      const Vec3& p = d.max_at;
+      char text[320];
+      std::snprintf(text, sizeof text,
+                    "lost detail: the base is %.1f%% of the bounding-box diagonal away from the input near "
+                    "(%.4g, %.4g, %.4g), a part thinner than its edges; more base faces keep it%s",
+                    100.0 * result.stats.hausdorff_rel, p[0], p[1], p[2],
+                    parity ? " (so does two_colourable=\"off\", at the price of the colouring)" : "");
+      result.notes.push_back(text);
+    }
   } else {
     result.stats.hausdorff_rel = result.stats.hausdorff_mean_rel = -1;
   }

@@ -112,6 +112,25 @@ def test_split_seam_is_closed(addon, scene):
     assert "closed split seams: merged 5 vertices" in addon.operators.last_run["info"]["notes"]
 
 
+def test_lost_detail_is_reported(addon, scene):
+    """A needle far thinner than the base's edges is smoothed over: the run finishes, and the core's
+    note saying where (and what keeps it) reaches the run's info, next to the synthesis warnings."""
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=32, ring_count=16, radius=1.0)
+    sphere = bpy.context.active_object
+    top = max(sphere.data.vertices, key=lambda v: v.co.z)
+    top.co = (0.0, 0.0, 3.0)
+    active(sphere)
+    configure(scene, make_sample_image(), levels=2, scale=2.0)
+    before = mesh_fingerprint(sphere)
+    assert bpy.ops.surfsynth.synthesize() == {'FINISHED'}
+    _, result = check_result(addon, sphere, before)
+    info = addon.operators.last_run["info"]
+    lost = [n for n in info["notes"] if n.startswith("lost detail")]
+    assert len(lost) == 1 and "more base faces keep it" in lost[0], info["notes"]
+    assert result.stats["remesh"]["hausdorff_at"][2] > 2.0  # near the tip
+    assert info["warnings"] == result.stats["warnings"]
+
+
 def _inside_mask(uvs, size):
     """Texels whose centre lies in a UV triangle (row 0 = top, like the core's image), and for each
     such texel its triangle and barycentric coordinates."""

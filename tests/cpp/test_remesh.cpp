@@ -122,6 +122,21 @@ TEST(MeshStats, SurfaceDistanceOfShiftedPlane) {
   EXPECT_NEAR(d.mean, 0.25, 1e-12);
 }
 
+TEST(MeshStats, SurfaceDistanceSaysWhereItIsReached) {
+  fixtures::Mesh a = fixtures::lattice(6, 6), b = a;
+  Vec3& raised = b.positions[3 * 7 + 3];  // an inner vertex, lifted out of the plane
+  raised[2] += 0.5;
+  const SurfaceDistance d = surface_distance(a.positions, a.faces, b.positions, b.faces);
+  EXPECT_NEAR(d.max, 0.5, 1e-12);
+  EXPECT_NEAR(d.max_at[0], raised[0], 1e-12);
+  EXPECT_NEAR(d.max_at[1], raised[1], 1e-12);
+  EXPECT_NEAR(d.max_at[2], raised[2], 1e-12);
+  // Either order: the farthest point is on whichever surface holds it.
+  const SurfaceDistance e = surface_distance(b.positions, b.faces, a.positions, a.faces);
+  EXPECT_NEAR(e.max, 0.5, 1e-12);
+  EXPECT_NEAR(e.max_at[2], raised[2], 1e-12);
+}
+
 TEST(Parity, EvenButNotTwoColourableTorusIsDetected) {
   const fixtures::Mesh m = fixtures::even_odd_torus();
   const MeshStats s = mesh_stats(m.positions, m.faces);

@@ -14,7 +14,7 @@ from surface_fixtures import sphere as sphere_fixture  # noqa: E402
 DATA = os.path.join(os.environ.get("SURFSYNTH_SHARED_DATA", os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "data")), "meshes")
 STAT_KEYS = {"genus_in", "genus_out", "boundary_loops_in", "boundary_loops_out", "components_in", "components_out",
              "valence6_fraction", "min_angle_deg", "angle_p1_deg", "area_cv", "hausdorff_rel", "hausdorff_mean_rel",
-             "two_colourable", "seconds", "valence_interior", "valence_boundary", "face_count"}
+             "two_colourable", "seconds", "valence_interior", "valence_boundary", "face_count", "hausdorff_at"}
 
 
 def octasphere(n):
@@ -79,6 +79,24 @@ def test_remesh_sphere_returns_arrays_stats_and_colours():
     assert colours_alternate(r.faces, r.colors)
     assert np.allclose(np.linalg.norm(r.vertices, axis=1), 1.0, atol=0.01)  # on the input surface
     assert r.stats["hausdorff_rel"] < 0.02
+
+
+def test_remesh_says_where_it_lost_a_thin_spike():
+    """A needle on a sphere, far thinner than the base's edges, is smoothed over: the stats say where
+    the distance is reached (at the needle's tip) and a note tells the user what keeps it."""
+    v, f = octasphere(4)
+    v = v.copy()
+    top = int(np.argmax(v[:, 2]))
+    v[top] = (0.0, 0.0, 2.0)
+    r = remesh(v, f, 200, seed=0)
+    tip = np.array([0.0, 0.0, 2.0])
+    assert r.stats["hausdorff_rel"] > 0.05
+    assert np.linalg.norm(np.array(r.stats["hausdorff_at"]) - tip) < 0.25
+    lost = [n for n in r.notes if n.startswith("lost detail")]
+    assert len(lost) == 1 and "more base faces keep it" in lost[0] and "two_colourable" in lost[0]
+    # A sphere it can follow gets no such note.
+    s = remesh(*octasphere(4), 200, seed=0)
+    assert s.stats["hausdorff_rel"] < 0.02 and not any(n.startswith("lost detail") for n in s.notes)
 
 
 def test_remesh_off_mode_has_no_colours_and_good_shape():

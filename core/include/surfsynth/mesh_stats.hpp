@@ -34,6 +34,7 @@ MeshStats mesh_stats(const std::vector<Vec3>& positions, const std::vector<Trian
 struct SurfaceDistance {
   double max = 0;   // two-sided Hausdorff distance (sampled: vertices, edge midpoints, interior points)
   double mean = 0;  // area-weighted mean of both one-sided distances, averaged
+  Vec3 max_at{};    // the sample point (on A or on B) that is `max` away from the other surface
 };
 
 // Two-sided distance between surfaces A and B, in the units of the positions.

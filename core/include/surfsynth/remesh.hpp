@@ -38,11 +38,16 @@ struct RemeshOptions {
   bool measure_distance = true;         // compute the two-sided Hausdorff figures
 };
 
+// A base farther than this (times the input's bounding-box diagonal) from the input gets a note: the
+// issue's bound at 8,000 faces.
+constexpr double kLostDetail = 0.02;
+
 struct RemeshStats {
   Topology input;                 // of the validated input
   MeshStats output;               // valences, angles, area CV and topology of the result
   double hausdorff_rel = 0;       // two-sided Hausdorff distance / input bbox diagonal (-1 if not measured)
   double hausdorff_mean_rel = 0;  // mean two-sided distance / input bbox diagonal (-1 if not measured)
+  Vec3 hausdorff_at{};            // where the Hausdorff distance is reached (a point on the input or result)
   bool two_colourable = false;    // the result carries a face 2-colouring
   int64_t odd_nodes_before_repair = 0;  // odd interior vertices + odd loops before the repair
   int64_t repair_splits = 0;            // edge splits the repair made

@@ -66,7 +66,9 @@ def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=
     Returns a RemeshResult; ``stats`` holds the valence histograms (interior, boundary),
     valence6_fraction, min_angle_deg, angle_p1_deg, area_cv, components/genus/boundary_loops _in and
     _out, hausdorff_rel and hausdorff_mean_rel (relative to the input's bounding-box diagonal),
-    two_colourable, face_count and seconds. ``tuning`` (for experiments) overrides remesher knobs by
+    hausdorff_at (the point, on the input or the result, where the Hausdorff distance is reached),
+    two_colourable, face_count and seconds. ``notes`` says what was repaired and what could not be
+    done, e.g. "lost detail: ..." with the place when the result is more than 2% of the diagonal away. ``tuning`` (for experiments) overrides remesher knobs by
     name: iterations, attempts, refine_steps, relax_iterations, fit_iterations, parity_weight,
     feature_attempts, feature_tolerance.
     Raises ValueError for an invalid mesh or argument."""
