@@ -94,7 +94,6 @@ void apply_tuning(RemeshOptions& o, const py::dict& tuning) {
     else if (k == "fit_iterations") o.fit_iterations = value.cast<int>();
     else if (k == "parity_weight") o.parity_weight = value.cast<double>();
     else if (k == "feature_attempts") o.feature_attempts = value.cast<int>();
-    else if (k == "feature_tolerance") o.feature_tolerance = value.cast<double>();
     else throw InputError("unknown remesh tuning key \"" + k + "\"");
   }
 }
@@ -124,7 +123,7 @@ void bind_surface(py::module_& m) {
       py::arg("two_colourable") = "auto", py::arg("tuning") = py::dict(),
       "Remeshes (V, 3) vertices and (F, 3) faces to about target_faces near-equilateral faces (§4.2).\n"
       "tuning: optional dict of RemeshOptions fields (iterations, attempts, refine_steps, relax_iterations,\n"
-      "fit_iterations, parity_weight, feature_attempts, feature_tolerance) for experiments; unknown keys\n"
+      "fit_iterations, parity_weight, feature_attempts) for experiments; unknown keys\n"
       "raise ValueError.\n"
       "Returns a dict: vertices, faces, colors (None or (F,) uint8 0/1), stats, notes.");
   m.def(

@@ -111,6 +111,20 @@ bool tangential_move(const SurfaceMesh& mesh, VH v, const std::vector<double>& a
   return true;
 }
 
+// Distance from `from` to the faces that replace its own when it is collapsed onto `to`.
+double collapse_deviation(const SurfaceMesh& mesh, VH from, VH to) {
+  const Vec3 p = to_vec(mesh.point(from)), q = to_vec(mesh.point(to));
+  double nearest2 = std::numeric_limits<double>::infinity();
+  for (auto h : mesh.voh_range(from)) {
+    if (mesh.is_boundary(h)) continue;
+    const VH b = mesh.to_vertex_handle(h), c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h));
+    if (b == to || c == to) continue;  // this face disappears
+    const Vec3 x = closest_point_on_triangle(p, q, to_vec(mesh.point(b)), to_vec(mesh.point(c)));
+    nearest2 = std::min(nearest2, (to_point(x) - to_point(p)).sqrnorm());
+  }
+  return std::sqrt(nearest2);
+}
+
 std::vector<Point> mesh_points(const SurfaceMesh& mesh) {
   std::vector<Point> out(mesh.n_vertices());
   for (auto v : mesh.vertices()) out[v.idx()] = mesh.point(v);
@@ -234,10 +248,8 @@ Vec3 ReferenceSurface::arc_midpoint(const Vec3& a, const Vec3& b) const {
   return point_at(pa.loop, pa.s + 0.5 * forward);
 }
 
-int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface* reference, int64_t max_faces,
-                         const SizeField* size) {
+int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface* reference, int64_t max_faces) {
   const double high2 = high * high;
-  const double shortest2 = size ? high2 * size->smallest() * size->smallest() : high2;
   int64_t total = 0;
   for (int pass = 0; pass < 12; ++pass) {
     int64_t splits = 0;
@@ -249,12 +261,8 @@ int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface*
       const Point& a = mesh.point(mesh.from_vertex_handle(h));
       const Point& b = mesh.point(mesh.to_vertex_handle(h));
       const double len2 = (a - b).sqrnorm();
-      if (len2 <= shortest2) continue;
+      if (len2 <= high2) continue;
       Point mid = (a + b) * 0.5;
-      if (size && len2 <= high2) {  // shorter edges wanted here?
-        const double r = size->at(to_vec(mid));
-        if (len2 <= high2 * r * r) continue;
-      }
       if (reference && !reference->boundary.empty() && mesh.is_boundary(e)) {
         // On the boundary: halfway along the input curve, in the direction of the face's edge.
         const HH inner = mesh.is_boundary(h) ? mesh.opposite_halfedge_handle(h) : h;
@@ -277,9 +285,9 @@ int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface*
 }
 
 int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high, const ReferenceSurface* reference,
-                             const SizeField* size) {
+                             double max_deviation) {
   const bool curve = reference && !reference->boundary.empty();
-  const double low2_uniform = low * low, high2_uniform = high * high;
+  const double low2 = low * low, high2 = high * high;
   int64_t total = 0;
   for (int pass = 0; pass < 12; ++pass) {
     int64_t collapses = 0;
@@ -291,10 +299,6 @@ int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high, const R
       const Point& pa = mesh.point(mesh.from_vertex_handle(h));
       const Point& pb = mesh.point(mesh.to_vertex_handle(h));
       const double len2 = (pa - pb).sqrnorm();
-      if (len2 >= low2_uniform) continue;
-      // Where the size field wants shorter edges, both bounds shrink (its factor is at most 1).
-      const double r = size ? size->at(to_vec((pa + pb) * 0.5)) : 1.0;
-      const double low2 = low2_uniform * r * r, high2 = high2_uniform * r * r;
       if (len2 >= low2) continue;
       // Try both directions; collapse from -> to removes `from` and keeps `to` where it is.
       HH best;
@@ -322,6 +326,7 @@ int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high, const R
           if (l2 > high2) ok = false;
         }
         if (!ok || move_flips_face(mesh, from, mesh.point(to), to)) continue;
+        if (collapse_deviation(mesh, from, to) > max_deviation) continue;
         // Ends facing opposite ways sit on the two sides of a sheet thinner than `low` (a fin, a
         // flattened tip): merging them would erode the sheet by an edge per round.
         if (OpenMesh::dot(vertex_normal(mesh, from), vertex_normal(mesh, to)) < -0.5) continue;

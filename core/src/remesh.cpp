@@ -68,9 +68,11 @@ double mean_boundary_edge(const SurfaceMesh& mesh) {
   return n ? sum / double(n) : 0.0;
 }
 
-// Refines `steps` times by midpoint splits, each followed by projection and vertex-only smoothing.
+// Refines `steps` times by midpoint splits, each followed by projection and vertex-only smoothing
+// (which, with `hold_rims`, leaves rim vertices in place: see tangential_relaxation).
 void refine_on_reference(std::vector<Vec3>& positions, std::vector<Triangle>& faces, int steps,
-                         const ReferenceSurface& reference, int relax_iterations, double area_exponent) {
+                         const ReferenceSurface& reference, int relax_iterations, double area_exponent,
+                         bool hold_rims = false) {
   for (int k = 0; k < steps; ++k) {
     // Boundary midpoints go halfway along the input boundary curve, not to the chord's closest point
     // (which can coincide with an end on a curved boundary).
@@ -79,7 +81,8 @@ void refine_on_reference(std::vector<Vec3>& positions, std::vector<Triangle>& fa
     SurfaceMesh mesh = to_surface_mesh(positions, faces);
     lock_boundary_corners(mesh, 40.0, 2.0 * mean_boundary_edge(mesh));
     project_to_reference(mesh, reference);
-    for (int it = 0; it < relax_iterations; ++it) tangential_relaxation(mesh, reference, 1.0, area_exponent);
+    for (int it = 0; it < relax_iterations; ++it)
+      tangential_relaxation(mesh, reference, 1.0, area_exponent, hold_rims);
     improve_angles(mesh, reference);
     even_areas(mesh, reference);
     from_surface_mesh(mesh, positions, faces);
@@ -97,6 +100,13 @@ int refine_steps_for(const RemeshOptions& o) {
   return steps;
 }
 
+// Has an interior vertex of valence other than 4, 6 or 8 (a repair can leave a 10 where paths cross)?
+bool has_other_valences(const MeshStats& s) {
+  for (size_t k = 0; k < s.valence_interior.size(); ++k)
+    if (s.valence_interior[k] > 0 && k != 4 && k != 6 && k != 8) return true;
+  return false;
+}
+
 // Ranks the runs of remesh(): a face count off by more than 8% loses, then a colouring wins, then
 // the shape (1st-percentile and minimum angle, area spread, regular valences).
 double attempt_score(const MeshStats& s, bool parity, bool coloured, double count_error, double distance_rel) {
@@ -106,9 +116,10 @@ double attempt_score(const MeshStats& s, bool parity, bool coloured, double coun
   // of 1st-percentile angle per 1%: repairing a finer mesh keeps it.
   q -= 400.0 * std::max(0.0, distance_rel - 0.015) + (distance_rel > 0.02 ? 25.0 : 0.0);
   // A run that meets every shape floor of a 2-colourable base (min angle 20, 1st percentile 32, area
-  // CV 0.25, 70% valence 6) beats one that misses any.
+  // CV 0.25, 70% valence 6 and the rest 4 and 8) beats one that misses any.
   if (coloured)
-    q -= 25.0 * ((s.min_angle_deg < 20) + (s.angle_p1_deg < 32) + (s.area_cv > 0.25) + (s.valence6_fraction < 0.7));
+    q -= 25.0 * ((s.min_angle_deg < 20) + (s.angle_p1_deg < 32) + (s.area_cv > 0.25) + (s.valence6_fraction < 0.7) +
+                 has_other_valences(s));
   // Likewise the floors of the plain mode (min angle 30, area CV 0.2, 78% valence 6).
   if (!parity) q -= 25.0 * ((s.min_angle_deg < 30) + (s.area_cv > 0.2) + (s.valence6_fraction < 0.78));
   return q + std::min(s.angle_p1_deg, 40.0) + 0.5 * std::min(s.min_angle_deg, 30.0) - 40.0 * s.area_cv +
@@ -142,7 +153,8 @@ int64_t first_degenerate(const RemeshResult& r) {
 
 // A run that needs no further tries.
 bool good_enough(const MeshStats& s, bool coloured, double count_error, double distance_rel) {
-  return coloured && count_error <= 0.05 && distance_rel <= 0.015 && s.angle_p1_deg >= 34 && s.min_angle_deg >= 22 && s.area_cv <= 0.22;
+  return coloured && count_error <= 0.05 && distance_rel <= 0.015 && s.angle_p1_deg >= 34 && s.min_angle_deg >= 22 &&
+         s.area_cv <= 0.22 && !has_other_valences(s);
 }
 
 // The same for mode "off" (plain isotropic): the targets with a margin.
@@ -165,8 +177,6 @@ void check_options(const RemeshOptions& o) {
     throw InputError("fit_iterations must be in 0..1000, got " + std::to_string(o.fit_iterations));
   if (o.feature_attempts < 0 || o.feature_attempts > 32)
     throw InputError("feature_attempts must be in 0..32, got " + std::to_string(o.feature_attempts));
-  if (!(o.feature_tolerance > 0 && o.feature_tolerance < 1))
-    throw InputError("feature_tolerance must be in (0, 1)");
   if (o.attempts < 1 || o.attempts > 32)
     throw InputError("attempts must be in 1..32, got " + std::to_string(o.attempts));
   if (o.refine_steps < -1 || o.refine_steps > 4)
@@ -180,7 +190,7 @@ double uniform_edge_length(double area, double faces) { return std::sqrt(4.0 * a
 
 // The isotropic stage: edge length steered so that the face count lands on `goal`.
 void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, double area, double goal,
-                     bool parity, uint64_t seed, const RemeshOptions& o, const SizeField* size = nullptr) {
+                     bool parity, uint64_t seed, const RemeshOptions& o) {
   double length = uniform_edge_length(area, goal);
   // Never let a mesh the operators cannot tame grow without bound: fail with a clear message.
   const int64_t max_faces = int64_t(64.0 * goal + 1e5);
@@ -191,9 +201,14 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
                        "): check for overlapping or duplicated boundaries, or needle-thin parts");
   };
   for (int it = 0; it < o.iterations; ++it) {
-    split_long_edges(mesh, 4.0 / 3.0 * length, &reference, max_faces, size);
+    split_long_edges(mesh, 4.0 / 3.0 * length, &reference, max_faces);
     check_growth();
-    collapse_short_edges(mesh, 4.0 / 5.0 * length, 4.0 / 3.0 * length, &reference, size);
+    // A collapse may move the surface by a fifth of the shortest edge it keeps. Unbounded, the first
+    // pass from a dense input shaved off spot's horn tips and the floor of camelhead's mouth (a slit
+    // 0.4% of the diagonal wide and 6% deep); at 8,000 faces in "auto", spot went 2.4 -> 1.0% Hausdorff
+    // and the bunny 1.9 -> 1.2% (seed 0).
+    const double low = 4.0 / 5.0 * length;
+    collapse_short_edges(mesh, low, 4.0 / 3.0 * length, &reference, 0.2 * low);
     mesh.garbage_collection();
     // The lookahead flips leave valence 4/8 pairs that the parity repair handles badly (measured:
     // failed repairs on the sphere), so the parity mode uses plain flips.
@@ -241,15 +256,15 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
   const int attempts = parity ? o.attempts : 6;
   // A best run still off the face count by more than 8% earns up to as many runs again.
   // A best run that lost a thin part (input farther than 1.5% of the diagonal from it) earns more
-  // runs whose coarse mesh has shorter edges where it missed the input (SizeField); the score still
-  // decides, so such a run only replaces one it beats.
+  // runs whose smoothing after the repair holds rim vertices (a slit's floor, a lip, a tip) where they
+  // are; the score still decides, so such a run only replaces one it beats.
   double best_distance = 0;
   int feature_runs = 0;
   auto wants_feature_run = [&] { return parity && feature_runs < o.feature_attempts && best_distance > 0.015; };
   for (int attempt = 0;
        attempt < attempts || (attempt < 2 * attempts && best_error > 0.08) || wants_feature_run(); ++attempt) {
-    const bool shorten = attempt >= attempts && wants_feature_run();
-    feature_runs += shorten;
+    const bool hold_rims = attempt >= attempts && wants_feature_run();
+    feature_runs += hold_rims;
     const int steps = most_steps > 0 && (attempt & 1) && o.refine_steps < 0 ? most_steps - 1 : most_steps;
     const double scale = std::pow(4.0, steps);  // faces of the result per face of the repaired mesh
     double& goal = goals[steps];
@@ -259,16 +274,6 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
     lock_boundary_corners(mesh, 40.0, 0.5 * coarse_length);
     const uint64_t seed = attempt == 0 ? o.seed : mix_seed(o.seed + 7777 * uint64_t(attempt));
     isotropic_stage(mesh, reference, area, goal / scale, parity, seed, o);
-    if (shorten && steps > 0) {
-      SizeField field(input.positions, input.faces, reference.surface);
-      for (int round = 0; round < 2; ++round) {
-        std::vector<Vec3> p;
-        std::vector<Triangle> t;
-        from_surface_mesh(mesh, p, t);
-        if (field.shorten_where_missed(p, t, o.feature_tolerance * diagonal, 0.35, coarse_length) == 0) break;
-        isotropic_stage(mesh, reference, area, goal / scale, parity, mix_seed(seed + uint64_t(round) + 1), o, &field);
-      }
-    }
     RemeshResult candidate;
     from_surface_mesh(mesh, candidate.positions, candidate.faces);
     const double iso_faces_count = double(candidate.faces.size()) * scale;
@@ -285,12 +290,12 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
       // (one ring) is a larger part of the surface; refinement keeps the area ratios.
       const int coarse_rounds = o.relax_iterations * (steps > 0 ? 4 : 1);
       for (int it = 0; it < coarse_rounds; ++it)
-        tangential_relaxation(mesh, reference, 1.0, o.relax_area_exponent);
+        tangential_relaxation(mesh, reference, 1.0, o.relax_area_exponent, hold_rims);
       improve_angles(mesh, reference);
       Level level;
       from_surface_mesh(mesh, level.positions, level.faces);
       refine_on_reference(level.positions, level.faces, steps, reference, o.relax_iterations,
-                          o.relax_area_exponent);
+                          o.relax_area_exponent, hold_rims);
       complete_level(level);
       repaired_faces_count = double(level.faces.size());
       if (rep.odd_nodes_after == 0 && colour_by_bfs(level)) {

@@ -418,29 +418,21 @@ TEST(Remesh, EvenAreasNeverLowersAnglesBelowItsFloor) {
   for (const Vec3& q : p1) EXPECT_NEAR(std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]), 1.0, 0.02);
 }
 
-TEST(SizeField, ShortensWhereTheMeshMissesAndGrades) {
-  const fixtures::Mesh plane = fixtures::lattice(20, 20);  // edge 1, x in [0, 30], y in [0, 17.3]
-  const ClosestPointTree tree(plane.positions, plane.faces);
-  SizeField field(plane.positions, plane.faces, tree);
-  EXPECT_EQ(field.at({10, 5, 0}), 1.0);
-  // A "remesh" that covers only x <= 12: everything beyond is missed by up to ~18.
-  const std::vector<Vec3> mesh = {{0, 0, 0}, {12, 0, 0}, {12, 18, 0}, {0, 18, 0}};
-  const std::vector<Triangle> faces = {{0, 1, 2}, {0, 2, 3}};
-  const double length = 4.0;
-  EXPECT_GT(field.shorten_where_missed(mesh, faces, 1.0, 0.35, length), 0);
-  EXPECT_NEAR(field.at({25, 8, 0}), 0.5, 1e-9);  // at most halved per call
-  EXPECT_EQ(field.at({6, 8, 0}), 1.0);           // away from the miss: untouched (graded back to 1)
-  // Just beyond the covered part (distance ~1.5) by sqrt(1 / 1.5), then less the farther the miss.
-  EXPECT_LT(field.at({13, 8, 0}), 0.9);
-  EXPECT_LT(field.at({16, 8, 0}), field.at({13, 8, 0}));
-  // Grading: along a row the factor grows by at most 0.5 * distance / length.
-  for (double x = 4; x < 20; x += 1) {
-    const double a = field.at({x, 8.66, 0}), b = field.at({x + 1, 8.66, 0});
-    EXPECT_LE(std::abs(a - b), 0.5 * 1.0 / length + 0.05) << x;
-  }
-  // A second call shortens again, but never below the floor.
-  field.shorten_where_missed(mesh, faces, 1.0, 0.35, length);
-  field.shorten_where_missed(mesh, faces, 1.0, 0.35, length);
-  EXPECT_NEAR(field.at({25, 8, 0}), 0.35, 1e-9);
-  EXPECT_NEAR(field.smallest(), 0.35, 1e-9);
+TEST(Remesh, CollapsesKeepASpikeWithinTheirDeviationBound) {
+  // A unit lattice with one inner vertex lifted into a spike 1.2 high, then collapsed at 2.5.
+  fixtures::Mesh m = fixtures::lattice(16, 16);
+  const int32_t tip = 8 * 17 + 4;
+  m.positions[tip][2] = 1.2;
+  auto highest_after = [&](double max_deviation) {
+    SurfaceMesh mesh = to_surface_mesh(m.positions, m.faces);
+    EXPECT_GT(collapse_short_edges(mesh, 2.5, 5.0, nullptr, max_deviation), 50);
+    mesh.garbage_collection();
+    double z = 0;
+    for (auto v : mesh.vertices()) z = std::max(z, mesh.point(v)[2]);
+    return z;
+  };
+  // Unbounded, the spike is collapsed away; bounded, each removed vertex stays within 0.3 of the
+  // faces that replace it, and the tip stays.
+  EXPECT_LT(highest_after(std::numeric_limits<double>::infinity()), 0.5);
+  EXPECT_NEAR(highest_after(0.3), 1.2, 1e-12);
 }

@@ -7,7 +7,6 @@
 #include <vector>
 
 #include "surfsynth/closest_point.hpp"
-#include "surfsynth/size_field.hpp"
 #include "surfsynth/surface_mesh.hpp"
 
 namespace surfsynth {
@@ -54,18 +53,21 @@ struct ReferenceSurface {
 // Splits every edge longer than `high` at its midpoint, repeatedly (at most 12 passes), and stops
 // once the mesh has more than max_faces faces (a needle-thin input can otherwise triple its faces every
 // pass). With a reference, boundary edges are split halfway along the input boundary curve instead.
-// With a size field, `high` is scaled by its factor at the edge's midpoint.
 int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface* reference = nullptr,
-                         int64_t max_faces = std::numeric_limits<int64_t>::max(), const SizeField* size = nullptr);
+                         int64_t max_faces = std::numeric_limits<int64_t>::max());
 
 // Collapses edges shorter than `low` unless that would create an edge longer than `high`, flip a
 // face, or change the topology; boundary vertices only move along the boundary. With a reference,
 // a boundary collapse must also leave boundary edges that span at most 2 `high` of the input
 // boundary curve: otherwise a hole narrower than `low` would be zipped shut from its ends (its two sides
-// collapsed onto each other). With a size field, `low` and `high` are scaled by its factor at the
-// edge's midpoint. Deletes elements (call garbage_collection afterwards).
+// collapsed onto each other). A collapse must also leave the removed vertex's place within
+// `max_deviation` of the faces that replace its own: the removed vertex lies on the input, so the
+// surface moves by at most that much. This keeps the floor of a slit, the tip of a horn or an ear,
+// a thin fin, which collapses towards the rim would otherwise shave off an edge at a time.
+// Deletes elements (call garbage_collection afterwards).
 int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high,
-                             const ReferenceSurface* reference = nullptr, const SizeField* size = nullptr);
+                             const ReferenceSurface* reference = nullptr,
+                             double max_deviation = std::numeric_limits<double>::infinity());
 
 // Flips edges that lower sum over the four touched vertices of (valence - target)^2
 // + parity_weight * [interior and odd valence]; target 6 inside, 4 on the boundary. Visits edges in

@@ -6,9 +6,10 @@
 // become face 2-colourable), then refines s times by midpoint splits (which keep the parity and give
 // every new vertex valence 6) with projection, vertex-only smoothing, angle repair and area evening.
 // Several seeded runs; the best-shaped one within the face count is kept (one with a face of no area
-// never is); when the best one lost a thin part, further runs shorten the coarse edges where the input
-// was missed (size_field.hpp). Both modes end with a vertex-only fit into thin features the uniform edge
-// length missed. Projections never land on the far side of a thin sheet (project_facing). Vertex moves
+// never is); when the best one lost a thin part, further runs hold rim vertices (a slit's floor, a
+// lip, a tip) in place while smoothing after the repair. Collapses never move the surface by more than
+// a fifth of an edge. Both modes end with a vertex-only fit into thin features the uniform edge length
+// missed. Projections never land on the far side of a thin sheet (project_facing). Vertex moves
 // never break a colouring.
 #include <cstdint>
 #include <string>
@@ -32,8 +33,8 @@ struct RemeshOptions {
   int refine_steps = -1;                // "auto" only: repair a 4^s times coarser mesh, then refine it s
                                         // times by midpoint splits (-1: s from target_faces)
   bool valence_lookahead = true;        // flips also by Delaunay ties and by pairs (more valence 6)
-  int feature_attempts = 4;             // "auto": runs more when the best lost a thin part, with shorter
-  double feature_tolerance = 0.01;      // coarse edges where input is farther than this x diagonal
+  int feature_attempts = 4;             // "auto": runs more when the best lost a thin part, whose
+                                        // smoothing after the repair holds rim vertices
   int fit_iterations = 10;              // rounds pulling vertices into missed thin features (0: off)
   bool measure_distance = true;         // compute the two-sided Hausdorff figures
 };
