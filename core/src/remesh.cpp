@@ -261,8 +261,13 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
   double best_distance = 0;
   int feature_runs = 0;
   auto wants_feature_run = [&] { return parity && feature_runs < o.feature_attempts && best_distance > 0.015; };
-  for (int attempt = 0;
-       attempt < attempts || (attempt < 2 * attempts && best_error > 0.08) || wants_feature_run(); ++attempt) {
+  // On higher genus a repaired mesh with all valences even can still have an odd non-contractible dual
+  // cycle; whether it has depends on the run, so a run that found none earns up to as many runs again.
+  bool coloured_once = false, odd_cycle_seen = false;
+  auto wants_colour_run = [&] { return parity && !coloured_once && odd_cycle_seen; };
+  for (int attempt = 0; attempt < attempts || (attempt < 2 * attempts && (best_error > 0.08 || wants_colour_run())) ||
+                        wants_feature_run();
+       ++attempt) {
     const bool hold_rims = attempt >= attempts && wants_feature_run();
     feature_runs += hold_rims;
     const int steps = most_steps > 0 && (attempt & 1) && o.refine_steps < 0 ? most_steps - 1 : most_steps;
@@ -298,7 +303,10 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
                           o.relax_area_exponent, hold_rims);
       complete_level(level);
       repaired_faces_count = double(level.faces.size());
-      if (rep.odd_nodes_after == 0 && colour_by_bfs(level)) {
+      const bool coloured = rep.odd_nodes_after == 0 && colour_by_bfs(level);
+      coloured_once |= coloured;
+      odd_cycle_seen |= rep.odd_nodes_after == 0 && !coloured;
+      if (coloured) {
         candidate.positions = std::move(level.positions);
         candidate.faces = std::move(level.faces);
         candidate.colours = std::move(level.colours);

@@ -10,6 +10,7 @@ from surfsynth.surface import remesh, surface_hierarchy
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "scripts"))
 from surface_fixtures import sphere as sphere_fixture  # noqa: E402
+from surface_fixtures import torus as torus_fixture  # noqa: E402
 
 DATA = os.path.join(os.environ.get("SURFSYNTH_SHARED_DATA", os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "data")), "meshes")
 STAT_KEYS = {"genus_in", "genus_out", "boundary_loops_in", "boundary_loops_out", "components_in", "components_out",
@@ -97,6 +98,18 @@ def test_remesh_says_where_it_lost_a_thin_spike():
     # A sphere it can follow gets no such note.
     s = remesh(*octasphere(4), 200, seed=0)
     assert s.stats["hausdorff_rel"] < 0.02 and not any(n.startswith("lost detail") for n in s.notes)
+
+
+def test_remesh_colours_a_torus_when_a_run_allows():
+    """Genus 1: even valences are not enough (an odd non-contractible dual cycle), and whether a
+    repaired run has one depends on the run. A run that found none earns more runs: on this torus the
+    first six runs (seed 0) all had an odd cycle, the seventh has none."""
+    v, f = torus_fixture()
+    r = remesh(v, f, 2000, seed=0)
+    assert r.stats["genus_out"] == 1
+    assert r.stats["two_colourable"] is True and colours_alternate(r.faces, r.colors)
+    assert r.stats["attempts"] > 6
+    assert not any(n.startswith("not 2-colourable") for n in r.notes)
 
 
 def test_remesh_off_mode_has_no_colours_and_good_shape():
