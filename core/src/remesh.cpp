@@ -408,14 +408,15 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
     result.stats.hausdorff_rel = diag > 0 ? d.max / diag : 0.0;
     result.stats.hausdorff_mean_rel = diag > 0 ? d.mean / diag : 0.0;
     result.stats.hausdorff_at = d.max_at;
-    // A part thinner than the base's edges (a slit, a horn tip) is smoothed over; say where, so that
-    // the user can decide (more base faces keep it; so does the plain mode, which repairs nothing).
+    // A part thinner than the base's edges (a slit, a horn tip) or a sharp corner is smoothed over; say
+    // where, so that the user can decide (more base faces keep it; so does the plain mode, which
+    // repairs nothing).
     if (result.stats.hausdorff_rel > kLostDetail) {
       const Vec3& p = d.max_at;
       char text[320];
       std::snprintf(text, sizeof text,
                     "lost detail: the base is %.1f%% of the bounding-box diagonal away from the input near "
-                    "(%.4g, %.4g, %.4g), a part thinner than its edges; more base faces keep it%s",
+                    "(%.4g, %.4g, %.4g) (a part thinner than its edges, or a sharp corner); more base faces keep it%s",
                     100.0 * result.stats.hausdorff_rel, p[0], p[1], p[2],
                     parity ? " (so does two_colourable=\"off\", at the price of the colouring)" : "");
       result.notes.push_back(text);
