@@ -623,14 +623,15 @@ double star_min_angle(const SurfaceMesh& mesh, VH v, const Point& p) {
 
 }  // namespace
 
-int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rounds, double floor_deg) {
+int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rounds, double floor_deg,
+                   bool hold_rims) {
   const double floor = floor_deg * M_PI / 180.0;
   int64_t moved = 0;
   for (int round = 0; round < rounds; ++round) {
     const std::vector<double> area = vertex_areas(mesh);
     int64_t moved_now = 0;
     for (auto v : mesh.vertices()) {
-      if (mesh.status(v).locked() || mesh.is_boundary(v)) continue;
+      if (mesh.status(v).locked() || mesh.is_boundary(v) || (hold_rims && on_rim(mesh, v))) continue;
       const Point p = mesh.point(v);
       const Point n = vertex_normal(mesh, v);
       Point d;

@@ -84,7 +84,7 @@ void refine_on_reference(std::vector<Vec3>& positions, std::vector<Triangle>& fa
     for (int it = 0; it < relax_iterations; ++it)
       tangential_relaxation(mesh, reference, 1.0, area_exponent, hold_rims);
     improve_angles(mesh, reference);
-    even_areas(mesh, reference);
+    even_areas(mesh, reference, 20, 33.0, hold_rims);
     from_surface_mesh(mesh, positions, faces);
   }
 }
@@ -225,6 +225,54 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
   if (!parity || reference.has_boundary()) remove_slivers(mesh);
 }
 
+// A run of remesh() with its score.
+struct Scored {
+  RemeshResult run;
+  double score = 0;
+};
+
+// How many of the best runs are finished and scored again.
+constexpr size_t kFinishedRuns = 3;
+
+// Keeps the `most` best-scored runs, best first (an earlier run wins a tie).
+void keep_best(std::vector<Scored>& kept, Scored&& next, size_t most) {
+  const auto at = std::upper_bound(kept.begin(), kept.end(), next.score,
+                                   [](double score, const Scored& k) { return score > k.score; });
+  if (size_t(at - kept.begin()) >= most) return;
+  kept.insert(at, std::move(next));
+  if (kept.size() > most) kept.pop_back();
+}
+
+// The finishing pass: pulls the run into thin parts the uniform edge length skipped, then repairs
+// angles and areas. Vertex moves only, so any colouring stays valid.
+void finish_run(RemeshResult& run, const std::vector<Vec3>& input_points, const ReferenceSurface& reference,
+                bool parity, const RemeshOptions& o) {
+  if (o.fit_iterations <= 0) return;
+  SurfaceMesh mesh = to_surface_mesh(run.positions, run.faces);
+  double total = 0;
+  for (auto e : mesh.edges()) total += mesh.calc_edge_length(e);
+  const double mean_edge = total / double(std::max<size_t>(1, mesh.n_edges()));
+  lock_boundary_corners(mesh, 40.0, 2.0 * mean_edge);
+  // The plain isotropic mode keeps its 30-degree target; after a repair 22 is the useful floor.
+  // A base refined twice from its repaired mesh misses more (horn tips): three times the rounds.
+  const int rounds = o.fit_iterations * (parity && run.stats.refine_steps >= 2 ? 3 : 1);
+  fit_missed_features(mesh, input_points, reference, 0.3 * mean_edge, rounds, parity ? 22.0 : 30.0);
+  // Without a colouring to keep, flips may still fix the odd thin face (a boundary ear).
+  if (run.colours.empty()) remove_slivers(mesh, 30.0);
+  // The plain mode has area slack to spend on its 30-degree floor.
+  improve_angles(mesh, reference, 35.0, 8, parity ? 25.0 : 35.0);
+  // The angle repair's moves uneven the areas; a 2-colourable base has less slack there. The plain
+  // mode keeps its higher angles instead.
+  if (parity) even_areas(mesh, reference, 20, 33.0, run.stats.held_rims);
+  RemeshResult fitted;
+  from_surface_mesh(mesh, fitted.positions, fitted.faces);
+  // The fit only moves vertices to make things better; should it ever flatten a face, keep the run.
+  if (first_degenerate(fitted) < 0 && (fitted.faces.size() == run.faces.size() || run.colours.empty())) {
+    run.positions = std::move(fitted.positions);
+    run.faces = std::move(fitted.faces);
+  }
+}
+
 }  // namespace
 
 RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
@@ -250,6 +298,7 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
   double goals[8];
   for (double& g : goals) g = target;
   std::vector<std::string> attempt_notes;
+  std::vector<Scored> kept;
   double best_error = std::numeric_limits<double>::infinity();
   double best_score = -std::numeric_limits<double>::infinity();
   bool best_good = false;
@@ -333,20 +382,16 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
                              : attempt_score(st, parity, !candidate.colours.empty(), error, distance);
     if (score > best_score) {
       best_score = score;
-      result.positions = std::move(candidate.positions);
-      result.faces = std::move(candidate.faces);
-      result.colours = std::move(candidate.colours);
-      result.stats.odd_nodes_before_repair = candidate.stats.odd_nodes_before_repair;
-      result.stats.repair_splits = candidate.stats.repair_splits;
-      result.stats.repair_collapses = candidate.stats.repair_collapses;
-      result.stats.repair_double_flips = candidate.stats.repair_double_flips;
-      result.stats.refine_steps = steps;
-      attempt_notes = notes;
       best_error = error;
       best_distance = distance;
-      best_good = parity ? good_enough(st, !result.colours.empty(), error, distance)
+      best_good = parity ? good_enough(st, !candidate.colours.empty(), error, distance)
                          : good_enough_isotropic(st, error, distance);
     }
+    // The best few runs by this score are finished below and scored again as finished.
+    candidate.stats.refine_steps = steps;
+    candidate.stats.held_rims = hold_rims;
+    candidate.notes = std::move(notes);
+    keep_best(kept, Scored{std::move(candidate), score}, kFinishedRuns);
     result.stats.attempts = attempt + 1;
     if (best_good) break;
     // Aim the isotropic stage so that isotropic faces + repair change = target, correcting for
@@ -355,32 +400,29 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
     const double iso_miss = iso_faces_count / goal;
     goal = std::clamp((target - repair_change) / iso_miss, 0.25 * target, 4.0 * target);
   }
-  if (o.fit_iterations > 0) {
-    // Pull the result into thin parts the uniform edge length skipped (vertex moves only, so any
-    // colouring stays valid).
-    SurfaceMesh mesh = to_surface_mesh(result.positions, result.faces);
-    double total = 0;
-    for (auto e : mesh.edges()) total += mesh.calc_edge_length(e);
-    const double mean_edge = total / double(std::max<size_t>(1, mesh.n_edges()));
-    lock_boundary_corners(mesh, 40.0, 2.0 * mean_edge);
-    // The plain isotropic mode keeps its 30-degree target; after a repair 22 is the useful floor.
-    // A base refined twice from its repaired mesh misses more (horn tips): three times the rounds.
-    const int rounds = o.fit_iterations * (parity && result.stats.refine_steps >= 2 ? 3 : 1);
-    fit_missed_features(mesh, input.positions, reference, 0.3 * mean_edge, rounds, parity ? 22.0 : 30.0);
-    // Without a colouring to keep, flips may still fix the odd thin face (a boundary ear).
-    if (result.colours.empty()) remove_slivers(mesh, 30.0);
-    // The plain mode has area slack to spend on its 30-degree floor.
-    improve_angles(mesh, reference, 35.0, 8, parity ? 25.0 : 35.0);
-    // The angle repair's moves uneven the areas; a 2-colourable base has less slack there. The plain
-    // mode keeps its higher angles instead.
-    if (parity) even_areas(mesh, reference);
-    RemeshResult fitted;
-    from_surface_mesh(mesh, fitted.positions, fitted.faces);
-    // The fit only moves vertices to make things better; should it ever flatten a face, keep the run.
-    if (first_degenerate(fitted) < 0 && (fitted.faces.size() == result.faces.size() || result.colours.empty())) {
-      result.positions = std::move(fitted.positions);
-      result.faces = std::move(fitted.faces);
-    }
+  // The finishing pass moves each run differently (how much the fit recovers, what the angle repair
+  // costs): the kept runs are finished and the best as finished is returned.
+  double best_finished = -std::numeric_limits<double>::infinity();
+  for (Scored& k : kept) {
+    finish_run(k.run, input.positions, reference, parity, o);
+    const MeshStats st = mesh_stats(k.run.positions, k.run.faces);
+    const double error = std::abs(double(k.run.faces.size()) / target - 1.0);
+    const double score = first_degenerate(k.run) >= 0
+                             ? -std::numeric_limits<double>::max()
+                             : attempt_score(st, parity, !k.run.colours.empty(), error,
+                                             input_distance(input.positions, k.run, diagonal));
+    if (&k != &kept.front() && !(score > best_finished)) continue;
+    best_finished = score;
+    result.positions = std::move(k.run.positions);
+    result.faces = std::move(k.run.faces);
+    result.colours = std::move(k.run.colours);
+    result.stats.odd_nodes_before_repair = k.run.stats.odd_nodes_before_repair;
+    result.stats.repair_splits = k.run.stats.repair_splits;
+    result.stats.repair_collapses = k.run.stats.repair_collapses;
+    result.stats.repair_double_flips = k.run.stats.repair_double_flips;
+    result.stats.refine_steps = k.run.stats.refine_steps;
+    result.stats.held_rims = k.run.stats.held_rims;
+    attempt_notes = std::move(k.run.notes);
   }
   // A folded or self-overlapping input can bring two parts of the result onto each other; a face of no
   // area would break the subdivision's invariants downstream (fuzzing finding C): the same test as the

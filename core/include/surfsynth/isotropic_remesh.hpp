@@ -111,7 +111,9 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
 // whose moves trade area evenness for angle. Keeps connectivity. Returns the number of moves.
 // The default floor sits above the 1st-percentile target of a 2-colourable base (32 degrees): at 30 the
 // evened runs landed at 31.3-31.8 there (bunny 2000, seeds 1 and 2), at 33 at 33.1-33.9.
-int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rounds = 20, double floor_deg = 33.0);
+// With `hold_rims`, rim vertices (see tangential_relaxation) stay where they are.
+int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rounds = 20, double floor_deg = 33.0,
+                   bool hold_rims = false);
 
 // Vertex-only fitting of features the mesh misses (thin parts, slits): reference points farther than
 // `threshold` from the mesh pull the corners of their closest mesh face towards them (then projection

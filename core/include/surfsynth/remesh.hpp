@@ -56,6 +56,7 @@ struct RemeshStats {
   int64_t repair_double_flips = 0;      // flip pairs the repair made
   int attempts = 0;                     // isotropic runs made to meet the face count
   int refine_steps = 0;                 // midpoint refinements after the repair in the kept run
+  bool held_rims = false;               // the kept run held rim vertices in place (a lost thin part)
   double seconds = 0;                   // wall time of remesh(), measuring included
 };
 
