@@ -290,8 +290,8 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
   result.stats.input = mesh_topology(input.positions, input.faces);
   // Several seeded runs (`attempts`, 6 in mode "off"): the repair adds (or removes) faces, so the
   // next run aims the isotropic stage at the target minus what the repair changed last time. The
-  // best-scored run is kept (face count, colouring, shape, lost thin parts); one that meets the
-  // targets with a margin ends the search.
+  // three best-scored runs (face count, colouring, shape, lost thin parts) are finished and the best as
+  // finished is returned; one that meets the targets with a margin ends the search.
   // With refinement, odd attempts try one refinement step fewer (a finer repaired mesh keeps thin
   // features and small holes better); the score decides.
   const int most_steps = parity ? refine_steps_for(o) : 0;

@@ -5,12 +5,12 @@
 // from 6,000 target faces), repairs the valence parity there (parity_repair.hpp: genus-0 surfaces
 // become face 2-colourable), then refines s times by midpoint splits (which keep the parity and give
 // every new vertex valence 6) with projection, vertex-only smoothing, angle repair and area evening.
-// Several seeded runs; the best-shaped one within the face count is kept (one with a face of no area
-// never is); when the best one lost a thin part, further runs hold rim vertices (a slit's floor, a
-// lip, a tip) in place while smoothing after the repair. Collapses never move the surface by more than
-// a fifth of an edge. Both modes end with a vertex-only fit into thin features the uniform edge length
-// missed. Projections never land on the far side of a thin sheet (project_facing). Vertex moves
-// never break a colouring.
+// Several seeded runs; when the best one lost a thin part, further runs hold rim vertices (a slit's
+// floor, a lip, a tip) in place while smoothing after the repair. Collapses never move the surface by
+// more than a fifth of an edge. The three best-shaped runs within the face count are finished with a
+// vertex-only fit into thin features the uniform edge length missed, and the best as finished is
+// returned (one with a face of no area never is). Projections never land on the far side of a thin
+// sheet (project_facing). Vertex moves never break a colouring.
 #include <cstdint>
 #include <string>
 #include <vector>
