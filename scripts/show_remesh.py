@@ -6,7 +6,8 @@
 MESH is an OBJ or OFF file, or one of the procedural names sphere, torus, cylinder. Faces are painted
 by their 2-colouring (light / dark), or, without one, grey with the faces around odd vertices
 highlighted (valence 5 blue, 7 red). Vertices of valence other than 6 are dotted: 4 green, 8 magenta,
-5 blue, 7 red, 10 and up black. A red ring marks where the Hausdorff distance to the input is reached. Four views side by side, flat shaded, painter's algorithm."""
+5 blue, 7 red, 10 and up black. A red ring marks where the Hausdorff distance to the input is reached.
+Four views side by side, flat shaded, painter's algorithm."""
 from __future__ import annotations
 
 import argparse
@@ -53,8 +54,13 @@ def render(vertices, faces, face_rgb, dots, yaw, pitch, size=480, mark=None):
     centre, turn = vertices.mean(0), rotation(yaw, pitch).T
     p = (vertices - centre) @ turn
     radius = np.max(np.linalg.norm(p[:, :2], axis=1)) * 1.05
-    xy = p[:, :2] / radius * (big / 2) + big / 2
-    xy[:, 1] = big - xy[:, 1]
+
+    def to_screen(q):  # view-space points (..., 3) -> pixel coordinates (..., 2), y down
+        s = q[..., :2] / radius * (big / 2) + big / 2
+        s[..., 1] = big - s[..., 1]
+        return s
+
+    xy = to_screen(p)
     tri = p[faces]
     normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
@@ -77,8 +83,7 @@ def render(vertices, faces, face_rgb, dots, yaw, pitch, size=480, mark=None):
             r = 2.5 * scale
             draw.ellipse([x - r, y - r, x + r, y + r], fill=dots[v])
     if mark is not None:  # a ring, drawn over everything (the place may be hidden in this view)
-        m = (np.asarray(mark) - centre) @ turn
-        x, y = m[0] / radius * (big / 2) + big / 2, big - (m[1] / radius * (big / 2) + big / 2)
+        x, y = to_screen((np.asarray(mark, dtype=float) - centre) @ turn)
         r = 9 * scale
         draw.ellipse([x - r, y - r, x + r, y + r], outline=(230, 0, 0), width=2 * scale)
     return img.resize((size, size), Image.LANCZOS)

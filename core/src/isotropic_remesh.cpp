@@ -288,6 +288,7 @@ int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high, const R
                              double max_deviation) {
   const bool curve = reference && !reference->boundary.empty();
   const double low2 = low * low, high2 = high * high;
+  const bool bounded = max_deviation < std::numeric_limits<double>::infinity();
   int64_t total = 0;
   for (int pass = 0; pass < 12; ++pass) {
     int64_t collapses = 0;
@@ -326,10 +327,10 @@ int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high, const R
           if (l2 > high2) ok = false;
         }
         if (!ok || move_flips_face(mesh, from, mesh.point(to), to)) continue;
-        if (collapse_deviation(mesh, from, to) > max_deviation) continue;
         // Ends facing opposite ways sit on the two sides of a sheet thinner than `low` (a fin, a
         // flattened tip): merging them would erode the sheet by an edge per round.
         if (OpenMesh::dot(vertex_normal(mesh, from), vertex_normal(mesh, to)) < -0.5) continue;
+        if (bounded && collapse_deviation(mesh, from, to) > max_deviation) continue;
         if (curve && mesh.is_boundary(e)) {
           // The boundary edge that replaces (prev, from) and (from, to) spans both arcs.
           const HH hb = mesh.is_boundary(hd) ? hd : mesh.opposite_halfedge_handle(hd);  // from -> to or to -> from

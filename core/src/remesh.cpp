@@ -225,6 +225,26 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
   if (!parity || reference.has_boundary()) remove_slivers(mesh);
 }
 
+// What the score of a run is made of.
+struct Assessed {
+  MeshStats stats;
+  double count_error = 0;  // |faces / target - 1|
+  double distance = 0;     // input_distance
+  double score = 0;        // attempt_score; lowest possible with a face of no area (never kept)
+};
+
+Assessed assess_run(const RemeshResult& run, const std::vector<Vec3>& input_points, bool parity, double target,
+                    double diagonal) {
+  Assessed a;
+  a.stats = mesh_stats(run.positions, run.faces);
+  a.count_error = std::abs(double(run.faces.size()) / target - 1.0);
+  a.distance = input_distance(input_points, run, diagonal);
+  a.score = first_degenerate(run) >= 0
+                ? -std::numeric_limits<double>::max()
+                : attempt_score(a.stats, parity, !run.colours.empty(), a.count_error, a.distance);
+  return a;
+}
+
 // A run of remesh() with its score.
 struct Scored {
   RemeshResult run;
@@ -373,25 +393,20 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
         candidate.faces = std::move(iso_faces);
       }
     }
-    const double error = std::abs(double(candidate.faces.size()) / target - 1.0);
-    const MeshStats st = mesh_stats(candidate.positions, candidate.faces);
-    const double distance = input_distance(input.positions, candidate, diagonal);
     // A run with a face of no area is never kept (another seed usually has none).
-    const double score = first_degenerate(candidate) >= 0
-                             ? -std::numeric_limits<double>::max()
-                             : attempt_score(st, parity, !candidate.colours.empty(), error, distance);
-    if (score > best_score) {
-      best_score = score;
-      best_error = error;
-      best_distance = distance;
-      best_good = parity ? good_enough(st, !candidate.colours.empty(), error, distance)
-                         : good_enough_isotropic(st, error, distance);
+    const Assessed a = assess_run(candidate, input.positions, parity, target, diagonal);
+    if (a.score > best_score) {
+      best_score = a.score;
+      best_error = a.count_error;
+      best_distance = a.distance;
+      best_good = parity ? good_enough(a.stats, !candidate.colours.empty(), a.count_error, a.distance)
+                         : good_enough_isotropic(a.stats, a.count_error, a.distance);
     }
     // The best few runs by this score are finished below and scored again as finished.
     candidate.stats.refine_steps = steps;
     candidate.stats.held_rims = hold_rims;
     candidate.notes = std::move(notes);
-    keep_best(kept, Scored{std::move(candidate), score}, kFinishedRuns);
+    keep_best(kept, Scored{std::move(candidate), a.score}, kFinishedRuns);
     result.stats.attempts = attempt + 1;
     if (best_good) break;
     // Aim the isotropic stage so that isotropic faces + repair change = target, correcting for
@@ -405,14 +420,10 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
   double best_finished = -std::numeric_limits<double>::infinity();
   for (Scored& k : kept) {
     finish_run(k.run, input.positions, reference, parity, o);
-    const MeshStats st = mesh_stats(k.run.positions, k.run.faces);
-    const double error = std::abs(double(k.run.faces.size()) / target - 1.0);
-    const double score = first_degenerate(k.run) >= 0
-                             ? -std::numeric_limits<double>::max()
-                             : attempt_score(st, parity, !k.run.colours.empty(), error,
-                                             input_distance(input.positions, k.run, diagonal));
-    if (&k != &kept.front() && !(score > best_finished)) continue;
-    best_finished = score;
+    Assessed a = assess_run(k.run, input.positions, parity, target, diagonal);
+    if (&k != &kept.front() && !(a.score > best_finished)) continue;
+    best_finished = a.score;
+    result.stats.output = std::move(a.stats);
     result.positions = std::move(k.run.positions);
     result.faces = std::move(k.run.faces);
     result.colours = std::move(k.run.colours);
@@ -436,7 +447,6 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
   }
   result.notes.insert(result.notes.end(), attempt_notes.begin(), attempt_notes.end());
   result.stats.two_colourable = !result.colours.empty();
-  result.stats.output = mesh_stats(result.positions, result.faces);
   const Topology& ti = result.stats.input;
   const Topology& to = result.stats.output.topology;
   if (ti.components != to.components || ti.genus != to.genus || ti.boundary_loops != to.boundary_loops)
@@ -445,10 +455,9 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
                            std::to_string(to.components) + "/" + std::to_string(to.genus) + "/" +
                            std::to_string(to.boundary_loops));
   if (o.measure_distance) {
-    const double diag = bbox_diagonal(input.positions);
     const SurfaceDistance d = surface_distance(input.positions, input.faces, result.positions, result.faces);
-    result.stats.hausdorff_rel = diag > 0 ? d.max / diag : 0.0;
-    result.stats.hausdorff_mean_rel = diag > 0 ? d.mean / diag : 0.0;
+    result.stats.hausdorff_rel = diagonal > 0 ? d.max / diagonal : 0.0;
+    result.stats.hausdorff_mean_rel = diagonal > 0 ? d.mean / diagonal : 0.0;
     result.stats.hausdorff_at = d.max_at;
     // A part thinner than the base's edges (a slit, a horn tip) or a sharp corner is smoothed over; say
     // where, so that the user can decide (more base faces keep it; so does the plain mode, which

@@ -68,9 +68,9 @@ def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=
     _out, hausdorff_rel and hausdorff_mean_rel (relative to the input's bounding-box diagonal),
     hausdorff_at (the point, on the input or the result, where the Hausdorff distance is reached),
     two_colourable, face_count and seconds. ``notes`` says what was repaired and what could not be
-    done, e.g. "lost detail: ..." with the place when the result is more than 2% of the diagonal away. ``tuning`` (for experiments) overrides remesher knobs by
-    name: iterations, attempts, refine_steps, relax_iterations, fit_iterations, parity_weight,
-    feature_attempts.
+    done, e.g. "lost detail: ..." with the place when the result is more than 2% of the diagonal away.
+    ``tuning`` (for experiments) overrides remesher knobs by name: iterations, attempts, refine_steps,
+    relax_iterations, fit_iterations, parity_weight, feature_attempts.
     Raises ValueError for an invalid mesh or argument."""
     v, f = _mesh_arrays(vertices, faces)
     target_faces = check_int("target_faces", target_faces, 4, 50_000_000)
