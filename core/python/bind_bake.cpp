@@ -16,6 +16,29 @@ std::vector<Row> rows_from(const InArray<T>& a, py::ssize_t cols, const std::str
   return out;
 }
 
+std::vector<std::array<std::array<float, 2>, 3>> corner_uvs(const InArray<float>& a, const std::string& what) {
+  if (a.ndim() != 3 || a.shape(1) != 3 || a.shape(2) != 2)
+    throw InputError(what + " must be an (F, 3, 2) array of corner coordinates");
+  std::vector<std::array<std::array<float, 2>, 3>> out(a.shape(0));
+  if (!out.empty()) std::memcpy(out.data(), a.data(), out.size() * sizeof(out[0]));
+  return out;
+}
+
+py::tuple bake_result(const BakeResult& r) {
+  py::array_t<float> image({py::ssize_t(r.size), py::ssize_t(r.size), py::ssize_t(r.channels)});
+  std::memcpy(image.mutable_data(), r.image.data(), r.image.size() * sizeof(float));
+  py::array_t<bool> filled({py::ssize_t(r.size), py::ssize_t(r.size)});
+  for (size_t i = 0; i < r.filled.size(); ++i) filled.mutable_data()[i] = r.filled[i] != 0;
+  py::dict stats;
+  stats["texels_inside"] = r.texels_inside;
+  stats["texels_margin"] = r.texels_margin;
+  stats["texels_blended"] = r.texels_blended;
+  stats["seconds_raster"] = r.seconds_raster;
+  stats["seconds_closest"] = r.seconds_closest;
+  stats["seconds_dilate"] = r.seconds_dilate;
+  return py::make_tuple(image, filled, stats);
+}
+
 }  // namespace
 
 void bind_bake(py::module_& m) {
@@ -28,10 +51,7 @@ void bind_bake(py::module_& m) {
           const FaceColours source_colours = colours_from_array(sc, "source_colors");
           const auto target_positions = rows_from<Vec3>(tv, 3, "target_vertices");
           const auto target_faces = rows_from<Triangle>(tf, 3, "target_faces");
-          if (tuv.ndim() != 3 || tuv.shape(1) != 3 || tuv.shape(2) != 2)
-            throw InputError("target_uvs must be an (F, 3, 2) array of corner UVs");
-          std::vector<std::array<std::array<float, 2>, 3>> uvs(tuv.shape(0));
-          if (!uvs.empty()) std::memcpy(uvs.data(), tuv.data(), uvs.size() * sizeof(uvs[0]));
+          const auto uvs = corner_uvs(tuv, "target_uvs");
           BakeOptions options;
           options.size = size;
           options.margin = margin;
@@ -43,21 +63,42 @@ void bind_bake(py::module_& m) {
             r = bake(source_positions, source_faces, source_colours, target_positions, target_faces, uvs, options,
                      progress);
           }
-          py::array_t<float> image({py::ssize_t(r.size), py::ssize_t(r.size), py::ssize_t(3)});
-          std::memcpy(image.mutable_data(), r.image.data(), r.image.size() * sizeof(Rgb));
-          py::array_t<bool> filled({py::ssize_t(r.size), py::ssize_t(r.size)});
-          for (size_t i = 0; i < r.filled.size(); ++i) filled.mutable_data()[i] = r.filled[i] != 0;
-          py::dict stats;
-          stats["texels_inside"] = r.texels_inside;
-          stats["texels_margin"] = r.texels_margin;
-          stats["seconds_raster"] = r.seconds_raster;
-          stats["seconds_closest"] = r.seconds_closest;
-          stats["seconds_dilate"] = r.seconds_dilate;
-          return py::make_tuple(image, filled, stats);
+          return bake_result(r);
         },
         py::arg("source_vertices"), py::arg("source_faces"), py::arg("source_colors"), py::arg("target_vertices"),
         py::arg("target_faces"), py::arg("target_uvs"), py::arg("size"), py::arg("margin"), py::arg("threads"),
         py::arg("progress"));
+
+  m.def("bake_sample",
+        [](const InArray<double>& sv, const InArray<int32_t>& sf, const InArray<float>& coords_in,
+           const InArray<float>& sample, const InArray<double>& tv, const InArray<int32_t>& tf,
+           const InArray<float>& tuv, int size, int margin, double seam_band, int threads,
+           py::object progress_callback) {
+          const auto source_positions = rows_from<Vec3>(sv, 3, "source_vertices");
+          const auto source_faces = rows_from<Triangle>(sf, 3, "source_faces");
+          const CornerCoordinates coords = corner_uvs(coords_in, "source_coords");
+          const auto target_positions = rows_from<Vec3>(tv, 3, "target_vertices");
+          const auto target_faces = rows_from<Triangle>(tf, 3, "target_faces");
+          const auto uvs = corner_uvs(tuv, "target_uvs");
+          if (sample.ndim() != 3) throw InputError("sample must be an H x W x C array");
+          ChannelImage image{int32_t(sample.shape(1)), int32_t(sample.shape(0)), int32_t(sample.shape(2)), sample.data()};
+          BakeOptions options;
+          options.size = size;
+          options.margin = margin;
+          options.threads = threads;
+          options.seam_band = seam_band;
+          Progress progress(python_progress(progress_callback));
+          BakeResult r;
+          {
+            py::gil_scoped_release release;
+            r = bake_sample(source_positions, source_faces, coords, image,
+                            BakeTarget{&target_positions, &target_faces, &uvs}, options, progress);
+          }
+          return bake_result(r);
+        },
+        py::arg("source_vertices"), py::arg("source_faces"), py::arg("source_coords"), py::arg("sample"),
+        py::arg("target_vertices"), py::arg("target_faces"), py::arg("target_uvs"), py::arg("size"),
+        py::arg("margin"), py::arg("seam_band"), py::arg("threads"), py::arg("progress"));
 }
 
 }  // namespace surfsynth::python

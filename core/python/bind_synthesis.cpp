@@ -21,6 +21,8 @@ ProgressCallback python_progress(py::object callback) {
 void bind_synthesis(py::module_& m) {
   // Defaults live in the C++ options struct; Python and the add-on read them from here.
   m.attr("DEFAULT_PENALTY_BASE") = SynthesisOptions{}.penalty_base;
+  m.attr("DEFAULT_COHERENCE_K") = SynthesisOptions{}.coherence_k;
+  m.attr("DEFAULT_COHERENCE_BIAS") = SynthesisOptions{}.coherence_bias;
   m.def("lattice_hierarchy", [](int32_t size, int levels) {
     if (size < 1 || levels < 1 || levels > 10) throw InputError("lattice_hierarchy needs size >= 1 and levels 1..10");
     return std::make_shared<Hierarchy>(build_lattice_hierarchy(size, levels));
@@ -66,7 +68,7 @@ void bind_synthesis(py::module_& m) {
         [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, uint64_t seed,
            const std::string& sampling, std::vector<double> penalty_bases, std::vector<int> penalty_levels, int threads,
            bool debug_identity, py::object progress_callback, const std::string& search, int64_t compare_queries,
-           bool stop_after_compare) {
+           bool stop_after_compare, int coherence_k, int passes, int random_candidates, bool penalise_continuations, double coherence_bias) {
           SynthesisOptions options;
           options.seed = seed;
           options.sampling = parse_sampling_mode(sampling);
@@ -77,6 +79,11 @@ void bind_synthesis(py::module_& m) {
           options.search = parse_search_mode(search);
           options.compare_queries = compare_queries;
           options.stop_after_compare = stop_after_compare;
+          options.coherence_k = coherence_k;
+          options.passes = passes;
+          options.random_candidates = random_candidates;
+          options.penalise_continuations = penalise_continuations;
+          options.coherence_bias = coherence_bias;
           Progress progress(python_progress(progress_callback));
           SynthesisResult result;
           {
@@ -88,6 +95,12 @@ void bind_synthesis(py::module_& m) {
           out["face_colors"] = rows_to_array<float>(result.colours, 3);
           out["source"] = vector_to_array(result.source);
           out["rotation"] = vector_to_array(result.rotation);
+          py::array_t<float> corners({py::ssize_t(result.source_corners.size()), py::ssize_t(3), py::ssize_t(2)});
+          if (!result.source_corners.empty())
+            std::memcpy(corners.mutable_data(), result.source_corners.data(),
+                        result.source_corners.size() * sizeof(result.source_corners[0]));
+          out["source_coords"] = corners;
+          out["coherence"] = result.coherence;
           py::list levels;
           for (const LevelStats& s : result.levels) {
             py::dict d;
@@ -102,6 +115,8 @@ void bind_synthesis(py::module_& m) {
             d["wildcard_exhaustive"] = s.wildcard_exhaustive;
             d["fine_evaluations"] = s.fine_evaluations;
             d["coarse_evaluations"] = s.coarse_evaluations;
+            d["evaluations"] = s.evaluations;
+            d["continued"] = s.continued;
             levels.append(d);
           }
           out["levels"] = levels;
@@ -118,7 +133,11 @@ void bind_synthesis(py::module_& m) {
         },
         py::arg("surface"), py::arg("analysis"), py::arg("seed"), py::arg("sampling"), py::arg("penalty_base"),
         py::arg("penalty_levels"), py::arg("threads"), py::arg("debug_identity"), py::arg("progress"),
-        py::arg("search") = "fast", py::arg("compare_queries") = 0, py::arg("stop_after_compare") = false);
+        py::arg("search") = "fast", py::arg("compare_queries") = 0, py::arg("stop_after_compare") = false,
+        py::arg("coherence_k") = SynthesisOptions{}.coherence_k, py::arg("passes") = SynthesisOptions{}.passes,
+        py::arg("random_candidates") = SynthesisOptions{}.random_candidates,
+        py::arg("penalise_continuations") = SynthesisOptions{}.penalise_continuations,
+        py::arg("coherence_bias") = SynthesisOptions{}.coherence_bias);
 }
 
 }  // namespace surfsynth::python

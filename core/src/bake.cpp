@@ -17,6 +17,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+using Uvs = std::vector<std::array<std::array<float, 2>, 3>>;
 
 void check_mesh(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces, const char* what) {
   if (faces.empty()) throw InputError(std::string(what) + " has no faces");
@@ -30,125 +31,418 @@ void check_mesh(const std::vector<Vec3>& positions, const std::vector<Triangle>&
                          std::to_string(v));
 }
 
+void check_target(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces, const Uvs& uvs,
+                  const BakeOptions& options) {
+  check_mesh(positions, faces, "the target mesh");
+  if (uvs.size() != faces.size()) throw InputError("target_uvs must have one (3, 2) entry per target face");
+  if (options.size < 1 || options.size > 16384) throw InputError("bake size must be 1..16384, got " + std::to_string(options.size));
+  if (options.margin < 0 || options.margin > 1024) throw InputError("bake margin must be 0..1024, got " + std::to_string(options.margin));
+  if (!(options.seam_band >= 0.0 && options.seam_band <= 0.5))
+    throw InputError("seam band must be between 0 and 0.5, got " + std::to_string(options.seam_band));
+  for (size_t f = 0; f < uvs.size(); ++f)
+    for (const auto& uv : uvs[f])
+      if (!std::isfinite(uv[0]) || !std::isfinite(uv[1]))
+        throw InputError("target_uvs of face " + std::to_string(f) + " are not finite");
+}
+
+// Texel (x, y) has its centre at u = (x + 1/2) / n, v = 1 - (y + 1/2) / n. Sequential in face order, so
+// where UV islands overlap the later face wins, always the same one. Fills out.filled and returns the
+// 3-D point of every filled texel.
+std::vector<Vec3> rasterise(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces, const Uvs& uvs,
+                            BakeResult& out, std::vector<float>* footprint = nullptr) {
+  const int32_t n = out.size;
+  std::vector<Vec3> point(size_t(n) * n);
+  if (footprint) footprint->assign(size_t(n) * n, 0.0f);
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const auto& uv = uvs[f];
+    double px[3], py[3];
+    for (int c = 0; c < 3; ++c) {
+      px[c] = double(uv[c][0]) * n - 0.5;
+      py[c] = (1.0 - double(uv[c][1])) * n - 0.5;
+    }
+    const double area = (px[1] - px[0]) * (py[2] - py[0]) - (px[2] - px[0]) * (py[1] - py[0]);
+    if (area == 0) continue;
+    const int32_t x0 = std::max<int32_t>(0, int32_t(std::ceil(std::min({px[0], px[1], px[2]}))));
+    const int32_t x1 = std::min<int32_t>(n - 1, int32_t(std::floor(std::max({px[0], px[1], px[2]}))));
+    const int32_t y0 = std::max<int32_t>(0, int32_t(std::ceil(std::min({py[0], py[1], py[2]}))));
+    const int32_t y1 = std::min<int32_t>(n - 1, int32_t(std::floor(std::max({py[0], py[1], py[2]}))));
+    const Vec3& a = positions[faces[f][0]];
+    const Vec3& b = positions[faces[f][1]];
+    const Vec3& c = positions[faces[f][2]];
+    // The side of a texel on the surface: sqrt(3-D area / texel area).
+    double cr[3] = {(b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1]),
+                    (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2]),
+                    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])};
+    const float side = float(std::sqrt(std::sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]) / std::abs(area)));
+    for (int32_t y = y0; y <= y1; ++y)
+      for (int32_t x = x0; x <= x1; ++x) {
+        // Barycentric coordinates; inclusive edges so that shared UV edges leave no gap.
+        const double w1 = ((x - px[0]) * (py[2] - py[0]) - (px[2] - px[0]) * (y - py[0])) / area;
+        const double w2 = ((px[1] - px[0]) * (y - py[0]) - (x - px[0]) * (py[1] - py[0])) / area;
+        const double w0 = 1 - w1 - w2;
+        if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+        const size_t t = size_t(y) * n + x;
+        out.filled[t] = 1;
+        if (footprint) (*footprint)[t] = side;
+        for (int k = 0; k < 3; ++k) point[t][k] = w0 * a[k] + w1 * b[k] + w2 * c[k];
+      }
+  }
+  return point;
+}
+
+// Closest synthesized face of every filled texel, texel rows in parallel; shade(t, hit, texel values).
+template <class Shade>
+void shade_texels(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces,
+                  const std::vector<Vec3>& point, BakeResult& out, Progress& progress, Shade&& shade) {
+  const int32_t n = out.size;
+  const ClosestPointTree tree(positions, faces);
+  const int32_t chunk = std::max<int32_t>(1, 32768 / n);
+  for (int32_t row0 = 0; row0 < n; row0 += chunk) {
+    const int32_t row1 = std::min(n, row0 + chunk);
+    tbb::parallel_for(row0, row1, [&](int32_t y) {
+      // Neighbouring texels have neighbouring closest faces: the previous answer in the row bounds
+      // the search from the start (rows are independent, so threads do not change the result).
+      int32_t hint = kNone;
+      for (int32_t x = 0; x < n; ++x) {
+        const size_t t = size_t(y) * n + x;
+        if (!out.filled[t]) continue;
+        const ClosestHit hit = tree.closest(point[t], hint);
+        hint = hit.primitive;
+        shade(t, hit, out.image.data() + t * out.channels);
+      }
+    });
+    progress.report("bake: closest points", row1, n);
+  }
+  out.texels_inside = std::count(out.filled.begin(), out.filled.end(), 1);
+}
+
+// Each ring takes the mean of its already-filled 8-neighbours (read from the previous ring only, so
+// the result does not depend on the scan order).
+void dilate(BakeResult& out, int32_t margin) {
+  const int32_t n = out.size, channels = out.channels;
+  std::vector<uint8_t> known = out.filled;
+  std::vector<uint8_t> next = known;
+  for (int32_t ring = 0; ring < margin; ++ring) {
+    std::atomic<int64_t> added{0};
+    tbb::parallel_for(int32_t(0), n, [&](int32_t y) {
+      int64_t mine = 0;
+      std::vector<double> acc(channels);
+      for (int32_t x = 0; x < n; ++x) {
+        const size_t t = size_t(y) * n + x;
+        if (known[t]) continue;
+        std::fill(acc.begin(), acc.end(), 0.0);
+        int count = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int32_t xx = x + dx, yy = y + dy;
+            if (xx < 0 || yy < 0 || xx >= n || yy >= n) continue;
+            const size_t s = size_t(yy) * n + xx;
+            if (!known[s]) continue;
+            for (int c = 0; c < channels; ++c) acc[c] += out.image[s * channels + c];
+            ++count;
+          }
+        if (count == 0) continue;
+        for (int c = 0; c < channels; ++c) out.image[t * channels + c] = float(acc[c] / count);
+        next[t] = 1;
+        ++mine;
+      }
+      added += mine;
+    });
+    if (added == 0) break;
+    out.texels_margin += added;
+    known = next;
+  }
+}
+
+template <class Shade>
+BakeResult bake_with(const std::vector<Vec3>& source_positions, const std::vector<Triangle>& source_faces,
+                     const std::vector<Vec3>& target_positions, const std::vector<Triangle>& target_faces,
+                     const Uvs& target_uvs, int32_t channels, const BakeOptions& options, Progress& progress,
+                     Shade&& shade, std::vector<float>* footprint = nullptr) {
+  const int32_t n = options.size;
+  BakeResult out;
+  out.size = n;
+  out.channels = channels;
+  out.image.assign(size_t(n) * n * channels, 0.0f);
+  out.filled.assign(size_t(n) * n, 0);
+  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    auto t0 = Clock::now();
+    progress.report("bake: rasterise", 0, 1, true);
+    const std::vector<Vec3> point = rasterise(target_positions, target_faces, target_uvs, out, footprint);
+    out.seconds_raster = since(t0);
+    auto t1 = Clock::now();
+    shade_texels(source_positions, source_faces, point, out, progress, shade);
+    out.seconds_closest = since(t1);
+    auto t2 = Clock::now();
+    dilate(out, options.margin);
+    out.seconds_dilate = since(t2);
+  });
+  return out;
+}
+
+// Barycentric coordinates of p projected onto the plane of (a, b, c); outside the triangle some are
+// negative (the face's own affine map, extended).
+std::array<double, 3> barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  double v0[3], v1[3], v2[3];
+  for (int k = 0; k < 3; ++k) v0[k] = b[k] - a[k], v1[k] = c[k] - a[k], v2[k] = p[k] - a[k];
+  auto dot = [](const double* x, const double* y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
+  const double d00 = dot(v0, v0), d01 = dot(v0, v1), d11 = dot(v1, v1), d20 = dot(v2, v0), d21 = dot(v2, v1);
+  const double det = d00 * d11 - d01 * d01;
+  if (!(std::abs(det) > 0)) return {1.0, 0.0, 0.0};
+  const double v = (d11 * d20 - d01 * d21) / det, w = (d00 * d21 - d01 * d20) / det;
+  return {1.0 - v - w, v, w};
+}
+
+// A face's copy as a similarity (rotation, uniform scale, and the reflection of image rows): surface
+// point -> sample pixel. The affine map through the three corners would copy every surface triangle's
+// distortion (semi-regular faces are not equilateral: 1.3x stretch at the median) into the texture;
+// the best-fitting similarity keeps the sample undistorted, and the seam band hides the sub-pixel
+// steps between neighbouring faces' maps.
+struct SimilarityMap {
+  Vec3 origin{}, t1{}, t2{};  // surface centroid and an orthonormal frame of the face's plane
+  double m[2][2] = {{0, 0}, {0, 0}};
+  double centre[2] = {0, 0};  // sample centroid
+
+  // Whether the copy keeps the pixel grid's directions (a rotation by a multiple of 90 degrees, within
+  // 2 degrees): then whole pixels can be copied.
+  bool grid_aligned() const {
+    const double angle = std::atan2(m[1][0], m[0][0]) * 180.0 / M_PI;
+    const double off = std::abs(angle - 90.0 * std::round(angle / 90.0));
+    return off < 2.0;
+  }
+
+  void apply(const Vec3& p, double& x, double& y) const {
+    const double d[3] = {p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]};
+    const double u = d[0] * t1[0] + d[1] * t1[1] + d[2] * t1[2];
+    const double v = d[0] * t2[0] + d[1] * t2[1] + d[2] * t2[2];
+    x = centre[0] + m[0][0] * u + m[0][1] * v;
+    y = centre[1] + m[1][0] * u + m[1][1] * v;
+  }
+};
+
+// scale > 0 replaces the fitted scale (sample pixels per surface unit).
+SimilarityMap fit_similarity(const std::array<Vec3, 3>& corners, const std::array<std::array<float, 2>, 3>& sample,
+                             double scale) {
+  SimilarityMap map;
+  for (int k = 0; k < 3; ++k) map.origin[k] = (corners[0][k] + corners[1][k] + corners[2][k]) / 3.0;
+  for (int c = 0; c < 3; ++c) map.centre[0] += sample[c][0] / 3.0, map.centre[1] += sample[c][1] / 3.0;
+  Vec3 e1{}, e2{};
+  for (int k = 0; k < 3; ++k) e1[k] = corners[1][k] - corners[0][k], e2[k] = corners[2][k] - corners[0][k];
+  Vec3 n = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  const double len1 = std::sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
+  const double lenn = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  if (!(len1 > 0) || !(lenn > 0)) return map;  // degenerate: every point reads the centroid
+  for (int k = 0; k < 3; ++k) map.t1[k] = e1[k] / len1, n[k] /= lenn;
+  map.t2 = {n[1] * map.t1[2] - n[2] * map.t1[1], n[2] * map.t1[0] - n[0] * map.t1[2],
+            n[0] * map.t1[1] - n[1] * map.t1[0]};
+  double q[3][2], s[3][2];
+  for (int c = 0; c < 3; ++c) {
+    const double d[3] = {corners[c][0] - map.origin[0], corners[c][1] - map.origin[1], corners[c][2] - map.origin[2]};
+    q[c][0] = d[0] * map.t1[0] + d[1] * map.t1[1] + d[2] * map.t1[2];
+    q[c][1] = d[0] * map.t2[0] + d[1] * map.t2[1] + d[2] * map.t2[2];
+    s[c][0] = sample[c][0] - map.centre[0];
+    s[c][1] = sample[c][1] - map.centre[1];
+  }
+  // The corner map's orientation decides between a rotation and a reflection (image rows run down).
+  const double qdet = (q[1][0] - q[0][0]) * (q[2][1] - q[0][1]) - (q[2][0] - q[0][0]) * (q[1][1] - q[0][1]);
+  const double sdet = (s[1][0] - s[0][0]) * (s[2][1] - s[0][1]) - (s[2][0] - s[0][0]) * (s[1][1] - s[0][1]);
+  const double flip = qdet * sdet < 0 ? -1.0 : 1.0;
+  double qq = 0, dot = 0, cross = 0;
+  for (int c = 0; c < 3; ++c) {
+    const double u = q[c][0], v = flip * q[c][1];
+    qq += u * u + v * v;
+    dot += u * s[c][0] + v * s[c][1];
+    cross += u * s[c][1] - v * s[c][0];
+  }
+  if (!(qq > 0)) return map;
+  double a = dot / qq, b = cross / qq;
+  const double fitted = std::hypot(a, b);
+  if (scale > 0 && fitted > 0) a *= scale / fitted, b *= scale / fitted;
+  // x = a u - b v', y = b u + a v', with v' = flip * v.
+  map.m[0][0] = a, map.m[0][1] = -b * flip;
+  map.m[1][0] = b, map.m[1][1] = a * flip;
+  return map;
+}
+
+// Nearest-pixel read: where a texel is about one sample pixel, a copy reads whole pixels as 2-D
+// synthesizers do; interpolating there would resample every copy (a half-pixel shift alone loses
+// a fifth of granite's finest band).
+void read_nearest(const ChannelImage& img, double x, double y, double weight, double* acc) {
+  const int32_t px = std::clamp(int32_t(std::floor(x)), 0, img.width - 1);
+  const int32_t py = std::clamp(int32_t(std::floor(y)), 0, img.height - 1);
+  const float* p = img.values + (size_t(py) * img.width + px) * size_t(img.channels);
+  for (int k = 0; k < img.channels; ++k) acc[k] += weight * p[k];
+}
+
+// Bilinear read with pixel centres at (x + 1/2, y + 1/2), clamped; adds weight * value to acc.
+void read_bilinear(const ChannelImage& img, double x, double y, double weight, double* acc) {
+  const double u = std::clamp(x - 0.5, 0.0, double(img.width - 1));
+  const double v = std::clamp(y - 0.5, 0.0, double(img.height - 1));
+  const int32_t x0 = std::min(int32_t(u), img.width - 1), y0 = std::min(int32_t(v), img.height - 1);
+  const int32_t x1 = std::min(x0 + 1, img.width - 1), y1 = std::min(y0 + 1, img.height - 1);
+  const double fx = u - x0, fy = v - y0;
+  const size_t c = size_t(img.channels);
+  const float* p00 = img.values + (size_t(y0) * img.width + x0) * c;
+  const float* p10 = img.values + (size_t(y0) * img.width + x1) * c;
+  const float* p01 = img.values + (size_t(y1) * img.width + x0) * c;
+  const float* p11 = img.values + (size_t(y1) * img.width + x1) * c;
+  for (size_t k = 0; k < c; ++k)
+    acc[k] += weight * ((p00[k] * (1 - fx) + p10[k] * fx) * (1 - fy) + (p01[k] * (1 - fx) + p11[k] * fx) * fy);
+}
+
+// Catmull-Rom bicubic read with pixel centres at (x + 1/2, y + 1/2), clamped to the image, each
+// channel kept within its four nearest pixels (no ringing); adds weight * value to acc. Copies land at
+// fractional pixel offsets (the lattice's rows are not pixel columns), where bilinear reads would blur
+// every copy by up to half a pixel.
+void read_bicubic(const ChannelImage& img, double x, double y, double weight, double* acc) {
+  const double u = std::clamp(x - 0.5, 0.0, double(img.width - 1));
+  const double v = std::clamp(y - 0.5, 0.0, double(img.height - 1));
+  const int32_t x0 = std::min(int32_t(u), img.width - 1), y0 = std::min(int32_t(v), img.height - 1);
+  const double fx = u - x0, fy = v - y0;
+  auto weights = [](double t, double w[4]) {
+    const double t2 = t * t, t3 = t2 * t;
+    w[0] = 0.5 * (-t3 + 2 * t2 - t);
+    w[1] = 0.5 * (3 * t3 - 5 * t2 + 2);
+    w[2] = 0.5 * (-3 * t3 + 4 * t2 + t);
+    w[3] = 0.5 * (t3 - t2);
+  };
+  double wx[4], wy[4];
+  weights(fx, wx);
+  weights(fy, wy);
+  const int channels = img.channels;
+  auto at = [&](int32_t px, int32_t py) {
+    px = std::clamp(px, 0, img.width - 1);
+    py = std::clamp(py, 0, img.height - 1);
+    return img.values + (size_t(py) * img.width + px) * size_t(channels);
+  };
+  for (int k = 0; k < channels; ++k) {
+    double value = 0;
+    for (int j = 0; j < 4; ++j) {
+      double row = 0;
+      for (int i = 0; i < 4; ++i) row += wx[i] * at(x0 - 1 + i, y0 - 1 + j)[k];
+      value += wy[j] * row;
+    }
+    const float a = at(x0, y0)[k], b = at(x0 + 1, y0)[k], c = at(x0, y0 + 1)[k], d = at(x0 + 1, y0 + 1)[k];
+    value = std::clamp(value, double(std::min({a, b, c, d})), double(std::max({a, b, c, d})));
+    acc[k] += weight * value;
+  }
+}
+
 }  // namespace
 
 BakeResult bake(const std::vector<Vec3>& source_positions, const std::vector<Triangle>& source_faces,
                 const FaceColours& source_colours, const std::vector<Vec3>& target_positions,
-                const std::vector<Triangle>& target_faces,
-                const std::vector<std::array<std::array<float, 2>, 3>>& target_uvs, const BakeOptions& options,
+                const std::vector<Triangle>& target_faces, const Uvs& target_uvs, const BakeOptions& options,
                 Progress& progress) {
   check_mesh(source_positions, source_faces, "the synthesized surface");
-  check_mesh(target_positions, target_faces, "the target mesh");
   if (source_colours.size() != source_faces.size())
     throw InputError("source_colors must have one row per source face");
-  if (target_uvs.size() != target_faces.size()) throw InputError("target_uvs must have one (3, 2) entry per target face");
-  if (options.size < 1 || options.size > 16384) throw InputError("bake size must be 1..16384, got " + std::to_string(options.size));
-  if (options.margin < 0 || options.margin > 1024) throw InputError("bake margin must be 0..1024, got " + std::to_string(options.margin));
-  for (size_t f = 0; f < target_uvs.size(); ++f)
-    for (const auto& uv : target_uvs[f])
-      if (!std::isfinite(uv[0]) || !std::isfinite(uv[1]))
-        throw InputError("target_uvs of face " + std::to_string(f) + " are not finite");
+  check_target(target_positions, target_faces, target_uvs, options);
+  return bake_with(source_positions, source_faces, target_positions, target_faces, target_uvs, 3, options, progress,
+                   [&](size_t, const ClosestHit& hit, float* texel) {
+                     const Rgb& c = source_colours[hit.primitive];
+                     texel[0] = c[0], texel[1] = c[1], texel[2] = c[2];
+                   });
+}
 
-  const int32_t n = options.size;
-  BakeResult out;
-  out.size = n;
-  out.image.assign(size_t(n) * n, Rgb{0, 0, 0});
-  out.filled.assign(size_t(n) * n, 0);
-  std::vector<Vec3> point(size_t(n) * n);
-  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
-  arena.execute([&] {
-    // 1. Rasterise the UV triangles: texel (x, y) has its centre at u = (x + 1/2) / n, v = 1 - (y + 1/2) / n.
-    //    Sequential in face order, so where UV islands overlap the later face wins, always the same one.
-    auto t0 = Clock::now();
-    progress.report("bake: rasterise", 0, 1, true);
-    for (size_t f = 0; f < target_faces.size(); ++f) {
-      const auto& uv = target_uvs[f];
-      double px[3], py[3];
-      for (int c = 0; c < 3; ++c) {
-        px[c] = double(uv[c][0]) * n - 0.5;
-        py[c] = (1.0 - double(uv[c][1])) * n - 0.5;
-      }
-      const double area = (px[1] - px[0]) * (py[2] - py[0]) - (px[2] - px[0]) * (py[1] - py[0]);
-      if (area == 0) continue;
-      const int32_t x0 = std::max<int32_t>(0, int32_t(std::ceil(std::min({px[0], px[1], px[2]}))));
-      const int32_t x1 = std::min<int32_t>(n - 1, int32_t(std::floor(std::max({px[0], px[1], px[2]}))));
-      const int32_t y0 = std::max<int32_t>(0, int32_t(std::ceil(std::min({py[0], py[1], py[2]}))));
-      const int32_t y1 = std::min<int32_t>(n - 1, int32_t(std::floor(std::max({py[0], py[1], py[2]}))));
-      const Vec3& a = target_positions[target_faces[f][0]];
-      const Vec3& b = target_positions[target_faces[f][1]];
-      const Vec3& c = target_positions[target_faces[f][2]];
-      for (int32_t y = y0; y <= y1; ++y)
-        for (int32_t x = x0; x <= x1; ++x) {
-          // Barycentric coordinates; inclusive edges so that shared UV edges leave no gap.
-          const double w1 = ((x - px[0]) * (py[2] - py[0]) - (px[2] - px[0]) * (y - py[0])) / area;
-          const double w2 = ((px[1] - px[0]) * (y - py[0]) - (x - px[0]) * (py[1] - py[0])) / area;
-          const double w0 = 1 - w1 - w2;
-          if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-          const size_t t = size_t(y) * n + x;
-          out.filled[t] = 1;
-          for (int k = 0; k < 3; ++k) point[t][k] = w0 * a[k] + w1 * b[k] + w2 * c[k];
-        }
-    }
-    out.seconds_raster = since(t0);
+BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vector<Triangle>& source_faces,
+                       const CornerCoordinates& coords, const ChannelImage& sample, const BakeTarget& target,
+                       const BakeOptions& options, Progress& progress) {
+  check_mesh(source_positions, source_faces, "the synthesized surface");
+  if (coords.size() != source_faces.size())
+    throw InputError("source_coords must have one (3, 2) entry per source face");
+  if (sample.width < 1 || sample.height < 1 || sample.channels < 1 || sample.channels > 64 || !sample.values)
+    throw InputError("the sample image must be a non-empty H x W x C image with 1..64 channels");
+  for (size_t f = 0; f < coords.size(); ++f)
+    for (const auto& p : coords[f])
+      if (!std::isfinite(p[0]) || !std::isfinite(p[1]))
+        throw InputError("source_coords of face " + std::to_string(f) + " are not finite");
+  check_target(*target.positions, *target.faces, *target.uvs, options);
 
-    // 2. The colour of the closest synthesized face, texel rows in parallel.
-    auto t1 = Clock::now();
-    const ClosestPointTree tree(source_positions, source_faces);
-    const int32_t chunk = std::max<int32_t>(1, 32768 / n);
-    for (int32_t row0 = 0; row0 < n; row0 += chunk) {
-      const int32_t row1 = std::min(n, row0 + chunk);
-      tbb::parallel_for(row0, row1, [&](int32_t y) {
-        // Neighbouring texels have neighbouring closest faces: the previous answer in the row bounds
-        // the search from the start (rows are independent, so threads do not change the result).
-        int32_t hint = kNone;
-        for (int32_t x = 0; x < n; ++x) {
-          const size_t t = size_t(y) * n + x;
-          if (!out.filled[t]) continue;
-          hint = tree.closest(point[t], hint).primitive;
-          out.image[t] = source_colours[hint];
-        }
-      });
-      progress.report("bake: closest points", row1, n);
-    }
-    out.texels_inside = std::count(out.filled.begin(), out.filled.end(), 1);
-    out.seconds_closest = since(t1);
-
-    // 3. Dilation: each ring takes the mean of its already-filled 8-neighbours (read from the previous
-    //    ring only, so the result does not depend on the scan order).
-    auto t2 = Clock::now();
-    std::vector<uint8_t> known = out.filled;
-    std::vector<uint8_t> next = known;
-    for (int32_t ring = 0; ring < options.margin; ++ring) {
-      std::atomic<int64_t> added{0};
-      tbb::parallel_for(int32_t(0), n, [&](int32_t y) {
-        int64_t mine = 0;
-        for (int32_t x = 0; x < n; ++x) {
-          const size_t t = size_t(y) * n + x;
-          if (known[t]) continue;
-          double acc[3] = {0, 0, 0};
-          int count = 0;
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-              const int32_t xx = x + dx, yy = y + dy;
-              if (xx < 0 || yy < 0 || xx >= n || yy >= n) continue;
-              const size_t s = size_t(yy) * n + xx;
-              if (!known[s]) continue;
-              for (int c = 0; c < 3; ++c) acc[c] += out.image[s][c];
-              ++count;
-            }
-          if (count == 0) continue;
-          out.image[t] = {float(acc[0] / count), float(acc[1] / count), float(acc[2] / count)};
-          next[t] = 1;
-          ++mine;
-        }
-        added += mine;
-      });
-      if (added == 0) break;
-      out.texels_margin += added;
-      known = next;
-    }
-    out.seconds_dilate = since(t2);
+  // One scale for every face's copy (sample pixels per surface unit): the ratio of the copies' total
+  // area to the surface's. Per-face fits would copy each triangle's area error into the texture.
+  double sample_area = 0, surface_area = 0;
+  for (size_t f = 0; f < source_faces.size(); ++f) {
+    const auto& c = coords[f];
+    sample_area += 0.5 * std::abs((c[1][0] - c[0][0]) * (c[2][1] - c[0][1]) - (c[2][0] - c[0][0]) * (c[1][1] - c[0][1]));
+    const Vec3& a = source_positions[source_faces[f][0]];
+    const Vec3& b = source_positions[source_faces[f][1]];
+    const Vec3& d = source_positions[source_faces[f][2]];
+    const double cr[3] = {(b[1] - a[1]) * (d[2] - a[2]) - (b[2] - a[2]) * (d[1] - a[1]),
+                          (b[2] - a[2]) * (d[0] - a[0]) - (b[0] - a[0]) * (d[2] - a[2]),
+                          (b[0] - a[0]) * (d[1] - a[1]) - (b[1] - a[1]) * (d[0] - a[0])};
+    surface_area += 0.5 * std::sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]);
+  }
+  const double scale = surface_area > 0 ? std::sqrt(sample_area / surface_area) : 0.0;
+  std::vector<SimilarityMap> maps(source_faces.size());
+  tbb::parallel_for(size_t(0), source_faces.size(), [&](size_t f) {
+    const Triangle& t = source_faces[f];
+    maps[f] = fit_similarity({source_positions[t[0]], source_positions[t[1]], source_positions[t[2]]}, coords[f],
+                             scale);
   });
+  // Edges where the two faces' maps disagree (a cut between copies, or a step between neighbouring
+  // faces of one copy) by more than a hundredth of a pixel at the edge's midpoint: blended.
+  Level surface;
+  surface.positions = source_positions;
+  surface.faces = source_faces;
+  complete_level(surface);
+  constexpr double kAgree = 1e-2;  // pixels
+  std::vector<std::array<uint8_t, 3>> cut(source_faces.size(), {0, 0, 0});
+  tbb::parallel_for(int32_t(0), surface.face_count(), [&](int32_t f) {
+    for (int e = 0; e < 3; ++e) {
+      const int32_t t = surface.twins[f][e];
+      if (t == kNone) continue;
+      Vec3 mid;
+      const Vec3& a = source_positions[source_faces[f][e]];
+      const Vec3& b = source_positions[source_faces[f][(e + 1) % 3]];
+      for (int k = 0; k < 3; ++k) mid[k] = (a[k] + b[k]) / 2;
+      double x0, y0, x1, y1;
+      maps[f].apply(mid, x0, y0);
+      maps[t / 3].apply(mid, x1, y1);
+      cut[f][e] = std::hypot(x1 - x0, y1 - y0) > kAgree;
+    }
+  });
+
+  std::atomic<int64_t> blended{0};
+  const int channels = sample.channels;
+  const double band = options.seam_band;
+  std::vector<float> footprint;  // surface units per texel, per texel
+  auto shade = [&](size_t texel_index, const ClosestHit& hit, float* texel) {
+    const int32_t f = hit.primitive;
+    // About one sample pixel per texel: copies along the pixel grid read whole pixels, the others
+    // (120 and 240 degrees) bilinearly, as a rotation of the sample does; magnified: bicubic.
+    const double pixels_per_texel = footprint[texel_index] * scale;
+    const bool one_to_one = options.pixel_copies && pixels_per_texel > 0.7 && pixels_per_texel < 1.5;
+    auto read_through = [&](int32_t face, double x, double y, double w, double* acc) {
+      if (!one_to_one) read_bicubic(sample, x, y, w, acc);
+      else if (maps[face].grid_aligned()) read_nearest(sample, x, y, w, acc);
+      else read_bilinear(sample, x, y, w, acc);
+    };
+    const Triangle& tri = source_faces[f];
+    const auto b = barycentric(hit.point, source_positions[tri[0]], source_positions[tri[1]], source_positions[tri[2]]);
+    double acc[64] = {};
+    double own = 1.0;
+    for (int e = 0; e < 3 && band > 0; ++e) {
+      const double from_edge = b[(e + 2) % 3];  // 0 on edge e, 1 at the opposite corner
+      if (!cut[f][e] || from_edge >= band) continue;
+      // Both sides of the cut weigh 1/2 on the edge, fading to 0 at the band's end: continuous across it.
+      const double w = 0.5 * (1.0 - from_edge / band);
+      double x, y;
+      const int32_t g = surface.twins[f][e] / 3;
+      maps[g].apply(hit.point, x, y);
+      read_through(g, x, y, w, acc);
+      own -= w;
+    }
+    if (own < 1.0) blended.fetch_add(1, std::memory_order_relaxed);
+    double x, y;
+    maps[f].apply(hit.point, x, y);
+    read_through(f, x, y, own, acc);
+    for (int k = 0; k < channels; ++k) texel[k] = float(acc[k]);
+  };
+  BakeResult out = bake_with(source_positions, source_faces, *target.positions, *target.faces, *target.uvs, channels,
+                             options, progress, shade, &footprint);
+  out.texels_blended = blended;
   return out;
 }
 

@@ -187,8 +187,12 @@ PreparedSample prepare_sample(const float* values, int64_t height, int64_t width
   if (channels == 2 || channels == 4) out.notes.push_back("alpha channel dropped");
   if (outside_unit) out.notes.push_back("sample values outside [0, 1] kept as they are");
 
+  out.frame.input_width = static_cast<int32_t>(width);
+  out.frame.input_height = static_cast<int32_t>(height);
   if (width != height) {
     const int32_t side = static_cast<int32_t>(std::min(width, height));
+    out.frame.offset_x = (img.width - side) / 2;
+    out.frame.offset_y = (img.height - side) / 2;
     img = crop(img, (img.width - side) / 2, (img.height - side) / 2, side, side);
     out.notes.push_back("centre-cropped from " + size_text(width, height) + " to " + size_text(side, side) +
                         " (the sample must be square)");
@@ -196,6 +200,7 @@ PreparedSample prepare_sample(const float* values, int64_t height, int64_t width
   if (options.max_size != 0 && img.width > options.max_size) {
     const int32_t before = img.width;
     img = resample_axis(resample_axis(img, options.max_size, true), options.max_size, false);
+    out.frame.scale = double(before) / img.width;
     out.notes.push_back("downscaled from " + size_text(before, before) + " to " +
                         size_text(img.width, img.height) + " (max_size)");
   }
@@ -204,6 +209,8 @@ PreparedSample prepare_sample(const float* values, int64_t height, int64_t width
   if (m != img.width) {
     const int32_t before = img.width;
     img = crop(img, (before - m) / 2, (before - m) / 2, m, m);
+    out.frame.offset_x += (before - m) / 2 * out.frame.scale;
+    out.frame.offset_y += (before - m) / 2 * out.frame.scale;
     out.notes.push_back("centre-cropped from " + size_text(before, before) + " to " + size_text(m, m) +
                         " (a multiple of 2^(levels-1) = " + std::to_string(step) + ")");
   }

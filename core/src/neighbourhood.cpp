@@ -14,15 +14,33 @@ constexpr std::string_view kSectorCodes[12] = {"",   "n",   "p",   "nn",  "np", 
 
 }  // namespace
 
-int32_t walk(const Level& level, int32_t face, int edge, std::string_view code) {
+int32_t walk_halfedge(const Level& level, int32_t face, int edge, std::string_view code) {
   int32_t t = level.twins[face][edge];
   for (char step : code) {
     if (t == kNone) return kNone;
     const int32_t g = t / 3, l = t % 3;
     t = level.twins[g][step == 'n' ? (l + 1) % 3 : (l + 2) % 3];
   }
+  return t;
+}
+
+int32_t walk(const Level& level, int32_t face, int edge, std::string_view code) {
+  const int32_t t = walk_halfedge(level, face, edge, code);
   return t == kNone ? kNone : t / 3;
 }
+
+int32_t walk_back(const Level& level, int32_t halfedge, std::string_view code) {
+  int32_t t = level.twins[halfedge / 3][halfedge % 3];
+  for (auto step = code.rbegin(); step != code.rend(); ++step) {
+    if (t == kNone) return kNone;
+    const int32_t g = t / 3, l = t % 3;
+    // Entered by the edge the forward step left by: 'n' left by l + 1, so going back leaves by l + 2.
+    t = level.twins[g][*step == 'n' ? (l + 2) % 3 : (l + 1) % 3];
+  }
+  return t;
+}
+
+std::string_view sector_code(int index) { return kSectorCodes[index]; }
 
 Neighbourhoods build_neighbourhoods(const Level& level, int size) {
   if (size != kSmallNeighbourhood && size != kLargeNeighbourhood)

@@ -11,6 +11,8 @@
 #include <limits>
 #include <map>
 
+#include "surfsynth/coherent_sampler.hpp"
+#include "surfsynth/count_penalty.hpp"
 #include "surfsynth/errors.hpp"
 #include "surfsynth/neighbourhood.hpp"
 #include "surfsynth/random.hpp"
@@ -30,7 +32,12 @@ const char* to_string(SamplingMode mode) { return mode == SamplingMode::Penalize
 SearchMode parse_search_mode(const std::string& name) {
   if (name == "fast") return SearchMode::Fast;
   if (name == "exhaustive") return SearchMode::Exhaustive;
-  throw InputError("search must be 'fast' or 'exhaustive', got '" + name + "'");
+  if (name == "coherent") return SearchMode::Coherent;
+  throw InputError("search must be 'fast', 'exhaustive' or 'coherent', got '" + name + "'");
+}
+
+const char* to_string(SearchMode mode) {
+  return mode == SearchMode::Fast ? "fast" : mode == SearchMode::Exhaustive ? "exhaustive" : "coherent";
 }
 
 namespace {
@@ -38,56 +45,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// The count penalty of one level: factor[m] = base^(2 (c(m) - cmin)) on squared distances, kept up to
-// date in amortised O(1) per pick (cmin rises only after every candidate has been picked again).
-class CountPenalty {
- public:
-  CountPenalty(int32_t candidates, double base, bool active)
-      : counts_(candidates, 0), factor_(candidates, 1.0), lower_(candidates, 1.0f), histogram_{candidates},
-        base_(base), active_(active) {}
-
-  const std::vector<double>& factor() const { return factor_; }
-  // A float copy rounded down, for the search's lower bounds.
-  const std::vector<float>& factor_lower() const { return lower_; }
-
-  // Counts a pick of candidate m; returns true when every factor changed (cmin rose).
-  bool picked(int32_t m) {
-    const int32_t c = ++counts_[m];
-    if (histogram_.size() <= size_t(c)) histogram_.push_back(0);
-    --histogram_[c - 1];
-    ++histogram_[c];
-    if (!active_) return false;
-    if (histogram_[cmin_] == 0) {
-      ++cmin_;
-      for (size_t j = 0; j < counts_.size(); ++j) set(int32_t(j), power(counts_[j] - cmin_));
-      return true;
-    }
-    set(m, power(c - cmin_));
-    return false;
-  }
-
- private:
-  void set(int32_t m, double f) {
-    factor_[m] = f;
-    float lo = static_cast<float>(f);
-    if (double(lo) > f) lo = std::nextafter(lo, 0.0f);
-    lower_[m] = lo;
-  }
-
-  double power(int32_t delta) {
-    while (powers_.size() <= size_t(delta)) powers_.push_back(std::pow(base_, 2.0 * double(powers_.size())));
-    return powers_[delta];
-  }
-
-  std::vector<int32_t> counts_;
-  std::vector<double> factor_;
-  std::vector<float> lower_;
-  std::vector<int32_t> histogram_;  // how many candidates have each count
-  std::vector<double> powers_;
-  int32_t cmin_ = 0;
-  double base_;
-  bool active_;
-};
 
 
 // Search indexes for the wildcard queries (faces near a boundary miss some neighbourhood entries;
@@ -238,6 +195,63 @@ void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, 
   for (const SearchStats& s : per_thread) search_stats.add(s);
 }
 
+
+// One level of search = Coherent: sources inherited from the parents' (k > 0), the analysis side's
+// neighbourhoods, eligible candidates and k-coherence sets, then the coherent passes.
+LevelStats sample_level_coherently(const Hierarchy& surface, const Hierarchy& lattice, const AnalysisPyramid& analysis,
+                                   int k, const SynthesisOptions& options, FaceColours& gaussian, Sources& sources,
+                                   FaceColours& laplacian, Random& random, Progress& progress,
+                                   const std::string& stage) {
+  const Level& level = surface.levels[k];
+  const Level& grid_level = lattice.levels[k];
+  const bool finest = k + 1 == surface.level_count();
+  if (k > 0)
+    sources = inherit_sources(child_frames(surface.levels[k - 1], level), child_frames(lattice.levels[k - 1], grid_level),
+                              sources);
+  auto t_index = Clock::now();
+  const int size = neighbourhood_size(k);
+  const Neighbourhoods lattice_n = build_neighbourhoods(grid_level, size);
+  const EligibleFaces eligible = eligible_candidates(grid_level, lattice_n);
+  if (eligible.count() == 0) throw InputError("the sample has no candidate faces at level " + std::to_string(k));
+  const std::array<const FaceColours*, 2> values{&analysis.grids[0].gaussian[k], &analysis.grids[1].gaussian[k]};
+  CoherenceSetOptions set_options;
+  set_options.k = options.coherence_k;
+  const CoherenceSets sets = build_coherence_sets(lattice_n, eligible, values, set_options);
+  LevelStats stats;
+  stats.seconds_index = since(t_index);
+  stats.faces = level.face_count();
+  stats.candidates = eligible.count();
+  const Neighbourhoods surface_n = build_neighbourhoods(level, size);
+  CoherentLevel input;
+  input.surface = &level;
+  input.surface_neighbourhoods = &surface_n;
+  input.lattice = &grid_level;
+  input.lattice_neighbourhoods = &lattice_n;
+  input.eligible = &eligible;
+  input.sets = &sets;
+  input.gaussian = values;
+  if (!finest) input.laplacian_next = {&analysis.grids[0].laplacian[k + 1], &analysis.grids[1].laplacian[k + 1]};
+  const bool penalised = options.sampling == SamplingMode::Penalized &&
+                         (options.penalty_levels.empty() ||
+                          std::find(options.penalty_levels.begin(), options.penalty_levels.end(), k) !=
+                              options.penalty_levels.end());
+  const double base = options.penalty_bases.empty() ? options.penalty_base : options.penalty_bases[k];
+  CountPenalty penalty(eligible.count(), base, penalised && base > 1.0);
+  CoherentOptions coherent;
+  coherent.passes = options.passes;
+  coherent.random_candidates = options.random_candidates;
+  coherent.penalise_continuations = options.penalise_continuations;
+  coherent.coherence_bias = options.coherence_bias;
+  const std::vector<int32_t> order = random.permutation(level.face_count());
+  FaceColours next(finest ? 0 : surface.levels[k + 1].faces.size(), Rgb{0, 0, 0});
+  CoherentStats counters;
+  sample_coherent(input, order, coherent, gaussian, sources, next, penalty, random, progress, stage, counters);
+  laplacian = std::move(next);
+  stats.evaluations = counters.evaluations;
+  stats.continued = counters.continued;
+  return stats;
+}
+
 }  // namespace
 
 SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid& analysis,
@@ -261,6 +275,13 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
   for (double b : bases)
     if (!(b >= 1.0) || !std::isfinite(b))
       throw InputError("penalty_base must be a finite number >= 1, got " + std::to_string(b));
+  if (options.coherence_k < 1 || options.coherence_k > 64)
+    throw InputError("coherence_k must be 1..64, got " + std::to_string(options.coherence_k));
+  if (!(options.coherence_bias >= 0.0 && options.coherence_bias <= 100.0))
+    throw InputError("coherence_bias must be between 0 and 100, got " + std::to_string(options.coherence_bias));
+  if (options.passes < 1 || options.passes > 16) throw InputError("passes must be 1..16, got " + std::to_string(options.passes));
+  if (options.random_candidates < 0 || options.random_candidates > 64)
+    throw InputError("random_candidates must be 0..64, got " + std::to_string(options.random_candidates));
   if (options.debug_identity && surface.face_counts() != lattice.face_counts())
     throw InputError("debug_identity needs the analysis lattice as the surface");
 
@@ -270,11 +291,18 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
     Random random(options.seed);
     const int32_t analysis_f0 = lattice.levels[0].face_count();
     FaceColours gaussian(surface.levels[0].faces.size());
-    for (Rgb& v : gaussian) {
+    Sources sources;  // what each face of the current level copies
+    sources.id.resize(gaussian.size());
+    sources.rotation.assign(gaussian.size(), 0);
+    for (size_t i = 0; i < gaussian.size(); ++i) {
       const uint64_t pick = options.debug_identity ? 0 : random.below(2 * uint64_t(analysis_f0));
-      v = analysis.grids[pick / analysis_f0].gaussian[0][pick % analysis_f0];
+      gaussian[i] = analysis.grids[pick / analysis_f0].gaussian[0][pick % analysis_f0];
+      sources.id[i] = int32_t(pick);
     }
-    if (options.debug_identity) gaussian = analysis.grids[0].gaussian[0];
+    if (options.debug_identity) {
+      gaussian = analysis.grids[0].gaussian[0];
+      for (size_t i = 0; i < gaussian.size(); ++i) sources.id[i] = int32_t(i);
+    }
     FaceColours laplacian;  // L_S(k), written by the picks of level k-1
 
     for (int k = 0; k < levels; ++k) {
@@ -292,6 +320,18 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
       }
       auto t1 = Clock::now();
       const bool finest = k + 1 == levels;
+      if (options.search == SearchMode::Coherent && !options.debug_identity) {
+        LevelStats stats = sample_level_coherently(surface, lattice, analysis, k, options, gaussian, sources, laplacian,
+                                                   random, progress, tag + ": sampling");
+        result.seconds_sampling += since(t1);
+        stats.seconds = since(t0);
+        result.levels.push_back(stats);
+        continue;
+      }
+      if (k > 0) {
+        sources.id.assign(nf, kNone);
+        sources.rotation.assign(nf, 0);
+      }
       const CandidateSet candidates = gather_candidates(
           k, lattice.levels[k], {&analysis.grids[0].gaussian[k], &analysis.grids[1].gaussian[k]},
           {finest ? nullptr : &analysis.grids[0].laplacian[k + 1], finest ? nullptr : &analysis.grids[1].laplacian[k + 1]},
@@ -318,10 +358,6 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
         order = random.permutation(nf);
       }
       FaceColours next_laplacian(finest ? 0 : surface.levels[k + 1].faces.size(), Rgb{0, 0, 0});
-      if (finest) {
-        result.source.assign(nf, -1);
-        result.rotation.assign(nf, 0);
-      }
       LevelStats stats;
       stats.faces = nf;
       stats.candidates = candidates.count();
@@ -332,10 +368,8 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
         const int32_t i = order[t];
         gaussian[i] = candidates.values[choice.candidate];
         if (!finest) copy_children(level, i, candidates, choice, next_laplacian);
-        else {
-          result.source[i] = candidates.ids[choice.candidate];
-          result.rotation[i] = static_cast<int8_t>(choice.rotation);
-        }
+        sources.id[i] = candidates.ids[choice.candidate];
+        sources.rotation[i] = static_cast<int8_t>(choice.rotation);
         const bool all_changed = penalty.picked(choice.candidate);
         if (!index.factor.empty()) update_factors(index, penalty.factor_lower(), all_changed ? -1 : choice.candidate);
         for (SearchIndex& p : patterns.indexes)
@@ -383,6 +417,10 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
       result.levels.push_back(stats);
     }
     result.colours = std::move(gaussian);
+    result.coherence = coherence(surface.levels.back(), lattice.levels.back(), sources);
+    result.source_corners = source_corners(lattice.levels.back(), analysis.size, analysis.frame, sources);
+    result.source = std::move(sources.id);
+    result.rotation = std::move(sources.rotation);
   });
   return result;
 }

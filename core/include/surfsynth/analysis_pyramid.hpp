@@ -20,6 +20,7 @@ struct AnalysisPyramid {
   int32_t size = 0;                              // m
   UpsampleMode upsample = UpsampleMode::Paper;
   std::vector<std::string> notes;                // what was done to the image
+  SampleFrame frame;                             // the m x m sample inside the input image
   std::shared_ptr<const PyramidOperators> operators;  // shared lattice hierarchy and its kernels
   std::array<Pyramid, 2> grids;                  // grid 0: the sample, grid 1: rotated by 90 degrees
 

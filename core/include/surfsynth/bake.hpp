@@ -1,14 +1,19 @@
 #pragma once
 // Baking the synthesized surface into an image on the original mesh's UV map (DESIGN.md "Output"):
-// every texel whose centre lies in a UV triangle of the target takes the colour of the synthesized
-// face closest to the 3-D point at that texel; `margin` more rings of texels beyond the UV islands are
-// filled by dilation so that filtering and mip-mapping show no seams at island borders.
+// every texel whose centre lies in a UV triangle of the target goes to the closest point of the
+// synthesized surface and takes its value there; `margin` more rings of texels beyond the UV islands
+// are filled by dilation so that filtering and mip-mapping show no seams at island borders.
+// Two ways to take the value:
+//   bake:        the flat colour of the closest face (the paper's per-face result);
+//   bake_sample: through that face's source coordinates into the input sample, read bilinearly at
+//                full resolution, so the bake is as crisp as the sample wherever copies hold together.
 #include <array>
 #include <cstdint>
 #include <vector>
 
 #include "surfsynth/hierarchy.hpp"
 #include "surfsynth/progress.hpp"
+#include "surfsynth/source_coordinates.hpp"
 
 namespace surfsynth {
 
@@ -16,24 +21,48 @@ struct BakeOptions {
   int32_t size = 1024;  // the image is size x size texels
   int32_t margin = 8;   // texels of dilation beyond the UV islands
   int threads = 0;      // 0 = all cores; results never depend on it
+  double seam_band = 0.5;  // bake_sample: where two faces' copies disagree along their edge, texels
+                           // closer than this share of the face's height blend the two (0 = hard cut)
+  bool pixel_copies = true;  // bake_sample: where a texel covers 0.7-1.5 sample pixels, read whole pixels
+                             // (nearest) instead of interpolating (bicubic) between them
 };
 
 struct BakeResult {
   int32_t size = 0;
-  std::vector<Rgb> image;       // size x size, row 0 at the top (v = 1), in the colours' encoding
+  int32_t channels = 0;
+  std::vector<float> image;     // size x size x channels, row 0 at the top (v = 1), in the values' encoding
   std::vector<uint8_t> filled;  // size x size: 1 where the texel centre is inside a UV triangle
   int64_t texels_inside = 0;
   int64_t texels_margin = 0;    // texels filled by the dilation
+  int64_t texels_blended = 0;   // bake_sample: texels in a seam band
   double seconds_raster = 0, seconds_closest = 0, seconds_dilate = 0;
 };
 
+// The mesh carrying the UV map: positions, faces, uvs[f][corner] in [0, 1]^2.
+struct BakeTarget {
+  const std::vector<Vec3>* positions = nullptr;
+  const std::vector<Triangle>* faces = nullptr;
+  const std::vector<std::array<std::array<float, 2>, 3>>* uvs = nullptr;
+};
+
+// An image of any channel count, row-major, top row first.
+struct ChannelImage {
+  int32_t width = 0, height = 0, channels = 0;
+  const float* values = nullptr;  // height x width x channels
+};
+
 // source: the synthesized surface (positions, faces, one colour per face).
-// target: the mesh carrying the UV map (positions, faces, uvs[f][corner] in [0, 1]^2).
 // Throws InputError on mismatched sizes, non-finite values or an empty source.
 BakeResult bake(const std::vector<Vec3>& source_positions, const std::vector<Triangle>& source_faces,
                 const FaceColours& source_colours, const std::vector<Vec3>& target_positions,
                 const std::vector<Triangle>& target_faces,
                 const std::vector<std::array<std::array<float, 2>, 3>>& target_uvs, const BakeOptions& options,
                 Progress& progress);
+
+// source: the synthesized surface and its faces' corner coordinates in `sample` (pixels, x right,
+// y down, origin at the top-left corner). The result has the sample's channels.
+BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vector<Triangle>& source_faces,
+                       const CornerCoordinates& source_coordinates, const ChannelImage& sample,
+                       const BakeTarget& target, const BakeOptions& options, Progress& progress);
 
 }  // namespace surfsynth

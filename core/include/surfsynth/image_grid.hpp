@@ -23,9 +23,19 @@ struct SampleOptions {
   int max_size = 256;        // larger samples are downscaled (area filter) to this side; 0 keeps any size
 };
 
+// Where the prepared m x m sample lies in the image the user gave: a point (x, y) of the prepared
+// sample (pixels, x right, y down, origin at the top-left corner) is (x * scale + offset_x,
+// y * scale + offset_y) in the input. It undoes the crops and the downscale of prepare_sample.
+struct SampleFrame {
+  double scale = 1.0;
+  double offset_x = 0.0, offset_y = 0.0;
+  int32_t input_width = 0, input_height = 0;
+};
+
 struct PreparedSample {
   SampleImage image;               // m x m
   std::vector<std::string> notes;  // what was done: channels dropped or expanded, crop, resample
+  SampleFrame frame;               // the prepared sample inside the input image
 };
 
 // Turns raw pixels (height x width x channels floats, channels 1 grey, 2 grey+alpha, 3 RGB, 4 RGBA)

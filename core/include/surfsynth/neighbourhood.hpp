@@ -29,6 +29,19 @@ inline constexpr int kSectorVertex[3] = {0, 2, 1};
 // The face reached from `face` by crossing its local edge `edge` and then following `code`, or kNone.
 int32_t walk(const Level& level, int32_t face, int edge, std::string_view code);
 
+// The same walk as a halfedge: 3 * (face reached) + (its local edge the walk entered by), or kNone.
+int32_t walk_halfedge(const Level& level, int32_t face, int edge, std::string_view code);
+
+// The walk undone: from the halfedge walk_halfedge returned, back across the entry edge and through
+// `code` reversed, each 'n' taken as 'p' and each 'p' as 'n'. Returns the halfedge reached (3 * face +
+// the local edge entered by); on a regular patch that is the start (face, edge) of the forward walk,
+// next to an irregular vertex it may not be, and kNone where the walk leaves the mesh.
+int32_t walk_back(const Level& level, int32_t halfedge, std::string_view code);
+
+// The walk codes of one sector, in neighbourhood order (the first 4 reach vertex ring 1).
+std::string_view sector_code(int index);
+inline constexpr int kRingOneCodes = 4;
+
 struct Neighbourhoods {
   int size = 0;                // 3p
   std::vector<int32_t> faces;  // #F x size, kNone where the walk left the mesh

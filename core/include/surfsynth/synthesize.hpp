@@ -14,6 +14,7 @@
 #include "surfsynth/hierarchy.hpp"
 #include "surfsynth/progress.hpp"
 #include "surfsynth/pyramid.hpp"
+#include "surfsynth/source_coordinates.hpp"
 
 namespace surfsynth {
 
@@ -27,8 +28,11 @@ const char* to_string(SamplingMode mode);
 enum class SearchMode {
   Fast,        // exact PCA filter-and-refine (search.hpp): the same picks, much faster
   Exhaustive,  // every candidate scanned: the reference
+  Coherent,    // approximate: continuations of the neighbours' copies and their k-coherence sets
+               // (coherent_sampler.hpp); cost per face independent of the sample's size
 };
 SearchMode parse_search_mode(const std::string& name);
+const char* to_string(SearchMode mode);
 
 struct SynthesisOptions {
   uint64_t seed = 0;                              // drives the initial values and the visiting orders
@@ -44,6 +48,13 @@ struct SynthesisOptions {
                                                   // finest-level visits and check they agree
   bool stop_after_compare = false;                // benchmarks: end the run after those N visits
   bool debug_identity = false;                    // tests only: visit in order, pick j = i on grid 0
+  // search = Coherent only:
+  int coherence_k = 4;                            // k-coherence set size
+  int passes = 1;                                 // sampling passes per level
+  int random_candidates = 1;                      // random candidates per visit
+  double coherence_bias = 0.0;                    // patch starts' distances scaled by 1 + bias
+  bool penalise_continuations = false;            // the count penalty on every candidate (the paper's
+                                                  // place) instead of on patch starts only
 };
 
 struct LevelStats {
@@ -51,7 +62,9 @@ struct LevelStats {
   int64_t coarse_evaluations = 0; // 8-coordinate bounds computed by the fast search
   int64_t exact_evaluations = 0;  // exact distances computed by the fast search
   int64_t fine_evaluations = 0;   // 32-coordinate bounds computed
-  double seconds_index = 0;       // PCA index build
+  double seconds_index = 0;       // PCA index build (fast) or k-coherence sets (coherent)
+  int64_t evaluations = 0;        // coherent: candidate distances computed
+  int64_t continued = 0;          // coherent: visits that kept a continuation
   int64_t candidates = 0;       // eligible analysis faces, both grids
   int64_t wildcard_queries = 0; // faces whose neighbourhood left the surface
   int64_t recomputed_queries = 0; // fast path: speculative searches redone at commit (notes 7.5)
@@ -72,7 +85,9 @@ struct SearchComparison {
 struct SynthesisResult {
   FaceColours colours;            // #F of the finest level
   std::vector<int32_t> source;    // #F: chosen candidate id (grid * F_A + face) at the finest level
-  std::vector<int8_t> rotation;   // #F: the winning rotation
+  std::vector<int8_t> rotation;   // #F: the winning rotation (source_coordinates.hpp: Sources)
+  CornerCoordinates source_corners;  // #F: each corner's position in the input sample (pixels)
+  double coherence = 0;           // share of finest interior edges whose faces continue one copy
   std::vector<LevelStats> levels;
   double seconds_project = 0;
   double seconds_sampling = 0;

@@ -7,7 +7,7 @@ core ``surfsynth._core``.
 """
 from . import _core
 from .analysis import AnalysisPyramid, GridPyramid, analysis_pyramid
-from .bake import BakeResult, bake
+from .bake import BakeResult, bake, bake_texture
 from .estimate import estimate
 from .hierarchy import HierarchyView, PyramidView
 from .surface import RemeshResult, remesh, surface_hierarchy
@@ -28,6 +28,7 @@ __all__ = [
     "SynthesisResult",
     "analysis_pyramid",
     "bake",
+    "bake_texture",
     "estimate",
     "base_faces_for_scale",
     "metrics",

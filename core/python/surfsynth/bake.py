@@ -50,3 +50,54 @@ def bake(source_vertices, source_faces, source_colors, target_vertices, target_f
         _array(target_uvs, "target_uvs", np.float32, (3, 2)),
         size, margin, threads, progress)
     return BakeResult(image, filled, stats)
+
+
+BAKE_MODES = ("sample", "faces")
+DEFAULT_SEAM_BAND = 0.5
+
+
+def bake_texture(result, target_vertices, target_faces, target_uvs, size=1024, margin=8, mode="sample",
+                 seam_band=DEFAULT_SEAM_BAND, threads=None, progress=None):
+    """Bakes a SynthesisResult onto the target mesh's UV layout.
+
+    mode "sample" (default): each texel goes to the closest point of the synthesized surface, then
+    through that face's corner coordinates (result.source_coords) into the input sample as the user
+    gave it, read bilinearly at full resolution: the image has the sample's channels and is as crisp
+    as the sample wherever copied patches hold together. Where two faces meeting at an edge copy
+    from different places (a cut), texels within `seam_band` of the face height (0..0.5) blend the
+    two copies, so a cut is not a hard line. mode "faces": each texel takes its closest face's flat
+    colour (the per-face result, three channels).
+    target_uvs: (F_target, 3, 2) per-corner UVs in [0, 1]. Returns a BakeResult whose image is
+    (size, size, C) float32 in the sample's encoding, row 0 at v = 1."""
+    from .synthesis import SynthesisResult
+
+    if not isinstance(result, SynthesisResult):
+        raise TypeError(f"result must be a surfsynth.SynthesisResult, got {type(result).__name__}")
+    if not isinstance(mode, str) or mode not in BAKE_MODES:
+        raise ValueError(f"mode must be one of {', '.join(repr(m) for m in BAKE_MODES)}, got {mode!r}")
+    if mode == "faces":
+        return bake(result.vertices, result.faces, result.face_colors, target_vertices, target_faces, target_uvs,
+                    size=size, margin=margin, threads=threads, progress=progress)
+    size = check_int("size", size, 1, 16384)
+    margin = check_int("margin", margin, 0, 1024)
+    threads = 0 if threads is None else check_int("threads", threads, 1, 1024)
+    if isinstance(seam_band, bool) or not isinstance(seam_band, (int, float)) or not 0 <= seam_band <= 0.5:
+        raise ValueError(f"seam_band must be a number between 0 and 0.5, got {seam_band!r}")
+    if progress is not None and not callable(progress):
+        raise TypeError("progress must be None or a callable progress(stage, done, total) -> bool")
+    if result.sample_image is None:
+        raise ValueError("this result does not carry its sample image; use mode='faces'")
+    sample = np.asarray(result.sample_image, dtype=np.float32)
+    if sample.ndim == 2:
+        sample = sample[:, :, None]
+    image, filled, stats = _core.bake_sample(
+        _array(result.vertices, "source_vertices", np.float64, (3,)),
+        _array(result.faces, "source_faces", np.int32, (3,)),
+        np.ascontiguousarray(result.source_coords, dtype=np.float32),
+        np.ascontiguousarray(sample),
+        _array(target_vertices, "target_vertices", np.float64, (3,)),
+        _array(target_faces, "target_faces", np.int32, (3,)),
+        _array(target_uvs, "target_uvs", np.float32, (3, 2)),
+        size, margin, float(seam_band), threads, progress)
+    stats["mode"] = mode
+    return BakeResult(image, filled, stats)

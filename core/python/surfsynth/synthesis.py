@@ -18,12 +18,21 @@ Cancelled.__doc__ = "Raised when the progress callback returned False; nothing h
 
 DEFAULT_PENALTY_BASE = _core.DEFAULT_PENALTY_BASE  # chosen by measurement, see the issue 4 note
 SAMPLING_MODES = ("penalized", "greedy")
-SEARCH_MODES = ("fast", "exhaustive")
+SEARCH_MODES = ("coherent", "fast", "exhaustive")
+DEFAULT_SEARCH = "coherent"
 UPSAMPLE_CHOICES = ("auto", "paper", "centre")
 DEFAULT_SCALE = 3.0
-# Samples are downscaled to this side for synthesis: the search cost grows with the sample's area
-# (about 48k candidates at 128 px, 200k at 256), and the paper's samples were this small too.
+# Samples are downscaled to this side for synthesis. The exact searches' cost grows with the sample's
+# area (about 48k candidates at 128 px, 200k at 256), so they keep the paper's small samples; the
+# coherent search costs the same per face at any size, so it keeps the user's photo up to 1024 px.
 DEFAULT_MAX_SIZE = 128
+DEFAULT_MAX_SIZE_COHERENT = 1024
+COHERENCE_K = _core.DEFAULT_COHERENCE_K
+DEFAULT_COHERENCE_BIAS = _core.DEFAULT_COHERENCE_BIAS
+
+
+def default_max_size(search):
+    return DEFAULT_MAX_SIZE_COHERENT if search == "coherent" else DEFAULT_MAX_SIZE
 MAX_FINEST_FACES = 1 << 24  # refuse before any work: more would not fit a desktop's memory
 
 
@@ -34,9 +43,12 @@ class SynthesisResult:
     face_colors (F, 3) float32 in the sample's colour encoding (usually sRGB, [0, 1]);
     source (F,) int32: the analysis face each finest face copied (grid * F_A + face);
     rotation (F,) int8: the winning rotation (0, 1, 2 = 0, 120, 240 degrees);
-    stats: seconds per stage, candidate counts, modes, notes and warnings."""
+    source_coords (F, 3, 2) float32: where each corner of each finest face reads in the input sample
+        image as given (pixels, x right, y down, origin at the top-left corner);
+    sample_image: the input sample as given (H, W, C) float32, what bake_texture reads;
+    stats: seconds per stage, candidate counts, modes, coherence, notes and warnings."""
 
-    def __init__(self, hierarchy, analysis, native, stats):
+    def __init__(self, hierarchy, analysis, native, stats, sample_image=None):
         self.hierarchy = hierarchy
         self.analysis = analysis
         self.vertices = hierarchy.vertices(-1)
@@ -44,6 +56,8 @@ class SynthesisResult:
         self.face_colors = native["face_colors"]
         self.source = native["source"]
         self.rotation = native["rotation"]
+        self.source_coords = native["source_coords"]
+        self.sample_image = sample_image
         self.stats = stats
 
     @property
@@ -104,9 +118,19 @@ def _report(progress, stage, done, total):
         raise Cancelled("surfsynth: cancelled by the progress callback")
 
 
+def _check_coherent_options(coherence_k, passes, random_candidates, coherence_bias):
+    if isinstance(coherence_bias, bool) or not isinstance(coherence_bias, numbers.Real) or not (
+            0 <= coherence_bias <= 100):
+        raise ValueError(f"coherence_bias must be a number between 0 and 100, got {coherence_bias!r}")
+    return (check_int("coherence_k", coherence_k, 1, 64), check_int("passes", passes, 1, 16),
+            check_int("random_candidates", random_candidates, 0, 64), float(coherence_bias))
+
+
 def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", penalty_base=DEFAULT_PENALTY_BASE,
                             penalty_levels=None, upsample="auto", threads=None, progress=None,
-                            max_size=DEFAULT_MAX_SIZE, search="fast", _debug_identity=False, _stats=None):
+                            max_size=None, search=DEFAULT_SEARCH, coherence_k=COHERENCE_K, passes=1,
+                            random_candidates=1, penalise_continuations=False, coherence_bias=DEFAULT_COHERENCE_BIAS,
+                            _debug_identity=False, _stats=None):
     """Synthesizes on an existing hierarchy (a HierarchyView: a surface, or a flat lattice for a
     plane). The sample gets as many levels as the hierarchy has. See synthesize() for the options."""
     if not isinstance(hierarchy, HierarchyView):
@@ -114,6 +138,9 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
     levels, seed, penalty_base, penalty_levels, threads = _check_options(
         hierarchy.levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress)
     check_choice("search", search, SEARCH_MODES)
+    coherence_k, passes, random_candidates, coherence_bias = _check_coherent_options(
+        coherence_k, passes, random_candidates, coherence_bias)
+    max_size = default_max_size(search) if max_size is None else max_size
     pixels = as_image(image)
     stats = dict(_stats or {})
     seconds = stats.setdefault("seconds_by_stage", {})
@@ -134,13 +161,20 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
     _report(progress, "analysis", 1, 1)
 
     native = _core.synthesize(hierarchy.native, analysis.native, seed, sampling, penalty_base, penalty_levels,
-                              threads, bool(_debug_identity), progress, search)
+                              threads, bool(_debug_identity), progress, search, coherence_k=coherence_k,
+                              passes=passes, random_candidates=random_candidates,
+                              penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias)
     seconds["project"] = native["seconds_project"]
     seconds["sampling"] = native["seconds_sampling"]
     stats.update(
         upsample_mode=upsample,
         sampling=sampling,
         search=search,
+        coherence=float(native["coherence"]),
+        coherent_options=dict(coherence_k=coherence_k, passes=passes, random_candidates=random_candidates,
+                              penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias) if search == "coherent" else None,
+        evaluations=[lv["evaluations"] for lv in native["levels"]],
+        continued=[lv["continued"] for lv in native["levels"]],
         exact_evaluations=[lv["exact_evaluations"] for lv in native["levels"]],
         fine_evaluations=[lv["fine_evaluations"] for lv in native["levels"]],
         coarse_evaluations=[lv["coarse_evaluations"] for lv in native["levels"]],
@@ -161,13 +195,15 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
         seconds_by_level=[lv["seconds"] for lv in native["levels"]],
     )
     stats["seconds_total"] = sum(seconds.values())
-    return SynthesisResult(hierarchy, analysis, native, stats)
+    return SynthesisResult(hierarchy, analysis, native, stats, sample_image=pixels)
 
 
-def synthesize_plane(image, size=None, levels=4, max_size=DEFAULT_MAX_SIZE, **options):
+def synthesize_plane(image, size=None, levels=4, max_size=None, **options):
     """Synthesizes on a flat square of `size` finest rows (default: twice the sample's side), the
     2-D case used to look at results as images."""
     levels = check_levels(levels)
+    if max_size is None:
+        max_size = default_max_size(options.get("search", DEFAULT_SEARCH))
     pixels = as_image(image)
     m = _core.prepared_sample_size(pixels.shape[0], pixels.shape[1], levels, max_size)
     size = 2 * m if size is None else check_int("size", size, 1 << (levels - 1), 1 << 14)
@@ -197,7 +233,8 @@ def base_faces_for_scale(vertices, faces, scale, sample_size, levels):
 
 def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, seed=0, sampling="penalized",
                penalty_base=DEFAULT_PENALTY_BASE, penalty_levels=None, upsample="auto", threads=None, progress=None,
-               max_size=DEFAULT_MAX_SIZE, two_colourable="auto", search="fast"):
+               max_size=None, two_colourable="auto", search=DEFAULT_SEARCH, coherence_k=COHERENCE_K, passes=1,
+               random_candidates=1, penalise_continuations=False, coherence_bias=None):
     """Synthesizes the texture of a sample image on a triangle mesh.
 
     vertices: (V, 3) float array; faces: (F, 3) int array (counter-clockwise seen from outside).
@@ -212,16 +249,25 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
         "paper" or "centre". threads: None = all cores (results never depend on it).
     progress: progress(stage, done, total) called on this thread; returning False cancels the run
         (raises surfsynth.Cancelled, nothing is returned).
-    max_size: samples larger than this are downscaled (default 128; 0 keeps any size). two_colourable: "auto" or "off" (remeshing).
-    search: "fast" (exact PCA filter-and-refine) or "exhaustive" (the reference scan): same result.
+    max_size: samples larger than this are downscaled (default 1024 for search="coherent", 128 for the
+        exact searches; 0 keeps any size). two_colourable: "auto" or "off" (remeshing).
+    search: "coherent" (the default: approximate, picks among continuations of the neighbours' copies
+        and their k-coherence sets, patch-crisp, cost independent of the sample's size), "fast" (the
+        exact penalised argmin of the paper, PCA filter-and-refine) or "exhaustive" (the reference
+        scan, the same result as "fast").
+    coherence_k, passes, random_candidates, penalise_continuations: the coherent search's k-coherence
+        set size, passes per level, random candidates per visit, and whether continuations pay the
+        count penalty too (the paper's place for it; default: only patch starts pay).
     """
     from .surface import surface_hierarchy  # the surface side (remesh + butterfly)
 
     levels, seed, penalty_base, penalty_levels, threads = _check_options(
         levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress)
     check_choice("search", search, SEARCH_MODES)
+    coherence_bias = DEFAULT_COHERENCE_BIAS if coherence_bias is None else coherence_bias
+    _check_coherent_options(coherence_k, passes, random_candidates, coherence_bias)
     pixels = as_image(image)
-    max_size = check_int("max_size", max_size, 0)
+    max_size = check_int("max_size", default_max_size(search) if max_size is None else max_size, 0)
     m = _core.prepared_sample_size(pixels.shape[0], pixels.shape[1], levels, max_size)
     # The image would do but max_size cuts it below the minimum: name max_size, not the image.
     if min(pixels.shape[:2]) >= _core.minimum_sample_size(levels) and 0 < max_size < _core.minimum_sample_size(levels):
@@ -275,4 +321,7 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     _report(progress, "remesh", 1, 1)
     return synthesize_on_hierarchy(hierarchy, pixels, seed=seed, sampling=sampling, penalty_base=penalty_base,
                                    penalty_levels=penalty_levels, upsample=upsample, threads=threads or None,
-                                   progress=progress, max_size=max_size, search=search, _stats=stats)
+                                   progress=progress, max_size=max_size, search=search, coherence_k=coherence_k,
+                                   passes=passes, random_candidates=random_candidates,
+                                   penalise_continuations=penalise_continuations, coherence_bias=coherence_bias,
+                                   _stats=stats)

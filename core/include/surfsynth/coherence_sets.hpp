@@ -1,0 +1,58 @@
+#pragma once
+// k-coherence sets (Tong et al. 2002) over the analysis candidates of one level: for every candidate,
+// the k other candidates (with a relative rotation) whose neighbourhoods are most like its own. They
+// only propose candidates to the coherent sampler, so the build is approximate: neighbourhoods are
+// projected on their first principal directions and searched in a k-d tree visiting a few leaves,
+// then the best few are re-ranked by the full distance. Cost O(M log M), the same for any thread
+// count, so that the sets (and results) never depend on it.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "surfsynth/hierarchy.hpp"
+#include "surfsynth/neighbourhood.hpp"
+
+namespace surfsynth {
+
+// The eligible analysis faces of one lattice level, shared by both grids: candidate m is face
+// faces[m % per_grid()] of grid m / per_grid().
+struct EligibleFaces {
+  std::vector<int32_t> faces;     // eligible lattice faces, ascending
+  std::vector<int32_t> index_of;  // #F of the level: position in `faces`, kNone when not eligible
+
+  int32_t per_grid() const { return static_cast<int32_t>(faces.size()); }
+  int32_t count() const { return 2 * per_grid(); }
+  // Candidate of (grid, face), kNone when the face is not eligible.
+  int32_t candidate(int grid, int32_t face) const {
+    const int32_t i = index_of[face];
+    return i == kNone ? kNone : grid * per_grid() + i;
+  }
+};
+EligibleFaces eligible_candidates(const Level& lattice, const Neighbourhoods& n);
+
+// Candidate m's neighbourhood values rotated by rho (blocks rho, rho + 1, rho + 2), 9p floats (3 per
+// face), in the layout of Query::rotated.
+void gather_rotated(const Neighbourhoods& n, int32_t face, const FaceColours& values, int rho, float* out);
+
+struct CoherenceSetOptions {
+  int k = 4;              // members per candidate
+  int projected_dims = 8; // principal directions the tree searches
+  int leaves = 4;         // k-d tree leaves visited per query and rotation
+};
+
+// member(m)[r] is a candidate like m: candidate m rotated by rotation(m)[r] matches member (m)[r]
+// unrotated, so a pick that copies m with rotation rho may copy the member with (rho + rotation) % 3.
+struct CoherenceSets {
+  int k = 0;
+  std::vector<int32_t> members;   // #M x k, kNone where fewer were found
+  std::vector<int8_t> rotations;  // #M x k
+
+  const int32_t* member(int32_t m) const { return members.data() + static_cast<size_t>(m) * k; }
+  const int8_t* rotation(int32_t m) const { return rotations.data() + static_cast<size_t>(m) * k; }
+};
+
+CoherenceSets build_coherence_sets(const Neighbourhoods& n, const EligibleFaces& eligible,
+                                   const std::array<const FaceColours*, 2>& gaussian,
+                                   const CoherenceSetOptions& options);
+
+}  // namespace surfsynth

@@ -1,0 +1,59 @@
+#pragma once
+// Coherent sampling of one level (search="coherent"; Ashikhmin 2001, Tong et al. 2002, on surfaces as
+// Ying et al. 2001): instead of scanning every analysis candidate, face i chooses among
+//   - its own source (inherited from its parent's source, so a kept pick stays continuous),
+//   - for each face n of its vertex ring 1, the candidate that continues n's copy (coherent_proposal),
+//     and that candidate's k-coherence set (candidates like it, each with its relative rotation),
+//   - a few random candidates, so that no patch is forced to go on.
+// The penalised distance picks, with the count penalty only on candidates that start a new patch:
+// continuing a copy is free (charging it would break every patch; see the fidelity notes). The cost
+// per face does not depend on the sample's size. Approximate by design: it is not the exact argmin.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "surfsynth/coherence_sets.hpp"
+#include "surfsynth/count_penalty.hpp"
+#include "surfsynth/hierarchy.hpp"
+#include "surfsynth/neighbourhood.hpp"
+#include "surfsynth/progress.hpp"
+#include "surfsynth/random.hpp"
+#include "surfsynth/source_coordinates.hpp"
+
+namespace surfsynth {
+
+struct CoherentOptions {
+  int passes = 1;                       // random-order passes over the level
+  int random_candidates = 1;            // fresh random candidates per visit
+  bool penalise_continuations = false;  // true: the count penalty on every candidate (the paper's place)
+  double coherence_bias = 0.0;          // a patch start's distance is scaled by 1 + bias (Ashikhmin's
+                                        // and Hertzmann's coherence parameter): continuing is preferred
+};
+
+// What one level of coherent sampling reads (both sides of level k).
+struct CoherentLevel {
+  const Level* surface = nullptr;
+  const Neighbourhoods* surface_neighbourhoods = nullptr;
+  const Level* lattice = nullptr;
+  const Neighbourhoods* lattice_neighbourhoods = nullptr;
+  const EligibleFaces* eligible = nullptr;
+  const CoherenceSets* sets = nullptr;
+  std::array<const FaceColours*, 2> gaussian{};        // G_A(k) of each grid
+  std::array<const FaceColours*, 2> laplacian_next{};  // L_A(k+1) of each grid; nullptr at the finest
+};
+
+struct CoherentStats {
+  int64_t evaluations = 0;    // candidate distances computed
+  int64_t proposals = 0;      // coherent proposals that reached an eligible candidate
+  int64_t continued = 0;      // visits that kept a continuation (own source or a neighbour's)
+};
+
+// Visits `order` `options.passes` times; gaussian (G_S(k)) and sources are updated pick by pick,
+// laplacian_next (L_S(k+1), empty at the finest level) receives the picks' children. penalty counts
+// candidates as eligible.candidate numbers them.
+void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& order, const CoherentOptions& options,
+                     FaceColours& gaussian, Sources& sources, FaceColours& laplacian_next, CountPenalty& penalty,
+                     Random& random, Progress& progress, const std::string& stage, CoherentStats& stats);
+
+}  // namespace surfsynth
