@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
 """Benchmark of the whole pipeline and of the fast exact search (not a test): prints one JSON object.
 
-    /usr/bin/python3 scripts/bench.py [--large] [--threads N] [--sample PATH] [--sample-size 128]
-                                      [--queries 2000] [--levels 4] [--compare-threads]
+    /usr/bin/python3 scripts/bench.py [--large | --huge] [--search coherent|fast|exhaustive] [--threads N]
+                                      [--sample PATH] [--sample-size 128] [--queries 2000] [--levels 4]
+                                      [--compare-threads]
 
 Standard case: the granite sample at 128 x 128, K = 4, a sphere with 4,096 base faces (262,144 finest
-faces); --large: 16,384 base faces (1,048,576 finest). Reports the seconds of each stage and in total,
+faces), the default search (coherent); --large: 16,384 base faces (1,048,576 finest); --huge: the same
+base with K = 5 (4,194,304 finest faces) from a 512 x 512 sample. Reports the seconds of each stage and in total,
 the peak resident memory, and, measured side by side in one run on the same fixed set of finest-level
 queries (same synthesis state and counts, single thread), the exhaustive scan's time over the fast
 search's with a check that every selection is identical. --compare-threads runs the whole pipeline
@@ -50,32 +52,42 @@ def load_sample(path, size):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--large", action="store_true", help="1,048,576 finest faces instead of 262,144")
+    size = ap.add_mutually_exclusive_group()
+    size.add_argument("--large", action="store_true", help="1,048,576 finest faces instead of 262,144")
+    size.add_argument("--huge", action="store_true", help="4,194,304 finest faces from a 512 px sample")
+    ap.add_argument("--search", default=surfsynth.synthesis.DEFAULT_SEARCH, choices=surfsynth.synthesis.SEARCH_MODES)
     ap.add_argument("--threads", type=int, default=None, help="threads for the pipeline (default: all cores)")
     ap.add_argument("--sample", default=None)
-    ap.add_argument("--sample-size", type=int, default=128)
-    ap.add_argument("--levels", type=int, default=4)
+    ap.add_argument("--sample-size", type=int, default=None, help="sample side (default 128, --huge 512)")
+    ap.add_argument("--levels", type=int, default=None, help="pyramid levels (default 4, --huge 5)")
     ap.add_argument("--queries", type=int, default=2000, help="finest-level queries compared (0: skip)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--compare-threads", action="store_true",
                     help="also run on one thread and report seconds_one_thread / seconds_total")
     args = ap.parse_args(argv)
+    if args.sample_size is None:
+        args.sample_size = 512 if args.huge else 128
 
     image, sample_name = load_sample(args.sample, args.sample_size)
-    base_faces = (16384 if args.large else 4096) * 4 ** (4 - args.levels)
+    # --huge: a 512 px sample spans one more octave, so five levels over the --large base.
+    case_levels = 5 if args.huge else 4
+    if args.levels is None:
+        args.levels = case_levels
+    base_faces = (16384 if args.huge or args.large else 4096) * 4 ** (case_levels - args.levels)
     vertices, faces = sphere(5)  # 8,192 faces: remeshed to the base anyway
-    out = {"case": "large" if args.large else "standard", "sample": sample_name, "sample_size": args.sample_size,
+    case = "huge" if args.huge else "large" if args.large else "standard"
+    out = {"case": case, "search": args.search, "sample": sample_name, "sample_size": args.sample_size,
            "levels": args.levels, "base_faces": base_faces, "threads": args.threads or "all"}
 
     t0 = time.perf_counter()
     result = surfsynth.synthesize(vertices, faces, image, levels=args.levels, base_faces=base_faces, seed=args.seed,
-                                  threads=args.threads, max_size=args.sample_size)
+                                  threads=args.threads, max_size=args.sample_size, search=args.search)
     total = time.perf_counter() - t0
     st = result.stats
     out.update(finest_faces=st["finest_faces"], seconds_total=round(total, 3),
                seconds_by_stage={k: round(v, 3) for k, v in st["seconds_by_stage"].items()},
                seconds_by_level=[round(x, 3) for x in st["seconds_by_level"]], candidates=st["candidates"],
-               upsample_mode=st["upsample_mode"],
+               upsample_mode=st["upsample_mode"], coherence=round(st["coherence"], 3),
                search={k: st[k] for k in ("coarse_evaluations", "fine_evaluations", "exact_evaluations",
                                           "recomputed_queries", "wildcard_queries", "wildcard_exhaustive")},
                remesh={k: st["remesh"][k] for k in ("valence6_fraction", "min_angle_deg", "area_cv", "two_colourable")})
@@ -96,7 +108,7 @@ def main(argv=None):
     if args.compare_threads:
         t0 = time.perf_counter()
         single = surfsynth.synthesize(vertices, faces, image, levels=args.levels, base_faces=base_faces,
-                                      seed=args.seed, threads=1, max_size=args.sample_size)
+                                      seed=args.seed, threads=1, max_size=args.sample_size, search=args.search)
         one = time.perf_counter() - t0
         out.update(seconds_one_thread=round(one, 3),
                    seconds_by_stage_one_thread={k: round(v, 3) for k, v in single.stats["seconds_by_stage"].items()},

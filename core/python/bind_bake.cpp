@@ -72,7 +72,7 @@ void bind_bake(py::module_& m) {
   m.def("bake_sample",
         [](const InArray<double>& sv, const InArray<int32_t>& sf, const InArray<float>& coords_in,
            const InArray<float>& sample, const InArray<double>& tv, const InArray<int32_t>& tf,
-           const InArray<float>& tuv, int size, int margin, double seam_band, int threads,
+           const InArray<float>& tuv, int size, int margin, double seam_band, const std::string& filter, const std::string& map, int threads,
            py::object progress_callback) {
           const auto source_positions = rows_from<Vec3>(sv, 3, "source_vertices");
           const auto source_faces = rows_from<Triangle>(sf, 3, "source_faces");
@@ -87,6 +87,10 @@ void bind_bake(py::module_& m) {
           options.margin = margin;
           options.threads = threads;
           options.seam_band = seam_band;
+          options.filter = parse_bake_filter(filter);
+          if (map != "affine" && map != "similarity")
+            throw InputError("map must be 'affine' or 'similarity', got '" + map + "'");
+          options.map = map == "affine" ? BakeOptions::Map::Affine : BakeOptions::Map::Similarity;
           Progress progress(python_progress(progress_callback));
           BakeResult r;
           {
@@ -98,7 +102,7 @@ void bind_bake(py::module_& m) {
         },
         py::arg("source_vertices"), py::arg("source_faces"), py::arg("source_coords"), py::arg("sample"),
         py::arg("target_vertices"), py::arg("target_faces"), py::arg("target_uvs"), py::arg("size"),
-        py::arg("margin"), py::arg("seam_band"), py::arg("threads"), py::arg("progress"));
+        py::arg("margin"), py::arg("seam_band"), py::arg("filter"), py::arg("map"), py::arg("threads"), py::arg("progress"));
 }
 
 }  // namespace surfsynth::python

@@ -117,6 +117,7 @@ void bind_synthesis(py::module_& m) {
             d["coarse_evaluations"] = s.coarse_evaluations;
             d["evaluations"] = s.evaluations;
             d["continued"] = s.continued;
+            d["coherence_sets"] = s.coherence_sets;
             levels.append(d);
           }
           out["levels"] = levels;

@@ -331,6 +331,14 @@ void read_bicubic(const ChannelImage& img, double x, double y, double weight, do
 
 }  // namespace
 
+BakeOptions::Filter parse_bake_filter(const std::string& name) {
+  if (name == "auto") return BakeOptions::Filter::Auto;
+  if (name == "nearest") return BakeOptions::Filter::Nearest;
+  if (name == "bilinear") return BakeOptions::Filter::Bilinear;
+  if (name == "bicubic") return BakeOptions::Filter::Bicubic;
+  throw InputError("filter must be 'auto', 'nearest', 'bilinear' or 'bicubic', got '" + name + "'");
+}
+
 BakeResult bake(const std::vector<Vec3>& source_positions, const std::vector<Triangle>& source_faces,
                 const FaceColours& source_colours, const std::vector<Vec3>& target_positions,
                 const std::vector<Triangle>& target_faces, const Uvs& target_uvs, const BakeOptions& options,
@@ -381,6 +389,15 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
     maps[f] = fit_similarity({source_positions[t[0]], source_positions[t[1]], source_positions[t[2]]}, coords[f],
                              scale);
   });
+  // Where surface point p of face f reads: through the corners (continuous across an edge whose two
+  // faces continue one copy), or through the face's similarity (undistorted, a small step at every edge).
+  auto position = [&](int32_t f, const Vec3& p, double& x, double& y) {
+    if (options.map == BakeOptions::Map::Similarity) return maps[f].apply(p, x, y);
+    const Triangle& t = source_faces[f];
+    const auto b = barycentric(p, source_positions[t[0]], source_positions[t[1]], source_positions[t[2]]);
+    x = b[0] * coords[f][0][0] + b[1] * coords[f][1][0] + b[2] * coords[f][2][0];
+    y = b[0] * coords[f][0][1] + b[1] * coords[f][1][1] + b[2] * coords[f][2][1];
+  };
   // Edges where the two faces' maps disagree (a cut between copies, or a step between neighbouring
   // faces of one copy) by more than a hundredth of a pixel at the edge's midpoint: blended.
   Level surface;
@@ -398,8 +415,8 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
       const Vec3& b = source_positions[source_faces[f][(e + 1) % 3]];
       for (int k = 0; k < 3; ++k) mid[k] = (a[k] + b[k]) / 2;
       double x0, y0, x1, y1;
-      maps[f].apply(mid, x0, y0);
-      maps[t / 3].apply(mid, x1, y1);
+      position(f, mid, x0, y0);
+      position(t / 3, mid, x1, y1);
       cut[f][e] = std::hypot(x1 - x0, y1 - y0) > kAgree;
     }
   });
@@ -413,11 +430,15 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
     // About one sample pixel per texel: copies along the pixel grid read whole pixels, the others
     // (120 and 240 degrees) bilinearly, as a rotation of the sample does; magnified: bicubic.
     const double pixels_per_texel = footprint[texel_index] * scale;
-    const bool one_to_one = options.pixel_copies && pixels_per_texel > 0.7 && pixels_per_texel < 1.5;
+    const bool one_to_one = pixels_per_texel > 0.7 && pixels_per_texel < 1.5;
     auto read_through = [&](int32_t face, double x, double y, double w, double* acc) {
-      if (!one_to_one) read_bicubic(sample, x, y, w, acc);
-      else if (maps[face].grid_aligned()) read_nearest(sample, x, y, w, acc);
-      else read_bilinear(sample, x, y, w, acc);
+      using Filter = BakeOptions::Filter;
+      Filter filter = options.filter;
+      if (filter == Filter::Auto)
+        filter = !one_to_one ? Filter::Bicubic : maps[face].grid_aligned() ? Filter::Nearest : Filter::Bilinear;
+      if (filter == Filter::Nearest) read_nearest(sample, x, y, w, acc);
+      else if (filter == Filter::Bilinear) read_bilinear(sample, x, y, w, acc);
+      else read_bicubic(sample, x, y, w, acc);
     };
     const Triangle& tri = source_faces[f];
     const auto b = barycentric(hit.point, source_positions[tri[0]], source_positions[tri[1]], source_positions[tri[2]]);
@@ -430,13 +451,13 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
       const double w = 0.5 * (1.0 - from_edge / band);
       double x, y;
       const int32_t g = surface.twins[f][e] / 3;
-      maps[g].apply(hit.point, x, y);
+      position(g, hit.point, x, y);
       read_through(g, x, y, w, acc);
       own -= w;
     }
     if (own < 1.0) blended.fetch_add(1, std::memory_order_relaxed);
     double x, y;
-    maps[f].apply(hit.point, x, y);
+    position(f, hit.point, x, y);
     read_through(f, x, y, own, acc);
     for (int k = 0; k < channels; ++k) texel[k] = float(acc[k]);
   };

@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <atomic>
 #include <limits>
 #include <queue>
 
@@ -119,20 +120,48 @@ struct Hit {
 
 }  // namespace
 
-CoherenceSets build_coherence_sets(const Neighbourhoods& n, const EligibleFaces& eligible,
-                                   const std::array<const FaceColours*, 2>& gaussian,
-                                   const CoherenceSetOptions& options) {
+struct CoherenceSets::Index {
+  const Neighbourhoods* n = nullptr;
+  const EligibleFaces* eligible = nullptr;
+  std::array<const FaceColours*, 2> gaussian{};
+  CoherenceSetOptions options;
+  int dims = 0, p = 0;
+  std::vector<float> basis, centre;
+  Tree tree;
+  mutable std::vector<int32_t> members;
+  mutable std::vector<int8_t> rotations;
+  mutable std::unique_ptr<std::atomic<uint8_t>[]> state;  // 0 not found, 1 being found, 2 found
+
+  int32_t face_of(int32_t m) const { return eligible->faces[m % eligible->per_grid()]; }
+  const FaceColours& values_of(int32_t m) const { return *gaussian[m / eligible->per_grid()]; }
+  void project(const float* v, float* y) const {
+    for (int k = 0; k < p; ++k) {
+      float acc = 0;
+      const float* b = basis.data() + size_t(k) * dims;
+      for (int d = 0; d < dims; ++d) acc += b[d] * (v[d] - centre[d]);
+      y[k] = acc;
+    }
+  }
+};
+
+CoherenceSets::CoherenceSets(const Neighbourhoods& n, const EligibleFaces& eligible,
+                             const std::array<const FaceColours*, 2>& gaussian, const CoherenceSetOptions& options)
+    : k_(options.k), index_(std::make_unique<Index>()) {
   if (options.k < 1 || options.k > 64) throw InputError("coherence k must be 1..64, got " + std::to_string(options.k));
-  const int32_t count = eligible.count(), per_grid = eligible.per_grid();
-  const int dims = 3 * n.size;
-  const int p = std::min(options.projected_dims, dims);
-  CoherenceSets sets;
-  sets.k = options.k;
-  sets.members.assign(size_t(count) * sets.k, kNone);
-  sets.rotations.assign(size_t(count) * sets.k, 0);
-  if (count < 2) return sets;
-  auto face_of = [&](int32_t m) { return eligible.faces[m % per_grid]; };
-  auto values_of = [&](int32_t m) -> const FaceColours& { return *gaussian[m / per_grid]; };
+  Index& ix = *index_;
+  ix.n = &n;
+  ix.eligible = &eligible;
+  ix.gaussian = gaussian;
+  ix.options = options;
+  const int32_t count = eligible.count();
+  ix.dims = 3 * n.size;
+  ix.p = std::min(options.projected_dims, ix.dims);
+  const int dims = ix.dims, p = ix.p;
+  ix.members.assign(size_t(count) * k_, kNone);
+  ix.rotations.assign(size_t(count) * k_, 0);
+  ix.state = std::make_unique<std::atomic<uint8_t>[]>(size_t(count));
+  for (int32_t m = 0; m < count; ++m) ix.state[m].store(0, std::memory_order_relaxed);
+  if (count < 2) return;
 
   // Principal directions of the neighbourhoods (all three rotations) from an evenly spread subsample.
   const int32_t step = std::max<int32_t>(1, count / 6000);
@@ -142,107 +171,130 @@ CoherenceSets build_coherence_sets(const Neighbourhoods& n, const EligibleFaces&
   std::vector<float> buffer(dims);
   for (size_t s = 0; s < sample.size(); ++s)
     for (int rho = 0; rho < 3; ++rho) {
-      gather_rotated(n, face_of(sample[s]), values_of(sample[s]), rho, buffer.data());
+      gather_rotated(n, ix.face_of(sample[s]), ix.values_of(sample[s]), rho, buffer.data());
       for (int d = 0; d < dims; ++d) x(d, 3 * s + rho) = buffer[d];
     }
   const Eigen::VectorXd mean = x.rowwise().mean();
   x.colwise() -= mean;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(x * x.transpose());
-  std::vector<float> basis(size_t(p) * dims);
+  ix.basis.resize(size_t(p) * dims);
   for (int k = 0; k < p; ++k)
-    for (int d = 0; d < dims; ++d) basis[size_t(k) * dims + d] = float(eigen.eigenvectors()(d, dims - 1 - k));
-  std::vector<float> centre(dims);
-  for (int d = 0; d < dims; ++d) centre[d] = float(mean[d]);
-  auto project = [&](const float* v, float* y) {
-    for (int k = 0; k < p; ++k) {
-      float acc = 0;
-      const float* b = basis.data() + size_t(k) * dims;
-      for (int d = 0; d < dims; ++d) acc += b[d] * (v[d] - centre[d]);
-      y[k] = acc;
-    }
-  };
+    for (int d = 0; d < dims; ++d) ix.basis[size_t(k) * dims + d] = float(eigen.eigenvectors()(d, dims - 1 - k));
+  ix.centre.resize(dims);
+  for (int d = 0; d < dims; ++d) ix.centre[d] = float(mean[d]);
 
   // Unrotated candidates in the tree; each candidate queries it three times, once per rotation.
   std::vector<float> y(size_t(count) * p);
   tbb::parallel_for(tbb::blocked_range<int32_t>(0, count, 1024), [&](const tbb::blocked_range<int32_t>& r) {
     std::vector<float> v(dims);
     for (int32_t m = r.begin(); m < r.end(); ++m) {
-      gather_rotated(n, face_of(m), values_of(m), 0, v.data());
-      project(v.data(), y.data() + size_t(m) * p);
+      gather_rotated(n, ix.face_of(m), ix.values_of(m), 0, v.data());
+      ix.project(v.data(), y.data() + size_t(m) * p);
     }
   });
-  Tree tree;
-  tree.build(y, count, p);
-  y.clear();
-  y.shrink_to_fit();
+  ix.tree.build(y, count, p);
+}
 
-  const int shortlist = 2 * sets.k;
-  tbb::parallel_for(tbb::blocked_range<int32_t>(0, count, 256), [&](const tbb::blocked_range<int32_t>& r) {
-    std::vector<float> v(dims), w(dims), q(p);
-    std::vector<Hit> best;
-    std::vector<std::pair<float, int32_t>> heap;  // (bound, node), a min-heap by bound
-    std::vector<std::pair<Hit, int8_t>> ranked;
-    for (int32_t m = r.begin(); m < r.end(); ++m) {
-      ranked.clear();
-      for (int rho = 0; rho < 3; ++rho) {
-        gather_rotated(n, face_of(m), values_of(m), rho, v.data());
-        project(v.data(), q.data());
-        best.clear();
-        heap.clear();
-        heap.push_back({0.0f, 1});
-        int visited = 0;
-        while (!heap.empty() && visited < options.leaves) {
-          std::pop_heap(heap.begin(), heap.end(), std::greater<>());
-          size_t node = size_t(heap.back().second);
-          const float bound = heap.back().first;
-          heap.pop_back();
-          if (best.size() == size_t(shortlist) && bound >= best.front().d) break;  // front: the worst kept
-          while (tree.nodes[node].axis >= 0) {
-            const auto& nd = tree.nodes[node];
-            const float diff = q[nd.axis] - nd.split;
-            const size_t near = diff < 0 ? 2 * node : 2 * node + 1;
-            heap.push_back({std::max(bound, diff * diff), int32_t(near ^ 1)});
-            std::push_heap(heap.begin(), heap.end(), std::greater<>());
-            node = near;
-          }
-          ++visited;
-          const auto& leaf = tree.nodes[node];
-          for (int32_t s = leaf.lo; s < leaf.hi; ++s) {
-            const int32_t other = tree.order[s];
-            if (other == m) continue;
-            const Hit h{squared(q.data(), tree.points.data() + size_t(s) * p, p), other};
-            if (best.size() < size_t(shortlist)) {
-              best.push_back(h);
-              std::push_heap(best.begin(), best.end());
-            } else if (h < best.front()) {
-              std::pop_heap(best.begin(), best.end());
-              best.back() = h;
-              std::push_heap(best.begin(), best.end());
-            }
-          }
-        }
-        // Re-rank the shortlist by the full distance.
-        for (const Hit& h : best) {
-          gather_rotated(n, face_of(h.point), values_of(h.point), 0, w.data());
-          ranked.push_back({Hit{squared(v.data(), w.data(), dims), h.point}, int8_t(rho)});
-        }
+CoherenceSets::~CoherenceSets() = default;
+
+int64_t CoherenceSets::found() const {
+  int64_t n = 0;
+  for (int32_t m = 0; m < index_->eligible->count(); ++m) n += index_->state[m].load(std::memory_order_relaxed) == 2;
+  return n;
+}
+
+CoherenceSets::Set CoherenceSets::of(int32_t m, Scratch& scratch) const {
+  const Index& ix = *index_;
+  const size_t at = size_t(m) * k_;
+  uint8_t s = ix.state[m].load(std::memory_order_acquire);
+  if (s == 0 && ix.state[m].compare_exchange_strong(s, 1, std::memory_order_acq_rel)) {
+    find(m, ix.members.data() + at, ix.rotations.data() + at);
+    ix.state[m].store(2, std::memory_order_release);
+    s = 2;
+  }
+  if (s == 2) return {ix.members.data() + at, ix.rotations.data() + at};
+  scratch.members.resize(k_);
+  scratch.rotations.resize(k_);
+  find(m, scratch.members.data(), scratch.rotations.data());
+  return {scratch.members.data(), scratch.rotations.data()};
+}
+
+void CoherenceSets::find(int32_t m, int32_t* out, int8_t* rot) const {
+  const Index& ix = *index_;
+  const Neighbourhoods& n = *ix.n;
+  const int dims = ix.dims, p = ix.p;
+  std::fill(out, out + k_, kNone);
+  std::fill(rot, rot + k_, int8_t(0));
+  if (ix.eligible->count() < 2) return;
+  const int shortlist = k_ + 2;  // tree hits re-ranked per rotation
+  thread_local std::vector<float> v, q;
+  thread_local std::vector<Hit> best;
+  thread_local std::vector<std::pair<float, int32_t>> heap;  // (bound, node), a min-heap by bound
+  thread_local std::vector<std::pair<Hit, int8_t>> ranked;
+  v.resize(dims);
+  q.resize(p);
+  ranked.clear();
+  for (int rho = 0; rho < 3; ++rho) {
+    gather_rotated(n, ix.face_of(m), ix.values_of(m), rho, v.data());
+    ix.project(v.data(), q.data());
+    best.clear();
+    heap.clear();
+    heap.push_back({0.0f, 1});
+    int visited = 0;
+    while (!heap.empty() && visited < ix.options.leaves) {
+      std::pop_heap(heap.begin(), heap.end(), std::greater<>());
+      size_t node = size_t(heap.back().second);
+      const float bound = heap.back().first;
+      heap.pop_back();
+      if (best.size() == size_t(shortlist) && bound >= best.front().d) break;  // front: the worst kept
+      while (ix.tree.nodes[node].axis >= 0) {
+        const auto& nd = ix.tree.nodes[node];
+        const float diff = q[nd.axis] - nd.split;
+        const size_t near = diff < 0 ? 2 * node : 2 * node + 1;
+        heap.push_back({std::max(bound, diff * diff), int32_t(near ^ 1)});
+        std::push_heap(heap.begin(), heap.end(), std::greater<>());
+        node = near;
       }
-      std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
-        return a.first < b.first || (!(b.first < a.first) && a.second < b.second);
-      });
-      int32_t* out = sets.members.data() + size_t(m) * sets.k;
-      int8_t* rot = sets.rotations.data() + size_t(m) * sets.k;
-      int filled = 0;
-      for (const auto& [h, rho] : ranked) {
-        if (filled == sets.k) break;
-        if (std::find(out, out + filled, h.point) != out + filled) continue;  // its best rotation only
-        out[filled] = h.point;
-        rot[filled] = rho;
-        ++filled;
+      ++visited;
+      const auto& leaf = ix.tree.nodes[node];
+      for (int32_t s = leaf.lo; s < leaf.hi; ++s) {
+        const int32_t other = ix.tree.order[s];
+        if (other == m) continue;
+        const Hit h{squared(q.data(), ix.tree.points.data() + size_t(s) * p, p), other};
+        if (best.size() < size_t(shortlist)) {
+          best.push_back(h);
+          std::push_heap(best.begin(), best.end());
+        } else if (h < best.front()) {
+          std::pop_heap(best.begin(), best.end());
+          best.back() = h;
+          std::push_heap(best.begin(), best.end());
+        }
       }
     }
+    // Re-rank the shortlist by the full distance, read in place.
+    for (const Hit& h : best) {
+      const int32_t* nb = n.of(ix.face_of(h.point));
+      const FaceColours& values = ix.values_of(h.point);
+      float d = 0;
+      for (int e = 0; e < n.size; ++e) {
+        const Rgb& a = values[nb[e]];
+        const float d0 = v[3 * e] - a[0], d1 = v[3 * e + 1] - a[1], d2 = v[3 * e + 2] - a[2];
+        d += d0 * d0 + d1 * d1 + d2 * d2;
+      }
+      ranked.push_back({Hit{d, h.point}, int8_t(rho)});
+    }
+  }
+  std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
+    return a.first < b.first || (!(b.first < a.first) && a.second < b.second);
   });
-  return sets;
+  int filled = 0;
+  for (const auto& [h, rho] : ranked) {
+    if (filled == k_) break;
+    if (std::find(out, out + filled, h.point) != out + filled) continue;  // its best rotation only
+    out[filled] = h.point;
+    rot[filled] = rho;
+    ++filled;
+  }
 }
 
 }  // namespace surfsynth

@@ -1,6 +1,11 @@
 #include "surfsynth/coherent_sampler.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <limits>
 
 #include "surfsynth/sampler.hpp"
@@ -16,19 +21,56 @@ struct Candidate {
 };
 
 // Squared distance of the query at rotation rho to analysis face `face`'s neighbourhood in `values`,
-// wildcards left out.
-float distance_to(const Query& q, int rho, const Neighbourhoods& n, int32_t face, const FaceColours& values) {
+// wildcards left out. Stops early, returning a value above `limit`, once the sum exceeds it (partial
+// distance search: a candidate that cannot win is not finished).
+float distance_to(const Query& q, int rho, const Neighbourhoods& n, int32_t face, const FaceColours& values,
+                  float limit) {
   const float* x = q.rotated[rho].data();
   const float* w = q.weight[rho].data();
   const int32_t* nb = n.of(face);
   float acc = 0;
-  for (int e = 0; e < n.size; ++e) {
-    const Rgb& a = values[nb[e]];
-    const float d0 = x[3 * e] - a[0], d1 = x[3 * e + 1] - a[1], d2 = x[3 * e + 2] - a[2];
-    acc += w[3 * e] * (d0 * d0 + d1 * d1 + d2 * d2);
+  for (int e = 0; e < n.size; e += 6) {
+    for (int i = e; i < e + 6; ++i) {
+      const Rgb& a = values[nb[i]];
+      const float d0 = x[3 * i] - a[0], d1 = x[3 * i + 1] - a[1], d2 = x[3 * i + 2] - a[2];
+      acc += w[3 * i] * (d0 * d0 + d1 * d1 + d2 * d2);
+    }
+    if (acc > limit) return acc;
   }
   return acc;
 }
+
+// One visit's working memory: the query, the candidate list and a small hash of it.
+struct Visit {
+  Query query;
+  std::vector<Candidate> list;
+  std::array<int32_t, 256> slot;  // open addressing on 3 m + rotation: index into list, or -1
+  Choice best;
+  bool continues = false;
+  CoherenceSets::Scratch scratch;
+
+  void clear() {
+    list.clear();
+    slot.fill(-1);
+  }
+  void add(int32_t m, int rotation, bool continuation) {
+    if (m == kNone) return;
+    const uint32_t key = uint32_t(m) * 3u + uint32_t(rotation);
+    for (uint32_t h = (key * 2654435761u) >> 24;; h = (h + 1) & 255u) {
+      if (slot[h] < 0) {
+        if (list.size() == slot.size() / 2) return;  // full enough: further proposals are dropped
+        slot[h] = int32_t(list.size());
+        list.push_back({m, int8_t(rotation), continuation});
+        return;
+      }
+      Candidate& c = list[slot[h]];
+      if (c.m == m && c.rotation == rotation) {
+        c.continues = c.continues || continuation;
+        return;
+      }
+    }
+  }
+};
 
 }  // namespace
 
@@ -46,74 +88,113 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
   const int stride = (sn.size * 3 + 7) / 8 * 8;
   const bool has_children = level.laplacian_next[0] != nullptr;
   const std::vector<double>& factor = penalty.factor();
-  const int64_t total = int64_t(order.size()) * options.passes;
-
-  Query q;
-  std::vector<Candidate> list;
-  auto add = [&](int32_t m, int rotation, bool continues) {
-    if (m == kNone) return;
-    for (Candidate& c : list)
-      if (c.m == m && c.rotation == rotation) {
-        c.continues = c.continues || continues;
-        return;
-      }
-    list.push_back({m, int8_t(rotation), continues});
-  };
+  const int32_t nf = int32_t(order.size());
+  const int64_t total = int64_t(nf) * options.passes;
+  const int randoms = options.random_candidates + 1;  // the last one only when nothing was proposed
+  const double start_scale = 1.0 + options.coherence_bias;
   auto candidate_of = [&](int32_t id) { return eligible.candidate(id / lattice_faces, id % lattice_faces); };
 
-  for (int pass = 0; pass < options.passes; ++pass)
-    for (size_t t = 0; t < order.size(); ++t) {
-      const int32_t i = order[t];
-      gather_query(sn, i, gaussian, stride, q);
-      list.clear();
-      if (sources.id[i] != kNone) add(candidate_of(sources.id[i]), sources.rotation[i], true);
-      for (int s = 0; s < 3; ++s)
-        for (int c = 0; c < kRingOneCodes; ++c) {
-          const Proposal p = coherent_proposal(surface, lattice, sources, i, kSectorEdge[s], sector_code(c));
-          if (p.id == kNone) continue;
-          const int32_t m = candidate_of(p.id);
-          if (m == kNone) continue;
-          ++stats.proposals;
-          add(m, p.rotation, true);
-          const int32_t* member = sets.member(m);
-          const int8_t* turn = sets.rotation(m);
-          for (int r = 0; r < sets.k; ++r)
-            if (member[r] != kNone) add(member[r], (p.rotation + turn[r]) % 3, false);
-        }
-      for (int r = 0; r < options.random_candidates || list.empty(); ++r)
-        add(int32_t(random.below(uint64_t(eligible.count()))), int(random.below(3)), false);
-
-      Choice best;
-      best.score = std::numeric_limits<double>::infinity();
-      bool continues = false;
-      for (const Candidate& c : list) {
-        const int grid = c.m / per_grid;
-        const float d = distance_to(q, c.rotation, ln, eligible.faces[c.m % per_grid], *level.gaussian[grid]);
-        const double start = 1.0 + options.coherence_bias;
-        const double score = double(d) * (c.continues ? (options.penalise_continuations ? factor[c.m] : 1.0)
-                                                      : factor[c.m] * start);
-        const Choice choice{score, c.m, c.rotation};
-        if (choice < best) best = choice, continues = c.continues;
+  // The choice of face i on the current state; random[r] are its pre-drawn random candidates.
+  auto evaluate = [&](int32_t i, const std::pair<int32_t, int8_t>* random_candidates, Visit& v) {
+    gather_query(sn, i, gaussian, stride, v.query);
+    v.clear();
+    if (sources.id[i] != kNone) v.add(candidate_of(sources.id[i]), sources.rotation[i], true);
+    for (int s = 0; s < 3; ++s)
+      for (int c = 0; c < kRingOneCodes; ++c) {
+        const Proposal p = coherent_proposal(surface, lattice, sources, i, kSectorEdge[s], sector_code(c));
+        if (p.id == kNone) continue;
+        const int32_t m = candidate_of(p.id);
+        if (m == kNone) continue;
+        v.add(m, p.rotation, true);
+        const CoherenceSets::Set set = sets.of(m, v.scratch);
+        for (int r = 0; r < sets.k(); ++r)
+          if (set.members[r] != kNone) v.add(set.members[r], (p.rotation + set.rotations[r]) % 3, false);
       }
-      stats.evaluations += int64_t(list.size());
-      stats.continued += continues;
-
-      const int grid = best.candidate / per_grid;
-      const int32_t f = eligible.faces[best.candidate % per_grid];
-      gaussian[i] = (*level.gaussian[grid])[f];
-      sources.id[i] = grid * lattice_faces + f;
-      sources.rotation[i] = int8_t(best.rotation);
-      if (has_children) {
-        // Centre to centre, the corner at my vertex v from the corner at its vertex v + rho.
-        const auto& mine = surface.children[i];
-        const auto& theirs = lattice.children[f];
-        const FaceColours& details = *level.laplacian_next[grid];
-        laplacian_next[mine[kCentre]] = details[theirs[kCentre]];
-        for (int v = 0; v < 3; ++v) laplacian_next[mine[1 + v]] = details[theirs[1 + (v + best.rotation) % 3]];
-      }
-      penalty.picked(best.candidate);
-      progress.report(stage, int64_t(pass) * int64_t(order.size()) + int64_t(t) + 1, total);
+    for (int r = 0; r < randoms - 1 || (r == randoms - 1 && v.list.empty()); ++r)
+      v.add(random_candidates[r].first, random_candidates[r].second, false);
+    v.best = Choice{};
+    v.best.score = std::numeric_limits<double>::infinity();
+    v.continues = false;
+    for (const Candidate& c : v.list) {
+      const double scale =
+          c.continues ? (options.penalise_continuations ? factor[c.m] : 1.0) : factor[c.m] * start_scale;
+      // Sums above best / scale cannot win; the float limit is rounded up so that ties are still seen.
+      const float limit =
+          std::isfinite(v.best.score) ? std::nextafter(float(v.best.score / scale), INFINITY) : INFINITY;
+      const float d =
+          distance_to(v.query, c.rotation, ln, eligible.faces[c.m % per_grid], *level.gaussian[c.m / per_grid], limit);
+      const Choice choice{double(d) * scale, c.m, c.rotation};
+      if (choice < v.best) v.best = choice, v.continues = c.continues;
     }
+  };
+
+  auto commit = [&](int32_t i, const Visit& v) {
+    const int grid = v.best.candidate / per_grid;
+    const int32_t f = eligible.faces[v.best.candidate % per_grid];
+    gaussian[i] = (*level.gaussian[grid])[f];
+    sources.id[i] = grid * lattice_faces + f;
+    sources.rotation[i] = int8_t(v.best.rotation);
+    if (has_children) {
+      // Centre to centre, the corner at my vertex v from the corner at its vertex v + rho.
+      const auto& mine = surface.children[i];
+      const auto& theirs = lattice.children[f];
+      const FaceColours& details = *level.laplacian_next[grid];
+      laplacian_next[mine[kCentre]] = details[theirs[kCentre]];
+      for (int c = 0; c < 3; ++c) laplacian_next[mine[1 + c]] = details[theirs[1 + (c + v.best.rotation) % 3]];
+    }
+    stats.evaluations += int64_t(v.list.size());
+    stats.continued += v.continues;
+    return penalty.picked(v.best.candidate);
+  };
+
+  // Speculate and validate (as the exact fast search does): the visits of a window are evaluated in
+  // parallel on the state at its start, then committed in order. A visit whose neighbourhood an earlier
+  // visit of the window changed, or one of whose candidates an earlier visit picked (its penalty grew),
+  // is evaluated again at its turn, so the result is exactly the one-by-one result. A rise of cmin
+  // changes every penalty and ends the window. The window depends on the level size only, never on
+  // the thread count.
+  const int32_t window = std::clamp<int32_t>(nf / 1024 / 32 * 32, 1, 512);
+  std::vector<Visit> visits(window);
+  std::vector<std::pair<int32_t, int8_t>> drawn(size_t(window) * randoms);
+  std::vector<int32_t> touched(nf, -1);                    // face -> window that committed it
+  std::vector<int32_t> picked_in(eligible.count(), -1);   // candidate -> window that picked it
+  Visit again;
+  int32_t w = 0;
+  for (int pass = 0; pass < options.passes; ++pass) {
+    std::fill(touched.begin(), touched.end(), -1);
+    std::fill(picked_in.begin(), picked_in.end(), -1);
+    for (int32_t t = 0; t < nf; ++w) {
+      const int32_t end = std::min(nf, t + window);
+      for (int32_t u = 0; u < end - t; ++u)  // drawn in visiting order: the same for any thread count
+        for (int r = 0; r < randoms; ++r)
+          drawn[size_t(u) * randoms + r] = {int32_t(random.below(uint64_t(eligible.count()))), int8_t(random.below(3))};
+      tbb::parallel_for(tbb::blocked_range<int32_t>(0, end - t, 4), [&](const tbb::blocked_range<int32_t>& r) {
+        for (int32_t u = r.begin(); u < r.end(); ++u) evaluate(order[t + u], &drawn[size_t(u) * randoms], visits[u]);
+      });
+      const int32_t first = t;
+      for (; t < end; ++t) {
+        const int32_t i = order[t];
+        const Visit* v = &visits[t - first];
+        bool valid = true;
+        const int32_t* nb = sn.of(i);
+        for (int q = 0; valid && q < sn.size; ++q) valid = nb[q] == kNone || touched[nb[q]] != w;
+        for (size_t c = 0; valid && c < v->list.size(); ++c) valid = picked_in[v->list[c].m] != w;
+        if (!valid) {
+          evaluate(i, &drawn[size_t(t - first) * randoms], again);
+          v = &again;
+          ++stats.recomputed;
+        }
+        touched[i] = w;
+        picked_in[v->best.candidate] = w;
+        const bool all_changed = commit(i, *v);
+        progress.report(stage, int64_t(pass) * nf + t + 1, total);
+        if (all_changed) {
+          ++t;
+          break;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace surfsynth

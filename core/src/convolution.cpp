@@ -8,6 +8,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "surfsynth/errors.hpp"
+
 namespace surfsynth {
 
 namespace {
@@ -33,21 +35,35 @@ double max_adjacent_centroid_distance(const Level& level) {
       [](double a, double b) { return std::max(a, b); });
 }
 
+KernelShape kernel_shape(const Level& level, double support_sigmas) {
+  KernelShape shape;
+  const int32_t nf = level.face_count();
+  shape.sigma = max_adjacent_centroid_distance(level);
+  shape.radius = support_sigmas * shape.sigma;
+  const double mean_area = nf > 0 ? std::accumulate(level.areas.begin(), level.areas.end(), 0.0) / nf : 1.0;
+  shape.area_scale = mean_area > 0 ? 1.0 / mean_area : 1.0;
+  return shape;
+}
+
 Kernel build_kernel(const Level& level, double support_sigmas) {
+  return build_kernel_rows(level, kernel_shape(level, support_sigmas), 0, level.face_count());
+}
+
+Kernel build_kernel_rows(const Level& level, const KernelShape& shape, int32_t begin, int32_t end) {
   Kernel kernel;
   const int32_t nf = level.face_count();
-  kernel.sigma = max_adjacent_centroid_distance(level);
-  const double radius = support_sigmas * kernel.sigma;
-  const double mean_area =
-      nf > 0 ? std::accumulate(level.areas.begin(), level.areas.end(), 0.0) / nf : 1.0;
-  const double area_scale = mean_area > 0 ? 1.0 / mean_area : 1.0;
+  SURFSYNTH_CHECK(0 <= begin && begin <= end && end <= nf, "kernel rows out of range");
+  kernel.sigma = shape.sigma;
+  kernel.first_row = begin;
+  const double radius = shape.radius, area_scale = shape.area_scale;
+  const int32_t rows = end - begin;
 
   // Rows are built per fixed chunk of faces and concatenated in order, so the layout (and every sum
   // later taken over it) is the same for any number of threads.
-  const int32_t chunks = (nf + kChunk - 1) / kChunk;
+  const int32_t chunks = (rows + kChunk - 1) / kChunk;
   std::vector<std::vector<int32_t>> chunk_indices(chunks);
   std::vector<std::vector<float>> chunk_weights(chunks);
-  std::vector<int64_t> row_size(nf, 0);
+  std::vector<int64_t> row_size(rows, 0);
   struct Scratch {
     std::vector<int32_t> stamp;
     std::vector<int32_t> queue;
@@ -58,7 +74,7 @@ Kernel build_kernel(const Level& level, double support_sigmas) {
     if (s.stamp.size() != size_t(nf)) s.stamp.assign(nf, -1);
     auto& idx = chunk_indices[chunk];
     auto& wts = chunk_weights[chunk];
-    for (int32_t i = chunk * kChunk; i < std::min(nf, (chunk + 1) * kChunk); ++i) {
+    for (int32_t i = begin + chunk * kChunk; i < std::min(end, begin + (chunk + 1) * kChunk); ++i) {
       s.queue.clear();
       s.queue.push_back(i);
       s.stamp[i] = i;
@@ -76,13 +92,13 @@ Kernel build_kernel(const Level& level, double support_sigmas) {
           if (distance(level.centroids[i], level.centroids[g]) <= radius) s.queue.push_back(g);
         }
       }
-      row_size[i] = static_cast<int64_t>(s.queue.size());
+      row_size[i - begin] = static_cast<int64_t>(s.queue.size());
     }
   });
-  kernel.offsets.assign(nf + 1, 0);
-  for (int32_t i = 0; i < nf; ++i) kernel.offsets[i + 1] = kernel.offsets[i] + row_size[i];
-  kernel.indices.reserve(kernel.offsets[nf]);
-  kernel.weights.reserve(kernel.offsets[nf]);
+  kernel.offsets.assign(rows + 1, 0);
+  for (int32_t i = 0; i < rows; ++i) kernel.offsets[i + 1] = kernel.offsets[i] + row_size[i];
+  kernel.indices.reserve(kernel.offsets[rows]);
+  kernel.weights.reserve(kernel.offsets[rows]);
   for (int32_t c = 0; c < chunks; ++c) {
     kernel.indices.insert(kernel.indices.end(), chunk_indices[c].begin(), chunk_indices[c].end());
     kernel.weights.insert(kernel.weights.end(), chunk_weights[c].begin(), chunk_weights[c].end());
@@ -98,7 +114,7 @@ Rgb convolve_face(const Kernel& kernel, const FaceColours& values, int32_t face)
 
 FaceColours convolve(const Kernel& kernel, const FaceColours& values) {
   FaceColours out(values.size());
-  tbb::parallel_for(int32_t(0), kernel.face_count(),
+  tbb::parallel_for(kernel.first_row, kernel.first_row + kernel.face_count(),
                     [&](int32_t f) { out[f] = convolve_face(kernel, values, f); });
   return out;
 }

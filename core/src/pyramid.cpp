@@ -62,22 +62,31 @@ FaceColours reduce(const PyramidOperators& ops, int k, const FaceColours& gaussi
 FaceColours project(const PyramidOperators& ops, int k, const FaceColours& coarse,
                     UpsampleMode mode) {
   SURFSYNTH_CHECK(k >= 1, "project needs a level above 0");
-  SURFSYNTH_CHECK(!ops.kernels[k].offsets.empty(), "kernel not built");
   check_values(ops, k - 1, coarse, "coarse level");
   const Hierarchy& h = *ops.hierarchy;
   if (mode == UpsampleMode::Paper && !(h.levels[k].coloured()))
     throw InputError("upsample='paper' needs a 2-coloured hierarchy; use 'centre'");
   const Level& level = h.levels[k];
-  const Kernel& kernel = ops.kernels[k];
   std::vector<uint8_t> s(level.faces.size());
   tbb::parallel_for(int32_t(0), level.face_count(), [&](int32_t j) { s[j] = inherits(h, k, j, mode); });
   FaceColours out(level.faces.size());
-  tbb::parallel_for(int32_t(0), level.face_count(), [&](int32_t i) {
-    // Every support holds an inheriting face (an edge neighbour or i itself); keep a safe fallback.
-    if (!weighted_mean(kernel, i, [&](int32_t j) { return s[j] != 0; },
-                       [&](int32_t j) -> const Rgb& { return coarse[level.parents[j]]; }, out[i]))
-      out[i] = coarse[level.parents[i]];
-  });
+  auto rows = [&](const Kernel& kernel) {
+    tbb::parallel_for(kernel.first_row, kernel.first_row + kernel.face_count(), [&](int32_t i) {
+      // Every support holds an inheriting face (an edge neighbour or i itself); keep a safe fallback.
+      if (!weighted_mean(kernel, i, [&](int32_t j) { return s[j] != 0; },
+                         [&](int32_t j) -> const Rgb& { return coarse[level.parents[j]]; }, out[i]))
+        out[i] = coarse[level.parents[i]];
+    });
+  };
+  if (!ops.kernels[k].offsets.empty()) {
+    rows(ops.kernels[k]);
+  } else {
+    // No kernel held: its rows are built a block at a time (the same rows, so the same values).
+    constexpr int32_t kBlock = 1 << 16;
+    const KernelShape shape = kernel_shape(level);
+    for (int32_t b = 0; b < level.face_count(); b += kBlock)
+      rows(build_kernel_rows(level, shape, b, std::min(level.face_count(), b + kBlock)));
+  }
   return out;
 }
 

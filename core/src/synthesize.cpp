@@ -216,7 +216,7 @@ LevelStats sample_level_coherently(const Hierarchy& surface, const Hierarchy& la
   const std::array<const FaceColours*, 2> values{&analysis.grids[0].gaussian[k], &analysis.grids[1].gaussian[k]};
   CoherenceSetOptions set_options;
   set_options.k = options.coherence_k;
-  const CoherenceSets sets = build_coherence_sets(lattice_n, eligible, values, set_options);
+  const CoherenceSets sets(lattice_n, eligible, values, set_options);
   LevelStats stats;
   stats.seconds_index = since(t_index);
   stats.faces = level.face_count();
@@ -249,6 +249,8 @@ LevelStats sample_level_coherently(const Hierarchy& surface, const Hierarchy& la
   laplacian = std::move(next);
   stats.evaluations = counters.evaluations;
   stats.continued = counters.continued;
+  stats.recomputed_queries = counters.recomputed;
+  stats.coherence_sets = sets.found();
   return stats;
 }
 
@@ -312,10 +314,7 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
       auto t0 = Clock::now();
       if (k > 0) {
         progress.report(tag + ": project", 0, 1, true);
-        const bool had_kernel = !surface_ops.kernels[k].offsets.empty();
-        surface_ops.ensure_kernel(k);
-        gaussian = inverse_step(surface_ops, k, laplacian, gaussian, mode);
-        if (!had_kernel) surface_ops.release_kernel(k);
+        gaussian = inverse_step(surface_ops, k, laplacian, gaussian, mode);  // streams the kernel when not held
         result.seconds_project += since(t0);
       }
       auto t1 = Clock::now();

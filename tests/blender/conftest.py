@@ -6,8 +6,10 @@ to install), SURFSYNTH_LEGACY_ZIP (the add-on the CLI uses) and point Blender's 
 temporary directory so that nothing of the user's configuration is read or written."""
 import hashlib
 import os
+import struct
 import subprocess
 import sys
+import zlib
 
 import bpy
 import numpy as np
@@ -101,6 +103,21 @@ def save_sample_png(path, size=32, seed=1):
     image.file_format = 'PNG'
     image.save()
     bpy.data.images.remove(image)
+    return path
+
+
+def write_grey_png(path, size=32, seed=1):
+    """A real 8-bit greyscale PNG (one channel in the file) of the smooth field, written by hand: the
+    bpy module's Python has no PIL, and Blender itself saves RGB(A)."""
+    grey = np.round(255 * make_sample_pixels(size, seed).mean(axis=2)).astype(np.uint8)
+    raw = b"".join(b"\0" + row.tobytes() for row in grey)  # filter type 0 per row
+
+    def chunk(tag, data):
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
+
+    with open(path, "wb") as f:
+        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", size, size, 8, 0, 0, 0, 0))
+                + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
     return path
 
 

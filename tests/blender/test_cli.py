@@ -5,7 +5,7 @@ import os
 
 import pytest
 
-from conftest import SHARED_MESHES, open_tube, run_cli, save_sample_png, write_obj
+from conftest import SHARED_MESHES, open_tube, run_cli, save_sample_png, write_grey_png, write_obj
 
 FAST_ARGS = ["--levels", "2", "--scale", "2.2", "--max-size", "32", "--render-size", "96", "--render-samples", "4"]
 
@@ -27,8 +27,13 @@ def check_outputs(out, baked):
         assert report["seconds"][key] >= 0
     assert report["parameters"]["levels"] == 2
     assert "w1" in report["metrics"]
+    assert report["search"] == report["parameters"]["search"] in ("coherent", "fast", "exhaustive")
+    assert 0.0 <= report["coherence"] <= 1.0
     if baked:
         assert report["bake"]["stats"]["texels_inside"] > 0
+        assert report["parameters"]["bake_mode"] in ("sample", "faces")
+    else:
+        assert report["parameters"]["bake_mode"] is None
     return report
 
 
@@ -39,6 +44,9 @@ def test_open_mesh_file_with_bake(sample_png, tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     report = check_outputs(str(out), baked=True)
     assert report["bake"]["uv_map_added"]  # an OBJ without texture coordinates gets Smart UV Project
+    # the defaults: the coherent search, baked through the sample's pixels
+    assert report["parameters"]["search"] == "coherent" and report["parameters"]["bake_mode"] == "sample"
+    assert report["bake"]["stats"]["mode"] == "sample"
     assert "surfsynth:" in done.stderr  # progress goes to stderr
 
 
@@ -53,19 +61,41 @@ def test_shared_off_mesh_with_a_boundary(sample_png, tmp_path):
 
 
 def test_closed_primitive_with_bake(sample_png, tmp_path):
+    """The exact search, baked as flat face colours."""
     out = tmp_path / "out"
-    done = run_cli(["--primitive", "sphere", "--sample", sample_png, "--bake", "64", "--out", str(out), *FAST_ARGS])
+    done = run_cli(["--primitive", "sphere", "--sample", sample_png, "--bake", "64", "--search", "fast",
+                    "--bake-mode", "faces", "--out", str(out), *FAST_ARGS])
     assert done.returncode == 0, done.stderr[-2000:]
     report = check_outputs(str(out), baked=True)
     assert report["parameters"]["primitive"] == "sphere" and not report["bake"]["uv_map_added"]
     assert report["faces"]["finest"] == report["faces"]["per_level"][-1]
+    assert report["search"] == "fast" and report["parameters"]["bake_mode"] == "faces"
+    assert report["bake"]["stats"].get("mode", "faces") == "faces"  # the flat per-face bake
+
+
+def test_grey_sample_bakes(tmp_path):
+    out = tmp_path / "out"
+    grey = write_grey_png(str(tmp_path / "grey.png"))
+    done = run_cli(["--primitive", "torus", "--sample", grey, "--bake", "64", "--no-metrics", "--out", str(out),
+                    *FAST_ARGS])
+    assert done.returncode == 0, done.stderr[-2000:]
+    with open(out / "report.json") as f:
+        report = json.load(f)
+    assert report["bake"]["stats"]["mode"] == "sample" and report["bake"]["stats"]["texels_inside"] > 0
+    assert os.path.getsize(out / "baked.png") > 0
 
 
 def test_without_bake_there_is_no_baked_png(sample_png, tmp_path):
+    """Also: without --max-size the sample size is the search's default (128 px for the exact searches)."""
     out = tmp_path / "out"
-    done = run_cli(["--primitive", "torus", "--sample", sample_png, "--no-metrics", "--out", str(out), *FAST_ARGS])
+    args = [a for a in FAST_ARGS if a not in ("--max-size", "32")]
+    done = run_cli(["--primitive", "torus", "--sample", sample_png, "--no-metrics", "--search", "exhaustive",
+                    "--out", str(out), *args])
     assert done.returncode == 0, done.stderr[-2000:]
     assert set(os.listdir(out)) == {"result.blend", "render.png", "report.json"}
+    with open(out / "report.json") as f:
+        report = json.load(f)
+    assert report["search"] == "exhaustive" and report["parameters"]["max_size"] == 128
 
 
 @pytest.mark.parametrize("args, message", [
@@ -76,6 +106,10 @@ def test_without_bake_there_is_no_baked_png(sample_png, tmp_path):
     (["--primitive", "monkey", "--sample", "SAMPLE", "--out", "OUT", "--levels", "99"], "--levels must be"),
     (["--primitive", "monkey", "--sample", "SAMPLE", "--out", "OUT", "--levels", "4"], "too small"),
     (["--primitive", "monkey", "--sample", "SAMPLE", "--out", "OUT", "--levels", "two"], "invalid int"),
+    (["--primitive", "monkey", "--sample", "SAMPLE", "--out", "OUT", "--search", "greedy"], "invalid choice"),
+    (["--primitive", "monkey", "--sample", "SAMPLE", "--out", "OUT", "--bake-mode", "faces"], "needs --bake"),
+    (["--primitive", "monkey", "--sample", "SAMPLE", "--out", "OUT", "--bake", "64", "--bake-mode", "pixels"],
+     "invalid choice"),
 ])
 def test_bad_input_exits_2_with_one_line(sample_png, tmp_path, args, message):
     args = [sample_png if a == "SAMPLE" else str(tmp_path / "out") if a == "OUT" else a for a in args]
@@ -89,3 +123,4 @@ def test_bad_input_exits_2_with_one_line(sample_png, tmp_path, args, message):
 def test_help(addon):
     done = run_cli(["--help"])
     assert done.returncode == 0 and "--primitive" in done.stdout and "--bake" in done.stdout
+    assert "--search" in done.stdout and "--bake-mode" in done.stdout

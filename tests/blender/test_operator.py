@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from mathutils.bvhtree import BVHTree
 
-from conftest import FAST, SHARED_MESHES, active, make_sample_image, mesh_fingerprint, open_tube, save_sample_png
+from conftest import (FAST, SHARED_MESHES, active, make_sample_image, make_sample_pixels, mesh_fingerprint,
+                      open_tube, save_sample_png, write_grey_png)
 
 
 def configure(scene, image, **overrides):
@@ -169,13 +170,23 @@ def _dilate(mask, rings):
     return out
 
 
+def _saved_png(path, size):
+    """The saved PNG as (size, size, 4) float, row 0 = top (like the core's image)."""
+    saved = bpy.data.images.load(path)
+    pixels = np.empty(size * size * 4, dtype=np.float32)
+    saved.pixels.foreach_get(pixels)
+    bpy.data.images.remove(saved)
+    return pixels.reshape(size, size, 4)[::-1]
+
+
 def test_bake_on_mesh_without_uv_map(addon, scene, tmp_path):
+    """Bake Mode Face Colours: each texel takes the flat colour of the closest synthesized face."""
     bpy.ops.mesh.primitive_cylinder_add(vertices=24, end_fill_type='NOTHING', calc_uvs=False)
     cylinder = active(bpy.context.active_object)
     assert len(cylinder.data.uv_layers) == 0
     size, margin = 128, 4
-    configure(scene, make_sample_image(), levels=2, scale=2.0, bake=True, bake_size=size, bake_margin=margin,
-              bake_directory=str(tmp_path) + os.sep)
+    configure(scene, make_sample_image(), levels=2, scale=2.0, bake=True, bake_mode="faces", bake_size=size,
+              bake_margin=margin, bake_directory=str(tmp_path) + os.sep)
     before = mesh_fingerprint(cylinder, ignore_materials=True)
     assert bpy.ops.surfsynth.synthesize() == {'FINISHED'}
     new, result = check_result(addon, cylinder, None)
@@ -194,10 +205,7 @@ def test_bake_on_mesh_without_uv_map(addon, scene, tmp_path):
     uv_node = next(n for n in material.node_tree.nodes if n.type == 'UVMAP')
     assert texture.image.colorspace_settings.name == "sRGB" and uv_node.uv_map == "SurfSynthUV"
     assert texture.inputs["Vector"].is_linked and texture.outputs["Color"].is_linked
-    saved = bpy.data.images.load(path)
-    pixels = np.empty(size * size * 4, dtype=np.float32)
-    saved.pixels.foreach_get(pixels)
-    png = pixels.reshape(size, size, 4)[::-1, :, :3]  # row 0 = top, like the core's image
+    png = _saved_png(path, size)[:, :, :3]
 
     # Every texel inside a UV island, and the margin around the islands, is filled.
     vertices, faces, uvs = addon.bridge.mesh_triangles(cylinder, bpy.context.evaluated_depsgraph_get(),
@@ -221,6 +229,100 @@ def test_bake_on_mesh_without_uv_map(addon, scene, tmp_path):
         _, _, index, _ = tree.find_nearest(point)
         matches += np.abs(png[r, c] - result.face_colors[index]).max() < 1.5 / 255
     assert matches >= 0.97 * len(pick), f"{matches} of {len(pick)} sample texels match"
+
+
+def _bake_target(addon, obj):
+    uv_name = obj.data.uv_layers.active.name
+    return addon.bridge.mesh_triangles(obj, bpy.context.evaluated_depsgraph_get(), uv_name)
+
+
+def test_default_bake_reads_the_sample_pixels(addon, scene, tmp_path):
+    """The default Bake Mode is Sample Pixels: the PNG is the core's sample-mode bake of the result
+    (rows, sRGB and 8 bits aside), which differs from the flat face colours."""
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=24, ring_count=12)
+    sphere = active(bpy.context.active_object)
+    size = 96
+    settings = configure(scene, make_sample_image(), levels=2, scale=2.0, bake=True, bake_size=size, bake_margin=2,
+                         bake_directory=str(tmp_path) + os.sep)
+    assert settings.bake_mode == "sample"
+    assert bpy.ops.surfsynth.synthesize() == {'FINISHED'}
+    _, result = check_result(addon, sphere, None)
+    run = addon.operators.last_run
+    assert run["options"]["bake_mode"] == "sample" and run["baked"].stats["mode"] == "sample"
+    png = _saved_png(run["info"]["baked_path"], size)
+    assert np.all(png[:, :, 3] == 1.0)  # an RGB sample: the PNG has no transparency
+
+    core = addon.bridge.core
+    vertices, faces, uvs = _bake_target(addon, sphere)
+    expected = core.bake_texture(result, vertices, faces, uvs, size=size, margin=2, mode="sample")
+    assert np.abs(png[:, :, :3] - np.clip(expected.image, 0, 1)).max() < 1.0 / 255
+    flat = core.bake_texture(result, vertices, faces, uvs, size=size, margin=2, mode="faces")
+    inside = np.asarray(expected.filled)
+    differ = np.abs(np.asarray(expected.image) - np.asarray(flat.image)).max(axis=2)[inside] > 2.0 / 255
+    assert differ.mean() > 0.2, "the sample-mode bake looks like the flat face colours"
+    sample = make_sample_pixels()
+    assert png[inside][:, :3].min() >= sample.min() - 2.0 / 255 and png[inside][:, :3].max() <= sample.max() + 2.0 / 255
+
+
+def test_exact_search_runs_and_bakes(addon, scene, tmp_path):
+    """Search Exact (fast): the run gets the search, and the bake (sample mode) still works."""
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=2)
+    sphere = active(bpy.context.active_object)
+    configure(scene, make_sample_image(), levels=2, scale=2.0, search="fast", bake=True, bake_size=64, bake_margin=2,
+              bake_directory=str(tmp_path) + os.sep)
+    assert bpy.ops.surfsynth.synthesize() == {'FINISHED'}
+    _, result = check_result(addon, sphere, None)
+    run = addon.operators.last_run
+    assert run["options"]["search"] == "fast" and result.stats["search"] == "fast"
+    assert 0.0 <= result.stats["coherence"] <= 1.0
+    assert run["baked"].stats["mode"] == "sample" and run["baked"].stats["texels_inside"] > 0
+    assert os.path.isfile(run["info"]["baked_path"])
+
+
+def test_grey_sample_bakes_grey(addon, scene, tmp_path):
+    """A greyscale PNG (one channel in the file) as the sample: the result and the sample-mode bake are grey."""
+    path = write_grey_png(str(tmp_path / "grey.png"))
+    image = bpy.data.images.load(path)
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=2)
+    sphere = active(bpy.context.active_object)
+    size = 64
+    configure(scene, image, levels=2, scale=2.0, bake=True, bake_size=size, bake_margin=2,
+              bake_directory=str(tmp_path / "baked") + os.sep)
+    assert bpy.ops.surfsynth.synthesize() == {'FINISHED'}
+    _, result = check_result(addon, sphere, None)
+    colours = np.asarray(result.face_colors)
+    assert np.abs(colours - colours[:, :1]).max() < 1e-6
+    run = addon.operators.last_run
+    png = _saved_png(run["info"]["baked_path"], size)
+    inside = np.asarray(run["baked"].filled)
+    assert inside.mean() > 0.1
+    assert np.abs(png[:, :, :3] - png[:, :, :1]).max() < 1.0 / 255, "the baked grey sample is not grey"
+    grey = make_sample_pixels().mean(axis=2)
+    assert png[inside][:, 0].min() >= grey.min() - 2.0 / 255 and png[inside][:, 0].max() <= grey.max() + 2.0 / 255
+
+
+@pytest.mark.parametrize("channels", [1, 2, 3, 4])
+def test_baked_image_of_any_channel_count(addon, scene, tmp_path, channels):
+    """write_baked_image takes the core's 1-4 channels: grey is repeated into RGB; grey + alpha and
+    RGBA keep their alpha (an RGBA PNG); without alpha the PNG is opaque."""
+    from types import SimpleNamespace
+
+    bpy.ops.mesh.primitive_plane_add()
+    plane = active(bpy.context.active_object)
+    size = 16
+    rng = np.random.default_rng(channels)
+    texels = np.round(rng.random((size, size, channels)) * 255) / 255
+    texels[0, 0] = 0.0  # an empty texel, as outside the islands
+    image = addon.bridge.write_baked_image(plane, SimpleNamespace(image=texels.astype(np.float32)),
+                                           str(tmp_path) + os.sep)
+    assert tuple(image.size) == (size, size)
+    png = _saved_png(bpy.path.abspath(image.filepath_raw), size)
+    colour = np.repeat(texels[:, :, :1], 3, axis=2) if channels <= 2 else texels[:, :, :3]
+    alpha = texels[:, :, -1] if channels in (2, 4) else np.ones((size, size))
+    assert np.abs(png[:, :, :3] - colour).max() < 0.5 / 255
+    assert np.abs(png[:, :, 3] - alpha).max() < 0.5 / 255
+    with pytest.raises(ValueError, match="1..4"):
+        addon.bridge.baked_rgba(np.zeros((4, 4, 5), dtype=np.float32))
 
 
 def test_running_again_replaces_the_result(addon, scene, tmp_path):
@@ -343,6 +445,11 @@ def test_estimate_forecasts_the_face_count(addon, scene):
     settings = configure(scene, make_sample_image())
     forecast = addon.bridge.estimate(suzanne, settings, settings.sample_image)
     assert forecast["seconds"] > 0 and forecast["megabytes"] > 0 and forecast["sample_size"] == 32
+    assert isinstance(forecast["knows_search"], bool)
+    settings.search = "fast"  # the forecast is made again for another search
+    exact = addon.bridge.estimate(suzanne, settings, settings.sample_image)
+    assert exact is not forecast and exact["sample_size"] == 32 and exact["finest_faces"] == forecast["finest_faces"]
+    settings.search = "coherent"
     assert bpy.ops.surfsynth.synthesize() == {'FINISHED'}
     finest = len(addon.operators.last_run["result"].faces)
     assert abs(forecast["finest_faces"] - finest) <= 0.2 * finest, (forecast, finest)

@@ -44,10 +44,18 @@ def test_settings_defaults_come_from_the_core(addon, scene):
     assert settings.levels == defaults["levels"].default
     assert settings.seed == defaults["seed"].default
     assert settings.sampling == defaults["sampling"].default
-    assert settings.max_size == defaults["max_size"].default
+    assert settings.search == defaults["search"].default == "coherent"
+    # the core's max_size=None means the search's own default: 1024 px for the coherent search
+    assert defaults["max_size"].default is None
+    assert settings.max_size == core.synthesis.default_max_size(settings.search) == 1024
     assert abs(settings.scale - core.synthesis.DEFAULT_SCALE) < 1e-6
-    bake = inspect.signature(core.bake).parameters
+    bake = inspect.signature(core.bake_texture).parameters
     assert settings.bake_size == bake["size"].default and settings.bake_margin == bake["margin"].default
+    assert settings.bake_mode == bake["mode"].default == "sample"
+    search_items = settings.bl_rna.properties["search"].enum_items
+    assert [item.identifier for item in search_items] == list(core.synthesis.SEARCH_MODES)
+    assert [item.identifier for item in settings.bl_rna.properties["bake_mode"].enum_items] == ["sample", "faces"]
+    assert "128-256 px" in settings.bl_rna.properties["max_size"].description
 
 
 def test_unregister_leaves_nothing(addon):

@@ -106,3 +106,19 @@ TEST(Pyramid, PaperModeNeedsColours) {
   EXPECT_THROW(project(ops, 1, coarse, UpsampleMode::Paper), std::invalid_argument);
   EXPECT_NO_THROW(project(ops, 1, coarse, UpsampleMode::Centre));
 }
+
+TEST(Pyramid, ProjectWithoutAHeldKernelBuildsTheSameRowsBlockByBlock) {
+  // 110,592 faces at the finest level: more than one block (65,536) of streamed rows.
+  const auto h = lattice(256, 4);
+  const PyramidOperators held(h);
+  const PyramidOperators streamed(h, false);
+  const int k = h->level_count() - 1;
+  ASSERT_GT(h->levels[k].face_count(), 1 << 16);
+  const FaceColours coarse = random_values(h->levels[k - 1].faces.size(), 3);
+  for (UpsampleMode mode : {UpsampleMode::Paper, UpsampleMode::Centre}) {
+    const FaceColours a = project(held, k, coarse, mode);
+    const FaceColours b = project(streamed, k, coarse, mode);
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_TRUE(a == b) << to_string(mode);
+  }
+}

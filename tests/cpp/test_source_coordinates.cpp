@@ -171,17 +171,22 @@ TEST(CoherenceSets, MembersOfAPeriodicSampleAreExactRepeats) {
   CoherenceSetOptions options;
   options.k = 4;
   options.leaves = 8;
-  const CoherenceSets sets = build_coherence_sets(n, eligible, {&values, &values}, options);
+  const CoherenceSets sets(n, eligible, {&values, &values}, options);
   std::vector<float> a(3 * n.size), b(3 * n.size);
   int exact = 0;
+  CoherenceSets::Scratch scratch;
+  EXPECT_EQ(sets.found(), 0);  // found when first asked for
   for (int32_t cand = 0; cand < eligible.count(); ++cand) {
     const int32_t face = eligible.faces[cand % eligible.per_grid()];
     double previous = -1;
-    for (int r = 0; r < sets.k; ++r) {
-      const int32_t other = sets.member(cand)[r];
+    const CoherenceSets::Set set = sets.of(cand, scratch);
+    const CoherenceSets::Set again = sets.of(cand, scratch);
+    EXPECT_EQ(set.members, again.members);  // kept, not found twice
+    for (int r = 0; r < sets.k(); ++r) {
+      const int32_t other = set.members[r];
       ASSERT_NE(other, kNone);
       EXPECT_NE(other, cand);
-      gather_rotated(n, face, values, sets.rotation(cand)[r], a.data());
+      gather_rotated(n, face, values, set.rotations[r], a.data());
       gather_rotated(n, eligible.faces[other % eligible.per_grid()], values, 0, b.data());
       double d = 0;
       for (size_t i = 0; i < a.size(); ++i) d += (a[i] - b[i]) * (a[i] - b[i]);
@@ -191,4 +196,5 @@ TEST(CoherenceSets, MembersOfAPeriodicSampleAreExactRepeats) {
     }
   }
   EXPECT_GT(exact, eligible.count() * 9 / 10);
+  EXPECT_EQ(sets.found(), eligible.count());
 }

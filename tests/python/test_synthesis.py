@@ -4,7 +4,8 @@ import pytest
 
 import surfsynth
 
-SMALL = dict(levels=3, max_size=32, size=32)
+# The paper's procedure (the exact search): these tests pin its behaviour; test_coherent.py covers the default.
+SMALL = dict(levels=3, max_size=32, size=32, search="fast")
 
 
 @pytest.fixture(scope="module")
@@ -126,6 +127,7 @@ def assert_same_picks(a, b):
 @pytest.mark.parametrize("sampling, base", [("penalized", 2.0), ("penalized", 1.25), ("greedy", 2.0)])
 def test_fast_search_picks_exactly_what_the_exhaustive_scan_picks(sample, sampling, base):
     opts = dict(SMALL, size=48, sampling=sampling, penalty_base=base)
+    del opts["search"]
     fast = surfsynth.synthesize_plane(sample, search="fast", **opts)
     slow = surfsynth.synthesize_plane(sample, search="exhaustive", **opts)
     assert_same_picks(fast, slow)

@@ -9,6 +9,7 @@
 //                full resolution, so the bake is as crisp as the sample wherever copies hold together.
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "surfsynth/hierarchy.hpp"
@@ -23,9 +24,17 @@ struct BakeOptions {
   int threads = 0;      // 0 = all cores; results never depend on it
   double seam_band = 0.5;  // bake_sample: where two faces' copies disagree along their edge, texels
                            // closer than this share of the face's height blend the two (0 = hard cut)
-  bool pixel_copies = true;  // bake_sample: where a texel covers 0.7-1.5 sample pixels, read whole pixels
-                             // (nearest) instead of interpolating (bicubic) between them
+  // bake_sample: how the sample is read. Auto: whole pixels (nearest) where a texel covers 0.7-1.5
+  // sample pixels and the copy keeps the pixel grid's directions, bilinear for the other copies at that
+  // size, bicubic where the bake magnifies the sample.
+  enum class Filter { Auto, Nearest, Bilinear, Bicubic } filter = Filter::Auto;
+  // bake_sample: a face's copy through its three corners (affine: continuous inside a patch, with the
+  // surface triangle's distortion) or the best-fitting similarity (undistorted, blended at every edge).
+  enum class Map { Affine, Similarity } map = Map::Affine;
 };
+
+// Parses "auto", "nearest", "bilinear" or "bicubic"; throws InputError naming the argument otherwise.
+BakeOptions::Filter parse_bake_filter(const std::string& name);
 
 struct BakeResult {
   int32_t size = 0;

@@ -7,6 +7,7 @@
 // count, so that the sets (and results) never depend on it.
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "surfsynth/hierarchy.hpp"
@@ -40,19 +41,39 @@ struct CoherenceSetOptions {
   int leaves = 4;         // k-d tree leaves visited per query and rotation
 };
 
-// member(m)[r] is a candidate like m: candidate m rotated by rotation(m)[r] matches member (m)[r]
+// member(m)[r] is a candidate like m: candidate m rotated by rotation(m)[r] matches the member
 // unrotated, so a pick that copies m with rotation rho may copy the member with (rho + rotation) % 3.
-struct CoherenceSets {
-  int k = 0;
-  std::vector<int32_t> members;   // #M x k, kNone where fewer were found
-  std::vector<int8_t> rotations;  // #M x k
+// The principal directions and the tree are built up front; each candidate's set is found the first
+// time it is asked for (a small mesh on a large sample asks for few of them) and kept. Safe to call
+// from several threads; a set is a function of its candidate only, so results never depend on them.
+class CoherenceSets {
+ public:
+  CoherenceSets(const Neighbourhoods& n, const EligibleFaces& eligible, const std::array<const FaceColours*, 2>& gaussian,
+                const CoherenceSetOptions& options);
+  ~CoherenceSets();
+  CoherenceSets(const CoherenceSets&) = delete;
+  CoherenceSets& operator=(const CoherenceSets&) = delete;
 
-  const int32_t* member(int32_t m) const { return members.data() + static_cast<size_t>(m) * k; }
-  const int8_t* rotation(int32_t m) const { return rotations.data() + static_cast<size_t>(m) * k; }
+  int k() const { return k_; }
+  // Candidate m's set: k members (kNone where fewer were found) and their rotations. `scratch` holds
+  // the answer when another thread is finding the same set at the same time.
+  struct Set {
+    const int32_t* members;
+    const int8_t* rotations;
+  };
+  struct Scratch {
+    std::vector<int32_t> members;
+    std::vector<int8_t> rotations;
+  };
+  Set of(int32_t m, Scratch& scratch) const;
+  int64_t found() const;  // sets found so far
+
+ private:
+  struct Index;
+  void find(int32_t m, int32_t* members, int8_t* rotations) const;
+
+  int k_ = 0;
+  std::unique_ptr<Index> index_;
 };
-
-CoherenceSets build_coherence_sets(const Neighbourhoods& n, const EligibleFaces& eligible,
-                                   const std::array<const FaceColours*, 2>& gaussian,
-                                   const CoherenceSetOptions& options);
 
 }  // namespace surfsynth

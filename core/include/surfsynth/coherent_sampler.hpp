@@ -45,8 +45,8 @@ struct CoherentLevel {
 
 struct CoherentStats {
   int64_t evaluations = 0;    // candidate distances computed
-  int64_t proposals = 0;      // coherent proposals that reached an eligible candidate
   int64_t continued = 0;      // visits that kept a continuation (own source or a neighbour's)
+  int64_t recomputed = 0;     // speculative visits evaluated again at their turn
 };
 
 // Visits `order` `options.passes` times; gaussian (G_S(k)) and sources are updated pick by pick,

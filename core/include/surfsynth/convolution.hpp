@@ -10,15 +10,31 @@
 
 namespace surfsynth {
 
-// The kernel of one level as compressed rows: face i's support is indices[offsets[i] .. offsets[i+1]).
+// The kernel of one level (or of the rows first_row.. of it) as compressed rows: face i's support is
+// indices[offsets[i - first_row] .. offsets[i - first_row + 1]).
 struct Kernel {
   double sigma = 0.0;
-  std::vector<int64_t> offsets;  // #F + 1
+  int32_t first_row = 0;
+  std::vector<int64_t> offsets;  // rows + 1
   std::vector<int32_t> indices;  // support faces j (i itself included)
   std::vector<float> weights;    // unnormalised W_ij
 
   int32_t face_count() const { return static_cast<int32_t>(offsets.size()) - 1; }
+  int64_t begin(int32_t face) const { return offsets[face - first_row]; }
+  int64_t end(int32_t face) const { return offsets[face - first_row + 1]; }
 };
+
+// What every row of a level's kernel shares: sigma, the support radius and the area normalisation.
+struct KernelShape {
+  double sigma = 0.0;
+  double radius = 0.0;
+  double area_scale = 1.0;
+};
+KernelShape kernel_shape(const Level& level, double support_sigmas = 3.0);
+
+// Rows [begin, end) of the level's kernel: the pyramid of a large surface builds and drops them a
+// block at a time instead of holding the whole kernel (the largest array of a level).
+Kernel build_kernel_rows(const Level& level, const KernelShape& shape, int32_t begin, int32_t end);
 
 // Largest centroid distance between two edge-adjacent faces (0 for a level without interior edges).
 double max_adjacent_centroid_distance(const Level& level);
@@ -32,7 +48,7 @@ Kernel build_kernel(const Level& level, double support_sigmas = 3.0);
 template <class Take, class ValueOf>
 bool weighted_mean(const Kernel& kernel, int32_t face, Take take, ValueOf value_of, Rgb& out) {
   double acc[3] = {0, 0, 0}, total = 0;
-  for (int64_t e = kernel.offsets[face]; e < kernel.offsets[face + 1]; ++e) {
+  for (int64_t e = kernel.begin(face); e < kernel.end(face); ++e) {
     const int32_t j = kernel.indices[e];
     if (!take(j)) continue;
     const double w = kernel.weights[e];

@@ -38,8 +38,9 @@ struct PyramidOperators {
 FaceColours reduce(const PyramidOperators& ops, int k, const FaceColours& gaussian_k);
 
 // Level-k values from level k-1 values: upsample (S(j) per mode), then the normalised convolution of
-// eq. 7-8, dividing by the weights of the faces that inherited a value. Throws InputError when the
-// paper mode is asked of an uncoloured hierarchy.
+// eq. 7-8, dividing by the weights of the faces that inherited a value. Uses ops.kernels[k] when it is
+// built, else builds its rows a block at a time (same values, a block's memory). Throws InputError
+// when the paper mode is asked of an uncoloured hierarchy.
 FaceColours project(const PyramidOperators& ops, int k, const FaceColours& coarse,
                     UpsampleMode mode);
 

@@ -52,7 +52,9 @@ struct SynthesisOptions {
   int coherence_k = 4;                            // k-coherence set size
   int passes = 1;                                 // sampling passes per level
   int random_candidates = 1;                      // random candidates per visit
-  double coherence_bias = 0.0;                    // patch starts' distances scaled by 1 + bias
+  double coherence_bias = 1.0;                    // patch starts pay 1 + bias times their distance: a
+                                                  // continuation is kept unless a start is twice as good
+                                                  // (measured: coherence 0.69 -> 0.93, W1 9.3 -> 4.9 on granite)
   bool penalise_continuations = false;            // the count penalty on every candidate (the paper's
                                                   // place) instead of on patch starts only
 };
@@ -65,6 +67,7 @@ struct LevelStats {
   double seconds_index = 0;       // PCA index build (fast) or k-coherence sets (coherent)
   int64_t evaluations = 0;        // coherent: candidate distances computed
   int64_t continued = 0;          // coherent: visits that kept a continuation
+  int64_t coherence_sets = 0;     // coherent: k-coherence sets found (on first use)
   int64_t candidates = 0;       // eligible analysis faces, both grids
   int64_t wildcard_queries = 0; // faces whose neighbourhood left the surface
   int64_t recomputed_queries = 0; // fast path: speculative searches redone at commit (notes 7.5)

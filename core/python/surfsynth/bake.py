@@ -53,11 +53,14 @@ def bake(source_vertices, source_faces, source_colors, target_vertices, target_f
 
 
 BAKE_MODES = ("sample", "faces")
+BAKE_FILTERS = ("auto", "nearest", "bilinear", "bicubic")
+BAKE_MAPS = ("affine", "similarity")
 DEFAULT_SEAM_BAND = 0.5
 
 
 def bake_texture(result, target_vertices, target_faces, target_uvs, size=1024, margin=8, mode="sample",
-                 seam_band=DEFAULT_SEAM_BAND, threads=None, progress=None):
+                 seam_band=DEFAULT_SEAM_BAND, filter="auto", map="affine", threads=None,
+                 progress=None):
     """Bakes a SynthesisResult onto the target mesh's UV layout.
 
     mode "sample" (default): each texel goes to the closest point of the synthesized surface, then
@@ -66,7 +69,12 @@ def bake_texture(result, target_vertices, target_faces, target_uvs, size=1024, m
     as the sample wherever copied patches hold together. Where two faces meeting at an edge copy
     from different places (a cut), texels within `seam_band` of the face height (0..0.5) blend the
     two copies, so a cut is not a hard line. mode "faces": each texel takes its closest face's flat
-    colour (the per-face result, three channels).
+    colour (the per-face result, three channels). filter (mode "sample"): "auto" reads whole sample
+    pixels where a texel is about one sample pixel and the copy runs along the pixel grid, bilinear
+    for the other copies at that size, bicubic where the bake magnifies the sample; or one of
+    "nearest", "bilinear", "bicubic" everywhere. map: "affine" reads each face through its three corner
+    coordinates (continuous inside a copied patch, blended only at cuts), "similarity" through the
+    best-fitting rotation and uniform scale (undistorted, blended at every edge).
     target_uvs: (F_target, 3, 2) per-corner UVs in [0, 1]. Returns a BakeResult whose image is
     (size, size, C) float32 in the sample's encoding, row 0 at v = 1."""
     from .synthesis import SynthesisResult
@@ -83,6 +91,10 @@ def bake_texture(result, target_vertices, target_faces, target_uvs, size=1024, m
     threads = 0 if threads is None else check_int("threads", threads, 1, 1024)
     if isinstance(seam_band, bool) or not isinstance(seam_band, (int, float)) or not 0 <= seam_band <= 0.5:
         raise ValueError(f"seam_band must be a number between 0 and 0.5, got {seam_band!r}")
+    if not isinstance(filter, str) or filter not in BAKE_FILTERS:
+        raise ValueError(f"filter must be one of {', '.join(repr(f) for f in BAKE_FILTERS)}, got {filter!r}")
+    if not isinstance(map, str) or map not in BAKE_MAPS:
+        raise ValueError(f"map must be one of {', '.join(repr(m) for m in BAKE_MAPS)}, got {map!r}")
     if progress is not None and not callable(progress):
         raise TypeError("progress must be None or a callable progress(stage, done, total) -> bool")
     if result.sample_image is None:
@@ -98,6 +110,6 @@ def bake_texture(result, target_vertices, target_faces, target_uvs, size=1024, m
         _array(target_vertices, "target_vertices", np.float64, (3,)),
         _array(target_faces, "target_faces", np.int32, (3,)),
         _array(target_uvs, "target_uvs", np.float32, (3, 2)),
-        size, margin, float(seam_band), threads, progress)
+        size, margin, float(seam_band), filter, map, threads, progress)
     stats["mode"] = mode
     return BakeResult(image, filled, stats)

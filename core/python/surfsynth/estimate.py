@@ -6,7 +6,11 @@ candidate face of the sample costs about 1.2 KB for its vectors and search index
 each of the up to 4 masked indexes a mesh with boundaries gets. Sampling cost about 65 us per finest
 face on one thread with up to 48k candidates (128 px), growing as the 0.8 power of the candidate count
 beyond and as the 1.2 power of the face count beyond 262k; two threads gave 1.5x. Treat the figures as
-estimates: they guide the panel and refuse requests that cannot fit, they are not promises."""
+estimates: they guide the panel and refuse requests that cannot fit, they are not promises.
+
+search="coherent" has its own model (issue 13 closing note, scripts/bench.py --huge and the standard
+case): its cost per face does not depend on the sample, each candidate costs a little time and memory
+for the principal directions, the k-d tree and its k-coherence set."""
 from __future__ import annotations
 
 import math
@@ -22,6 +26,12 @@ SECONDS_PER_FACE_AT_48K = 6.5e-5
 CANDIDATE_EXPONENT = 0.8
 FACE_EXPONENT = 1.2
 PARALLEL_EFFICIENCY = 0.5
+# search="coherent"
+COHERENT_BYTES_PER_FINEST_FACE = 800.0
+COHERENT_BYTES_PER_CANDIDATE = 400.0
+COHERENT_SECONDS_PER_FACE = 2.5e-5   # one thread, all levels together
+COHERENT_SECONDS_PER_CANDIDATE = 2.0e-6
+COHERENT_PARALLEL_EFFICIENCY = 0.6
 
 
 def available_memory_mb():
@@ -41,9 +51,9 @@ def candidate_count(sample_size):
     return int(2 * 0.9 * math.sqrt(3.0) * sample_size**2)
 
 
-def estimate(base_faces, levels=4, sample_size=128, threads=None):
+def estimate(base_faces, levels=4, sample_size=128, threads=None, search="fast"):
     """Returns finest_faces, memory_mb and seconds for base_faces faces of G0 and a sample of
-    sample_size px."""
+    sample_size px, for the given search ("coherent", or the exact "fast" / "exhaustive")."""
     base_faces = check_int("base_faces", base_faces, 1)
     levels = check_levels(levels)
     sample_size = check_int("sample_size", sample_size, 1)
@@ -51,6 +61,12 @@ def estimate(base_faces, levels=4, sample_size=128, threads=None):
     finest = base_faces * 4 ** (levels - 1)
     cores = threads or os.cpu_count() or 1
     candidates = candidate_count(sample_size)
+    if search == "coherent":
+        memory = BASE_MB + (finest * COHERENT_BYTES_PER_FINEST_FACE + candidates * COHERENT_BYTES_PER_CANDIDATE) / 2**20
+        speed = 1 + COHERENT_PARALLEL_EFFICIENCY * (cores - 1)
+        seconds = (finest * COHERENT_SECONDS_PER_FACE + candidates * COHERENT_SECONDS_PER_CANDIDATE) / speed
+        return {"finest_faces": finest, "memory_mb": round(memory, 1), "seconds": round(seconds, 1),
+                "available_mb": available_memory_mb()}
     memory = BASE_MB + finest * BYTES_PER_FINEST_FACE / 2**20 + candidates * BYTES_PER_CANDIDATE / 2**20
     per_face = SECONDS_PER_FACE_AT_48K * max(1.0, candidates / 48000.0) ** CANDIDATE_EXPONENT
     speed = 1 + PARALLEL_EFFICIENCY * (cores - 1)
@@ -60,9 +76,9 @@ def estimate(base_faces, levels=4, sample_size=128, threads=None):
             "available_mb": available_memory_mb()}
 
 
-def check_fits(base_faces, levels, sample_size, threads=None):
+def check_fits(base_faces, levels, sample_size, threads=None, search="fast"):
     """Raises ValueError, before any work, when the request would not fit in the available memory."""
-    e = estimate(base_faces, levels, sample_size, threads)
+    e = estimate(base_faces, levels, sample_size, threads, search)
     available = e["available_mb"]
     if available is not None and e["memory_mb"] > 0.85 * available:
         raise ValueError(

@@ -27,6 +27,9 @@ DEFAULT_SCALE = 3.0
 # coherent search costs the same per face at any size, so it keeps the user's photo up to 1024 px.
 DEFAULT_MAX_SIZE = 128
 DEFAULT_MAX_SIZE_COHERENT = 1024
+# A coherent run with the default max_size analyses the sample smaller when the scale would ask for
+# more finest faces than this (about half a minute on two cores).
+COHERENT_FACE_BUDGET = 1 << 21
 COHERENCE_K = _core.DEFAULT_COHERENCE_K
 DEFAULT_COHERENCE_BIAS = _core.DEFAULT_COHERENCE_BIAS
 
@@ -175,6 +178,7 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
                               penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias) if search == "coherent" else None,
         evaluations=[lv["evaluations"] for lv in native["levels"]],
         continued=[lv["continued"] for lv in native["levels"]],
+        coherence_sets=[lv["coherence_sets"] for lv in native["levels"]],
         exact_evaluations=[lv["exact_evaluations"] for lv in native["levels"]],
         fine_evaluations=[lv["fine_evaluations"] for lv in native["levels"]],
         coarse_evaluations=[lv["coarse_evaluations"] for lv in native["levels"]],
@@ -193,6 +197,7 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
         candidates=[lv["candidates"] for lv in native["levels"]],
         wildcard_queries=[lv["wildcard_queries"] for lv in native["levels"]],
         seconds_by_level=[lv["seconds"] for lv in native["levels"]],
+        seconds_index_by_level=[lv["seconds_index"] for lv in native["levels"]],
     )
     stats["seconds_total"] = sum(seconds.values())
     return SynthesisResult(hierarchy, analysis, native, stats, sample_image=pixels)
@@ -267,6 +272,7 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     coherence_bias = DEFAULT_COHERENCE_BIAS if coherence_bias is None else coherence_bias
     _check_coherent_options(coherence_k, passes, random_candidates, coherence_bias)
     pixels = as_image(image)
+    automatic_size = max_size is None and search == "coherent"
     max_size = check_int("max_size", default_max_size(search) if max_size is None else max_size, 0)
     m = _core.prepared_sample_size(pixels.shape[0], pixels.shape[1], levels, max_size)
     # The image would do but max_size cuts it below the minimum: name max_size, not the image.
@@ -302,12 +308,26 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
             raise ValueError("give either base_faces or scale, not both")
         base_faces = check_int("base_faces", base_faces, 4)
     finest = base_faces * 4 ** (levels - 1)
+    size_notes = []
+    if automatic_size and scale is not None and finest > COHERENT_FACE_BUDGET:
+        # One finest face per analysed sample pixel: a large photo at this scale would need more faces
+        # than a run should take. Analyse it smaller; the bake still reads it at full resolution.
+        step = 1 << (levels - 1)
+        smaller = int(m * math.sqrt(COHERENT_FACE_BUDGET / finest)) // step * step
+        smaller = max(smaller, _core.minimum_sample_size(levels))
+        if smaller < m:
+            size_notes.append(f"sample analysed at {smaller} px (not {m}): at scale {scale:g} a {m} px sample needs "
+                              f"{finest:,} finest faces, over the {COHERENT_FACE_BUDGET:,} of a default run; the bake "
+                              f"reads the full-resolution sample (give max_size to choose)")
+            m, max_size = smaller, smaller
+            base_faces = max(8, int(round(base_faces_for_scale(v, f, float(scale), m, levels))))
+            finest = base_faces * 4 ** (levels - 1)
     if finest > MAX_FINEST_FACES:
         raise ValueError(f"these settings imply {finest:,} finest faces (base_faces {base_faces:,} x 4^{levels - 1}); "
                          f"the limit is {MAX_FINEST_FACES:,}: lower scale or levels")
 
-    estimate = check_fits(base_faces, levels, m, threads or None)
-    stats = {"seconds_by_stage": {}, "notes": [], "warnings": [], "base_faces_requested": base_faces,
+    estimate = check_fits(base_faces, levels, m, threads or None, search)
+    stats = {"seconds_by_stage": {}, "notes": list(size_notes), "warnings": [], "base_faces_requested": base_faces,
              "estimate": estimate}
     t = time.perf_counter()
     _report(progress, "remesh", 0, 1)

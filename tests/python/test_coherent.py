@@ -1,0 +1,176 @@
+"""search="coherent" and its source coordinates: every finest face knows where in the user's sample
+image it reads, picks continue each other, and bake_texture renders the sample's own pixels."""
+import numpy as np
+import pytest
+
+import surfsynth
+
+
+def structured(shape, seed=5):
+    rng = np.random.default_rng(seed)
+    base = rng.random(shape).astype(np.float32)
+    for _ in range(2):  # some spatial structure so that neighbourhoods matter
+        base = (base + np.roll(base, 1, 0) + np.roll(base, 1, 1)) / 3
+    return base
+
+
+def bilinear(image, x, y):
+    """The input image read at pixel coordinates (x right, y down, pixel centres at +1/2)."""
+    h, w = image.shape[:2]
+    u = np.clip(x - 0.5, 0, w - 1)
+    v = np.clip(y - 0.5, 0, h - 1)
+    x0 = np.minimum(u.astype(int), w - 1)
+    y0 = np.minimum(v.astype(int), h - 1)
+    x1 = np.minimum(x0 + 1, w - 1)
+    y1 = np.minimum(y0 + 1, h - 1)
+    fx = (u - x0)[:, None]
+    fy = (v - y0)[:, None]
+    top = image[y0, x0] * (1 - fx) + image[y0, x1] * fx
+    bottom = image[y1, x0] * (1 - fx) + image[y1, x1] * fx
+    return top * (1 - fy) + bottom * fy
+
+
+def square_mesh(m):
+    v = np.array([[0, 0, 0], [m, 0, 0], [m, m, 0], [0, m, 0]], float)
+    f = np.array([[0, 1, 2], [0, 2, 3]], np.int32)
+    return v, f, (v[:, :2] / m)[f].astype(np.float32)
+
+
+def test_coherent_is_the_default_and_keeps_large_samples():
+    sample = structured((200, 200, 3))
+    r = surfsynth.synthesize_plane(sample, size=64, levels=3)
+    assert r.stats["search"] == "coherent"
+    assert r.stats["sample_size"] == 200  # exact searches would cut it to 128
+    assert r.source_coords.shape == (len(r.faces), 3, 2) and r.source_coords.dtype == np.float32
+    assert 0.0 <= r.stats["coherence"] <= 1.0
+
+
+@pytest.mark.parametrize("search", ["coherent", "fast"])
+def test_every_face_reads_its_own_value_through_its_coordinates(search):
+    # The finest analysis value of a face is the sample read bilinearly at the face's centroid, so the
+    # centroid of a face's source coordinates, read in the input image as given (here not square:
+    # centre-cropped, and with grid 1 rotated by 90 degrees), gives back the face's colour.
+    image = structured((40, 52, 3), seed=2)
+    r = surfsynth.synthesize_plane(image, size=32, levels=3, seed=4, search=search, max_size=0)
+    centre = r.source_coords.mean(axis=1).astype(np.float64)
+    assert centre[:, 0].min() >= 6 - 1e-3 and centre[:, 0].max() <= 46 + 1e-3  # inside the 40 px crop
+    expected = bilinear(image.astype(np.float64), centre[:, 0], centre[:, 1])
+    assert np.abs(expected - r.face_colors).max() < 1e-4
+    assert len(np.unique(r.source // (len(r.analysis.hierarchy.faces(-1))))) == 2  # both grids used
+
+
+def test_coordinates_map_back_through_a_downscale():
+    image = structured((96, 96, 3), seed=3)
+    r = surfsynth.synthesize_plane(image, size=32, levels=3, seed=1, max_size=48)
+    centre = r.source_coords.mean(axis=1).astype(np.float64)
+    assert centre.min() >= 0 and centre.max() <= 96
+    # The prepared sample is the 2 x 2 area mean of the input: read it at half the coordinates.
+    small = image.reshape(48, 2, 48, 2, 3).mean(axis=(1, 3))
+    expected = bilinear(small.astype(np.float64), centre[:, 0] / 2, centre[:, 1] / 2)
+    assert np.abs(expected - r.face_colors).max() < 1e-4
+
+
+def test_coherent_copies_hold_together_and_the_exact_search_does_not():
+    sample = structured((64, 64, 3))
+    coherent = surfsynth.synthesize_plane(sample, size=64, levels=3, seed=2)
+    exact = surfsynth.synthesize_plane(sample, size=64, levels=3, seed=2, search="fast", max_size=64)
+    assert coherent.stats["coherence"] > 0.6
+    assert exact.stats["coherence"] < 0.4
+    loose = surfsynth.synthesize_plane(sample, size=64, levels=3, seed=2, coherence_bias=0.0)
+    assert loose.stats["coherence"] < coherent.stats["coherence"]
+
+
+def test_same_seed_same_texture_any_thread_count_coherent():
+    sample = structured((64, 64, 3))
+    a = surfsynth.synthesize_plane(sample, size=48, levels=3, seed=3, threads=1)
+    b = surfsynth.synthesize_plane(sample, size=48, levels=3, seed=3, threads=2)
+    c = surfsynth.synthesize_plane(sample, size=48, levels=3, seed=3)
+    for other in (b, c):
+        assert np.array_equal(a.face_colors, other.face_colors)
+        assert np.array_equal(a.source, other.source) and np.array_equal(a.rotation, other.rotation)
+        assert np.array_equal(a.source_coords, other.source_coords)
+    d = surfsynth.synthesize_plane(sample, size=48, levels=3, seed=4)
+    assert not np.array_equal(a.source, d.source)
+
+
+def test_identity_bake_gives_back_the_sample_pixels():
+    sample = structured((64, 64, 3), seed=8)
+    plane = surfsynth.HierarchyView(surfsynth._core.lattice_hierarchy(64, 3))
+    r = surfsynth.synthesize_on_hierarchy(plane, sample, max_size=64, search="fast", _debug_identity=True)
+    v, f, uv = square_mesh(64)
+    b = surfsynth.bake_texture(r, v, f, uv, size=64, margin=0)
+    inner = (slice(4, -4), slice(4, -4))  # the lattice leaves thin slivers at the square's sides
+    assert np.abs(b.image[inner] - sample[inner]).max() < 1e-6
+    flat = surfsynth.bake_texture(r, v, f, uv, size=64, margin=0, mode="faces")
+    assert np.abs(flat.image[inner] - sample[inner]).max() > 0.01  # one value per face is not the sample
+
+
+def test_bake_texture_modes_channels_and_seams():
+    grey = structured((64, 64, 1), seed=6)
+    r = surfsynth.synthesize_plane(grey, size=48, levels=3, seed=1)
+    v, f, uv = square_mesh(48)
+    sharp = surfsynth.bake_texture(r, v, f, uv, size=96, margin=2, seam_band=0.0)
+    soft = surfsynth.bake_texture(r, v, f, uv, size=96, margin=2)
+    assert sharp.image.shape == (96, 96, 1) and sharp.image.dtype == np.float32
+    assert sharp.stats["texels_blended"] == 0 < soft.stats["texels_blended"]
+    assert not np.array_equal(sharp.image, soft.image)
+    faces = surfsynth.bake_texture(r, v, f, uv, size=96, margin=2, mode="faces")
+    old = surfsynth.bake(r.vertices, r.faces, r.face_colors, v, f, uv, size=96, margin=2)
+    assert faces.image.shape == (96, 96, 3) and np.array_equal(faces.image, old.image)
+    for filt in ("auto", "nearest", "bilinear", "bicubic"):
+        b = surfsynth.bake_texture(r, v, f, uv, size=32, margin=0, filter=filt)
+        assert np.isfinite(b.image).all()
+
+
+def test_seam_band_turns_cuts_into_ramps():
+    # A smooth sample: jumps between neighbouring texels of a magnified bake come from cuts between
+    # copies, and the band spreads each over several texels.
+    y, x = np.mgrid[0:64, 0:64]
+    smooth = (0.5 + 0.4 * np.sin(x / 4.0) * np.cos(y / 5.0))[:, :, None].astype(np.float32)
+    r = surfsynth.synthesize_plane(smooth, size=48, levels=3, seed=1)
+    v, f, uv = square_mesh(48)
+
+    def jumps(seam_band):
+        img = surfsynth.bake_texture(r, v, f, uv, size=384, margin=0, seam_band=seam_band).image[8:-8, 8:-8, 0]
+        return np.percentile(np.concatenate([np.abs(np.diff(img, axis=0)).ravel(),
+                                             np.abs(np.diff(img, axis=1)).ravel()]), 99.9)
+
+    assert jumps(0.5) < 0.8 * jumps(0.0)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(mode="pixels"), "mode"), (dict(filter="lanczos"), "filter"), (dict(map="conformal"), "map"),
+    (dict(seam_band=0.7), "seam_band"), (dict(size=0), "size"),
+])
+def test_bake_texture_rejects_bad_options(kwargs, message):
+    r = surfsynth.synthesize_plane(structured((32, 32, 3)), size=32, levels=3)
+    v, f, uv = square_mesh(32)
+    with pytest.raises(ValueError, match=message):
+        surfsynth.bake_texture(r, v, f, uv, **kwargs)
+
+
+def test_bake_texture_needs_a_result():
+    v, f, uv = square_mesh(8)
+    with pytest.raises(TypeError, match="SynthesisResult"):
+        surfsynth.bake_texture(None, v, f, uv)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(coherence_k=0), "coherence_k"), (dict(passes=0), "passes"), (dict(random_candidates=-1), "random"),
+    (dict(coherence_bias=-1.0), "coherence_bias"), (dict(search="approximate"), "search"),
+])
+def test_coherent_options_are_validated(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        surfsynth.synthesize_plane(structured((32, 32, 3)), size=32, levels=3, **kwargs)
+
+
+def test_cancel_in_coherent_sampling():
+    calls = []
+
+    def progress(stage, done, total):
+        calls.append(stage)
+        return not stage.startswith("level 2")
+
+    with pytest.raises(surfsynth.Cancelled):
+        surfsynth.synthesize_plane(structured((64, 64, 3)), size=64, levels=3, progress=progress)
+    assert any(s.startswith("level 2") for s in calls)
