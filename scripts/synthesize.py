@@ -2,7 +2,8 @@
 
     blender -b --factory-startup --python scripts/synthesize.py -- \\
         (--mesh FILE | --primitive monkey|sphere|torus) --sample IMAGE \\
-        [--levels N] [--scale S] [--seed N] [--bake SIZE] --out DIR
+        [--levels N] [--scale S] [--seed N] [--search coherent|fast|exhaustive] \\
+        [--bake SIZE [--bake-mode sample|faces]] --out DIR
 
 Also runs under the `bpy` module (Blender 4.2 from PyPI): python scripts/synthesize.py --mesh ...
 Writes DIR/result.blend, DIR/render.png (a small Cycles preview of the result), DIR/report.json
@@ -26,6 +27,8 @@ import bpy
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PRIMITIVES = ("monkey", "sphere", "torus")
+SEARCH_MODES = ("coherent", "fast", "exhaustive")  # checked against the add-on's (the core's) once it is enabled
+BAKE_MODES = ("sample", "faces")
 MESH_FORMATS = (".obj", ".ply", ".stl", ".off")
 EXIT_BAD_INPUT = 2
 
@@ -52,7 +55,9 @@ def parse_arguments(argv):
         prog="synthesize.py",
         description="Grow an isotropic texture on a mesh from one sample image, headless. "
                     "Run as: blender -b --factory-startup --python scripts/synthesize.py -- OPTIONS",
-        epilog="Defaults of --levels, --scale, --seed, --sampling and --max-size come from the core.")
+        epilog="Defaults of --levels, --scale, --seed, --sampling, --search, --max-size and --bake-mode come from "
+               "the core; --max-size defaults to the core's size for the search (larger for coherent than for "
+               "the exact ones).")
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument("--mesh", metavar="FILE", help="mesh file: " + ", ".join(MESH_FORMATS))
     source.add_argument("--primitive", choices=PRIMITIVES, help="a built-in Blender mesh instead of a file")
@@ -62,9 +67,16 @@ def parse_arguments(argv):
     parser.add_argument("--scale", type=float, help="copies of the sample across the bounding-box diagonal")
     parser.add_argument("--seed", type=int, help="random seed")
     parser.add_argument("--sampling", help="sampling mode (penalized or greedy)")
-    parser.add_argument("--max-size", type=int, metavar="PX", help="sample downsized to at most PX per side")
+    parser.add_argument("--search", choices=SEARCH_MODES,
+                        help="coherent (crisp patches, fast), fast (the paper's exact penalized match) or exhaustive "
+                             "(the same by a full scan, slowest); default: the core's")
+    parser.add_argument("--max-size", type=int, metavar="PX",
+                        help="sample downsized to at most PX per side (0 = keep; default: the search's)")
     parser.add_argument("--bake", type=int, metavar="SIZE", default=0,
                         help="also bake a SIZE x SIZE image on the mesh's UV map (DIR/baked.png)")
+    parser.add_argument("--bake-mode", choices=BAKE_MODES,
+                        help="sample (the sample's own pixels, crisp) or faces (flat face colours); "
+                             "default: the core's")
     parser.add_argument("--margin", type=int, metavar="PX", help="bake margin in texels")
     parser.add_argument("--render-size", type=int, default=320, metavar="PX", help="preview size (default 320)")
     parser.add_argument("--render-samples", type=int, default=16, metavar="N", help="Cycles samples (default 16)")
@@ -80,6 +92,8 @@ def parse_arguments(argv):
         raise BadInput(f"--sample: no such file: {args.sample}")
     if args.bake and not 16 <= args.bake <= 16384:
         raise BadInput(f"--bake: the size must be between 16 and 16384 texels, got {args.bake}")
+    if args.bake_mode is not None and not args.bake:
+        raise BadInput("--bake-mode needs --bake SIZE")
     if not 16 <= args.render_size <= 4096:
         raise BadInput(f"--render-size must be between 16 and 4096, got {args.render_size}")
     if args.render_samples < 1:
@@ -316,6 +330,14 @@ def _run_with_addon(args, out, addon, addon_zip, started):
 
     settings = scene.surfsynth
     settings.sample_image = load_sample(args.sample)
+    for name, value in (("search", args.search), ("sampling", args.sampling), ("bake_mode", args.bake_mode)):
+        if value is not None:
+            modes = [item.identifier for item in settings.bl_rna.properties[name].enum_items]
+            if value not in modes:
+                raise BadInput(f"--{name.replace('_', '-')} must be one of {', '.join(modes)}, got {value!r}")
+            setattr(settings, name, value)
+    # Without --max-size the sample side is the core's default for the search (as max_size=None is there).
+    settings.max_size = addon.bridge.default_max_size_for(settings.search)
     for name, value in (("levels", args.levels), ("scale", args.scale), ("seed", args.seed),
                         ("max_size", args.max_size), ("bake_margin", args.margin)):
         if value is not None:
@@ -327,11 +349,6 @@ def _run_with_addon(args, out, addon, addon_zip, started):
                 prop = settings.bl_rna.properties[name]
                 raise BadInput(f"--{name.replace('_', '-')} must be between {prop.hard_min:g} and "
                                f"{prop.hard_max:g}, got {value}")
-    if args.sampling is not None:
-        modes = [item.identifier for item in settings.bl_rna.properties["sampling"].enum_items]
-        if args.sampling not in modes:
-            raise BadInput(f"--sampling must be one of {', '.join(modes)}, got {args.sampling!r}")
-        settings.sampling = args.sampling
     settings.bake = bool(args.bake)
     if args.bake:
         settings.bake_size = args.bake
@@ -339,7 +356,8 @@ def _run_with_addon(args, out, addon, addon_zip, started):
     settings.hide_original = False
 
     log(f"{obj.name}: {len(obj.data.polygons):,} faces; sample {args.sample}; levels {settings.levels}, "
-        f"scale {settings.scale:g}, seed {settings.seed}" + (f"; bake {args.bake}" if args.bake else ""))
+        f"scale {settings.scale:g}, seed {settings.seed}, search {settings.search}, sample size {settings.max_size}"
+        + (f"; bake {args.bake} ({settings.bake_mode})" if args.bake else ""))
     try:
         status = bpy.ops.surfsynth.synthesize()
     except RuntimeError:  # the operator's ERROR report, already printed by Blender; last_run has it
@@ -395,8 +413,10 @@ def _run_with_addon(args, out, addon, addon_zip, started):
         "parameters": {
             "mesh": os.path.abspath(args.mesh) if args.mesh else None, "primitive": args.primitive,
             "sample": os.path.abspath(args.sample), "levels": settings.levels, "scale": settings.scale,
-            "seed": settings.seed, "sampling": settings.sampling, "max_size": settings.max_size,
-            "bake_size": args.bake or None, "bake_margin": settings.bake_margin if args.bake else None,
+            "seed": settings.seed, "sampling": settings.sampling, "search": settings.search,
+            "max_size": settings.max_size, "bake_size": args.bake or None,
+            "bake_margin": settings.bake_margin if args.bake else None,
+            "bake_mode": settings.bake_mode if args.bake else None,
             "render_size": args.render_size, "render_samples": args.render_samples,
         },
         "faces": {
@@ -412,6 +432,8 @@ def _run_with_addon(args, out, addon, addon_zip, started):
         "remesh": stats.get("remesh"),
         "sample_size": stats.get("sample_size"),
         "upsample_mode": stats.get("upsample_mode"),
+        "search": stats.get("search"),
+        "coherence": stats.get("coherence"),  # share of finest interior edges whose two faces continue one copy
         "bake": None if run["baked"] is None else {
             "uv_map": info.get("added_uv_map") or obj.data.uv_layers.active.name,
             "uv_map_added": info.get("added_uv_map") is not None,

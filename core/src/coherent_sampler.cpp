@@ -92,6 +92,7 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
   const int64_t total = int64_t(nf) * options.passes;
   const int randoms = options.random_candidates + 1;  // the last one only when nothing was proposed
   const double start_scale = 1.0 + options.coherence_bias;
+  const int proposal_codes = options.ring_proposals ? kRingOneCodes : 1;
   auto candidate_of = [&](int32_t id) { return eligible.candidate(id / lattice_faces, id % lattice_faces); };
 
   // The choice of face i on the current state; random[r] are its pre-drawn random candidates.
@@ -100,7 +101,7 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
     v.clear();
     if (sources.id[i] != kNone) v.add(candidate_of(sources.id[i]), sources.rotation[i], true);
     for (int s = 0; s < 3; ++s)
-      for (int c = 0; c < kRingOneCodes; ++c) {
+      for (int c = 0; c < proposal_codes; ++c) {
         const Proposal p = coherent_proposal(surface, lattice, sources, i, kSectorEdge[s], sector_code(c));
         if (p.id == kNone) continue;
         const int32_t m = candidate_of(p.id);

@@ -242,6 +242,7 @@ LevelStats sample_level_coherently(const Hierarchy& surface, const Hierarchy& la
   coherent.random_candidates = options.random_candidates;
   coherent.penalise_continuations = options.penalise_continuations;
   coherent.coherence_bias = options.coherence_bias;
+  coherent.ring_proposals = options.ring_proposals;
   const std::vector<int32_t> order = random.permutation(level.face_count());
   FaceColours next(finest ? 0 : surface.levels[k + 1].faces.size(), Rgb{0, 0, 0});
   CoherentStats counters;

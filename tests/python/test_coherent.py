@@ -174,3 +174,21 @@ def test_cancel_in_coherent_sampling():
     with pytest.raises(surfsynth.Cancelled):
         surfsynth.synthesize_plane(structured((64, 64, 3)), size=64, levels=3, progress=progress)
     assert any(s.startswith("level 2") for s in calls)
+
+
+def test_a_large_sample_is_analysed_at_the_size_the_face_budget_allows():
+    import sys
+    import pathlib
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
+    from surface_fixtures import sphere
+
+    v, f = sphere(2)
+    image = structured((256, 256, 3))
+    r = surfsynth.synthesize(v, f, image, levels=3, scale=3.0, face_budget=16384)
+    assert r.stats["sample_size"] < 256
+    assert r.stats["finest_faces"] <= 1.3 * 16384
+    assert any("face budget" in note for note in r.stats["notes"])
+    # The coordinates still point into the full-resolution input.
+    assert r.source_coords.max() > 200
+    with pytest.raises(ValueError, match="face_budget"):
+        surfsynth.synthesize(v, f, image, levels=3, scale=3.0, face_budget=0)

@@ -27,6 +27,8 @@ struct CoherentOptions {
   int passes = 1;                       // random-order passes over the level
   int random_candidates = 1;            // fresh random candidates per visit
   bool penalise_continuations = false;  // true: the count penalty on every candidate (the paper's place)
+  bool ring_proposals = true;           // proposals from all of vertex ring 1 (12 faces), else from
+                                        // the 3 edge neighbours only
   double coherence_bias = 0.0;          // a patch start's distance is scaled by 1 + bias (Ashikhmin's
                                         // and Hertzmann's coherence parameter): continuing is preferred
 };

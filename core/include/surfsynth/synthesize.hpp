@@ -52,6 +52,7 @@ struct SynthesisOptions {
   int coherence_k = 4;                            // k-coherence set size
   int passes = 1;                                 // sampling passes per level
   int random_candidates = 1;                      // random candidates per visit
+  bool ring_proposals = true;                     // proposals from vertex ring 1, else edge neighbours
   double coherence_bias = 1.0;                    // patch starts pay 1 + bias times their distance: a
                                                   // continuation is kept unless a start is twice as good
                                                   // (measured: coherence 0.69 -> 0.93, W1 9.3 -> 4.9 on granite)

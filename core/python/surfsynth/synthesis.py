@@ -27,8 +27,8 @@ DEFAULT_SCALE = 3.0
 # coherent search costs the same per face at any size, so it keeps the user's photo up to 1024 px.
 DEFAULT_MAX_SIZE = 128
 DEFAULT_MAX_SIZE_COHERENT = 1024
-# A coherent run with the default max_size analyses the sample smaller when the scale would ask for
-# more finest faces than this (about half a minute on two cores).
+# A coherent run analyses the sample smaller than max_size when the scale would ask for more finest
+# faces than this (about half a minute on two cores); synthesize(face_budget=None) lifts it.
 COHERENT_FACE_BUDGET = 1 << 21
 COHERENCE_K = _core.DEFAULT_COHERENCE_K
 DEFAULT_COHERENCE_BIAS = _core.DEFAULT_COHERENCE_BIAS
@@ -133,7 +133,7 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
                             penalty_levels=None, upsample="auto", threads=None, progress=None,
                             max_size=None, search=DEFAULT_SEARCH, coherence_k=COHERENCE_K, passes=1,
                             random_candidates=1, penalise_continuations=False, coherence_bias=DEFAULT_COHERENCE_BIAS,
-                            _debug_identity=False, _stats=None):
+                            ring_proposals=True, _debug_identity=False, _stats=None):
     """Synthesizes on an existing hierarchy (a HierarchyView: a surface, or a flat lattice for a
     plane). The sample gets as many levels as the hierarchy has. See synthesize() for the options."""
     if not isinstance(hierarchy, HierarchyView):
@@ -166,7 +166,8 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
     native = _core.synthesize(hierarchy.native, analysis.native, seed, sampling, penalty_base, penalty_levels,
                               threads, bool(_debug_identity), progress, search, coherence_k=coherence_k,
                               passes=passes, random_candidates=random_candidates,
-                              penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias)
+                              penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias,
+                              ring_proposals=bool(ring_proposals))
     seconds["project"] = native["seconds_project"]
     seconds["sampling"] = native["seconds_sampling"]
     stats.update(
@@ -175,7 +176,8 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
         search=search,
         coherence=float(native["coherence"]),
         coherent_options=dict(coherence_k=coherence_k, passes=passes, random_candidates=random_candidates,
-                              penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias) if search == "coherent" else None,
+                              penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias,
+                              ring_proposals=bool(ring_proposals)) if search == "coherent" else None,
         evaluations=[lv["evaluations"] for lv in native["levels"]],
         continued=[lv["continued"] for lv in native["levels"]],
         coherence_sets=[lv["coherence_sets"] for lv in native["levels"]],
@@ -239,7 +241,8 @@ def base_faces_for_scale(vertices, faces, scale, sample_size, levels):
 def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, seed=0, sampling="penalized",
                penalty_base=DEFAULT_PENALTY_BASE, penalty_levels=None, upsample="auto", threads=None, progress=None,
                max_size=None, two_colourable="auto", search=DEFAULT_SEARCH, coherence_k=COHERENCE_K, passes=1,
-               random_candidates=1, penalise_continuations=False, coherence_bias=None):
+               random_candidates=1, penalise_continuations=False, coherence_bias=None, ring_proposals=True,
+               face_budget=COHERENT_FACE_BUDGET):
     """Synthesizes the texture of a sample image on a triangle mesh.
 
     vertices: (V, 3) float array; faces: (F, 3) int array (counter-clockwise seen from outside).
@@ -263,6 +266,10 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     coherence_k, passes, random_candidates, penalise_continuations: the coherent search's k-coherence
         set size, passes per level, random candidates per visit, and whether continuations pay the
         count penalty too (the paper's place for it; default: only patch starts pay).
+    face_budget: with search="coherent" and a scale, the sample is analysed smaller than max_size
+        when the scale would ask for more finest faces than this (default 2,097,152, about half a
+        minute on two cores; a note says so); the bake still reads the full-resolution sample.
+        None: no budget.
     """
     from .surface import surface_hierarchy  # the surface side (remesh + butterfly)
 
@@ -271,8 +278,9 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     check_choice("search", search, SEARCH_MODES)
     coherence_bias = DEFAULT_COHERENCE_BIAS if coherence_bias is None else coherence_bias
     _check_coherent_options(coherence_k, passes, random_candidates, coherence_bias)
+    if face_budget is not None:
+        face_budget = check_int("face_budget", face_budget, 1)
     pixels = as_image(image)
-    automatic_size = max_size is None and search == "coherent"
     max_size = check_int("max_size", default_max_size(search) if max_size is None else max_size, 0)
     m = _core.prepared_sample_size(pixels.shape[0], pixels.shape[1], levels, max_size)
     # The image would do but max_size cuts it below the minimum: name max_size, not the image.
@@ -309,16 +317,16 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
         base_faces = check_int("base_faces", base_faces, 4)
     finest = base_faces * 4 ** (levels - 1)
     size_notes = []
-    if automatic_size and scale is not None and finest > COHERENT_FACE_BUDGET:
+    if face_budget is not None and search == "coherent" and scale is not None and finest > face_budget:
         # One finest face per analysed sample pixel: a large photo at this scale would need more faces
-        # than a run should take. Analyse it smaller; the bake still reads it at full resolution.
+        # than the budget. Analyse it smaller; the bake still reads it at full resolution.
         step = 1 << (levels - 1)
-        smaller = int(m * math.sqrt(COHERENT_FACE_BUDGET / finest)) // step * step
+        smaller = int(m * math.sqrt(face_budget / finest)) // step * step
         smaller = max(smaller, _core.minimum_sample_size(levels))
         if smaller < m:
             size_notes.append(f"sample analysed at {smaller} px (not {m}): at scale {scale:g} a {m} px sample needs "
-                              f"{finest:,} finest faces, over the {COHERENT_FACE_BUDGET:,} of a default run; the bake "
-                              f"reads the full-resolution sample (give max_size to choose)")
+                              f"{finest:,} finest faces, over the face budget of {face_budget:,}; the bake reads the "
+                              f"full-resolution sample (face_budget=None keeps {m} px)")
             m, max_size = smaller, smaller
             base_faces = max(8, int(round(base_faces_for_scale(v, f, float(scale), m, levels))))
             finest = base_faces * 4 ** (levels - 1)
@@ -344,4 +352,4 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
                                    progress=progress, max_size=max_size, search=search, coherence_k=coherence_k,
                                    passes=passes, random_candidates=random_candidates,
                                    penalise_continuations=penalise_continuations, coherence_bias=coherence_bias,
-                                   _stats=stats)
+                                   ring_proposals=ring_proposals, _stats=stats)
