@@ -34,7 +34,9 @@ def _parameter_defaults(function):
 
 
 def core_defaults():
-    """Defaults of every setting the add-on exposes, taken from the core's own signatures."""
+    """Defaults of every setting the add-on exposes, taken from the core's own signatures. The core's
+    max_size=None means "the default for the search": the add-on's Sample Size starts at the default
+    of the default search (default_max_size_for)."""
     synthesize = _parameter_defaults(core.synthesize)
     defaults = {
         "levels": synthesize["levels"],
@@ -42,17 +44,30 @@ def core_defaults():
         "seed": synthesize["seed"],
         "sampling": synthesize["sampling"],
         "sampling_modes": tuple(core.synthesis.SAMPLING_MODES),
-        "max_size": synthesize["max_size"],
+        "search": synthesize["search"],
+        "search_modes": tuple(core.synthesis.SEARCH_MODES),
+        "max_size": default_max_size_for(synthesize["search"]),
         "max_levels": core._validate.MAX_LEVELS,
         "bake_size": 1024,
         "bake_margin": 8,
+        "bake_mode": "faces",
+        "bake_modes": ("faces",),
     }
-    bake = getattr(core, "bake", None)
+    bake = getattr(core, "bake_texture", None) or getattr(core, "bake", None)
     if bake is not None:
         b = _parameter_defaults(bake)
         defaults["bake_size"] = b.get("size", defaults["bake_size"])
         defaults["bake_margin"] = b.get("margin", defaults["bake_margin"])
+    if hasattr(core, "bake_texture"):
+        defaults["bake_mode"] = _parameter_defaults(core.bake_texture)["mode"]
+        defaults["bake_modes"] = tuple(inspect.getmodule(core.bake_texture).BAKE_MODES)  # core.bake is the function
     return defaults
+
+
+def default_max_size_for(search):
+    """The core's sample side for `search` when max_size is not given (1024 px for the coherent search,
+    128 for the exact ones)."""
+    return int(core.synthesis.default_max_size(search))
 
 
 def core_version():
@@ -60,7 +75,7 @@ def core_version():
 
 
 def bake_available():
-    return hasattr(core, "bake")
+    return hasattr(core, "bake_texture") or hasattr(core, "bake")
 
 
 # --- colour encodings ----------------------------------------------------------------------------------------
@@ -240,27 +255,34 @@ def _fan_triangles(mesh):
     return np.stack([corners[base], corners[base + step], corners[base + step + 1]], axis=1)
 
 
-def _core_estimate(finest_faces, sample_size, levels):
-    """The core's own forecast {'seconds', 'megabytes'} when it has one (newer builds), else None."""
+def _core_estimate(finest_faces, sample_size, levels, search):
+    """The core's own forecast {'seconds', 'megabytes', 'knows_search'} when it has one, else None.
+    knows_search is False when the core's model does not take the search (it models the exact search
+    then: for the coherent one its time and memory can be far off)."""
     model = getattr(core, "estimate", None)
     if model is None:
         return None
     try:
         base_faces = max(1, finest_faces // 4 ** (levels - 1))
-        forecast = dict(model(base_faces, levels=levels, sample_size=sample_size))
-        return {"seconds": float(forecast["seconds"]), "megabytes": float(forecast["memory_mb"])}
+        knows_search = "search" in inspect.signature(model).parameters
+        options = {"search": search} if knows_search else {}
+        forecast = dict(model(base_faces, levels=levels, sample_size=sample_size, **options))
+        return {"seconds": float(forecast["seconds"]), "megabytes": float(forecast["memory_mb"]),
+                "knows_search": knows_search}
     except (TypeError, KeyError, ValueError):  # another signature than expected: keep the add-on's model
         return None
 
 
 def estimate(obj, settings, image):
     """A rough forecast of the run the settings imply: {'finest_faces', 'base_faces', 'seconds',
-    'megabytes', 'sample_size'}. Uses the original mesh (not the evaluated one), so it is approximate
-    when modifiers change the area a lot. Raises ValueError when there is nothing to estimate."""
+    'megabytes', 'sample_size', 'knows_search'}. Uses the original mesh (not the evaluated one), so it
+    is approximate when modifiers change the area a lot. The sample side is the one the run gets
+    (settings.max_size, as SynthesisJob passes it). Raises ValueError when there is nothing to
+    estimate."""
     mesh = obj.data
     width, height = image.size
     key = (obj.name, mesh.name, len(mesh.vertices), len(mesh.polygons), tuple(map(tuple, obj.matrix_world)),
-           settings.levels, round(settings.scale, 6), width, height, settings.max_size)
+           settings.levels, round(settings.scale, 6), width, height, settings.max_size, settings.search)
     cached = _estimate_cache.get(key)
     if cached is not None:
         return cached
@@ -276,12 +298,13 @@ def estimate(obj, settings, image):
     m = core._core.prepared_sample_size(height, width, levels, settings.max_size)
     base = max(8, int(round(core.base_faces_for_scale(vertices, faces, settings.scale, m, levels))))
     finest = base * 4 ** (levels - 1)
-    forecast = _core_estimate(finest, m, levels)
+    forecast = _core_estimate(finest, m, levels, settings.search)
     if forecast is None:
         per_face = SECONDS_PER_FACE_CORE + SECONDS_PER_FACE_CANDIDATE_CORE * CANDIDATES_PER_SAMPLE_PIXEL * m * m
         forecast = {
             "seconds": finest * per_face / max(1, os.cpu_count() or 1),
             "megabytes": (finest * BYTES_PER_FINEST_FACE + m * m * BYTES_PER_SAMPLE_PIXEL) / 1e6,
+            "knows_search": False,
         }
     forecast.update(finest_faces=finest, base_faces=base, sample_size=m)
     if len(_estimate_cache) > 64:
@@ -296,15 +319,20 @@ def synthesize(job, progress):
     """Runs the synthesis for a SynthesisJob's arrays. Worker-safe."""
     o = job.options
     return core.synthesize(job.vertices, job.faces, job.pixels, levels=o["levels"], scale=o["scale"],
-                           seed=o["seed"], sampling=o["sampling"], max_size=o["max_size"], progress=progress)
+                           seed=o["seed"], sampling=o["sampling"], search=o["search"], max_size=o["max_size"],
+                           progress=progress)
 
 
 def bake(job, result, progress=None):
-    """Bakes the result onto the job's bake target (world space on both sides). Worker-safe."""
+    """Bakes the result onto the job's bake target (world space on both sides) in the job's bake
+    mode; a core without bake_texture bakes the per-face colours. Worker-safe."""
     target = job.bake_target
+    o = job.options
+    if hasattr(core, "bake_texture"):
+        return core.bake_texture(result, target["vertices"], target["faces"], target["uvs"], size=o["bake_size"],
+                                 margin=o["bake_margin"], mode=o["bake_mode"], progress=progress)
     return core.bake(result.vertices, result.faces, result.face_colors, target["vertices"], target["faces"],
-                     target["uvs"], size=job.options["bake_size"], margin=job.options["bake_margin"],
-                     progress=progress)
+                     target["uvs"], size=o["bake_size"], margin=o["bake_margin"], progress=progress)
 
 
 def metrics(result):
@@ -341,8 +369,9 @@ class SynthesisJob:
         self.notes = [f"closed split seams: merged {merged} vertices"] if merged else []
         self.options = {
             "levels": settings.levels, "scale": settings.scale, "seed": settings.seed,
-            "sampling": settings.sampling, "max_size": settings.max_size, "bake": settings.bake,
-            "bake_size": settings.bake_size, "bake_margin": settings.bake_margin,
+            "sampling": settings.sampling, "search": settings.search, "max_size": settings.max_size,
+            "bake": settings.bake, "bake_size": settings.bake_size, "bake_margin": settings.bake_margin,
+            "bake_mode": settings.bake_mode,
             "bake_directory": settings.bake_directory,
         }
         self.bake_target = None
@@ -537,17 +566,36 @@ def _bake_path(directory, obj_name):
     return os.path.join(bpy.path.abspath(directory), filename)
 
 
+def baked_rgba(pixels):
+    """The core's baked texels (size, size, C) as RGBA for Blender, rows bottom first, clipped to [0, 1]:
+    grey (C = 1) is repeated into R, G and B; grey + alpha (C = 2) and RGBA (C = 4) keep their alpha;
+    C = 1 and 3 get alpha 1. Returns (rgba (size, size, 4) float32, whether the bake has alpha)."""
+    pixels = np.asarray(pixels, dtype=np.float32)
+    if pixels.ndim == 2:
+        pixels = pixels[:, :, None]
+    if pixels.ndim != 3 or not 1 <= pixels.shape[2] <= 4:
+        raise ValueError(f"the baked image must be (size, size, 1..4), got shape {pixels.shape}")
+    channels = pixels.shape[2]
+    colour_channels = 1 if channels <= 2 else 3
+    rgba = np.ones((*pixels.shape[:2], 4), dtype=np.float32)
+    rgba[:, :, :3] = pixels[::-1, :, :colour_channels]  # Blender's rows start at the bottom; grey broadcasts
+    has_alpha = channels in (2, 4)
+    if has_alpha:
+        rgba[:, :, 3] = pixels[::-1, :, -1]
+    return np.clip(rgba, 0.0, 1.0), has_alpha
+
+
 def write_baked_image(obj, baked, directory):
     """The baked texels as an sRGB image datablock, saved as PNG in `directory` (or packed into the
-    .blend when the file is unsaved and the folder relative). Returns the image."""
+    .blend when the file is unsaved and the folder relative). A bake with alpha (a grey + alpha or
+    RGBA sample baked in sample mode) keeps it: the image and PNG are RGBA, straight alpha, and
+    texels outside the islands and the margin are transparent. Returns the image."""
     name = obj.name + BAKED_SUFFIX
-    pixels = np.asarray(baked.image, dtype=np.float32)
-    size = pixels.shape[0]
-    image = bpy.data.images.new(name, size, size, alpha=False)
+    rgba, has_alpha = baked_rgba(baked.image)
+    height, width = rgba.shape[:2]
+    image = bpy.data.images.new(name, width, height, alpha=has_alpha)
     image[SOURCE_KEY] = obj.name
     image.colorspace_settings.name = "sRGB"
-    rgba = np.ones((size, size, 4), dtype=np.float32)
-    rgba[:, :, :3] = np.clip(pixels[::-1], 0.0, 1.0)  # Blender's rows start at the bottom
     image.pixels.foreach_set(rgba.ravel())
     path = _bake_path(directory, obj.name)
     if path is None:

@@ -3,6 +3,8 @@ import bpy
 
 from . import bridge, operators
 
+EXACT_SEARCH_SLOW_ABOVE = 256  # px of the prepared sample: the exact searches' time grows with its area
+
 
 def _format_seconds(seconds):
     if seconds < 90:
@@ -35,6 +37,7 @@ class SURFSYNTH_PT_main(bpy.types.Panel):
         column.prop(settings, "levels")
         column.prop(settings, "scale")
         column.prop(settings, "seed")
+        layout.prop(settings, "search")
         layout.prop(settings, "sampling")
 
         layout.separator()
@@ -42,6 +45,7 @@ class SURFSYNTH_PT_main(bpy.types.Panel):
         layout.prop(settings, "bake")
         column = layout.column(align=True)
         column.active = settings.bake
+        column.prop(settings, "bake_mode", text="Mode")
         column.prop(settings, "bake_size")
         column.prop(settings, "bake_margin")
         column.prop(settings, "bake_directory")
@@ -75,6 +79,10 @@ class SURFSYNTH_PT_main(bpy.types.Panel):
         column.label(text=f"Base {forecast['base_faces']:,}, sample {forecast['sample_size']} px")
         column.label(text=f"About {_format_seconds(forecast['seconds'])}, {forecast['megabytes']:,.0f} MB",
                      icon='TIME')
+        if settings.search == "coherent" and not forecast["knows_search"]:
+            column.label(text="(exact-search model)")
+        elif settings.search != "coherent" and forecast["sample_size"] > EXACT_SEARCH_SLOW_ABOVE:
+            column.label(text=f"Exact search: slow above {EXACT_SEARCH_SLOW_ABOVE} px", icon='ERROR')
 
 
 classes = (SURFSYNTH_PT_main,)

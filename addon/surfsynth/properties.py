@@ -11,9 +11,28 @@ SAMPLING_DESCRIPTIONS = {
     "greedy": ("Greedy", "Always the best-matching candidate, no penalty"),
 }
 
+SEARCH_DESCRIPTIONS = {
+    "coherent": ("Coherent", "Copies whole patches of the sample, continuing the neighbours' copies: crisp and "
+                             "fast (approximate)"),
+    "fast": ("Exact (fast)", "The paper's penalized best match over every candidate of the sample, through a "
+                             "filter-and-refine index: slow for samples above about 128-256 px"),
+    "exhaustive": ("Exhaustive", "The same penalized best match as Exact (fast), by scanning every candidate: "
+                                 "the slowest, for reference"),
+}
+
+BAKE_MODE_DESCRIPTIONS = {
+    "sample": ("Sample Pixels", "Read the sample's own pixels through each face's place in the sample: as crisp as "
+                                "the sample photo"),
+    "faces": ("Face Colours", "One flat colour per synthesized face, as the result object shows"),
+}
+
+
+def _items(modes, descriptions):
+    return [(mode, *descriptions.get(mode, (mode.title(), mode))) for mode in modes]
+
 
 def _sampling_items():
-    return [(mode, *SAMPLING_DESCRIPTIONS.get(mode, (mode.title(), mode))) for mode in DEFAULTS["sampling_modes"]]
+    return _items(DEFAULTS["sampling_modes"], SAMPLING_DESCRIPTIONS)
 
 
 class SURFSYNTH_PG_settings(bpy.types.PropertyGroup):
@@ -33,10 +52,14 @@ class SURFSYNTH_PG_settings(bpy.types.PropertyGroup):
     seed: IntProperty(name="Seed", default=DEFAULTS["seed"], min=0, description="Same seed, same texture")
     sampling: EnumProperty(name="Sampling", items=_sampling_items(), default=DEFAULTS["sampling"],
                            description="How a face picks its match among the sample's candidates")
+    search: EnumProperty(
+        name="Search", items=_items(DEFAULTS["search_modes"], SEARCH_DESCRIPTIONS), default=DEFAULTS["search"],
+        description="How each face finds its match in the sample")
     max_size: IntProperty(
-        name="Sample Size", default=DEFAULTS["max_size"], min=0, soft_max=1024, subtype='PIXEL',
-        description="The sample is downsized to at most this many pixels per side (0 = keep its size); "
-                    "the time grows with its square")
+        name="Sample Size", default=DEFAULTS["max_size"], min=0, soft_max=2048, subtype='PIXEL',
+        description="The sample is downsized to at most this many pixels per side for synthesis (0 = keep its "
+                    "size). The exact searches are slow above about 128-256 px: their time grows with the "
+                    "sample's area")
     hide_original: BoolProperty(
         name="Hide Original", default=True,
         description="Hide the original object in the viewport after a run, so the result (which lies on "
@@ -45,6 +68,9 @@ class SURFSYNTH_PG_settings(bpy.types.PropertyGroup):
         name="Bake", default=False,
         description="Also bake the texture into an image on this object's UV map (Smart UV Project adds one "
                     "if it has none) and show it in a new material slot")
+    bake_mode: EnumProperty(
+        name="Bake Mode", items=_items(DEFAULTS["bake_modes"], BAKE_MODE_DESCRIPTIONS), default=DEFAULTS["bake_mode"],
+        description="What the baked image shows")
     bake_size: IntProperty(name="Resolution", default=DEFAULTS["bake_size"], min=16, max=16384,
                            soft_max=8192, subtype='PIXEL', description="Width and height of the baked image")
     bake_margin: IntProperty(name="Margin", default=DEFAULTS["bake_margin"], min=0, max=256, subtype='PIXEL',

@@ -68,7 +68,7 @@ void bind_synthesis(py::module_& m) {
         [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, uint64_t seed,
            const std::string& sampling, std::vector<double> penalty_bases, std::vector<int> penalty_levels, int threads,
            bool debug_identity, py::object progress_callback, const std::string& search, int64_t compare_queries,
-           bool stop_after_compare, int coherence_k, int passes, int random_candidates, bool penalise_continuations, double coherence_bias, bool ring_proposals) {
+           bool stop_after_compare, int coherence_k, int passes, int random_candidates, bool penalise_continuations, double coherence_bias, bool ring_proposals, const std::string& continuation) {
           SynthesisOptions options;
           options.seed = seed;
           options.sampling = parse_sampling_mode(sampling);
@@ -85,6 +85,11 @@ void bind_synthesis(py::module_& m) {
           options.penalise_continuations = penalise_continuations;
           options.coherence_bias = coherence_bias;
           options.ring_proposals = ring_proposals;
+          using C = SynthesisOptions::Continuation;
+          if (continuation == "lattice") options.continuation = C::Lattice;
+          else if (continuation == "unfolded") options.continuation = C::Unfolded;
+          else if (continuation == "geometric") options.continuation = C::Geometric;
+          else throw InputError("continuation must be 'unfolded', 'lattice' or 'geometric', got '" + continuation + "'");
           Progress progress(python_progress(progress_callback));
           SynthesisResult result;
           {
@@ -140,7 +145,8 @@ void bind_synthesis(py::module_& m) {
         py::arg("random_candidates") = SynthesisOptions{}.random_candidates,
         py::arg("penalise_continuations") = SynthesisOptions{}.penalise_continuations,
         py::arg("coherence_bias") = SynthesisOptions{}.coherence_bias,
-        py::arg("ring_proposals") = SynthesisOptions{}.ring_proposals);
+        py::arg("ring_proposals") = SynthesisOptions{}.ring_proposals,
+        py::arg("continuation") = "unfolded");
 }
 
 }  // namespace surfsynth::python

@@ -18,6 +18,8 @@ struct Candidate {
   int32_t m = kNone;
   int8_t rotation = 0;
   bool continues = false;
+  bool framed = false;  // geometric continuation: `copy` is the continued similarity
+  CopyFrame copy;
 };
 
 // Squared distance of the query at rotation rho to analysis face `face`'s neighbourhood in `values`,
@@ -47,25 +49,27 @@ struct Visit {
   std::array<int32_t, 256> slot;  // open addressing on 3 m + rotation: index into list, or -1
   Choice best;
   bool continues = false;
+  const Candidate* chosen = nullptr;
   CoherenceSets::Scratch scratch;
 
   void clear() {
     list.clear();
     slot.fill(-1);
   }
-  void add(int32_t m, int rotation, bool continuation) {
+  void add(int32_t m, int rotation, bool continuation, const CopyFrame* copy = nullptr) {
     if (m == kNone) return;
     const uint32_t key = uint32_t(m) * 3u + uint32_t(rotation);
     for (uint32_t h = (key * 2654435761u) >> 24;; h = (h + 1) & 255u) {
       if (slot[h] < 0) {
         if (list.size() == slot.size() / 2) return;  // full enough: further proposals are dropped
         slot[h] = int32_t(list.size());
-        list.push_back({m, int8_t(rotation), continuation});
+        list.push_back({m, int8_t(rotation), continuation, copy != nullptr, copy ? *copy : CopyFrame{}});
         return;
       }
       Candidate& c = list[slot[h]];
       if (c.m == m && c.rotation == rotation) {
         c.continues = c.continues || continuation;
+        if (copy && !c.framed) c.framed = true, c.copy = *copy;
         return;
       }
     }
@@ -99,14 +103,42 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
   auto evaluate = [&](int32_t i, const std::pair<int32_t, int8_t>* random_candidates, Visit& v) {
     gather_query(sn, i, gaussian, stride, v.query);
     v.clear();
-    if (sources.id[i] != kNone) v.add(candidate_of(sources.id[i]), sources.rotation[i], true);
-    for (int s = 0; s < 3; ++s)
+    if (options.geometric) {
+      const FaceFrame here = face_frame(surface, i);
+      if (sources.id[i] != kNone) v.add(candidate_of(sources.id[i]), sources.rotation[i], true, &sources.copy[i]);
+      const int p = sn.block();
+      for (int s = 0; s < 3; ++s)
+        for (int c = 0; c < proposal_codes; ++c) {
+          const int32_t n = sn.of(i)[s * p + c];
+          if (n == kNone || sources.id[n] == kNone) continue;
+          const CopyFrame copy = continue_copy(face_frame(surface, n), sources.copy[n], here, level.scale);
+          const Snap snap = snap_copy(*level.locator, surface, i, here, lattice, copy);
+          if (snap.face == kNone) continue;
+          const int32_t m = eligible.candidate(sources.id[n] / lattice_faces, snap.face);
+          if (m == kNone) continue;
+          v.add(m, snap.rotation, true, &copy);
+          const CoherenceSets::Set set = sets.of(m, v.scratch);
+          for (int r = 0; r < sets.k(); ++r)
+            if (set.members[r] != kNone) v.add(set.members[r], (snap.rotation + set.rotations[r]) % 3, false);
+        }
+    }
+    const bool frames = !sources.copy.empty();
+    const FaceFrame here = frames ? face_frame(surface, i) : FaceFrame{};
+    if (!options.geometric && sources.id[i] != kNone)
+      v.add(candidate_of(sources.id[i]), sources.rotation[i], true, frames ? &sources.copy[i] : nullptr);
+    for (int s = 0; s < 3 && !options.geometric; ++s)
       for (int c = 0; c < proposal_codes; ++c) {
         const Proposal p = coherent_proposal(surface, lattice, sources, i, kSectorEdge[s], sector_code(c));
         if (p.id == kNone) continue;
         const int32_t m = candidate_of(p.id);
         if (m == kNone) continue;
-        v.add(m, p.rotation, true);
+        if (frames) {
+          const int32_t n = walk(surface, i, kSectorEdge[s], sector_code(c));
+          const CopyFrame copy = continue_copy(face_frame(surface, n), sources.copy[n], here, level.scale);
+          v.add(m, p.rotation, true, &copy);
+        } else {
+          v.add(m, p.rotation, true);
+        }
         const CoherenceSets::Set set = sets.of(m, v.scratch);
         for (int r = 0; r < sets.k(); ++r)
           if (set.members[r] != kNone) v.add(set.members[r], (p.rotation + set.rotations[r]) % 3, false);
@@ -116,6 +148,7 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
     v.best = Choice{};
     v.best.score = std::numeric_limits<double>::infinity();
     v.continues = false;
+    v.chosen = nullptr;
     for (const Candidate& c : v.list) {
       const double scale =
           c.continues ? (options.penalise_continuations ? factor[c.m] : 1.0) : factor[c.m] * start_scale;
@@ -125,7 +158,7 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
       const float d =
           distance_to(v.query, c.rotation, ln, eligible.faces[c.m % per_grid], *level.gaussian[c.m / per_grid], limit);
       const Choice choice{double(d) * scale, c.m, c.rotation};
-      if (choice < v.best) v.best = choice, v.continues = c.continues;
+      if (choice < v.best) v.best = choice, v.continues = c.continues, v.chosen = &c;
     }
   };
 
@@ -135,6 +168,9 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
     gaussian[i] = (*level.gaussian[grid])[f];
     sources.id[i] = grid * lattice_faces + f;
     sources.rotation[i] = int8_t(v.best.rotation);
+    if (!sources.copy.empty())
+      sources.copy[i] = v.chosen->framed ? v.chosen->copy
+                                         : fresh_copy(surface, i, face_frame(surface, i), lattice, f, v.best.rotation);
     if (has_children) {
       // Centre to centre, the corner at my vertex v from the corner at its vertex v + rho.
       const auto& mine = surface.children[i];

@@ -17,6 +17,15 @@ bool contains(const Triangle& t, int32_t v) { return local_index(t, v) >= 0; }
 
 int mod3(int x) { return ((x % 3) + 3) % 3; }
 
+// A point of grid `grid`'s sample plane in the input image: the plane point (X, Y) is the prepared
+// sample's point (X, m - Y); grid 1 holds that sample rotated by 90 degrees, whose point (u, v) is the
+// original's (m - v, u) = (Y, X).
+std::array<float, 2> plane_to_input(int grid, double X, double Y, int32_t m, const SampleFrame& frame) {
+  const double x = grid == 0 ? X : Y;
+  const double y = grid == 0 ? m - Y : X;
+  return {float(x * frame.scale + frame.offset_x), float(y * frame.scale + frame.offset_y)};
+}
+
 }  // namespace
 
 std::vector<std::array<int8_t, 4>> child_anchors(const Level& parent, const Level& child) {
@@ -117,11 +126,66 @@ CornerCoordinates source_corners(const Level& lattice, int32_t m, const SampleFr
     const int32_t grid = src / nf, j = src % nf;
     for (int c = 0; c < 3; ++c) {
       const Vec3& p = lattice.positions[lattice.faces[j][(c + sources.rotation[i]) % 3]];
-      // The plane point (X, Y) is the prepared sample's point (X, m - Y); grid 1 holds that sample
-      // rotated by 90 degrees, whose point (u, v) is the original's (m - v, u) = (Y, X).
-      const double x = grid == 0 ? p[0] : p[1];
-      const double y = grid == 0 ? m - p[1] : p[0];
-      out[i][c] = {float(x * frame.scale + frame.offset_x), float(y * frame.scale + frame.offset_y)};
+      out[i][c] = plane_to_input(grid, p[0], p[1], m, frame);
+    }
+  });
+  return out;
+}
+
+CornerCoordinates copy_corners(const Level& surface, const Level& lattice, int32_t m, const SampleFrame& frame,
+                               const Sources& sources, double scale) {
+  SURFSYNTH_CHECK(sources.copy.size() == sources.id.size(), "copy_corners needs copy frames");
+  const int32_t nf = lattice.face_count();
+  CornerCoordinates out(sources.id.size());
+  tbb::parallel_for(int32_t(0), sources.size(), [&](int32_t i) {
+    if (sources.id[i] == kNone) {
+      out[i] = {};
+      return;
+    }
+    const int grid = sources.id[i] / nf;
+    const FaceFrame f = face_frame(surface, i);
+    for (int c = 0; c < 3; ++c) {
+      const auto p = map_point(f, sources.copy[i], scale, surface.positions[surface.faces[i][c]]);
+      out[i][c] = plane_to_input(grid, p[0], p[1], m, frame);
+    }
+  });
+  return out;
+}
+
+Sources inherit_unfolded(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent, double scale) {
+  Sources out = inherit_sources(surface, lattice, parent);
+  out.copy.resize(out.id.size());
+  tbb::parallel_for(int32_t(0), parent.size(), [&](int32_t i) {
+    if (parent.id[i] == kNone) return;
+    const FaceFrame from = face_frame(*surface.parent, i);
+    for (int32_t c : surface.parent->children[i])
+      out.copy[c] = continue_copy(from, parent.copy[i], face_frame(*surface.child, c), scale);
+  });
+  return out;
+}
+
+Sources inherit_copies(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent, double scale) {
+  Sources out = inherit_sources(surface, lattice, parent);
+  out.copy.resize(out.id.size());
+  const Level& child = *surface.child;
+  const Level& grid_child = *lattice.child;
+  const LatticeLocator locator(grid_child);
+  const int32_t parent_faces = lattice.parent->face_count(), child_faces = grid_child.face_count();
+  tbb::parallel_for(int32_t(0), parent.size(), [&](int32_t i) {
+    if (parent.id[i] == kNone) return;
+    const int grid = parent.id[i] / parent_faces;
+    const FaceFrame from = face_frame(*surface.parent, i);
+    for (int32_t c : surface.parent->children[i]) {
+      const FaceFrame to = face_frame(child, c);
+      const CopyFrame copy = continue_copy(from, parent.copy[i], to, scale);
+      const Snap snap = snap_copy(locator, child, c, to, grid_child, copy);
+      if (snap.face != kNone) {
+        out.id[c] = grid * child_faces + snap.face;
+        out.rotation[c] = snap.rotation;
+        out.copy[c] = copy;
+      } else {
+        out.copy[c] = fresh_copy(child, c, to, grid_child, out.id[c] % child_faces, out.rotation[c]);
+      }
     }
   });
   return out;

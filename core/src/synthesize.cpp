@@ -199,15 +199,26 @@ void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, 
 // One level of search = Coherent: sources inherited from the parents' (k > 0), the analysis side's
 // neighbourhoods, eligible candidates and k-coherence sets, then the coherent passes.
 LevelStats sample_level_coherently(const Hierarchy& surface, const Hierarchy& lattice, const AnalysisPyramid& analysis,
-                                   int k, const SynthesisOptions& options, FaceColours& gaussian, Sources& sources,
-                                   FaceColours& laplacian, Random& random, Progress& progress,
+                                   int k, const SynthesisOptions& options, double scale, FaceColours& gaussian,
+                                   Sources& sources, FaceColours& laplacian, Random& random, Progress& progress,
                                    const std::string& stage) {
   const Level& level = surface.levels[k];
   const Level& grid_level = lattice.levels[k];
   const bool finest = k + 1 == surface.level_count();
-  if (k > 0)
-    sources = inherit_sources(child_frames(surface.levels[k - 1], level), child_frames(lattice.levels[k - 1], grid_level),
-                              sources);
+  if (k > 0) {
+    const ChildFrames surface_frames = child_frames(surface.levels[k - 1], level);
+    const ChildFrames lattice_frames = child_frames(lattice.levels[k - 1], grid_level);
+    using C = SynthesisOptions::Continuation;
+    sources = options.continuation == C::Geometric ? inherit_copies(surface_frames, lattice_frames, sources, scale)
+              : options.continuation == C::Unfolded ? inherit_unfolded(surface_frames, lattice_frames, sources, scale)
+                                                     : inherit_sources(surface_frames, lattice_frames, sources);
+  } else if (options.continuation != SynthesisOptions::Continuation::Lattice) {
+    sources.copy.resize(sources.id.size());
+    for (int32_t i = 0; i < sources.size(); ++i)
+      sources.copy[i] = fresh_copy(level, i, face_frame(level, i), grid_level, sources.id[i] % grid_level.face_count(),
+                                   sources.rotation[i]);
+  }
+  const LatticeLocator locator(grid_level);
   auto t_index = Clock::now();
   const int size = neighbourhood_size(k);
   const Neighbourhoods lattice_n = build_neighbourhoods(grid_level, size);
@@ -230,6 +241,8 @@ LevelStats sample_level_coherently(const Hierarchy& surface, const Hierarchy& la
   input.eligible = &eligible;
   input.sets = &sets;
   input.gaussian = values;
+  input.locator = &locator;
+  input.scale = scale;
   if (!finest) input.laplacian_next = {&analysis.grids[0].laplacian[k + 1], &analysis.grids[1].laplacian[k + 1]};
   const bool penalised = options.sampling == SamplingMode::Penalized &&
                          (options.penalty_levels.empty() ||
@@ -243,6 +256,7 @@ LevelStats sample_level_coherently(const Hierarchy& surface, const Hierarchy& la
   coherent.penalise_continuations = options.penalise_continuations;
   coherent.coherence_bias = options.coherence_bias;
   coherent.ring_proposals = options.ring_proposals;
+  coherent.geometric = options.continuation == SynthesisOptions::Continuation::Geometric;
   const std::vector<int32_t> order = random.permutation(level.face_count());
   FaceColours next(finest ? 0 : surface.levels[k + 1].faces.size(), Rgb{0, 0, 0});
   CoherentStats counters;
@@ -307,6 +321,7 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
       for (size_t i = 0; i < gaussian.size(); ++i) sources.id[i] = int32_t(i);
     }
     FaceColours laplacian;  // L_S(k), written by the picks of level k-1
+    const double copy_scale = surfsynth::copy_scale(surface.levels.back(), lattice.levels.back());
 
     for (int k = 0; k < levels; ++k) {
       const Level& level = surface.levels[k];
@@ -321,8 +336,8 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
       auto t1 = Clock::now();
       const bool finest = k + 1 == levels;
       if (options.search == SearchMode::Coherent && !options.debug_identity) {
-        LevelStats stats = sample_level_coherently(surface, lattice, analysis, k, options, gaussian, sources, laplacian,
-                                                   random, progress, tag + ": sampling");
+        LevelStats stats = sample_level_coherently(surface, lattice, analysis, k, options, copy_scale, gaussian, sources,
+                                                   laplacian, random, progress, tag + ": sampling");
         result.seconds_sampling += since(t1);
         stats.seconds = since(t0);
         result.levels.push_back(stats);
@@ -418,7 +433,10 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
     }
     result.colours = std::move(gaussian);
     result.coherence = coherence(surface.levels.back(), lattice.levels.back(), sources);
-    result.source_corners = source_corners(lattice.levels.back(), analysis.size, analysis.frame, sources);
+    result.source_corners =
+        sources.copy.empty()
+            ? source_corners(lattice.levels.back(), analysis.size, analysis.frame, sources)
+            : copy_corners(surface.levels.back(), lattice.levels.back(), analysis.size, analysis.frame, sources, copy_scale);
     result.source = std::move(sources.id);
     result.rotation = std::move(sources.rotation);
   });

@@ -192,3 +192,37 @@ def test_a_large_sample_is_analysed_at_the_size_the_face_budget_allows():
     assert r.source_coords.max() > 200
     with pytest.raises(ValueError, match="face_budget"):
         surfsynth.synthesize(v, f, image, levels=3, scale=3.0, face_budget=0)
+
+
+def _anisotropy(result):
+    """Per face: the ratio of the singular values of the map from the surface triangle to its source
+    coordinates (1 for a copy that keeps the sample's shape)."""
+    p = result.vertices[result.faces][:, :, :2]
+    c = result.source_coords.astype(np.float64)
+    a = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]], 2)
+    b = np.stack([c[:, 1] - c[:, 0], c[:, 2] - c[:, 0]], 2)
+    sv = np.linalg.svd(b @ np.linalg.inv(a), compute_uv=False)
+    return sv[:, 0] / sv[:, 1]
+
+
+def test_unfolded_copies_keep_the_sample_undistorted_on_a_remeshed_surface():
+    # A flat square, remeshed: its faces are not equilateral, so copies that follow the lattice's
+    # connectivity are stretched face by face; unfolded copies are similarities of the surface.
+    n = 8
+    xs, ys = np.meshgrid(np.linspace(0, 1, n + 1), np.linspace(0, 1, n + 1))
+    v = np.stack([xs.ravel(), ys.ravel(), np.zeros(xs.size)], 1)
+    quads = [(j * (n + 1) + i, j * (n + 1) + i + 1, (j + 1) * (n + 1) + i + 1, (j + 1) * (n + 1) + i)
+             for j in range(n) for i in range(n)]
+    f = np.array([t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))], np.int32)
+    sample = structured((64, 64, 3))
+    common = dict(levels=3, base_faces=300, seed=1)
+    unfolded = surfsynth.synthesize(v, f, sample, **common)
+    lattice = surfsynth.synthesize(v, f, sample, continuation="lattice", **common)
+    geometric = surfsynth.synthesize(v, f, sample, continuation="geometric", **common)
+    assert unfolded.stats["coherent_options"]["continuation"] == "unfolded"
+    assert np.percentile(_anisotropy(unfolded), 99) < 1.01
+    assert np.median(_anisotropy(lattice)) > 1.05
+    assert np.percentile(_anisotropy(geometric), 99) < 1.01
+    assert np.array_equal(unfolded.source, lattice.source)  # the same picks, rendered differently
+    with pytest.raises(ValueError, match="continuation"):
+        surfsynth.synthesize(v, f, sample, continuation="walk", **common)

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "surfsynth/coherence_sets.hpp"
+#include "surfsynth/copy_frames.hpp"
 #include "surfsynth/count_penalty.hpp"
 #include "surfsynth/hierarchy.hpp"
 #include "surfsynth/neighbourhood.hpp"
@@ -27,6 +28,10 @@ struct CoherentOptions {
   int passes = 1;                       // random-order passes over the level
   int random_candidates = 1;            // fresh random candidates per visit
   bool penalise_continuations = false;  // true: the count penalty on every candidate (the paper's place)
+  bool geometric = true;                // continue copies along the surface's metric (copy_frames.hpp),
+                                        // not along the lattice's connectivity (coherent_proposal)
+  bool unfolded = false;                // with lattice proposals: keep copy frames too, each continuation
+                                        // extending its neighbour's map along the surface (for the bake)
   bool ring_proposals = true;           // proposals from all of vertex ring 1 (12 faces), else from
                                         // the 3 edge neighbours only
   double coherence_bias = 0.0;          // a patch start's distance is scaled by 1 + bias (Ashikhmin's
@@ -43,6 +48,8 @@ struct CoherentLevel {
   const CoherenceSets* sets = nullptr;
   std::array<const FaceColours*, 2> gaussian{};        // G_A(k) of each grid
   std::array<const FaceColours*, 2> laplacian_next{};  // L_A(k+1) of each grid; nullptr at the finest
+  const LatticeLocator* locator = nullptr;             // geometric continuation: the lattice level's faces
+  double scale = 1;                                    // and sample-plane units per surface unit
 };
 
 struct CoherentStats {

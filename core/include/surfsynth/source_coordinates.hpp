@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "surfsynth/copy_frames.hpp"
 #include "surfsynth/hierarchy.hpp"
 #include "surfsynth/image_grid.hpp"
 
@@ -18,6 +19,7 @@ namespace surfsynth {
 struct Sources {
   std::vector<int32_t> id;
   std::vector<int8_t> rotation;
+  std::vector<CopyFrame> copy;  // geometric continuation only (copy_frames.hpp): the copy as a similarity
 
   int32_t size() const { return static_cast<int32_t>(id.size()); }
 };
@@ -41,6 +43,13 @@ ChildFrames child_frames(const Level& parent, const Level& child);
 // corner child at analysis vertex v + rho, each rotated so that the copy continues across the level.
 Sources inherit_sources(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent);
 
+// The same for copies held as similarities (parent.copy filled): each child extends its parent's map
+// and snaps to the child lattice level; where that leaves the lattice it keeps the combinatorial child.
+Sources inherit_copies(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent, double scale);
+
+// inherit_sources, with each child's similarity its parent's extended to it (no snapping).
+Sources inherit_unfolded(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent, double scale);
+
 // The source face i would have if it continued the copy of its neighbour n = walk(i, edge, code): the
 // analysis face that stands to source(n) as i stands to n, found by walking back from source(n) on
 // the lattice through source(n)'s rotation. kNone (id) when the walk leaves either mesh, does not
@@ -61,5 +70,9 @@ double coherence(const Level& surface, const Level& lattice, const Sources& sour
 // surface corner c of face f reads. lattice is the lattice level the sources index, m the sample side.
 using CornerCoordinates = std::vector<std::array<std::array<float, 2>, 3>>;
 CornerCoordinates source_corners(const Level& lattice, int32_t m, const SampleFrame& frame, const Sources& sources);
+
+// The same through the copies' similarities (sources.copy filled) of the faces of `surface`.
+CornerCoordinates copy_corners(const Level& surface, const Level& lattice, int32_t m, const SampleFrame& frame,
+                               const Sources& sources, double scale);
 
 }  // namespace surfsynth

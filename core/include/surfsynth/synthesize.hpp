@@ -53,6 +53,11 @@ struct SynthesisOptions {
   int passes = 1;                                 // sampling passes per level
   int random_candidates = 1;                      // random candidates per visit
   bool ring_proposals = true;                     // proposals from vertex ring 1, else edge neighbours
+  // How a face continues its neighbour's copy (copy_frames.hpp): Lattice, the analysis face the lattice
+  // walk reaches (its corners carry each surface triangle's shape into the texture); Unfolded, the
+  // same picks with the neighbour's map extended along the surface for rendering; Geometric, the
+  // extended map snapped to the lattice for matching too.
+  enum class Continuation { Lattice, Unfolded, Geometric } continuation = Continuation::Unfolded;
   double coherence_bias = 1.0;                    // patch starts pay 1 + bias times their distance: a
                                                   // continuation is kept unless a start is twice as good
                                                   // (measured: coherence 0.69 -> 0.93, W1 9.3 -> 4.9 on granite)

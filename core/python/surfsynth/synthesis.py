@@ -20,6 +20,7 @@ DEFAULT_PENALTY_BASE = _core.DEFAULT_PENALTY_BASE  # chosen by measurement, see 
 SAMPLING_MODES = ("penalized", "greedy")
 SEARCH_MODES = ("coherent", "fast", "exhaustive")
 DEFAULT_SEARCH = "coherent"
+CONTINUATIONS = ("unfolded", "lattice", "geometric")
 UPSAMPLE_CHOICES = ("auto", "paper", "centre")
 DEFAULT_SCALE = 3.0
 # Samples are downscaled to this side for synthesis. The exact searches' cost grows with the sample's
@@ -133,7 +134,7 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
                             penalty_levels=None, upsample="auto", threads=None, progress=None,
                             max_size=None, search=DEFAULT_SEARCH, coherence_k=COHERENCE_K, passes=1,
                             random_candidates=1, penalise_continuations=False, coherence_bias=DEFAULT_COHERENCE_BIAS,
-                            ring_proposals=True, _debug_identity=False, _stats=None):
+                            ring_proposals=True, continuation="unfolded", _debug_identity=False, _stats=None):
     """Synthesizes on an existing hierarchy (a HierarchyView: a surface, or a flat lattice for a
     plane). The sample gets as many levels as the hierarchy has. See synthesize() for the options."""
     if not isinstance(hierarchy, HierarchyView):
@@ -143,6 +144,7 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
     check_choice("search", search, SEARCH_MODES)
     coherence_k, passes, random_candidates, coherence_bias = _check_coherent_options(
         coherence_k, passes, random_candidates, coherence_bias)
+    check_choice("continuation", continuation, CONTINUATIONS)
     max_size = default_max_size(search) if max_size is None else max_size
     pixels = as_image(image)
     stats = dict(_stats or {})
@@ -167,7 +169,7 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
                               threads, bool(_debug_identity), progress, search, coherence_k=coherence_k,
                               passes=passes, random_candidates=random_candidates,
                               penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias,
-                              ring_proposals=bool(ring_proposals))
+                              ring_proposals=bool(ring_proposals), continuation=continuation)
     seconds["project"] = native["seconds_project"]
     seconds["sampling"] = native["seconds_sampling"]
     stats.update(
@@ -177,7 +179,8 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
         coherence=float(native["coherence"]),
         coherent_options=dict(coherence_k=coherence_k, passes=passes, random_candidates=random_candidates,
                               penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias,
-                              ring_proposals=bool(ring_proposals)) if search == "coherent" else None,
+                              ring_proposals=bool(ring_proposals), continuation=continuation)
+        if search == "coherent" else None,
         evaluations=[lv["evaluations"] for lv in native["levels"]],
         continued=[lv["continued"] for lv in native["levels"]],
         coherence_sets=[lv["coherence_sets"] for lv in native["levels"]],
@@ -242,7 +245,7 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
                penalty_base=DEFAULT_PENALTY_BASE, penalty_levels=None, upsample="auto", threads=None, progress=None,
                max_size=None, two_colourable="auto", search=DEFAULT_SEARCH, coherence_k=COHERENCE_K, passes=1,
                random_candidates=1, penalise_continuations=False, coherence_bias=None, ring_proposals=True,
-               face_budget=COHERENT_FACE_BUDGET):
+               continuation="unfolded", face_budget=COHERENT_FACE_BUDGET):
     """Synthesizes the texture of a sample image on a triangle mesh.
 
     vertices: (V, 3) float array; faces: (F, 3) int array (counter-clockwise seen from outside).
@@ -266,6 +269,12 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     coherence_k, passes, random_candidates, penalise_continuations: the coherent search's k-coherence
         set size, passes per level, random candidates per visit, and whether continuations pay the
         count penalty too (the paper's place for it; default: only patch starts pay).
+    continuation: how the coherent search continues a neighbour's copy: "unfolded" (the default: the
+        analysis face the lattice walk reaches is matched, and the copy is rendered through the
+        neighbour's map extended along the surface, so patches keep the sample's shape on faces that
+        are not equilateral), "lattice" (rendered through the lattice corners: each surface
+        triangle's shape error shows as streaks) or "geometric" (the extended map snapped to the
+        lattice for matching too: no streaks, but softer).
     face_budget: with search="coherent" and a scale, the sample is analysed smaller than max_size
         when the scale would ask for more finest faces than this (default 2,097,152, about half a
         minute on two cores; a note says so); the bake still reads the full-resolution sample.
@@ -278,6 +287,7 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     check_choice("search", search, SEARCH_MODES)
     coherence_bias = DEFAULT_COHERENCE_BIAS if coherence_bias is None else coherence_bias
     _check_coherent_options(coherence_k, passes, random_candidates, coherence_bias)
+    check_choice("continuation", continuation, CONTINUATIONS)
     if face_budget is not None:
         face_budget = check_int("face_budget", face_budget, 1)
     pixels = as_image(image)
@@ -352,4 +362,4 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
                                    progress=progress, max_size=max_size, search=search, coherence_k=coherence_k,
                                    passes=passes, random_candidates=random_candidates,
                                    penalise_continuations=penalise_continuations, coherence_bias=coherence_bias,
-                                   ring_proposals=ring_proposals, _stats=stats)
+                                   ring_proposals=ring_proposals, continuation=continuation, _stats=stats)

@@ -1,0 +1,65 @@
+#pragma once
+// Geometric continuation of copies: a face's copy as a similarity from the surface to its grid's sample
+// plane, so that a patch follows the surface's metric instead of its connectivity. Continuing a copy
+// combinatorially (face by face along the lattice) copies every surface triangle's shape error into
+// the texture: the semi-regular faces of a butterfly surface are not equilateral (1.36x anisotropy at
+// the median, 2x at the 99th percentile on a remeshed square), and a long patch shows it as streaks.
+// Here a neighbour's copy is extended to the face by its own map (position and transported angle, as
+// Lefebvre and Hoppe 2006 and Ying et al. 2001 do), and only snapped to the lattice for matching.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "surfsynth/hierarchy.hpp"
+
+namespace surfsynth {
+
+// A surface face's centroid and orthonormal tangent frame (t1 along local edge 0, t2 = n x t1).
+struct FaceFrame {
+  Vec3 origin{}, t1{}, t2{};
+};
+FaceFrame face_frame(const Level& level, int32_t face);
+
+// Where a face's copy lies: the sample-plane point of its centroid and the map's angle; the plane point
+// of surface point p is (x, y) + scale * R(angle) * (t1 . (p - o), t2 . (p - o)).
+struct CopyFrame {
+  float x = 0, y = 0, angle = 0;
+};
+std::array<double, 2> map_point(const FaceFrame& face, const CopyFrame& copy, double scale, const Vec3& p);
+
+// The copy of `from` extended to the face `to`: its centroid through from's map, the angle carried
+// across by the angle between the two faces' tangent frames.
+CopyFrame continue_copy(const FaceFrame& from, const CopyFrame& copy, const FaceFrame& to, double scale);
+
+// The lattice face at a plane point of one lattice level (a regular triangular lattice), or kNone.
+class LatticeLocator {
+ public:
+  explicit LatticeLocator(const Level& lattice);
+  int32_t face_at(double x, double y) const;
+
+ private:
+  double s_ = 1, h_ = 1;   // edge length and row height of the level
+  int64_t i0_ = 0, rows_ = 0, columns_ = 0;
+  std::vector<int32_t> table_;  // (row, column - i0, up/down) -> face
+};
+
+// The angle of copying lattice face j with rotation rho (surface corner c on lattice corner c + rho)
+// onto surface face i: the best-fitting rotation between the two triangles.
+double copy_angle(const Level& surface, int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j, int rho);
+
+// The lattice face under the copy's centroid and the rotation whose angle is nearest the copy's;
+// face kNone when the centroid is off the lattice.
+struct Snap {
+  int32_t face = kNone;
+  int8_t rotation = 0;
+};
+Snap snap_copy(const LatticeLocator& locator, const Level& surface, int32_t i, const FaceFrame& frame,
+               const Level& lattice, const CopyFrame& copy);
+
+// A fresh copy of lattice face j with rotation rho on surface face i (a patch start).
+CopyFrame fresh_copy(const Level& surface, int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j, int rho);
+
+// Sample-plane units per surface unit: a finest surface face gets the size of a finest lattice face.
+double copy_scale(const Level& surface_finest, const Level& lattice_finest);
+
+}  // namespace surfsynth

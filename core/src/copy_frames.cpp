@@ -1,0 +1,138 @@
+#include "surfsynth/copy_frames.hpp"
+
+#include <cmath>
+#include <numeric>
+
+#include "surfsynth/errors.hpp"
+
+namespace surfsynth {
+
+namespace {
+
+double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+Vec3 minus(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+
+double wrap(double a) { return std::remainder(a, 2 * M_PI); }
+
+}  // namespace
+
+FaceFrame face_frame(const Level& level, int32_t f) {
+  const Vec3& a = level.positions[level.faces[f][0]];
+  const Vec3& b = level.positions[level.faces[f][1]];
+  const Vec3& c = level.positions[level.faces[f][2]];
+  const Vec3 e1 = minus(b, a), e2 = minus(c, a);
+  Vec3 n = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  const double ln = std::sqrt(dot(n, n)), l1 = std::sqrt(dot(e1, e1));
+  FaceFrame fr;
+  fr.origin = level.centroids[f];
+  if (!(ln > 0) || !(l1 > 0)) {
+    fr.t1 = {1, 0, 0};
+    fr.t2 = {0, 1, 0};
+    return fr;
+  }
+  for (int k = 0; k < 3; ++k) fr.t1[k] = e1[k] / l1, n[k] /= ln;
+  fr.t2 = {n[1] * fr.t1[2] - n[2] * fr.t1[1], n[2] * fr.t1[0] - n[0] * fr.t1[2], n[0] * fr.t1[1] - n[1] * fr.t1[0]};
+  return fr;
+}
+
+std::array<double, 2> map_point(const FaceFrame& face, const CopyFrame& copy, double scale, const Vec3& p) {
+  const Vec3 d = minus(p, face.origin);
+  const double u = dot(d, face.t1), v = dot(d, face.t2);
+  const double c = std::cos(copy.angle) * scale, s = std::sin(copy.angle) * scale;
+  return {copy.x + c * u - s * v, copy.y + s * u + c * v};
+}
+
+CopyFrame continue_copy(const FaceFrame& from, const CopyFrame& copy, const FaceFrame& to, double scale) {
+  const auto at = map_point(from, copy, scale, to.origin);
+  // to's first axis seen in from's frame (the planes of neighbouring faces nearly agree).
+  const double turn = std::atan2(dot(to.t1, from.t2), dot(to.t1, from.t1));
+  return CopyFrame{float(at[0]), float(at[1]), float(wrap(copy.angle + turn))};
+}
+
+LatticeLocator::LatticeLocator(const Level& lattice) {
+  SURFSYNTH_CHECK(lattice.face_count() > 0, "empty lattice level");
+  // Face 0's first edge is a lattice edge: up faces start with (V(i,j), V(i+1,j)), down faces with
+  // (V(i+1,j), V(i+1,j+1)); either way its length is the edge length.
+  const Triangle& t0 = lattice.faces[0];
+  const Vec3 e = minus(lattice.positions[t0[1]], lattice.positions[t0[0]]);
+  s_ = std::sqrt(dot(e, e));
+  h_ = s_ * std::sqrt(3.0) / 2;
+  auto cell = [&](int32_t f, int64_t& i, int64_t& j, int& t) {
+    const Vec3& a = lattice.positions[lattice.faces[f][0]];
+    const Vec3& b = lattice.positions[lattice.faces[f][1]];
+    t = std::abs(b[1] - a[1]) < 0.25 * h_ ? 0 : 1;  // up faces start along a row
+    j = int64_t(std::llround(a[1] / h_));
+    i = int64_t(std::llround((a[0] - double(j) * s_ / 2) / s_)) - t;  // a down face starts at V(i+1, j)
+  };
+  int64_t lo = INT64_MAX, hi = INT64_MIN, top = 0;
+  for (int32_t f = 0; f < lattice.face_count(); ++f) {
+    int64_t i, j;
+    int t;
+    cell(f, i, j, t);
+    lo = std::min(lo, i), hi = std::max(hi, i), top = std::max(top, j);
+  }
+  i0_ = lo;
+  columns_ = hi - lo + 1;
+  rows_ = top + 1;
+  table_.assign(size_t(rows_ * columns_ * 2), kNone);
+  for (int32_t f = 0; f < lattice.face_count(); ++f) {
+    int64_t i, j;
+    int t;
+    cell(f, i, j, t);
+    if (j >= 0) table_[size_t((j * columns_ + (i - i0_)) * 2 + t)] = f;
+  }
+}
+
+int32_t LatticeLocator::face_at(double x, double y) const {
+  const double b = y / h_, a = (x - b * s_ / 2) / s_;
+  if (!std::isfinite(a) || !std::isfinite(b)) return kNone;
+  const int64_t i = int64_t(std::floor(a)), j = int64_t(std::floor(b));
+  if (j < 0 || j >= rows_ || i < i0_ || i - i0_ >= columns_) return kNone;
+  const int t = (a - double(i)) + (b - double(j)) < 1 ? 0 : 1;
+  return table_[size_t((j * columns_ + (i - i0_)) * 2 + t)];
+}
+
+double copy_angle(const Level& surface, int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j, int rho) {
+  double q[3][2], p[3][2], qc[2] = {0, 0}, pc[2] = {0, 0};
+  for (int c = 0; c < 3; ++c) {
+    const Vec3 d = minus(surface.positions[surface.faces[i][c]], frame.origin);
+    q[c][0] = dot(d, frame.t1), q[c][1] = dot(d, frame.t2);
+    const Vec3& l = lattice.positions[lattice.faces[j][(c + rho) % 3]];
+    p[c][0] = l[0], p[c][1] = l[1];
+    for (int k = 0; k < 2; ++k) qc[k] += q[c][k] / 3, pc[k] += p[c][k] / 3;
+  }
+  double dots = 0, crosses = 0;
+  for (int c = 0; c < 3; ++c) {
+    const double u = q[c][0] - qc[0], v = q[c][1] - qc[1], x = p[c][0] - pc[0], y = p[c][1] - pc[1];
+    dots += u * x + v * y;
+    crosses += u * y - v * x;
+  }
+  return std::atan2(crosses, dots);
+}
+
+Snap snap_copy(const LatticeLocator& locator, const Level& surface, int32_t i, const FaceFrame& frame,
+               const Level& lattice, const CopyFrame& copy) {
+  Snap snap;
+  snap.face = locator.face_at(copy.x, copy.y);
+  if (snap.face == kNone) return snap;
+  double best = INFINITY;
+  for (int rho = 0; rho < 3; ++rho) {
+    const double off = std::abs(wrap(copy_angle(surface, i, frame, lattice, snap.face, rho) - copy.angle));
+    if (off < best) best = off, snap.rotation = int8_t(rho);
+  }
+  return snap;
+}
+
+CopyFrame fresh_copy(const Level& surface, int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j, int rho) {
+  const Vec3& c = lattice.centroids[j];
+  return CopyFrame{float(c[0]), float(c[1]), float(copy_angle(surface, i, frame, lattice, j, rho))};
+}
+
+double copy_scale(const Level& surface_finest, const Level& lattice_finest) {
+  auto mean = [](const std::vector<double>& a) { return a.empty() ? 0.0 : std::accumulate(a.begin(), a.end(), 0.0) / a.size(); };
+  const double s = mean(surface_finest.areas), l = mean(lattice_finest.areas);
+  return s > 0 ? std::sqrt(l / s) : 1.0;
+}
+
+}  // namespace surfsynth
