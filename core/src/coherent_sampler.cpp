@@ -18,8 +18,9 @@ struct Candidate {
   int32_t m = kNone;
   int8_t rotation = 0;
   bool continues = false;
-  bool framed = false;  // geometric continuation: `copy` is the continued similarity
+  bool framed = false;    // `copy` is the continued similarity
   CopyFrame copy;
+  bool expanded = false;  // its k-coherence set is in the list
 };
 
 // Squared distance of the query at rotation rho to analysis face `face`'s neighbourhood in `values`,
@@ -55,6 +56,13 @@ struct Visit {
   void clear() {
     list.clear();
     slot.fill(-1);
+  }
+  // The entry of (m, rotation), or nullptr.
+  Candidate* find(int32_t m, int rotation) {
+    const uint32_t key = uint32_t(m) * 3u + uint32_t(rotation);
+    for (uint32_t h = (key * 2654435761u) >> 24; slot[h] >= 0; h = (h + 1) & 255u)
+      if (list[slot[h]].m == m && list[slot[h]].rotation == rotation) return &list[slot[h]];
+    return nullptr;
   }
   void add(int32_t m, int rotation, bool continuation, const CopyFrame* copy = nullptr) {
     if (m == kNone) return;
@@ -132,6 +140,7 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
         if (p.id == kNone) continue;
         const int32_t m = candidate_of(p.id);
         if (m == kNone) continue;
+        if (const Candidate* seen = v.find(m, p.rotation); seen && seen->expanded) continue;  // proposed already
         if (frames) {
           const int32_t n = walk(surface, i, kSectorEdge[s], sector_code(c));
           const CopyFrame copy = continue_copy(face_frame(surface, n), sources.copy[n], here, level.scale);
@@ -139,6 +148,7 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
         } else {
           v.add(m, p.rotation, true);
         }
+        if (Candidate* added = v.find(m, p.rotation)) added->expanded = true;  // (a full list drops it)
         const CoherenceSets::Set set = sets.of(m, v.scratch);
         for (int r = 0; r < sets.k(); ++r)
           if (set.members[r] != kNone) v.add(set.members[r], (p.rotation + set.rotations[r]) % 3, false);
