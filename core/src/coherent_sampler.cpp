@@ -179,8 +179,9 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
     sources.id[i] = grid * lattice_faces + f;
     sources.rotation[i] = int8_t(v.best.rotation);
     if (!sources.copy.empty())
-      sources.copy[i] = v.chosen->framed ? v.chosen->copy
-                                         : fresh_copy(surface, i, face_frame(surface, i), lattice, f, v.best.rotation);
+      sources.copy[i] = v.chosen->framed && copy_near_source(v.chosen->copy, lattice, f)
+                            ? v.chosen->copy
+                            : fresh_copy(surface, i, face_frame(surface, i), lattice, f, v.best.rotation);
     if (has_children) {
       // Centre to centre, the corner at my vertex v from the corner at its vertex v + rho.
       const auto& mine = surface.children[i];

@@ -129,6 +129,15 @@ CopyFrame fresh_copy(const Level& surface, int32_t i, const FaceFrame& frame, co
   return CopyFrame{float(c[0]), float(c[1]), float(copy_angle(surface, i, frame, lattice, j, rho))};
 }
 
+bool copy_near_source(const CopyFrame& copy, const Level& lattice, int32_t j, double edges) {
+  const Triangle& t = lattice.faces[j];
+  const Vec3 e = minus(lattice.positions[t[1]], lattice.positions[t[0]]);
+  const double limit = edges * std::sqrt(dot(e, e));
+  const Vec3& c = lattice.centroids[j];
+  const double dx = copy.x - c[0], dy = copy.y - c[1];
+  return dx * dx + dy * dy <= limit * limit;
+}
+
 double copy_scale(const Level& surface_finest, const Level& lattice_finest) {
   auto mean = [](const std::vector<double>& a) { return a.empty() ? 0.0 : std::accumulate(a.begin(), a.end(), 0.0) / a.size(); };
   const double s = mean(surface_finest.areas), l = mean(lattice_finest.areas);

@@ -158,8 +158,14 @@ Sources inherit_unfolded(const ChildFrames& surface, const ChildFrames& lattice,
   tbb::parallel_for(int32_t(0), parent.size(), [&](int32_t i) {
     if (parent.id[i] == kNone) return;
     const FaceFrame from = face_frame(*surface.parent, i);
-    for (int32_t c : surface.parent->children[i])
-      out.copy[c] = continue_copy(from, parent.copy[i], face_frame(*surface.child, c), scale);
+    const int32_t child_faces = lattice.child->face_count();
+    for (int32_t c : surface.parent->children[i]) {
+      const FaceFrame to = face_frame(*surface.child, c);
+      const CopyFrame copy = continue_copy(from, parent.copy[i], to, scale);
+      const int32_t j = out.id[c] % child_faces;
+      out.copy[c] = copy_near_source(copy, *lattice.child, j) ? copy
+                                                             : fresh_copy(*surface.child, c, to, *lattice.child, j, out.rotation[c]);
+    }
   });
   return out;
 }

@@ -226,3 +226,21 @@ def test_unfolded_copies_keep_the_sample_undistorted_on_a_remeshed_surface():
     assert np.array_equal(unfolded.source, lattice.source)  # the same picks, rendered differently
     with pytest.raises(ValueError, match="continuation"):
         surfsynth.synthesize(v, f, sample, continuation="walk", **common)
+
+
+def test_unfolded_copies_stay_over_their_sources_on_a_curved_surface():
+    # Long patches on a sphere: each copy is re-anchored where its extended map drifts more than
+    # 1.5 lattice edges from the analysis face it matched, so every corner reads inside the sample.
+    import sys
+    import pathlib
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
+    from surface_fixtures import sphere
+
+    v, f = sphere(3)
+    sample = structured((48, 48, 3))
+    r = surfsynth.synthesize(v, f, sample, levels=3, base_faces=1500, seed=2)
+    c = r.source_coords.reshape(-1, 2)
+    assert c.min() > -2.5 and c.max() < 48 + 2.5
+    centre = r.source_coords.mean(axis=1)
+    assert r.stats["coherence"] > 0.5
+    assert centre.min() > 0 and centre.max() < 48

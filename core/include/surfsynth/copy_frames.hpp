@@ -59,6 +59,11 @@ Snap snap_copy(const LatticeLocator& locator, const Level& surface, int32_t i, c
 // A fresh copy of lattice face j with rotation rho on surface face i (a patch start).
 CopyFrame fresh_copy(const Level& surface, int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j, int rho);
 
+// Whether a continued copy still lies over its lattice source (its centroid within `edges` edge
+// lengths of lattice face j's): far-drifted copies (long patches over curved or uneven faces) would
+// read beyond what was matched, and beyond the sample; they start afresh instead.
+bool copy_near_source(const CopyFrame& copy, const Level& lattice, int32_t j, double edges = 1.5);
+
 // Sample-plane units per surface unit: a finest surface face gets the size of a finest lattice face.
 double copy_scale(const Level& surface_finest, const Level& lattice_finest);
 
