@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "surfsynth/errors.hpp"
 #include "surfsynth/sampler.hpp"
 
 namespace surfsynth {
@@ -173,6 +174,7 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
   };
 
   auto commit = [&](int32_t i, const Visit& v) {
+    SURFSYNTH_CHECK(v.chosen != nullptr, "a coherent visit found no candidate");
     const int grid = v.best.candidate / per_grid;
     const int32_t f = eligible.faces[v.best.candidate % per_grid];
     gaussian[i] = (*level.gaussian[grid])[f];
