@@ -26,7 +26,7 @@ def main(argv=None):
     for i, folder in enumerate(args.dirs):
         image = Image.open(pathlib.Path(folder) / "baked.png").convert("RGB").crop((x, y, x + size, y + size))
         label = args.labels[i] if args.labels else pathlib.Path(folder).name
-        panels.append(captioned(image, f"{label} (1:1, texels {x}-{x + size}, {y}-{y + size})"))
+        panels.append(captioned(image, f"{label}, 1:1"))
     side_by_side(panels).save(args.out, optimize=True)
 
 
