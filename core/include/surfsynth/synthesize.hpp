@@ -6,6 +6,11 @@
 //     G_S(k) <- L_S(k) + project(G_S(k-1))          one inverse Laplacian step (eq. 9)
 //     one random-order pass of sampling at level k    (each pick also writes L_S(k+1))
 //   return G_S(K-1), one RGB value per face of the finest surface level
+//
+// Every pick is also a source: the analysis face and rotation it copies (source_coordinates.hpp).
+// With search = Coherent a level starts from its parents' sources' children and a face chooses among
+// continuations of its neighbours' copies (coherent_sampler.hpp); the result's corner coordinates let
+// bake_sample render the sample's own pixels.
 #include <cstdint>
 #include <string>
 #include <vector>
