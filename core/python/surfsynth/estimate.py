@@ -8,7 +8,7 @@ face on one thread with up to 48k candidates (128 px), growing as the 0.8 power 
 beyond and as the 1.2 power of the face count beyond 262k; two threads gave 1.5x. Treat the figures as
 estimates: they guide the panel and refuse requests that cannot fit, they are not promises.
 
-search="coherent" has its own model (issue 13 closing note, scripts/bench.py --huge and the standard
+search="coherent" has its own model (calibrated on scripts/bench.py --huge and the standard
 case): its cost per face does not depend on the sample, each candidate costs a little time and memory
 for the principal directions, the k-d tree and its k-coherence set."""
 from __future__ import annotations
