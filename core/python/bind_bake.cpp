@@ -39,6 +39,21 @@ py::tuple bake_result(const BakeResult& r) {
   return py::make_tuple(image, filled, stats);
 }
 
+// Runs bake(options, progress) without the GIL and returns (image, filled, stats).
+template <class Bake>
+py::tuple run_bake(int size, int margin, int threads, py::object progress_callback, BakeOptions options, Bake&& bake) {
+  options.size = size;
+  options.margin = margin;
+  options.threads = threads;
+  Progress progress(python_progress(progress_callback));
+  BakeResult r;
+  {
+    py::gil_scoped_release release;
+    r = bake(options, progress);
+  }
+  return bake_result(r);
+}
+
 }  // namespace
 
 void bind_bake(py::module_& m) {
@@ -52,18 +67,11 @@ void bind_bake(py::module_& m) {
           const auto target_positions = rows_from<Vec3>(tv, 3, "target_vertices");
           const auto target_faces = rows_from<Triangle>(tf, 3, "target_faces");
           const auto uvs = corner_uvs(tuv, "target_uvs");
-          BakeOptions options;
-          options.size = size;
-          options.margin = margin;
-          options.threads = threads;
-          Progress progress(python_progress(progress_callback));
-          BakeResult r;
-          {
-            py::gil_scoped_release release;
-            r = bake(source_positions, source_faces, source_colours, target_positions, target_faces, uvs, options,
-                     progress);
-          }
-          return bake_result(r);
+          return run_bake(size, margin, threads, progress_callback, BakeOptions{},
+                          [&](const BakeOptions& options, Progress& progress) {
+                            return bake(source_positions, source_faces, source_colours, target_positions,
+                                        target_faces, uvs, options, progress);
+                          });
         },
         py::arg("source_vertices"), py::arg("source_faces"), py::arg("source_colors"), py::arg("target_vertices"),
         py::arg("target_faces"), py::arg("target_uvs"), py::arg("size"), py::arg("margin"), py::arg("threads"),
@@ -72,8 +80,8 @@ void bind_bake(py::module_& m) {
   m.def("bake_sample",
         [](const InArray<double>& sv, const InArray<int32_t>& sf, const InArray<float>& coords_in,
            const InArray<float>& sample, const InArray<double>& tv, const InArray<int32_t>& tf,
-           const InArray<float>& tuv, int size, int margin, double seam_band, const std::string& filter, const std::string& map, int threads,
-           py::object progress_callback) {
+           const InArray<float>& tuv, int size, int margin, double seam_band, const std::string& filter,
+           const std::string& map, int threads, py::object progress_callback) {
           const auto source_positions = rows_from<Vec3>(sv, 3, "source_vertices");
           const auto source_faces = rows_from<Triangle>(sf, 3, "source_faces");
           const CornerCoordinates coords = corner_uvs(coords_in, "source_coords");
@@ -82,23 +90,17 @@ void bind_bake(py::module_& m) {
           const auto uvs = corner_uvs(tuv, "target_uvs");
           if (sample.ndim() != 3) throw InputError("sample must be an H x W x C array");
           ChannelImage image{int32_t(sample.shape(1)), int32_t(sample.shape(0)), int32_t(sample.shape(2)), sample.data()};
-          BakeOptions options;
-          options.size = size;
-          options.margin = margin;
-          options.threads = threads;
-          options.seam_band = seam_band;
-          options.filter = parse_bake_filter(filter);
+          BakeOptions sampled;
+          sampled.seam_band = seam_band;
+          sampled.filter = parse_bake_filter(filter);
           if (map != "affine" && map != "similarity")
             throw InputError("map must be 'affine' or 'similarity', got '" + map + "'");
-          options.map = map == "affine" ? BakeOptions::Map::Affine : BakeOptions::Map::Similarity;
-          Progress progress(python_progress(progress_callback));
-          BakeResult r;
-          {
-            py::gil_scoped_release release;
-            r = bake_sample(source_positions, source_faces, coords, image,
-                            BakeTarget{&target_positions, &target_faces, &uvs}, options, progress);
-          }
-          return bake_result(r);
+          sampled.map = map == "affine" ? BakeOptions::Map::Affine : BakeOptions::Map::Similarity;
+          return run_bake(size, margin, threads, progress_callback, sampled,
+                          [&](const BakeOptions& options, Progress& progress) {
+                            return bake_sample(source_positions, source_faces, coords, image,
+                                               BakeTarget{&target_positions, &target_faces, &uvs}, options, progress);
+                          });
         },
         py::arg("source_vertices"), py::arg("source_faces"), py::arg("source_coords"), py::arg("sample"),
         py::arg("target_vertices"), py::arg("target_faces"), py::arg("target_uvs"), py::arg("size"),

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "surfsynth/closest_point.hpp"
+#include "surfsynth/copy_frames.hpp"
 #include "surfsynth/errors.hpp"
 
 namespace surfsynth {
@@ -200,9 +201,9 @@ std::array<double, 3> barycentric(const Vec3& p, const Vec3& a, const Vec3& b, c
 // the best-fitting similarity keeps the sample undistorted, and the seam band hides the sub-pixel
 // steps between neighbouring faces' maps.
 struct SimilarityMap {
-  Vec3 origin{}, t1{}, t2{};  // surface centroid and an orthonormal frame of the face's plane
-  double m[2][2] = {{0, 0}, {0, 0}};
-  double centre[2] = {0, 0};  // sample centroid
+  FaceFrame frame;                    // the surface face's centroid and tangent frame
+  double m[2][2] = {{0, 0}, {0, 0}};  // zero for a face without area: every point reads the centroid
+  double centre[2] = {0, 0};          // sample centroid
 
   // Whether the copy keeps the pixel grid's directions (a rotation by a multiple of 90 degrees, within
   // 2 degrees): then whole pixels can be copied.
@@ -213,34 +214,29 @@ struct SimilarityMap {
   }
 
   void apply(const Vec3& p, double& x, double& y) const {
-    const double d[3] = {p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]};
-    const double u = d[0] * t1[0] + d[1] * t1[1] + d[2] * t1[2];
-    const double v = d[0] * t2[0] + d[1] * t2[1] + d[2] * t2[2];
+    const double d[3] = {p[0] - frame.origin[0], p[1] - frame.origin[1], p[2] - frame.origin[2]};
+    const double u = d[0] * frame.t1[0] + d[1] * frame.t1[1] + d[2] * frame.t1[2];
+    const double v = d[0] * frame.t2[0] + d[1] * frame.t2[1] + d[2] * frame.t2[2];
     x = centre[0] + m[0][0] * u + m[0][1] * v;
     y = centre[1] + m[1][0] * u + m[1][1] * v;
   }
 };
 
-// scale > 0 replaces the fitted scale (sample pixels per surface unit).
-SimilarityMap fit_similarity(const std::array<Vec3, 3>& corners, const std::array<std::array<float, 2>, 3>& sample,
+// The similarity of face f of `surface` that best maps its corners onto `sample`; scale > 0 replaces
+// the fitted scale (sample pixels per surface unit).
+SimilarityMap fit_similarity(const Level& surface, int32_t f, const std::array<std::array<float, 2>, 3>& sample,
                              double scale) {
   SimilarityMap map;
-  for (int k = 0; k < 3; ++k) map.origin[k] = (corners[0][k] + corners[1][k] + corners[2][k]) / 3.0;
+  map.frame = face_frame(surface, f);
   for (int c = 0; c < 3; ++c) map.centre[0] += sample[c][0] / 3.0, map.centre[1] += sample[c][1] / 3.0;
-  Vec3 e1{}, e2{};
-  for (int k = 0; k < 3; ++k) e1[k] = corners[1][k] - corners[0][k], e2[k] = corners[2][k] - corners[0][k];
-  Vec3 n = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-  const double len1 = std::sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
-  const double lenn = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-  if (!(len1 > 0) || !(lenn > 0)) return map;  // degenerate: every point reads the centroid
-  for (int k = 0; k < 3; ++k) map.t1[k] = e1[k] / len1, n[k] /= lenn;
-  map.t2 = {n[1] * map.t1[2] - n[2] * map.t1[1], n[2] * map.t1[0] - n[0] * map.t1[2],
-            n[0] * map.t1[1] - n[1] * map.t1[0]};
+  if (!(surface.areas[f] > 0)) return map;
   double q[3][2], s[3][2];
   for (int c = 0; c < 3; ++c) {
-    const double d[3] = {corners[c][0] - map.origin[0], corners[c][1] - map.origin[1], corners[c][2] - map.origin[2]};
-    q[c][0] = d[0] * map.t1[0] + d[1] * map.t1[1] + d[2] * map.t1[2];
-    q[c][1] = d[0] * map.t2[0] + d[1] * map.t2[1] + d[2] * map.t2[2];
+    const Vec3& corner = surface.positions[surface.faces[f][c]];
+    const FaceFrame& fr = map.frame;
+    const double d[3] = {corner[0] - fr.origin[0], corner[1] - fr.origin[1], corner[2] - fr.origin[2]};
+    q[c][0] = d[0] * fr.t1[0] + d[1] * fr.t1[1] + d[2] * fr.t1[2];
+    q[c][1] = d[0] * fr.t2[0] + d[1] * fr.t2[1] + d[2] * fr.t2[2];
     s[c][0] = sample[c][0] - map.centre[0];
     s[c][1] = sample[c][1] - map.centre[1];
   }
@@ -368,27 +364,23 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
         throw InputError("source_coords of face " + std::to_string(f) + " are not finite");
   check_target(*target.positions, *target.faces, *target.uvs, options);
 
+  Level surface;  // the synthesized surface's adjacency, centroids and areas
+  surface.positions = source_positions;
+  surface.faces = source_faces;
+  complete_level(surface);
+
   // One scale for every face's copy (sample pixels per surface unit): the ratio of the copies' total
   // area to the surface's. Per-face fits would copy each triangle's area error into the texture.
   double sample_area = 0, surface_area = 0;
   for (size_t f = 0; f < source_faces.size(); ++f) {
     const auto& c = coords[f];
     sample_area += 0.5 * std::abs((c[1][0] - c[0][0]) * (c[2][1] - c[0][1]) - (c[2][0] - c[0][0]) * (c[1][1] - c[0][1]));
-    const Vec3& a = source_positions[source_faces[f][0]];
-    const Vec3& b = source_positions[source_faces[f][1]];
-    const Vec3& d = source_positions[source_faces[f][2]];
-    const double cr[3] = {(b[1] - a[1]) * (d[2] - a[2]) - (b[2] - a[2]) * (d[1] - a[1]),
-                          (b[2] - a[2]) * (d[0] - a[0]) - (b[0] - a[0]) * (d[2] - a[2]),
-                          (b[0] - a[0]) * (d[1] - a[1]) - (b[1] - a[1]) * (d[0] - a[0])};
-    surface_area += 0.5 * std::sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]);
+    surface_area += surface.areas[f];
   }
   const double scale = surface_area > 0 ? std::sqrt(sample_area / surface_area) : 0.0;
   std::vector<SimilarityMap> maps(source_faces.size());
-  tbb::parallel_for(size_t(0), source_faces.size(), [&](size_t f) {
-    const Triangle& t = source_faces[f];
-    maps[f] = fit_similarity({source_positions[t[0]], source_positions[t[1]], source_positions[t[2]]}, coords[f],
-                             scale);
-  });
+  tbb::parallel_for(int32_t(0), surface.face_count(),
+                    [&](int32_t f) { maps[f] = fit_similarity(surface, f, coords[f], scale); });
   // Where surface point p of face f reads: through the corners (continuous across an edge whose two
   // faces continue one copy), or through the face's similarity (undistorted, a small step at every edge).
   auto position = [&](int32_t f, const Vec3& p, double& x, double& y) {
@@ -400,10 +392,6 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
   };
   // Edges where the two faces' maps disagree (a cut between copies, or a step between neighbouring
   // faces of one copy) by more than a hundredth of a pixel at the edge's midpoint: blended.
-  Level surface;
-  surface.positions = source_positions;
-  surface.faces = source_faces;
-  complete_level(surface);
   constexpr double kAgree = 1e-2;  // pixels
   std::vector<std::array<uint8_t, 3>> cut(source_faces.size(), {0, 0, 0});
   tbb::parallel_for(int32_t(0), surface.face_count(), [&](int32_t f) {

@@ -41,6 +41,22 @@ void gather_rotated(const Neighbourhoods& n, int32_t face, const FaceColours& va
     }
 }
 
+float distance_in_place(const float* x, const float* weight, const Neighbourhoods& n, int32_t face,
+                        const FaceColours& values, float limit) {
+  const int32_t* nb = n.of(face);
+  float acc = 0;
+  for (int e = 0; e < n.size; e += 6) {  // 12 or 36 entries
+    for (int i = e; i < e + 6; ++i) {
+      const Rgb& a = values[nb[i]];
+      const float d0 = x[3 * i] - a[0], d1 = x[3 * i + 1] - a[1], d2 = x[3 * i + 2] - a[2];
+      const float d = d0 * d0 + d1 * d1 + d2 * d2;
+      acc += weight ? weight[3 * i] * d : d;
+    }
+    if (acc > limit) return acc;
+  }
+  return acc;
+}
+
 namespace {
 
 constexpr int kLeafSize = 32;
@@ -273,14 +289,7 @@ void CoherenceSets::find(int32_t m, int32_t* out, int8_t* rot) const {
     }
     // Re-rank the shortlist by the full distance, read in place.
     for (const Hit& h : best) {
-      const int32_t* nb = n.of(ix.face_of(h.point));
-      const FaceColours& values = ix.values_of(h.point);
-      float d = 0;
-      for (int e = 0; e < n.size; ++e) {
-        const Rgb& a = values[nb[e]];
-        const float d0 = v[3 * e] - a[0], d1 = v[3 * e + 1] - a[1], d2 = v[3 * e + 2] - a[2];
-        d += d0 * d0 + d1 * d1 + d2 * d2;
-      }
+      const float d = distance_in_place(v.data(), nullptr, n, ix.face_of(h.point), ix.values_of(h.point));
       ranked.push_back({Hit{d, h.point}, int8_t(rho)});
     }
   }

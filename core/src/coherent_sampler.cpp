@@ -24,26 +24,6 @@ struct Candidate {
   bool expanded = false;  // its k-coherence set is in the list
 };
 
-// Squared distance of the query at rotation rho to analysis face `face`'s neighbourhood in `values`,
-// wildcards left out. Stops early, returning a value above `limit`, once the sum exceeds it (partial
-// distance search: a candidate that cannot win is not finished).
-float distance_to(const Query& q, int rho, const Neighbourhoods& n, int32_t face, const FaceColours& values,
-                  float limit) {
-  const float* x = q.rotated[rho].data();
-  const float* w = q.weight[rho].data();
-  const int32_t* nb = n.of(face);
-  float acc = 0;
-  for (int e = 0; e < n.size; e += 6) {
-    for (int i = e; i < e + 6; ++i) {
-      const Rgb& a = values[nb[i]];
-      const float d0 = x[3 * i] - a[0], d1 = x[3 * i + 1] - a[1], d2 = x[3 * i + 2] - a[2];
-      acc += w[3 * i] * (d0 * d0 + d1 * d1 + d2 * d2);
-    }
-    if (acc > limit) return acc;
-  }
-  return acc;
-}
-
 // One visit's working memory: the query, the candidate list and a small hash of it.
 struct Visit {
   Query query;
@@ -167,7 +147,8 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
       const float limit =
           std::isfinite(v.best.score) ? std::nextafter(float(v.best.score / scale), INFINITY) : INFINITY;
       const float d =
-          distance_to(v.query, c.rotation, ln, eligible.faces[c.m % per_grid], *level.gaussian[c.m / per_grid], limit);
+          distance_in_place(v.query.rotated[c.rotation].data(), v.query.weight[c.rotation].data(), ln,
+                            eligible.faces[c.m % per_grid], *level.gaussian[c.m / per_grid], limit);
       const Choice choice{double(d) * scale, c.m, c.rotation};
       if (choice < v.best) v.best = choice, v.continues = c.continues, v.chosen = &c;
     }

@@ -196,10 +196,18 @@ void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, 
 }
 
 
+// The count penalty of level k with base `base`: active for penalised sampling on the listed levels.
+CountPenalty level_penalty(const SynthesisOptions& options, int k, double base, int32_t candidates) {
+  const bool listed = options.penalty_levels.empty() ||
+                      std::find(options.penalty_levels.begin(), options.penalty_levels.end(), k) !=
+                          options.penalty_levels.end();
+  return CountPenalty(candidates, base, options.sampling == SamplingMode::Penalized && listed && base > 1.0);
+}
+
 // One level of search = Coherent: sources inherited from the parents' (k > 0), the analysis side's
 // neighbourhoods, eligible candidates and k-coherence sets, then the coherent passes.
 LevelStats sample_level_coherently(const Hierarchy& surface, const Hierarchy& lattice, const AnalysisPyramid& analysis,
-                                   int k, const SynthesisOptions& options, double scale, FaceColours& gaussian,
+                                   int k, const SynthesisOptions& options, double base, double scale, FaceColours& gaussian,
                                    Sources& sources, FaceColours& laplacian, Random& random, Progress& progress,
                                    const std::string& stage) {
   const Level& level = surface.levels[k];
@@ -244,12 +252,7 @@ LevelStats sample_level_coherently(const Hierarchy& surface, const Hierarchy& la
   input.locator = &locator;
   input.scale = scale;
   if (!finest) input.laplacian_next = {&analysis.grids[0].laplacian[k + 1], &analysis.grids[1].laplacian[k + 1]};
-  const bool penalised = options.sampling == SamplingMode::Penalized &&
-                         (options.penalty_levels.empty() ||
-                          std::find(options.penalty_levels.begin(), options.penalty_levels.end(), k) !=
-                              options.penalty_levels.end());
-  const double base = options.penalty_bases.empty() ? options.penalty_base : options.penalty_bases[k];
-  CountPenalty penalty(eligible.count(), base, penalised && base > 1.0);
+  CountPenalty penalty = level_penalty(options, k, base, eligible.count());
   CoherentOptions coherent;
   coherent.passes = options.passes;
   coherent.random_candidates = options.random_candidates;
@@ -336,7 +339,7 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
       auto t1 = Clock::now();
       const bool finest = k + 1 == levels;
       if (options.search == SearchMode::Coherent && !options.debug_identity) {
-        LevelStats stats = sample_level_coherently(surface, lattice, analysis, k, options, copy_scale, gaussian, sources,
+        LevelStats stats = sample_level_coherently(surface, lattice, analysis, k, options, bases[k], copy_scale, gaussian, sources,
                                                    laplacian, random, progress, tag + ": sampling");
         result.seconds_sampling += since(t1);
         stats.seconds = since(t0);
@@ -360,11 +363,7 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
       PatternIndexes patterns = fast ? index_wildcard_patterns(n, candidates) : PatternIndexes{};
       SearchStats search_stats;
       const double seconds_index = since(t_index);
-      const bool penalised = options.sampling == SamplingMode::Penalized &&
-                             (options.penalty_levels.empty() ||
-                              std::find(options.penalty_levels.begin(), options.penalty_levels.end(), k) !=
-                                  options.penalty_levels.end());
-      CountPenalty penalty(candidates.count(), bases[k], penalised && bases[k] > 1.0);
+      CountPenalty penalty = level_penalty(options, k, bases[k], candidates.count());
       std::vector<int32_t> order;
       if (options.debug_identity) {
         order.resize(nf);

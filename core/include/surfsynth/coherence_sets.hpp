@@ -7,6 +7,7 @@
 // count, so that the sets (and results) never depend on it.
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -34,6 +35,13 @@ EligibleFaces eligible_candidates(const Level& lattice, const Neighbourhoods& n)
 // Candidate m's neighbourhood values rotated by rho (blocks rho, rho + 1, rho + 2), 9p floats (3 per
 // face), in the layout of Query::rotated.
 void gather_rotated(const Neighbourhoods& n, int32_t face, const FaceColours& values, int rho, float* out);
+
+// Squared distance of x (9p values in that layout; `weight` 1 per entry kept, 0 per wildcard, or
+// nullptr for all kept) to analysis face `face`'s neighbourhood, read in place from `values`. Stops
+// early, returning a value above `limit`, once the sum exceeds it (a candidate that cannot win is not
+// finished).
+float distance_in_place(const float* x, const float* weight, const Neighbourhoods& n, int32_t face,
+                        const FaceColours& values, float limit = std::numeric_limits<float>::infinity());
 
 struct CoherenceSetOptions {
   int k = 4;              // members per candidate
