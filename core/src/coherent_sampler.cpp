@@ -166,12 +166,10 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
                             ? v.chosen->copy
                             : fresh_copy(surface, i, face_frame(surface, i), lattice, f, v.best.rotation);
     if (has_children) {
-      // Centre to centre, the corner at my vertex v from the corner at its vertex v + rho.
-      const auto& mine = surface.children[i];
-      const auto& theirs = lattice.children[f];
       const FaceColours& details = *level.laplacian_next[grid];
-      laplacian_next[mine[kCentre]] = details[theirs[kCentre]];
-      for (int c = 0; c < 3; ++c) laplacian_next[mine[1 + c]] = details[theirs[1 + (c + v.best.rotation) % 3]];
+      const auto& theirs = lattice.children[f];
+      copy_children(surface, i, {details[theirs[0]], details[theirs[1]], details[theirs[2]], details[theirs[3]]},
+                    v.best.rotation, laplacian_next);
     }
     stats.evaluations += int64_t(v.list.size());
     stats.continued += v.continues;

@@ -122,13 +122,16 @@ Choice best_candidate(const CandidateSet& candidates, const Query& q, const std:
   return best;
 }
 
-void copy_children(const Level& level, int32_t face, const CandidateSet& candidates, const Choice& c,
+void copy_children(const Level& level, int32_t face, const std::array<Rgb, 4>& theirs, int rotation,
                    FaceColours& laplacian_next) {
   const auto& mine = level.children[face];
-  const auto& theirs = candidates.children[c.candidate];
   laplacian_next[mine[kCentre]] = theirs[kCentre];
-  for (int s = 0; s < 3; ++s)
-    laplacian_next[mine[1 + kSectorVertex[s]]] = theirs[1 + kSectorVertex[(s - c.rotation + 3) % 3]];
+  for (int v = 0; v < 3; ++v) laplacian_next[mine[1 + v]] = theirs[1 + (v + rotation) % 3];
+}
+
+void copy_children(const Level& level, int32_t face, const CandidateSet& candidates, const Choice& c,
+                   FaceColours& laplacian_next) {
+  copy_children(level, face, candidates.children[c.candidate], c.rotation, laplacian_next);
 }
 
 }  // namespace surfsynth

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 
 #include "surfsynth/coherent_sampler.hpp"
 #include "surfsynth/count_penalty.hpp"
@@ -226,7 +227,8 @@ LevelStats sample_level_coherently(const Hierarchy& surface, const Hierarchy& la
       sources.copy[i] = fresh_copy(level, i, face_frame(level, i), grid_level, sources.id[i] % grid_level.face_count(),
                                    sources.rotation[i]);
   }
-  const LatticeLocator locator(grid_level);
+  std::optional<LatticeLocator> locator;  // only the geometric continuation snaps to the lattice
+  if (options.continuation == SynthesisOptions::Continuation::Geometric) locator.emplace(grid_level);
   auto t_index = Clock::now();
   const int size = neighbourhood_size(k);
   const Neighbourhoods lattice_n = build_neighbourhoods(grid_level, size);
@@ -249,7 +251,7 @@ LevelStats sample_level_coherently(const Hierarchy& surface, const Hierarchy& la
   input.eligible = &eligible;
   input.sets = &sets;
   input.gaussian = values;
-  input.locator = &locator;
+  input.locator = locator ? &*locator : nullptr;
   input.scale = scale;
   if (!finest) input.laplacian_next = {&analysis.grids[0].laplacian[k + 1], &analysis.grids[1].laplacian[k + 1]};
   CountPenalty penalty = level_penalty(options, k, base, eligible.count());

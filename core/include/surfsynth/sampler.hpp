@@ -67,4 +67,9 @@ Choice best_candidate(const CandidateSet& candidates, const Query& q, const std:
 void copy_children(const Level& level, int32_t face, const CandidateSet& candidates, const Choice& c,
                    FaceColours& laplacian_next);
 
+// The same from the analysis face's children's details `theirs` {centre, @v0, @v1, @v2} copied with
+// `rotation`: the corner at my vertex v takes the corner at its vertex v + rotation.
+void copy_children(const Level& level, int32_t face, const std::array<Rgb, 4>& theirs, int rotation,
+                   FaceColours& laplacian_next);
+
 }  // namespace surfsynth

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _core
-from ._validate import check_int
+from ._validate import check_choice, check_int
 
 
 class BakeResult:
@@ -29,6 +29,15 @@ def _array(value, name, dtype, shape_tail):
     return np.ascontiguousarray(a, dtype=dtype)
 
 
+def _check_bake_arguments(size, margin, threads, progress):
+    size = check_int("size", size, 1, 16384)
+    margin = check_int("margin", margin, 0, 1024)
+    threads = 0 if threads is None else check_int("threads", threads, 1, 1024)
+    if progress is not None and not callable(progress):
+        raise TypeError("progress must be None or a callable progress(stage, done, total) -> bool")
+    return size, margin, threads
+
+
 def bake(source_vertices, source_faces, source_colors, target_vertices, target_faces, target_uvs, size=1024,
          margin=8, threads=None, progress=None):
     """Bakes the per-face colours of the source surface onto the target mesh's UV layout.
@@ -36,11 +45,7 @@ def bake(source_vertices, source_faces, source_colors, target_vertices, target_f
     Each texel inside a UV triangle of the target takes the colour of the source face closest to
     the 3-D point at that texel; `margin` rings of texels around the islands are filled by dilation.
     target_uvs: (F_target, 3, 2) per-corner UVs in [0, 1]. Returns a BakeResult."""
-    size = check_int("size", size, 1, 16384)
-    margin = check_int("margin", margin, 0, 1024)
-    threads = 0 if threads is None else check_int("threads", threads, 1, 1024)
-    if progress is not None and not callable(progress):
-        raise TypeError("progress must be None or a callable progress(stage, done, total) -> bool")
+    size, margin, threads = _check_bake_arguments(size, margin, threads, progress)
     image, filled, stats = _core.bake(
         _array(source_vertices, "source_vertices", np.float64, (3,)),
         _array(source_faces, "source_faces", np.int32, (3,)),
@@ -81,22 +86,15 @@ def bake_texture(result, target_vertices, target_faces, target_uvs, size=1024, m
 
     if not isinstance(result, SynthesisResult):
         raise TypeError(f"result must be a surfsynth.SynthesisResult, got {type(result).__name__}")
-    if not isinstance(mode, str) or mode not in BAKE_MODES:
-        raise ValueError(f"mode must be one of {', '.join(repr(m) for m in BAKE_MODES)}, got {mode!r}")
+    check_choice("mode", mode, BAKE_MODES)
     if mode == "faces":
         return bake(result.vertices, result.faces, result.face_colors, target_vertices, target_faces, target_uvs,
                     size=size, margin=margin, threads=threads, progress=progress)
-    size = check_int("size", size, 1, 16384)
-    margin = check_int("margin", margin, 0, 1024)
-    threads = 0 if threads is None else check_int("threads", threads, 1, 1024)
+    size, margin, threads = _check_bake_arguments(size, margin, threads, progress)
     if isinstance(seam_band, bool) or not isinstance(seam_band, (int, float)) or not 0 <= seam_band <= 0.5:
         raise ValueError(f"seam_band must be a number between 0 and 0.5, got {seam_band!r}")
-    if not isinstance(filter, str) or filter not in BAKE_FILTERS:
-        raise ValueError(f"filter must be one of {', '.join(repr(f) for f in BAKE_FILTERS)}, got {filter!r}")
-    if not isinstance(map, str) or map not in BAKE_MAPS:
-        raise ValueError(f"map must be one of {', '.join(repr(m) for m in BAKE_MAPS)}, got {map!r}")
-    if progress is not None and not callable(progress):
-        raise TypeError("progress must be None or a callable progress(stage, done, total) -> bool")
+    check_choice("filter", filter, BAKE_FILTERS)
+    check_choice("map", map, BAKE_MAPS)
     if result.sample_image is None:
         raise ValueError("this result does not carry its sample image; use mode='faces'")
     sample = np.asarray(result.sample_image, dtype=np.float32)
