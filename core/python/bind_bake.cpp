@@ -1,4 +1,6 @@
 // Baking the synthesized surface into an image on a UV map.
+#include <optional>
+
 #include "bindings.hpp"
 #include "surfsynth/bake.hpp"
 
@@ -24,6 +26,19 @@ std::vector<std::array<std::array<float, 2>, 3>> corner_uvs(const InArray<float>
   return out;
 }
 
+// An optional (F, 3, K) float32 array of per-corner values (None: absent).
+template <size_t K>
+std::optional<std::vector<std::array<std::array<float, K>, 3>>> corner_values(const py::object& value,
+                                                                                const std::string& what) {
+  if (value.is_none()) return std::nullopt;
+  const auto a = py::cast<InArray<float>>(value);
+  if (a.ndim() != 3 || a.shape(1) != 3 || a.shape(2) != py::ssize_t(K))
+    throw InputError(what + " must be an (F, 3, " + std::to_string(K) + ") array of per-corner values");
+  std::vector<std::array<std::array<float, K>, 3>> out(a.shape(0));
+  if (!out.empty()) std::memcpy(out.data(), a.data(), out.size() * sizeof(out[0]));
+  return out;
+}
+
 py::tuple bake_result(const BakeResult& r) {
   py::array_t<float> image({py::ssize_t(r.size), py::ssize_t(r.size), py::ssize_t(r.channels)});
   std::memcpy(image.mutable_data(), r.image.data(), r.image.size() * sizeof(float));
@@ -36,6 +51,7 @@ py::tuple bake_result(const BakeResult& r) {
   stats["seconds_raster"] = r.seconds_raster;
   stats["seconds_closest"] = r.seconds_closest;
   stats["seconds_dilate"] = r.seconds_dilate;
+  stats["tangents_given"] = r.tangents_given;
   return py::make_tuple(image, filled, stats);
 }
 
@@ -81,13 +97,16 @@ void bind_bake(py::module_& m) {
         [](const InArray<double>& sv, const InArray<int32_t>& sf, const InArray<float>& coords_in,
            const InArray<float>& sample, const InArray<double>& tv, const InArray<int32_t>& tf,
            const InArray<float>& tuv, int size, int margin, double seam_band, const std::string& filter,
-           const std::string& map, int threads, py::object progress_callback) {
+           const std::string& map, int threads, py::object progress_callback, int normal_channel,
+           const py::object& target_tangents, const py::object& target_normals) {
           const auto source_positions = rows_from<Vec3>(sv, 3, "source_vertices");
           const auto source_faces = rows_from<Triangle>(sf, 3, "source_faces");
           const CornerCoordinates coords = corner_uvs(coords_in, "source_coords");
           const auto target_positions = rows_from<Vec3>(tv, 3, "target_vertices");
           const auto target_faces = rows_from<Triangle>(tf, 3, "target_faces");
           const auto uvs = corner_uvs(tuv, "target_uvs");
+          const auto tangents = corner_values<4>(target_tangents, "target_tangents");
+          const auto normals = corner_values<3>(target_normals, "target_normals");
           if (sample.ndim() != 3) throw InputError("sample must be an H x W x C array");
           ChannelImage image{int32_t(sample.shape(1)), int32_t(sample.shape(0)), int32_t(sample.shape(2)), sample.data()};
           BakeOptions sampled;
@@ -96,15 +115,19 @@ void bind_bake(py::module_& m) {
           if (map != "affine" && map != "similarity")
             throw InputError("map must be 'affine' or 'similarity', got '" + map + "'");
           sampled.map = map == "affine" ? BakeOptions::Map::Affine : BakeOptions::Map::Similarity;
+          sampled.normal_channel = normal_channel;
+          const BakeTarget target{&target_positions, &target_faces, &uvs, tangents ? &*tangents : nullptr,
+                                  normals ? &*normals : nullptr};
           return run_bake(size, margin, threads, progress_callback, sampled,
                           [&](const BakeOptions& options, Progress& progress) {
-                            return bake_sample(source_positions, source_faces, coords, image,
-                                               BakeTarget{&target_positions, &target_faces, &uvs}, options, progress);
+                            return bake_sample(source_positions, source_faces, coords, image, target, options,
+                                               progress);
                           });
         },
         py::arg("source_vertices"), py::arg("source_faces"), py::arg("source_coords"), py::arg("sample"),
         py::arg("target_vertices"), py::arg("target_faces"), py::arg("target_uvs"), py::arg("size"),
-        py::arg("margin"), py::arg("seam_band"), py::arg("filter"), py::arg("map"), py::arg("threads"), py::arg("progress"));
+        py::arg("margin"), py::arg("seam_band"), py::arg("filter"), py::arg("map"), py::arg("threads"), py::arg("progress"),
+        py::arg("normal_channel") = -1, py::arg("target_tangents") = py::none(), py::arg("target_normals") = py::none());
 }
 
 }  // namespace surfsynth::python

@@ -10,5 +10,6 @@ PYBIND11_MODULE(_core, m) {
   ss::bind_analysis(m);
   ss::bind_synthesis(m);
   ss::bind_bake(m);
+  ss::bind_image_io(m);
   ss::bind_surface(m);
 }

@@ -11,6 +11,7 @@
 #include "surfsynth/closest_point.hpp"
 #include "surfsynth/copy_frames.hpp"
 #include "surfsynth/errors.hpp"
+#include "surfsynth/vec3.hpp"
 
 namespace surfsynth {
 
@@ -46,14 +47,28 @@ void check_target(const std::vector<Vec3>& positions, const std::vector<Triangle
         throw InputError("target_uvs of face " + std::to_string(f) + " are not finite");
 }
 
+// Where a texel lies on the target: its face and barycentric weights.
+struct TexelSite {
+  int32_t face = kNone;
+  float weights[3] = {0, 0, 0};
+};
+
+// What a bake wants to know about every texel besides its 3-D point (each optional).
+struct TexelExtras {
+  std::vector<float>* footprint = nullptr;  // the side of the texel on the surface
+  std::vector<TexelSite>* sites = nullptr;
+};
+
 // Texel (x, y) has its centre at u = (x + 1/2) / n, v = 1 - (y + 1/2) / n. Sequential in face order, so
 // where UV islands overlap the later face wins, always the same one. Fills out.filled and returns the
 // 3-D point of every filled texel.
 std::vector<Vec3> rasterise(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces, const Uvs& uvs,
-                            BakeResult& out, std::vector<float>* footprint = nullptr) {
+                            BakeResult& out, const TexelExtras& extras) {
   const int32_t n = out.size;
   std::vector<Vec3> point(size_t(n) * n);
+  std::vector<float>* footprint = extras.footprint;
   if (footprint) footprint->assign(size_t(n) * n, 0.0f);
+  if (extras.sites) extras.sites->assign(size_t(n) * n, TexelSite{});
   for (size_t f = 0; f < faces.size(); ++f) {
     const auto& uv = uvs[f];
     double px[3], py[3];
@@ -85,6 +100,7 @@ std::vector<Vec3> rasterise(const std::vector<Vec3>& positions, const std::vecto
         const size_t t = size_t(y) * n + x;
         out.filled[t] = 1;
         if (footprint) (*footprint)[t] = side;
+        if (extras.sites) (*extras.sites)[t] = TexelSite{int32_t(f), {float(w0), float(w1), float(w2)}};
         for (int k = 0; k < 3; ++k) point[t][k] = w0 * a[k] + w1 * b[k] + w2 * c[k];
       }
   }
@@ -159,7 +175,7 @@ template <class Shade>
 BakeResult bake_with(const std::vector<Vec3>& source_positions, const std::vector<Triangle>& source_faces,
                      const std::vector<Vec3>& target_positions, const std::vector<Triangle>& target_faces,
                      const Uvs& target_uvs, int32_t channels, const BakeOptions& options, Progress& progress,
-                     Shade&& shade, std::vector<float>* footprint = nullptr) {
+                     Shade&& shade, const TexelExtras& extras = {}) {
   const int32_t n = options.size;
   BakeResult out;
   out.size = n;
@@ -170,7 +186,7 @@ BakeResult bake_with(const std::vector<Vec3>& source_positions, const std::vecto
   arena.execute([&] {
     auto t0 = Clock::now();
     progress.report("bake: rasterise", 0, 1, true);
-    const std::vector<Vec3> point = rasterise(target_positions, target_faces, target_uvs, out, footprint);
+    const std::vector<Vec3> point = rasterise(target_positions, target_faces, target_uvs, out, extras);
     out.seconds_raster = since(t0);
     auto t1 = Clock::now();
     shade_texels(source_positions, source_faces, point, out, progress, shade);
@@ -325,6 +341,121 @@ void read_bicubic(const ChannelImage& img, double x, double y, double weight, do
   }
 }
 
+
+// The target's tangent frame at a texel, for normal maps: tangent, bitangent and normal, orthonormal.
+struct TangentFrame {
+  Vec3 t{}, b{}, n{};
+};
+
+// Tangent frames of the target at its texels, from the given corner tangents and normals or, where
+// missing, the documented fallbacks (bake.hpp: BakeTarget).
+class TargetFrames {
+ public:
+  explicit TargetFrames(const BakeTarget& target) : target_(target) {
+    const auto& positions = *target.positions;
+    const auto& faces = *target.faces;
+    const auto& uvs = *target.uvs;
+    if (!target.normals) {
+      vertex_normals_.assign(positions.size(), Vec3{0, 0, 0});
+      for (const Triangle& f : faces) {  // area-weighted: the cross product's length is twice the area
+        const Vec3 n = cross(sub(positions[f[1]], positions[f[0]]), sub(positions[f[2]], positions[f[0]]));
+        for (int32_t v : f) vertex_normals_[v] = add(vertex_normals_[v], n);
+      }
+      for (Vec3& n : vertex_normals_) n = normalised(n, {0, 0, 1});
+    }
+    if (!target.tangents) {
+      face_tangents_.resize(faces.size());
+      for (size_t f = 0; f < faces.size(); ++f) {
+        // dP/du from the two edge vectors and their UV differences; the sign says whether v runs
+        // along n x t (as MikkTSpace's bitangent) or against it (a mirrored UV island).
+        const Vec3& p0 = positions[faces[f][0]];
+        const Vec3 e1 = sub(positions[faces[f][1]], p0), e2 = sub(positions[faces[f][2]], p0);
+        const double du1 = uvs[f][1][0] - uvs[f][0][0], dv1 = uvs[f][1][1] - uvs[f][0][1];
+        const double du2 = uvs[f][2][0] - uvs[f][0][0], dv2 = uvs[f][2][1] - uvs[f][0][1];
+        const double det = du1 * dv2 - du2 * dv1;
+        const Vec3 normal = cross(e1, e2);
+        Vec3 dpdu{1, 0, 0}, dpdv{0, 1, 0};
+        if (det != 0) {
+          dpdu = scaled(sub(scaled(e1, dv2), scaled(e2, dv1)), 1.0 / det);
+          dpdv = scaled(sub(scaled(e2, du1), scaled(e1, du2)), 1.0 / det);
+        }
+        const float sign = dot(cross(normal, dpdu), dpdv) < 0 ? -1.0f : 1.0f;
+        face_tangents_[f] = {float(dpdu[0]), float(dpdu[1]), float(dpdu[2]), sign};
+      }
+    }
+  }
+
+  TangentFrame at(const TexelSite& site) const {
+    const int32_t f = site.face;
+    Vec3 n{0, 0, 0}, t{0, 0, 0};
+    float sign = 1.0f;
+    float heaviest = -1.0f;
+    for (int c = 0; c < 3; ++c) {
+      const double w = site.weights[c];
+      if (target_.normals) {
+        const auto& nc = (*target_.normals)[f][c];
+        n = axpy(n, w, Vec3{nc[0], nc[1], nc[2]});
+      } else {
+        n = axpy(n, w, vertex_normals_[(*target_.faces)[f][c]]);
+      }
+      if (target_.tangents) {
+        const auto& tc = (*target_.tangents)[f][c];
+        t = axpy(t, w, Vec3{tc[0], tc[1], tc[2]});
+        if (site.weights[c] > heaviest) heaviest = site.weights[c], sign = tc[3] < 0 ? -1.0f : 1.0f;
+      }
+    }
+    if (!target_.tangents) {
+      const auto& tf = face_tangents_[f];
+      t = {tf[0], tf[1], tf[2]};
+      sign = tf[3];
+    }
+    TangentFrame frame;
+    frame.n = normalised(n, {0, 0, 1});
+    // Gram-Schmidt against the interpolated normal, as the renderer does; a tangent along the normal
+    // (degenerate UVs) falls back to any direction in the tangent plane.
+    Vec3 in_plane = axpy(t, -dot(t, frame.n), frame.n);
+    if (!(length(in_plane) > 1e-12)) {
+      const Vec3 any = std::abs(frame.n[0]) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+      in_plane = axpy(any, -dot(any, frame.n), frame.n);
+    }
+    frame.t = normalised(in_plane);
+    frame.b = scaled(cross(frame.n, frame.t), sign);
+    return frame;
+  }
+
+ private:
+  const BakeTarget& target_;
+  std::vector<Vec3> vertex_normals_;
+  std::vector<std::array<float, 4>> face_tangents_;
+};
+
+// The sample's right and up directions (image x, and image -y) on a surface face under its copy.
+struct SampleAxes {
+  Vec3 right{}, up{};
+};
+
+SampleAxes sample_axes(const SimilarityMap& map) {
+  const double det = map.m[0][0] * map.m[1][1] - map.m[0][1] * map.m[1][0];
+  if (!(std::abs(det) > 0)) return {map.frame.t1, map.frame.t2};
+  // (u, v) = m^-1 (x, y): image +x is m^-1's first column, image +y (down) its second.
+  const double ru = map.m[1][1] / det, rv = -map.m[1][0] / det;
+  const double du = -map.m[0][1] / det, dv = map.m[0][0] / det;
+  return {normalised(add(scaled(map.frame.t1, ru), scaled(map.frame.t2, rv))),
+          normalised(scaled(add(scaled(map.frame.t1, du), scaled(map.frame.t2, dv)), -1.0))};
+}
+
+// Turns the sample-frame normal n (x right, y up, z out of the image) copied through `axes` into the
+// target's tangent frame: the copy's axes are laid into the target's tangent plane, so the bump is
+// relative to the normal the renderer shades with, not the synthesized surface's facet.
+void rotate_normal(float* n, const SampleAxes& axes, const TangentFrame& target) {
+  const Vec3 right = normalised(axpy(axes.right, -dot(axes.right, target.n), target.n), target.t);
+  const Vec3 up = normalised(axpy(axes.up, -dot(axes.up, target.n), target.n), target.b);
+  const Vec3 world = add(add(scaled(right, n[0]), scaled(up, n[1])), scaled(target.n, n[2]));
+  n[0] = float(dot(world, target.t));
+  n[1] = float(dot(world, target.b));
+  n[2] = float(dot(world, target.n));
+}
+
 }  // namespace
 
 BakeOptions::Filter parse_bake_filter(const std::string& name) {
@@ -363,6 +494,25 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
       if (!std::isfinite(p[0]) || !std::isfinite(p[1]))
         throw InputError("source_coords of face " + std::to_string(f) + " are not finite");
   check_target(*target.positions, *target.faces, *target.uvs, options);
+  const int32_t nc = options.normal_channel;
+  const bool normals = nc >= 0;
+  if (normals && nc + 3 > sample.channels)
+    throw InputError("the normal map's channels " + std::to_string(nc) + ".." + std::to_string(nc + 2) +
+                     " are not all in the sample's " + std::to_string(sample.channels));
+  if (target.tangents && target.tangents->size() != target.faces->size())
+    throw InputError("target_tangents must have one (3, 4) entry per target face");
+  if (target.normals && target.normals->size() != target.faces->size())
+    throw InputError("target_normals must have one (3, 3) entry per target face");
+  if (target.tangents)
+    for (size_t f = 0; f < target.tangents->size(); ++f)
+      for (const auto& t : (*target.tangents)[f])
+        if (!std::isfinite(t[0]) || !std::isfinite(t[1]) || !std::isfinite(t[2]) || !std::isfinite(t[3]))
+          throw InputError("target_tangents of face " + std::to_string(f) + " are not finite");
+  if (target.normals)
+    for (size_t f = 0; f < target.normals->size(); ++f)
+      for (const auto& n : (*target.normals)[f])
+        if (!std::isfinite(n[0]) || !std::isfinite(n[1]) || !std::isfinite(n[2]))
+          throw InputError("target_normals of face " + std::to_string(f) + " are not finite");
 
   Level surface;  // the synthesized surface's adjacency, centroids and areas
   surface.positions = source_positions;
@@ -381,6 +531,13 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
   std::vector<SimilarityMap> maps(source_faces.size());
   tbb::parallel_for(int32_t(0), surface.face_count(),
                     [&](int32_t f) { maps[f] = fit_similarity(surface, f, coords[f], scale); });
+  std::vector<SampleAxes> axes;
+  if (normals) {
+    axes.resize(maps.size());
+    tbb::parallel_for(int32_t(0), surface.face_count(), [&](int32_t f) { axes[f] = sample_axes(maps[f]); });
+  }
+  const TargetFrames target_frames(target);
+  std::vector<TexelSite> sites;
   // Where surface point p of face f reads: through the corners (continuous across an edge whose two
   // faces continue one copy), or through the face's similarity (undistorted, a small step at every edge).
   auto position = [&](int32_t f, const Vec3& p, double& x, double& y) {
@@ -419,14 +576,23 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
     // (120 and 240 degrees) bilinearly, as a rotation of the sample does; magnified: bicubic.
     const double pixels_per_texel = footprint[texel_index] * scale;
     const bool one_to_one = pixels_per_texel > 0.7 && pixels_per_texel < 1.5;
+    TangentFrame frame;
+    if (normals) frame = target_frames.at(sites[texel_index]);
     auto read_through = [&](int32_t face, double x, double y, double w, double* acc) {
       using Filter = BakeOptions::Filter;
       Filter filter = options.filter;
       if (filter == Filter::Auto)
         filter = !one_to_one ? Filter::Bicubic : maps[face].grid_aligned() ? Filter::Nearest : Filter::Bilinear;
-      if (filter == Filter::Nearest) read_nearest(sample, x, y, w, acc);
-      else if (filter == Filter::Bilinear) read_bilinear(sample, x, y, w, acc);
-      else read_bicubic(sample, x, y, w, acc);
+      double value[64] = {};
+      if (filter == Filter::Nearest) read_nearest(sample, x, y, 1.0, value);
+      else if (filter == Filter::Bilinear) read_bilinear(sample, x, y, 1.0, value);
+      else read_bicubic(sample, x, y, 1.0, value);
+      if (normals) {  // each copy's normal turns with its own copy before two copies blend
+        float n[3] = {float(value[nc]), float(value[nc + 1]), float(value[nc + 2])};
+        rotate_normal(n, axes[face], frame);
+        for (int k = 0; k < 3; ++k) value[nc + k] = n[k];
+      }
+      for (int k = 0; k < channels; ++k) acc[k] += w * value[k];
     };
     const Triangle& tri = source_faces[f];
     const auto b = barycentric(hit.point, source_positions[tri[0]], source_positions[tri[1]], source_positions[tri[2]]);
@@ -447,11 +613,16 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
     double x, y;
     position(f, hit.point, x, y);
     read_through(f, x, y, own, acc);
+    if (normals) {
+      const Vec3 n = normalised(Vec3{acc[nc], acc[nc + 1], acc[nc + 2]}, {0, 0, 1});
+      for (int k = 0; k < 3; ++k) acc[nc + k] = n[k];
+    }
     for (int k = 0; k < channels; ++k) texel[k] = float(acc[k]);
   };
   BakeResult out = bake_with(source_positions, source_faces, *target.positions, *target.faces, *target.uvs, channels,
-                             options, progress, shade, &footprint);
+                             options, progress, shade, TexelExtras{&footprint, normals ? &sites : nullptr});
   out.texels_blended = blended;
+  out.tangents_given = normals && target.tangents != nullptr;
   return out;
 }
 

@@ -4,13 +4,10 @@
 #include <limits>
 
 #include "surfsynth/errors.hpp"
+#include "surfsynth/vec3.hpp"
 
 namespace surfsynth {
 namespace {
-
-inline Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-inline Vec3 axpy(const Vec3& a, double s, const Vec3& d) { return {a[0] + s * d[0], a[1] + s * d[1], a[2] + s * d[2]}; }
 
 double box_distance2(const Vec3& q, const Vec3& lo, const Vec3& hi) {
   double d2 = 0;

@@ -4,14 +4,11 @@
 #include <numeric>
 
 #include "surfsynth/errors.hpp"
+#include "surfsynth/vec3.hpp"
 
 namespace surfsynth {
 
 namespace {
-
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-
-Vec3 minus(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 
 double wrap(double a) { return std::remainder(a, 2 * M_PI); }
 
@@ -21,8 +18,8 @@ FaceFrame face_frame(const Level& level, int32_t f) {
   const Vec3& a = level.positions[level.faces[f][0]];
   const Vec3& b = level.positions[level.faces[f][1]];
   const Vec3& c = level.positions[level.faces[f][2]];
-  const Vec3 e1 = minus(b, a), e2 = minus(c, a);
-  Vec3 n = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  const Vec3 e1 = sub(b, a), e2 = sub(c, a);
+  Vec3 n = cross(e1, e2);
   const double ln = std::sqrt(dot(n, n)), l1 = std::sqrt(dot(e1, e1));
   FaceFrame fr;
   fr.origin = level.centroids[f];
@@ -32,12 +29,12 @@ FaceFrame face_frame(const Level& level, int32_t f) {
     return fr;
   }
   for (int k = 0; k < 3; ++k) fr.t1[k] = e1[k] / l1, n[k] /= ln;
-  fr.t2 = {n[1] * fr.t1[2] - n[2] * fr.t1[1], n[2] * fr.t1[0] - n[0] * fr.t1[2], n[0] * fr.t1[1] - n[1] * fr.t1[0]};
+  fr.t2 = cross(n, fr.t1);
   return fr;
 }
 
 std::array<double, 2> map_point(const FaceFrame& face, const CopyFrame& copy, double scale, const Vec3& p) {
-  const Vec3 d = minus(p, face.origin);
+  const Vec3 d = sub(p, face.origin);
   const double u = dot(d, face.t1), v = dot(d, face.t2);
   const double c = std::cos(copy.angle) * scale, s = std::sin(copy.angle) * scale;
   return {copy.x + c * u - s * v, copy.y + s * u + c * v};
@@ -55,7 +52,7 @@ LatticeLocator::LatticeLocator(const Level& lattice) {
   // Face 0's first edge is a lattice edge: up faces start with (V(i,j), V(i+1,j)), down faces with
   // (V(i+1,j), V(i+1,j+1)); either way its length is the edge length.
   const Triangle& t0 = lattice.faces[0];
-  const Vec3 e = minus(lattice.positions[t0[1]], lattice.positions[t0[0]]);
+  const Vec3 e = sub(lattice.positions[t0[1]], lattice.positions[t0[0]]);
   s_ = std::sqrt(dot(e, e));
   h_ = s_ * std::sqrt(3.0) / 2;
   auto cell = [&](int32_t f, int64_t& i, int64_t& j, int& t) {
@@ -96,7 +93,7 @@ int32_t LatticeLocator::face_at(double x, double y) const {
 double copy_angle(const Level& surface, int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j, int rho) {
   double q[3][2], p[3][2], qc[2] = {0, 0}, pc[2] = {0, 0};
   for (int c = 0; c < 3; ++c) {
-    const Vec3 d = minus(surface.positions[surface.faces[i][c]], frame.origin);
+    const Vec3 d = sub(surface.positions[surface.faces[i][c]], frame.origin);
     q[c][0] = dot(d, frame.t1), q[c][1] = dot(d, frame.t2);
     const Vec3& l = lattice.positions[lattice.faces[j][(c + rho) % 3]];
     p[c][0] = l[0], p[c][1] = l[1];
@@ -131,7 +128,7 @@ CopyFrame fresh_copy(const Level& surface, int32_t i, const FaceFrame& frame, co
 
 bool copy_near_source(const CopyFrame& copy, const Level& lattice, int32_t j, double edges) {
   const Triangle& t = lattice.faces[j];
-  const Vec3 e = minus(lattice.positions[t[1]], lattice.positions[t[0]]);
+  const Vec3 e = sub(lattice.positions[t[1]], lattice.positions[t[0]]);
   const double limit = edges * std::sqrt(dot(e, e));
   const Vec3& c = lattice.centroids[j];
   const double dx = copy.x - c[0], dy = copy.y - c[1];

@@ -31,6 +31,12 @@ struct BakeOptions {
   // bake_sample: a face's copy through its three corners (affine: continuous inside a patch, with the
   // surface triangle's distortion) or the best-fitting similarity (undistorted, blended at every edge).
   enum class Map { Affine, Similarity } map = Map::Affine;
+  // bake_sample: channels [normal_channel, normal_channel + 3) of the sample hold a tangent-space normal
+  // map decoded to [-1, 1], x along the image's rows (right) and y up the image (the OpenGL convention).
+  // Each read is turned from the sample's frame through its face's copy (the best-fitting rotation of
+  // its source coordinates) into the target's tangent frame at the texel, before reads blend at cuts;
+  // the baked channels are the unit normal in that frame (x tangent, y bitangent, z normal). -1: none.
+  int32_t normal_channel = -1;
 };
 
 // Parses "auto", "nearest", "bilinear" or "bicubic"; throws InputError naming the argument otherwise.
@@ -44,14 +50,27 @@ struct BakeResult {
   int64_t texels_inside = 0;
   int64_t texels_margin = 0;    // texels filled by the dilation
   int64_t texels_blended = 0;   // bake_sample: texels in a seam band
+  bool tangents_given = false;  // a normal map bake: the target's own tangents (else from the UVs)
   double seconds_raster = 0, seconds_closest = 0, seconds_dilate = 0;
 };
 
-// The mesh carrying the UV map: positions, faces, uvs[f][corner] in [0, 1]^2.
+// Per-corner tangent frames of the target for its UV map: tangent xyz and the bitangent's sign (the
+// bitangent is sign * normal x tangent, as MikkTSpace and Blender's Normal Map node define it), and
+// the shading normals.
+using CornerTangents = std::vector<std::array<std::array<float, 4>, 3>>;
+using CornerNormals = std::vector<std::array<std::array<float, 3>, 3>>;
+
+// The mesh carrying the UV map: positions, faces, uvs[f][corner] in [0, 1]^2. For a normal map bake,
+// optionally its corners' tangents and normals; without them the tangent of each face is its
+// direction of increasing u (from the UV derivatives, sign from the UV winding) and the normals are
+// the area-weighted vertex normals (smooth shading); either way the tangent is made orthogonal to the
+// interpolated normal at every texel.
 struct BakeTarget {
   const std::vector<Vec3>* positions = nullptr;
   const std::vector<Triangle>* faces = nullptr;
   const std::vector<std::array<std::array<float, 2>, 3>>* uvs = nullptr;
+  const CornerTangents* tangents = nullptr;
+  const CornerNormals* normals = nullptr;
 };
 
 // An image of any channel count, row-major, top row first.

@@ -7,9 +7,11 @@ core ``surfsynth._core``.
 """
 from . import _core
 from .analysis import AnalysisPyramid, GridPyramid, analysis_pyramid
-from .bake import BakeResult, bake, bake_texture
+from .bake import BakeResult, bake, bake_material, bake_texture
 from .estimate import estimate
 from .hierarchy import HierarchyView, PyramidView
+from .image_io import ImageFile, read_image, write_png
+from .material import Appearance, Material, load_material
 from .surface import RemeshResult, remesh, surface_hierarchy
 from .synthesis import (Cancelled, SynthesisResult, base_faces_for_scale, synthesize, synthesize_on_hierarchy,
                         synthesize_plane)
@@ -19,6 +21,9 @@ __version__ = _core.__version__
 
 __all__ = [
     "AnalysisPyramid",
+    "Appearance",
+    "ImageFile",
+    "Material",
     "GridPyramid",
     "HierarchyView",
     "PyramidView",
@@ -28,7 +33,11 @@ __all__ = [
     "SynthesisResult",
     "analysis_pyramid",
     "bake",
+    "bake_material",
     "bake_texture",
+    "load_material",
+    "read_image",
+    "write_png",
     "estimate",
     "base_faces_for_scale",
     "metrics",

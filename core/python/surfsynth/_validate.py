@@ -31,20 +31,9 @@ def check_levels(levels):
 
 
 def load_image_file(path):
-    try:
-        from PIL import Image
-    except ImportError as exc:  # pragma: no cover - PIL ships with the supported runtimes
-        raise ValueError(f"image: reading {path!r} needs Pillow; pass a numpy array instead") from exc
-    try:
-        with Image.open(path) as im:
-            im.load()
-            if im.mode in ("I;16", "I;16B", "I;16L", "I"):
-                return np.asarray(im, dtype=np.float32) / 65535.0
-            if im.mode not in ("L", "LA", "RGB", "RGBA"):
-                im = im.convert("RGBA" if "A" in im.getbands() else "RGB")
-            return np.asarray(im)
-    except OSError as exc:
-        raise ValueError(f"image: cannot read {path!r}: {exc}") from exc
+    from .image_io import read_image
+
+    return read_image(path).pixels
 
 
 def as_image(image, name="image"):

@@ -111,3 +111,79 @@ def bake_texture(result, target_vertices, target_faces, target_uvs, size=1024, m
         size, margin, float(seam_band), filter, map, threads, progress)
     stats["mode"] = mode
     return BakeResult(image, filled, stats)
+
+
+def _corner_array(value, name, width):
+    if value is None:
+        return None
+    a = np.asarray(value)
+    if a.dtype == object or a.dtype.kind not in "uif":
+        raise TypeError(f"{name} must be a numeric (F, 3, {width}) array")
+    if a.ndim != 3 or a.shape[1:] != (3, width):
+        raise ValueError(f"{name} must be an (F, 3, {width}) array of per-corner values, got shape {a.shape}")
+    return np.ascontiguousarray(a, dtype=np.float32)
+
+
+def bake_material(result, target_vertices, target_faces, target_uvs, target_tangents=None, size=1024, margin=8,
+                  target_normals=None, seam_band=DEFAULT_SEAM_BAND, filter="auto", map="affine", threads=None,
+                  progress=None):
+    """Bakes every map of the material a SynthesisResult was made from onto the target's UV layout,
+    all through the same source coordinates (one closest-point pass, every map read together).
+
+    Returns {map name: (size, size, C) float32}, C = 3 for base_color and normal, 1 for the scalar
+    maps; values as they will be stored in a PNG, in [0, 1], row 0 at v = 1. The normal map is
+    encoded as colour the way Blender's Normal Map node reads it (tangent space, OpenGL, Y up): each
+    texel's sample normal is turned from the sample's frame through its face's copy orientation into
+    the target's tangent frame there. target_tangents: (F, 3, 4) per-corner tangent xyz and bitangent
+    sign (MikkTSpace, as Blender computes for the UV map); None: each face's direction of increasing
+    u from the UV derivatives, sign from the UV winding. target_normals: (F, 3, 3) per-corner shading
+    normals; None: area-weighted vertex normals (smooth shading). Other arguments as bake_texture."""
+    from .synthesis import SynthesisResult
+
+    if not isinstance(result, SynthesisResult):
+        raise TypeError(f"result must be a surfsynth.SynthesisResult, got {type(result).__name__}")
+    if result.material is None:
+        raise ValueError("this result was synthesized from an image, not a material: use bake_texture, or "
+                         "synthesize with image=surfsynth.load_material(...)")
+    size, margin, threads = _check_bake_arguments(size, margin, threads, progress)
+    if isinstance(seam_band, bool) or not isinstance(seam_band, (int, float)) or not 0 <= seam_band <= 0.5:
+        raise ValueError(f"seam_band must be a number between 0 and 0.5, got {seam_band!r}")
+    check_choice("filter", filter, BAKE_FILTERS)
+    check_choice("map", map, BAKE_MAPS)
+    maps = result.material.maps
+    # One sample with every map's channels side by side; the normal map decoded to [-1, 1] last.
+    names = [name for name in maps if name != "normal"]
+    layers = [maps[name] for name in names]
+    spans, at = {}, 0
+    for name, layer in zip(names, layers):
+        spans[name] = (at, at + layer.shape[2])
+        at += layer.shape[2]
+    normal_channel = -1
+    if "normal" in maps:
+        normal_channel = at
+        layers.append(maps["normal"] * 2.0 - 1.0)
+        spans["normal"] = (at, at + 3)
+        at += 3
+    if at > 64:
+        raise ValueError(f"the material has {at} channels in all; at most 64 bake together")
+    stacked = np.ascontiguousarray(np.concatenate(layers, axis=2), dtype=np.float32)
+    image, filled, stats = _core.bake_sample(
+        _array(result.vertices, "source_vertices", np.float64, (3,)),
+        _array(result.faces, "source_faces", np.int32, (3,)),
+        np.ascontiguousarray(result.source_coords, dtype=np.float32), stacked,
+        _array(target_vertices, "target_vertices", np.float64, (3,)),
+        _array(target_faces, "target_faces", np.int32, (3,)),
+        _array(target_uvs, "target_uvs", np.float32, (3, 2)),
+        size, margin, float(seam_band), filter, map, threads, progress,
+        normal_channel=normal_channel, target_tangents=_corner_array(target_tangents, "target_tangents", 4),
+        target_normals=_corner_array(target_normals, "target_normals", 3))
+    baked = {}
+    for name in maps:
+        lo, hi = spans[name]
+        values = image[:, :, lo:hi]
+        if name == "normal":
+            length = np.linalg.norm(values, axis=2, keepdims=True)
+            unit = np.where(length > 0, values / np.maximum(length, 1e-12), np.array([0, 0, 1], dtype=np.float32))
+            values = unit * 0.5 + 0.5
+        baked[name] = np.ascontiguousarray(np.clip(values, 0.0, 1.0), dtype=np.float32)
+    return baked

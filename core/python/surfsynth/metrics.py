@@ -37,7 +37,7 @@ def first_order_distance(result, analysis):
     sample = _sample_finest(analysis)
     areas = result.hierarchy.areas(-1)
     ones = np.ones(len(sample))
-    return [wasserstein1(result.face_colors[:, c], areas, sample[:, c], ones) for c in range(3)]
+    return [wasserstein1(result.face_appearance[:, c], areas, sample[:, c], ones) for c in range(3)]
 
 
 def neighbourhood_energy(result, analysis, queries=2000, seed=0):
@@ -45,7 +45,7 @@ def neighbourhood_energy(result, analysis, queries=2000, seed=0):
     k = h.levels - 1
     n = h.face_counts[k]
     faces = np.sort(np.random.default_rng(seed).choice(n, size=min(queries, n), replace=False)).astype(np.int32)
-    d2, entries = _core.best_match_distances(h.native, k, result.face_colors, analysis.native, faces)
+    d2, entries = _core.best_match_distances(h.native, k, result.face_appearance, analysis.native, faces)
     per_value = d2 / np.maximum(entries, 1)
     variance = float(np.mean(np.var(_sample_finest(analysis), axis=0)))
     return float(np.mean(per_value) / max(variance, 1e-12))
@@ -62,7 +62,7 @@ def band_energy(pyramid, areas_per_level):
 
 def band_energy_ratio(result, analysis):
     h = result.hierarchy
-    surface = h.laplacian_pyramid(result.face_colors, upsample=result.upsample)
+    surface = h.laplacian_pyramid(result.face_appearance, upsample=result.upsample)
     mine = band_energy(surface, [h.areas(k) for k in range(h.levels)])
     lattice = analysis.hierarchy
     areas = [lattice.areas(k) for k in range(lattice.levels)]

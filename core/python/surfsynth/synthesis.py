@@ -12,6 +12,7 @@ from ._validate import as_image, check_choice, check_int, check_levels
 from .analysis import AnalysisPyramid
 from .estimate import check_fits
 from .hierarchy import HierarchyView
+from .material import DEFAULT_HEIGHT_WEIGHT, Material, appearance
 
 Cancelled = _core.Cancelled
 Cancelled.__doc__ = "Raised when the progress callback returned False; nothing half-made is returned."
@@ -49,15 +50,23 @@ class SynthesisResult:
     rotation (F,) int8: the winning rotation (0, 1, 2 = 0, 120, 240 degrees);
     source_coords (F, 3, 2) float32: where each corner of each finest face reads in the input sample
         image as given (pixels, x right, y down, origin at the top-left corner);
-    sample_image: the input sample as given (H, W, C) float32, what bake_texture reads;
+    sample_image: the input sample as given (H, W, C) float32, what bake_texture reads (a material's
+        base colour);
+    material: the Material synthesized (None for an image): bake_material reads its maps;
+    appearance: the material's Appearance (base colour + height) the search matched in, or None;
+    face_appearance (F, 3) float32: the synthesized values in the space the search matched (the
+        colours themselves unless a material's height took part);
     stats: seconds per stage, candidate counts, modes, coherence, notes and warnings."""
 
-    def __init__(self, hierarchy, analysis, native, stats, sample_image=None):
+    def __init__(self, hierarchy, analysis, native, stats, sample_image=None, material=None, appearance=None):
         self.hierarchy = hierarchy
         self.analysis = analysis
         self.vertices = hierarchy.vertices(-1)
         self.faces = hierarchy.faces(-1)
-        self.face_colors = native["face_colors"]
+        self.face_appearance = native["face_colors"]
+        self.face_colors = appearance.colours(self.face_appearance) if appearance else self.face_appearance
+        self.material = material
+        self.appearance = appearance
         self.source = native["source"]
         self.rotation = native["rotation"]
         self.source_coords = native["source_coords"]
@@ -134,7 +143,8 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
                             penalty_levels=None, upsample="auto", threads=None, progress=None,
                             max_size=None, search=DEFAULT_SEARCH, coherence_k=COHERENCE_K, passes=1,
                             random_candidates=1, penalise_continuations=False, coherence_bias=DEFAULT_COHERENCE_BIAS,
-                            ring_proposals=True, continuation="unfolded", _debug_identity=False, _stats=None):
+                            ring_proposals=True, continuation="unfolded", height_weight=None, _debug_identity=False,
+                            _stats=None):
     """Synthesizes on an existing hierarchy (a HierarchyView: a surface, or a flat lattice for a
     plane). The sample gets as many levels as the hierarchy has. See synthesize() for the options."""
     if not isinstance(hierarchy, HierarchyView):
@@ -146,7 +156,9 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
         coherence_k, passes, random_candidates, coherence_bias)
     check_choice("continuation", continuation, CONTINUATIONS)
     max_size = default_max_size(search) if max_size is None else max_size
-    pixels = as_image(image)
+    material, space = _material_and_appearance(image, height_weight)
+    pixels = material.base_color if material else as_image(image)
+    matched = space.project(material) if space else pixels
     stats = dict(_stats or {})
     seconds = stats.setdefault("seconds_by_stage", {})
     warnings = stats.setdefault("warnings", [])
@@ -160,7 +172,7 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
 
     t = time.perf_counter()
     _report(progress, "analysis", 0, 1)
-    analysis = AnalysisPyramid(_core.analysis_pyramid(pixels, levels, check_int("max_size", max_size, 0), upsample))
+    analysis = AnalysisPyramid(_core.analysis_pyramid(matched, levels, check_int("max_size", max_size, 0), upsample))
     seconds["analysis"] = time.perf_counter() - t
     notes.extend(analysis.notes)
     _report(progress, "analysis", 1, 1)
@@ -204,8 +216,31 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
         seconds_by_level=[lv["seconds"] for lv in native["levels"]],
         seconds_index_by_level=[lv["seconds_index"] for lv in native["levels"]],
     )
+    if material is not None:
+        stats["material"] = {"name": material.name, "maps": list(material.maps),
+                             "height_weight": space.height_weight if space else 0.0,
+                             "appearance_dropped_variance": space.dropped if space else None}
+        notes.extend(material.notes)
     stats["seconds_total"] = sum(seconds.values())
-    return SynthesisResult(hierarchy, analysis, native, stats, sample_image=pixels)
+    return SynthesisResult(hierarchy, analysis, native, stats, sample_image=pixels, material=material,
+                           appearance=space)
+
+
+def _material_and_appearance(image, height_weight):
+    """(material or None, its Appearance or None) for a sample that may be a Material."""
+    if not isinstance(image, Material):
+        if height_weight is not None:
+            raise ValueError("height_weight needs a material sample (surfsynth.load_material)")
+        return None, None
+    weight = DEFAULT_HEIGHT_WEIGHT if height_weight is None else height_weight
+    if isinstance(weight, bool) or not isinstance(weight, numbers.Real) or not 0 <= weight <= 100:
+        raise ValueError(f"height_weight must be a number between 0 and 100, got {height_weight!r}")
+    return image, appearance(image, float(weight))
+
+
+def _sample_shape(image):
+    """(height, width) of an image or a material's base colour, the image checked."""
+    return (image.base_color if isinstance(image, Material) else as_image(image)).shape[:2]
 
 
 def synthesize_plane(image, size=None, levels=4, max_size=None, **options):
@@ -214,11 +249,13 @@ def synthesize_plane(image, size=None, levels=4, max_size=None, **options):
     levels = check_levels(levels)
     if max_size is None:
         max_size = default_max_size(options.get("search", DEFAULT_SEARCH))
-    pixels = as_image(image)
-    m = _core.prepared_sample_size(pixels.shape[0], pixels.shape[1], levels, max_size)
+    if not isinstance(image, Material):
+        image = as_image(image)
+    height, width = _sample_shape(image)
+    m = _core.prepared_sample_size(height, width, levels, max_size)
     size = 2 * m if size is None else check_int("size", size, 1 << (levels - 1), 1 << 14)
     plane = HierarchyView(_core.lattice_hierarchy(size, levels))
-    result = synthesize_on_hierarchy(plane, pixels, max_size=max_size, **options)
+    result = synthesize_on_hierarchy(plane, image, max_size=max_size, **options)
     result.stats["plane_size"] = size
     return result
 
@@ -241,15 +278,32 @@ def base_faces_for_scale(vertices, faces, scale, sample_size, levels):
     return finest / 4 ** (levels - 1)
 
 
+def _scale_for_sample_width(vertices, faces, sample_width, sample_shape):
+    """The scale (copies across the bounding-box diagonal) at which the sample's width measures
+    sample_width scene units on the object. The analysed sample is the centre square of the image
+    (side min(height, width)), so that square measures sample_width * side / width."""
+    if isinstance(sample_width, bool) or not isinstance(sample_width, numbers.Real):
+        raise TypeError(f"sample_width must be a number (scene units), got {type(sample_width).__name__}")
+    if not math.isfinite(sample_width) or sample_width <= 0:
+        raise ValueError(f"sample_width must be a positive length in scene units, got {sample_width}")
+    used = vertices[np.unique(faces)]
+    diagonal = float(np.linalg.norm(used.max(axis=0) - used.min(axis=0)))
+    height, width = sample_shape
+    side = float(sample_width) * min(height, width) / width
+    return diagonal / side
+
+
 def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, seed=0, sampling="penalized",
                penalty_base=DEFAULT_PENALTY_BASE, penalty_levels=None, upsample="auto", threads=None, progress=None,
                max_size=None, two_colourable="auto", search=DEFAULT_SEARCH, coherence_k=COHERENCE_K, passes=1,
                random_candidates=1, penalise_continuations=False, coherence_bias=None, ring_proposals=True,
-               continuation="unfolded", face_budget=COHERENT_FACE_BUDGET):
+               continuation="unfolded", face_budget=COHERENT_FACE_BUDGET, height_weight=None, sample_width=None):
     """Synthesizes the texture of a sample image on a triangle mesh.
 
     vertices: (V, 3) float array; faces: (F, 3) int array (counter-clockwise seen from outside).
-    image: H x W x C array (uint8, uint16 or float, C = 1..4) or an image file path.
+    image: H x W x C array (uint8, uint16 or float, C = 1..4), an image file path, or a Material
+        (surfsynth.load_material): then the search matches its base colour and, when it has one, its
+        height map (height_weight), and bake_material bakes every map through the same coordinates.
     levels: K pyramid levels (the paper uses 4). base_faces: faces of the remeshed base G0; the
         finest level has base_faces * 4^(K-1). When None it is derived from `scale`: how many copies
         of the sample span the object's bounding-box diagonal (default 3).
@@ -275,6 +329,11 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
         are not equilateral), "lattice" (rendered through the lattice corners: each surface
         triangle's shape error shows as streaks) or "geometric" (the extended map snapped to the
         lattice for matching too: no streaks, but softer).
+    height_weight: with a material that has a height map, the height channel's weight in the matching
+        (its standard deviation relative to an average base colour channel's; default
+        material.DEFAULT_HEIGHT_WEIGHT; 0 matches base colour alone).
+    sample_width: the sample's width on the object in scene units (the texel density as DCC tools
+        set it), in place of scale or base_faces.
     face_budget: with search="coherent" and a scale, the sample is analysed smaller than max_size
         when the scale would ask for more finest faces than this (default 2,097,152, about half a
         minute on two cores; a note says so); the bake still reads the full-resolution sample.
@@ -290,15 +349,18 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     check_choice("continuation", continuation, CONTINUATIONS)
     if face_budget is not None:
         face_budget = check_int("face_budget", face_budget, 1)
-    pixels = as_image(image)
+    _material_and_appearance(image, height_weight)  # checks height_weight before any work
+    if not isinstance(image, Material):
+        image = as_image(image)
+    pixels_shape = _sample_shape(image)
     max_size = check_int("max_size", default_max_size(search) if max_size is None else max_size, 0)
-    m = _core.prepared_sample_size(pixels.shape[0], pixels.shape[1], levels, max_size)
+    m = _core.prepared_sample_size(pixels_shape[0], pixels_shape[1], levels, max_size)
     # The image would do but max_size cuts it below the minimum: name max_size, not the image.
-    if min(pixels.shape[:2]) >= _core.minimum_sample_size(levels) and 0 < max_size < _core.minimum_sample_size(levels):
+    if min(pixels_shape) >= _core.minimum_sample_size(levels) and 0 < max_size < _core.minimum_sample_size(levels):
         raise ValueError(f"max_size {max_size} is below the smallest sample {_core.minimum_sample_size(levels)} px "
                          f"that levels={levels} needs (raise max_size or use fewer levels)")
     if m < _core.minimum_sample_size(levels):
-        raise ValueError(f"image of {pixels.shape[1]} x {pixels.shape[0]} pixels is too small for levels={levels}: "
+        raise ValueError(f"image of {pixels_shape[1]} x {pixels_shape[0]} pixels is too small for levels={levels}: "
                          f"it needs at least {_core.minimum_sample_size(levels)} px")
     v = np.asarray(vertices)
     f = np.asarray(faces)
@@ -313,6 +375,10 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
         raise ValueError(f"faces: face {bad} refers to a vertex outside 0..{len(v) - 1}")
     if not np.all(np.isfinite(v)):
         raise ValueError("vertices contain NaN or infinite coordinates")
+    if sample_width is not None:
+        if scale is not None or base_faces is not None:
+            raise ValueError("give one of sample_width, scale and base_faces")
+        scale = _scale_for_sample_width(v, f, sample_width, pixels_shape)
     if base_faces is None:
         if scale is None:
             scale = DEFAULT_SCALE
@@ -346,7 +412,7 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
 
     estimate = check_fits(base_faces, levels, m, threads or None, search)
     stats = {"seconds_by_stage": {}, "notes": list(size_notes), "warnings": [], "base_faces_requested": base_faces,
-             "estimate": estimate}
+             "estimate": estimate, "scale": scale, "sample_width": sample_width}
     t = time.perf_counter()
     _report(progress, "remesh", 0, 1)
     hierarchy = surface_hierarchy(v, f, levels=levels, base_faces=base_faces, seed=seed, two_colourable=two_colourable)
@@ -357,9 +423,10 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
         stats["notes"].extend(remesh.notes)
     stats["base_faces"] = hierarchy.face_counts[0]
     _report(progress, "remesh", 1, 1)
-    return synthesize_on_hierarchy(hierarchy, pixels, seed=seed, sampling=sampling, penalty_base=penalty_base,
+    return synthesize_on_hierarchy(hierarchy, image, seed=seed, sampling=sampling, penalty_base=penalty_base,
                                    penalty_levels=penalty_levels, upsample=upsample, threads=threads or None,
                                    progress=progress, max_size=max_size, search=search, coherence_k=coherence_k,
                                    passes=passes, random_candidates=random_candidates,
                                    penalise_continuations=penalise_continuations, coherence_bias=coherence_bias,
-                                   ring_proposals=ring_proposals, continuation=continuation, _stats=stats)
+                                   ring_proposals=ring_proposals, continuation=continuation,
+                                   height_weight=height_weight, _stats=stats)
