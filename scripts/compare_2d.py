@@ -36,6 +36,7 @@ sys.path.insert(0, str(HERE))
 import surfsynth  # noqa: E402
 from surfsynth import image_metrics  # noqa: E402
 from pictures import captioned, side_by_side, stacked  # noqa: E402
+from surface_fixtures import flat_square  # noqa: E402
 
 SHARED_DATA = pathlib.Path(os.environ.get("SURFSYNTH_SHARED_DATA", HERE.parent.parent / "shared" / "data"))
 SHARED_TEXTURES = SHARED_DATA / "textures"
@@ -102,20 +103,6 @@ def find_samples(args):
 
 
 # ---------------------------------------------------------------------------------------- surfsynth
-
-def flat_square(quads=16):
-    """The unit square in z = 0 as a regular grid of quads split into triangles, counter-clockwise
-    seen from +z. Returns vertices (V, 3), faces (F, 3) and per-corner UVs (F, 3, 2) = (x, y)."""
-    t = np.linspace(0.0, 1.0, quads + 1)
-    x, y = np.meshgrid(t, t, indexing="xy")
-    vertices = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], axis=1)
-    i, j = np.meshgrid(np.arange(quads), np.arange(quads), indexing="xy")
-    a = (j * (quads + 1) + i).ravel()  # lower-left corner of each quad
-    b, c, d = a + 1, a + quads + 2, a + quads + 1  # lower-right, upper-right, upper-left
-    faces = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)]).astype(np.int32)
-    uvs = vertices[faces][:, :, :2].astype(np.float32)
-    return vertices, faces, uvs
-
 
 def run_surfsynth(sample, mode):
     """One synthesis on the flat square and its 256 x 256 bake: (image float32 [0, 1], record)."""

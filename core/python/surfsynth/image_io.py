@@ -146,7 +146,7 @@ def read_image(path):
     it is missing, unreadable or of an unsupported kind."""
     path = os.fspath(path)
     if not os.path.isfile(path):
-        raise ValueError(f"{path}: no such file")
+        raise ValueError(f"cannot read {path!r}: no such file")
     if path.lower().endswith(".exr"):
         return _read_exr(path)
     with open(path, "rb") as f:
@@ -177,7 +177,7 @@ def write_png(path, pixels, bits=8):
     height, width, channels = a.shape
     top = (1 << bits) - 1
     levels = np.rint(np.clip(a, 0.0, 1.0) * top)
-    stored = levels.astype(">u2" if bits == 16 else np.uint8)
+    stored = np.ascontiguousarray(levels.astype(">u2" if bits == 16 else np.uint8))
     rows = np.concatenate([np.zeros((height, 1), dtype=np.uint8), stored.reshape(height, -1).view(np.uint8)], axis=1)
     colour_type = {1: 0, 2: 4, 3: 2, 4: 6}[channels]
     data = (PNG_SIGNATURE + _png_chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, bits, colour_type, 0, 0, 0))
