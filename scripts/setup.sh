@@ -3,7 +3,8 @@
 # Idempotent and non-interactive; needs root (or sudo) only when something must be installed.
 set -euo pipefail
 PACKAGES=(build-essential cmake ninja-build libopenmesh-dev libeigen3-dev libtbb-dev pybind11-dev
-          libgtest-dev googletest python3-numpy python3-pytest python3-pil python3-dev python3-venv)
+          libgtest-dev googletest python3-numpy python3-pytest python3-pil python3-dev python3-venv
+          python3-openimageio)  # OpenImageIO: EXR maps in the material tests (Blender reads EXR itself)
 # Steps add their own: tests/blender/run_blender34.sh "blender xvfb xauth", scripts/fuzz.sh
 # "clang-16 libclang-rt-16-dev" (libFuzzer; clang 16 is the first to capture structured bindings).
 PACKAGES+=(${SURFSYNTH_EXTRA_PACKAGES:-})

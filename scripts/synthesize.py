@@ -1,13 +1,15 @@
 """Headless SurfSynth: grow a sample's texture on a mesh and write the results.
 
     blender -b --factory-startup --python scripts/synthesize.py -- \\
-        (--mesh FILE | --primitive monkey|sphere|torus) --sample IMAGE \\
-        [--levels N] [--scale S] [--seed N] [--search coherent|fast|exhaustive] \\
+        (--mesh FILE | --primitive monkey|sphere|torus) (--sample IMAGE | --material DIR) \\
+        [--levels N] [--scale S | --sample-width W] [--seed N] [--search coherent|fast|exhaustive] \\
         [--bake SIZE [--bake-mode sample|faces]] --out DIR
 
 Also runs under the `bpy` module (Blender 4.2 from PyPI): python scripts/synthesize.py --mesh ...
 Writes DIR/result.blend, DIR/render.png (a small Cycles preview of the result), DIR/report.json
-(parameters, face counts, timings, metrics, notes) and, with --bake, DIR/baked.png. It runs the
+(parameters, face counts, timings, metrics, notes) and, with --bake, DIR/baked.png; with --material
+and --bake, DIR/baked_<map>.png for each map of the material (base_color, roughness, metallic,
+normal, height, ao and extra maps by their names) and a material wired with them. It runs the
 packaged add-on (dist/surfsynth-legacy-<ver>.zip from scripts/package.sh, or --addon ZIP) through its
 operator, exactly as the panel does. Progress goes to stderr. Bad input: one line on stderr, exit 2.
 """
@@ -61,10 +63,18 @@ def parse_arguments(argv):
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument("--mesh", metavar="FILE", help="mesh file: " + ", ".join(MESH_FORMATS))
     source.add_argument("--primitive", choices=PRIMITIVES, help="a built-in Blender mesh instead of a file")
-    parser.add_argument("--sample", metavar="IMAGE", required=True, help="sample image (PNG, JPEG, ...)")
+    sample = parser.add_mutually_exclusive_group(required=True)
+    sample.add_argument("--sample", metavar="IMAGE", help="sample image (PNG, JPEG, ...)")
+    sample.add_argument("--material", metavar="DIR",
+                        help="a folder of PBR maps of one material (ambientCG or Poly Haven names) instead of --sample")
     parser.add_argument("--out", metavar="DIR", required=True, help="output folder (created if missing)")
     parser.add_argument("--levels", type=int, help="pyramid levels")
-    parser.add_argument("--scale", type=float, help="copies of the sample across the bounding-box diagonal")
+    density = parser.add_mutually_exclusive_group()
+    density.add_argument("--scale", type=float, help="copies of the sample across the bounding-box diagonal")
+    density.add_argument("--sample-width", type=float, metavar="W",
+                         help="the sample's width on the object in scene units (instead of --scale)")
+    parser.add_argument("--height-weight", type=float, metavar="W",
+                        help="with --material: the height map's weight in the matching (default: the core's)")
     parser.add_argument("--seed", type=int, help="random seed")
     parser.add_argument("--sampling", help="sampling mode (penalized or greedy)")
     parser.add_argument("--search", choices=SEARCH_MODES,
@@ -88,10 +98,18 @@ def parse_arguments(argv):
             raise BadInput(f"--mesh: no such file: {args.mesh}")
         if os.path.splitext(args.mesh)[1].lower() not in MESH_FORMATS:
             raise BadInput(f"--mesh: unsupported format {args.mesh!r}; use one of {', '.join(MESH_FORMATS)}")
-    if not os.path.isfile(args.sample):
+    if args.sample is not None and not os.path.isfile(args.sample):
         raise BadInput(f"--sample: no such file: {args.sample}")
+    if args.material is not None and not os.path.isdir(args.material):
+        raise BadInput(f"--material: no such folder: {args.material}")
+    if args.height_weight is not None and args.material is None:
+        raise BadInput("--height-weight needs --material")
+    if args.sample_width is not None and not args.sample_width > 0:
+        raise BadInput(f"--sample-width must be a positive length, got {args.sample_width}")
     if args.bake and not 16 <= args.bake <= 16384:
         raise BadInput(f"--bake: the size must be between 16 and 16384 texels, got {args.bake}")
+    if args.bake_mode is not None and args.material is not None:
+        raise BadInput("--bake-mode does not apply to --material: every map is read through the copies' coordinates")
     if args.bake_mode is not None and not args.bake:
         raise BadInput("--bake-mode needs --bake SIZE")
     if not 16 <= args.render_size <= 4096:
@@ -329,7 +347,11 @@ def _run_with_addon(args, out, addon, addon_zip, started):
     bpy.context.view_layer.objects.active = obj
 
     settings = scene.surfsynth
-    settings.sample_image = load_sample(args.sample)
+    if args.material is not None:
+        settings.sample_kind = "MATERIAL_FOLDER"
+        settings.material_folder = os.path.abspath(args.material)
+    else:
+        settings.sample_image = load_sample(args.sample)
     for name, value in (("search", args.search), ("sampling", args.sampling), ("bake_mode", args.bake_mode)):
         if value is not None:
             modes = [item.identifier for item in settings.bl_rna.properties[name].enum_items]
@@ -339,7 +361,8 @@ def _run_with_addon(args, out, addon, addon_zip, started):
     # Without --max-size the sample side is the core's default for the search (as max_size=None is there).
     settings.max_size = addon.bridge.default_max_size_for(settings.search)
     for name, value in (("levels", args.levels), ("scale", args.scale), ("seed", args.seed),
-                        ("max_size", args.max_size), ("bake_margin", args.margin)):
+                        ("max_size", args.max_size), ("bake_margin", args.margin), ("sample_width", args.sample_width),
+                        ("height_weight", args.height_weight)):
         if value is not None:
             try:
                 setattr(settings, name, value)
@@ -355,7 +378,7 @@ def _run_with_addon(args, out, addon, addon_zip, started):
     settings.bake_directory = out + os.sep
     settings.hide_original = False
 
-    log(f"{obj.name}: {len(obj.data.polygons):,} faces; sample {args.sample}; levels {settings.levels}, "
+    log(f"{obj.name}: {len(obj.data.polygons):,} faces; sample {args.sample or args.material}; levels {settings.levels}, "
         f"scale {settings.scale:g}, seed {settings.seed}, search {settings.search}, sample size {settings.max_size}"
         + (f"; bake {args.bake} ({settings.bake_mode})" if args.bake else ""))
     try:
@@ -375,7 +398,20 @@ def _run_with_addon(args, out, addon, addon_zip, started):
         seconds["baked_image_save"] = info["seconds_baked_image"]
 
     files = {}
-    if args.bake:
+    maps = None
+    if args.bake and "baked_maps" in info:  # a material: baked_<map>.png each
+        maps = {}
+        for name, baked_map in info["baked_maps"].items():
+            path = os.path.join(out, f"baked_{name}.png")
+            image = bpy.data.images[baked_map["image"]]
+            os.replace(baked_map["path"], path)
+            image.filepath = path
+            files[f"baked_{name}"] = path
+            material = run["result"].material
+            maps[name] = {"file": path, "size": baked_map["size"], "channels": baked_map["channels"],
+                          "bit_depth": baked_map["bits"], "input_bit_depth": material.bit_depths.get(name),
+                          "input_size": list(material.sizes.get(name, ())), "input": material.paths.get(name)}
+    elif args.bake:
         baked_path = os.path.join(out, "baked.png")
         image = bpy.data.images[info["baked_image"]]
         os.replace(info["baked_path"], baked_path)
@@ -412,7 +448,10 @@ def _run_with_addon(args, out, addon, addon_zip, started):
     report = {
         "parameters": {
             "mesh": os.path.abspath(args.mesh) if args.mesh else None, "primitive": args.primitive,
-            "sample": os.path.abspath(args.sample), "levels": settings.levels, "scale": settings.scale,
+            "sample": os.path.abspath(args.sample) if args.sample else None,
+            "material": os.path.abspath(args.material) if args.material else None,
+            "levels": settings.levels, "scale": result.stats.get("scale") or settings.scale,
+            "sample_width": args.sample_width, "height_weight": settings.height_weight if args.material else None,
             "seed": settings.seed, "sampling": settings.sampling, "search": settings.search,
             "max_size": settings.max_size, "bake_size": args.bake or None,
             "bake_margin": settings.bake_margin if args.bake else None,
@@ -439,6 +478,8 @@ def _run_with_addon(args, out, addon, addon_zip, started):
             "uv_map_added": info.get("added_uv_map") is not None,
             "stats": dict(getattr(run["baked"], "stats", {}) or {}),
         },
+        "maps": maps,
+        "material": result.stats.get("material"),
         "result_object": new.name,
         "files": files,
         "versions": {"blender": bpy.app.version_string, "surfsynth": addon.bridge.core_version(),

@@ -48,6 +48,7 @@ def core_defaults():
         "search_modes": tuple(core.synthesis.SEARCH_MODES),
         "max_size": default_max_size_for(synthesize["search"]),
         "max_levels": core._validate.MAX_LEVELS,
+        "height_weight": core.material.DEFAULT_HEIGHT_WEIGHT,
         "bake_size": 1024,
         "bake_margin": 8,
         "bake_mode": "faces",
@@ -107,34 +108,83 @@ def mesh_triangles(obj, depsgraph, uv_name=None):
     Blender's own loop triangulation and the winding is kept counter-clockwise seen from outside even
     under a mirroring transform. Returns (vertices (V, 3) float64, faces (F, 3) int64, uvs) where
     uvs is (F, 3, 2) float32 per face corner from the UV map `uv_name`, or None."""
+    t = evaluated_triangles(obj, depsgraph, uv_name)
+    return t["vertices"], t["faces"], t["uvs"]
+
+
+def evaluated_triangles(obj, depsgraph, uv_name=None, tangent_frames=False):
+    """mesh_triangles as a dict {"vertices", "faces", "uvs"} and, with tangent_frames, the corners'
+    world-space frames for normal maps: "tangents" (F, 3, 4) MikkTSpace tangent and bitangent sign as
+    Blender computes them for `uv_name` (None when Blender cannot: n-gons; the core then derives them
+    from the UVs, and "notes" says so) and "normals" (F, 3, 3) the shading normals (flat or smooth as
+    the mesh is shaded, custom normals included)."""
     obj_eval = obj.evaluated_get(depsgraph)
     mesh = obj_eval.to_mesh()
+    out = {"uvs": None, "tangents": None, "normals": None, "notes": []}
     try:
         mesh.calc_loop_triangles()
         local = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
         mesh.vertices.foreach_get("co", local)
         faces = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int32)
         mesh.loop_triangles.foreach_get("vertices", faces)
-        uvs = None
+        loops = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int32)
+        mesh.loop_triangles.foreach_get("loops", loops)
         if uv_name is not None:
             layer = mesh.uv_layers.get(uv_name)
             if layer is None:
                 raise ValueError(f"the evaluated mesh of {obj.name!r} has no UV map {uv_name!r}")
             corner_uvs = np.empty(len(mesh.loops) * 2, dtype=np.float32)
             layer.data.foreach_get("uv", corner_uvs)
-            loops = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int32)
-            mesh.loop_triangles.foreach_get("loops", loops)
-            uvs = corner_uvs.reshape(-1, 2)[loops].reshape(-1, 3, 2)
+            out["uvs"] = corner_uvs.reshape(-1, 2)[loops].reshape(-1, 3, 2)
+        if tangent_frames:
+            out["tangents"], out["normals"] = _corner_frames(mesh, uv_name, loops, out["notes"])
     finally:
         obj_eval.to_mesh_clear()
     matrix = _matrix(obj)
-    vertices = _to_world(local.reshape(-1, 3).astype(np.float64), matrix)
-    faces = faces.reshape(-1, 3).astype(np.int64)
-    if np.linalg.det(matrix[:3, :3]) < 0:
-        faces = faces[:, ::-1]
-        if uvs is not None:
-            uvs = uvs[:, ::-1]
-    return vertices, faces, uvs
+    out["vertices"] = _to_world(local.reshape(-1, 3).astype(np.float64), matrix)
+    out["faces"] = faces.reshape(-1, 3).astype(np.int64)
+    linear = matrix[:3, :3]
+    mirrored = np.linalg.det(linear) < 0
+    if out["normals"] is not None:  # normals transform by the inverse transpose, tangents as positions
+        normals = out["normals"] @ np.linalg.inv(linear)
+        out["normals"] = (normals / np.maximum(np.linalg.norm(normals, axis=2, keepdims=True), 1e-30)).astype(np.float32)
+    if out["tangents"] is not None:
+        tangents = out["tangents"]
+        tangents[:, :, :3] = tangents[:, :, :3] @ linear.T
+        if mirrored:  # a mirror turns n x t against the mirrored bitangent
+            tangents[:, :, 3] *= -1
+    if mirrored:
+        out["faces"] = out["faces"][:, ::-1]
+        for key in ("uvs", "tangents", "normals"):
+            if out[key] is not None:
+                out[key] = np.ascontiguousarray(out[key][:, ::-1])
+    return out
+
+
+def _corner_frames(mesh, uv_name, loops, notes):
+    """(tangents (F, 3, 4), normals (F, 3, 3)) in the object's space for the triangles' loops."""
+    count = len(mesh.loops)
+    if hasattr(mesh, "corner_normals"):  # Blender 4.1 and later
+        normals = np.empty(count * 3, dtype=np.float32)
+        mesh.corner_normals.foreach_get("vector", normals)
+    else:
+        mesh.calc_normals_split()
+        normals = np.empty(count * 3, dtype=np.float32)
+        mesh.loops.foreach_get("normal", normals)
+    normals = normals.reshape(-1, 3)[loops].reshape(-1, 3, 3)
+    tangents = None
+    try:
+        mesh.calc_tangents(uvmap=uv_name)
+    except RuntimeError as exc:
+        notes.append(f"normal map tangents from the UV map, not MikkTSpace ({str(exc).strip()})")
+    else:
+        values = np.empty(count * 3, dtype=np.float32)
+        mesh.loops.foreach_get("tangent", values)
+        signs = np.empty(count, dtype=np.float32)
+        mesh.loops.foreach_get("bitangent_sign", signs)
+        tangents = np.concatenate([values.reshape(-1, 3), signs[:, None]], axis=1)[loops].reshape(-1, 3, 4)
+        tangents = tangents.astype(np.float64)
+    return tangents, normals.astype(np.float64)
 
 
 def zip_seams(vertices, faces):
@@ -201,9 +251,14 @@ def sample_pixels(image):
     return np.ascontiguousarray(np.clip(rgb, 0.0, None), dtype=np.float32)
 
 
-def read_sample(settings):
-    """The settings' sample pixels (see sample_pixels): from the picked image, else from the file
-    path, read through a temporary image datablock so that the .blend gains nothing."""
+def read_sample(settings, obj=None):
+    """The sample the settings name: the picked image's pixels (see sample_pixels) or the image file,
+    read through a temporary image datablock so that the .blend gains nothing; or, for the material
+    kinds, a core Material (read_material_folder, material_from_object)."""
+    if settings.sample_kind == "MATERIAL_FOLDER":
+        return read_material_folder(settings.material_folder)
+    if settings.sample_kind == "OBJECT_MATERIAL":
+        return material_from_object(obj, settings.source_material)
     if settings.sample_image is not None:
         return sample_pixels(settings.sample_image)
     path = bpy.path.abspath(settings.sample_path) if settings.sample_path else ""
@@ -211,16 +266,198 @@ def read_sample(settings):
         raise ValueError("no sample image: pick or open one in the SurfSynth panel")
     if not os.path.isfile(path):
         raise ValueError(f"the sample image file does not exist: {path}")
-    before = set(bpy.data.images)
-    try:
-        image = bpy.data.images.load(path, check_existing=True)
-    except RuntimeError as exc:
-        raise ValueError(f"cannot read the sample image {path}: {exc}") from None
-    try:
+    with _temporary_image(path) as image:
         return sample_pixels(image)
-    finally:
-        if image not in before:
-            bpy.data.images.remove(image)
+
+
+class _temporary_image:
+    """An image datablock loaded from `path` for reading, removed afterwards unless it was there."""
+
+    def __init__(self, path, colorspace=None):
+        self.path, self.colorspace = path, colorspace
+
+    def __enter__(self):
+        self.before = set(bpy.data.images)
+        try:
+            self.image = bpy.data.images.load(self.path, check_existing=True)
+        except RuntimeError as exc:
+            raise ValueError(f"cannot read the image {self.path}: {str(exc).strip()}") from None
+        if self.colorspace is not None and self.image not in self.before:
+            self.image.colorspace_settings.name = self.colorspace
+        return self.image
+
+    def __exit__(self, *exc):
+        if self.image not in self.before:
+            bpy.data.images.remove(self.image)
+        return False
+
+
+# --- material samples ----------------------------------------------------------------------------------------
+# The core reads PNG itself at full depth; every other format (JPEG, EXR, TIFF...) is read by Blender, as
+# stored (Non-Color: no colour transform), so that no Pillow is needed in Blender's Python.
+
+def read_map_file(path):
+    """One map file as a core ImageFile (pixels with their bit depth), values as stored in the file."""
+    if path.lower().endswith(".png"):
+        try:
+            return core.read_image(path)
+        except ValueError:
+            pass  # a PNG variant the core leaves to Pillow (palette, interlaced): Blender reads it
+    with _temporary_image(path, colorspace="Non-Color") as image:
+        pixels = _image_pixels(image)
+        if pixels is None:
+            raise ValueError(f"cannot read the image {path}: it has no pixels")
+        return core.ImageFile(pixels, 32 if image.is_float else 8, path)
+
+
+def _image_pixels(image):
+    """An image datablock's pixels (H, W, C) float32, top row first, as Blender holds them; None when empty."""
+    width, height = image.size
+    if width == 0 or height == 0:
+        return None
+    flat = np.empty(width * height * image.channels, dtype=np.float32)
+    image.pixels.foreach_get(flat)
+    return np.ascontiguousarray(flat.reshape(height, width, image.channels)[::-1])
+
+
+def read_material_folder(folder):
+    """The core Material of a folder of maps (names as core.find_material_maps knows them)."""
+    path = bpy.path.abspath(folder) if folder else ""
+    if not path:
+        raise ValueError("no material folder: choose one in the SurfSynth panel")
+    sources, notes = core.find_material_maps(path)
+    maps = {kind: read_map_file(file) for kind, file in sources.items()}
+    material = core.load_material(maps, name=os.path.basename(os.path.normpath(path)))
+    material.notes[:0] = notes
+    return material
+
+
+def _image_of_datablock(image, colour):
+    """A material's image texture as a core ImageFile: its file when it is on disk (full depth, as
+    stored), else its pixels (packed or generated), float colour images taken back to their sRGB values."""
+    path = bpy.path.abspath(image.filepath, library=image.library) if image.filepath else ""
+    if image.source == 'FILE' and image.packed_file is None and path and os.path.isfile(path):
+        return read_map_file(path)
+    pixels = _image_pixels(image)
+    if pixels is None:
+        raise ValueError(f"the image {image.name!r} has no pixels: is its file missing?")
+    if colour and image.is_float and image.colorspace_settings.name not in ("Non-Color", "Raw"):
+        pixels[:, :, :3] = linear_to_srgb(pixels[:, :, :3])
+    return core.ImageFile(pixels, 32 if image.is_float else 8, path or None)
+
+
+def _image_feeding(socket):
+    """(image, channel) of the image texture linked into `socket`, directly, through reroutes or
+    through a Separate RGB/Color node (channel 0..2 of it); (None, None) when there is none."""
+    while socket.is_linked:
+        link = socket.links[0]
+        node = link.from_node
+        if node.type == 'TEX_IMAGE':
+            return node.image, None
+        if node.type == 'REROUTE':
+            socket = node.inputs[0]
+            continue
+        if node.type in ('SEPRGB', 'SEPARATE_COLOR'):
+            image, _ = _image_feeding(node.inputs[0])
+            return image, "RGB".index(link.from_socket.name[0]) if link.from_socket.name[0] in "RGB" else None
+        return None, None
+    return None, None
+
+
+def _linked_node(socket, types):
+    if socket.is_linked and socket.links[0].from_node.type in types:
+        return socket.links[0].from_node
+    return None
+
+
+def material_from_object(obj, material=None):
+    """The core Material of the image textures feeding a Principled BSDF: `material`, or the
+    object's active one. Base Color, Roughness, Metallic (directly or through a Separate Color
+    node), Normal through a tangent-space Normal Map node (Blender's OpenGL convention), height from
+    a Bump node there or a Displacement node on the output. Raises ValueError naming what is missing."""
+    if material is None:
+        material = obj.active_material if obj is not None else None
+    if material is None:
+        raise ValueError("no material to read: the object has none; pick one or choose another sample")
+    if not material.use_nodes or material.node_tree is None:
+        raise ValueError(f"the material {material.name!r} uses no nodes: it has no image textures to read")
+    nodes = material.node_tree.nodes
+    output = next((n for n in nodes if n.type == 'OUTPUT_MATERIAL' and n.is_active_output), None)
+    bsdf = _linked_node(output.inputs["Surface"], {'BSDF_PRINCIPLED'}) if output is not None else None
+    bsdf = bsdf or next((n for n in nodes if n.type == 'BSDF_PRINCIPLED'), None)
+    if bsdf is None:
+        raise ValueError(f"the material {material.name!r} has no Principled BSDF")
+    found = {}  # map name -> (image, channel)
+    for name, socket in (("base_color", "Base Color"), ("roughness", "Roughness"), ("metallic", "Metallic")):
+        image, channel = _image_feeding(bsdf.inputs[socket])
+        if image is not None:
+            found[name] = (image, channel)
+    normal_input = bsdf.inputs["Normal"]
+    bump = _linked_node(normal_input, {'BUMP'})
+    if bump is not None:
+        image, channel = _image_feeding(bump.inputs["Height"])
+        if image is not None:
+            found["height"] = (image, channel)
+        normal_input = bump.inputs["Normal"]
+    normal_map = _linked_node(normal_input, {'NORMAL_MAP'})
+    if normal_map is not None:
+        if normal_map.space != 'TANGENT':
+            raise ValueError(f"material map 'normal': the Normal Map node of {material.name!r} is in "
+                             f"{normal_map.space.lower()} space; only tangent-space normal maps can be synthesized")
+        image, _ = _image_feeding(normal_map.inputs["Color"])
+        if image is not None:
+            found["normal_gl"] = (image, None)
+    if output is not None and "height" not in found:
+        displacement = _linked_node(output.inputs["Displacement"], {'DISPLACEMENT'})
+        if displacement is not None:
+            image, channel = _image_feeding(displacement.inputs["Height"])
+            if image is not None:
+                found["height"] = (image, channel)
+    if "base_color" not in found:
+        raise ValueError(f"material map 'base_color': no image texture feeds the Base Color of "
+                         f"{material.name!r}'s Principled BSDF")
+    maps = {}
+    for name, (image, channel) in found.items():
+        read = _image_of_datablock(image, colour=name == "base_color")
+        if channel is not None:
+            channel = channel if read.pixels.shape[2] >= 3 else 0  # grey: R, G and B are the grey value
+            read = core.ImageFile(np.ascontiguousarray(read.pixels[:, :, channel:channel + 1]), read.bit_depth,
+                                  read.path)
+        maps[name] = read
+    return core.load_material(maps, name=material.name)
+
+
+def sample_dimensions(settings, obj=None):
+    """(width, height) of the sample the settings name (a material's base colour), for the estimate;
+    cached for folders, whose files are only looked at when they change. Raises ValueError."""
+    if settings.sample_kind == "IMAGE":
+        image = settings.sample_image
+        if image is None:
+            raise ValueError("pick a sample image")
+        return tuple(image.size)
+    if settings.sample_kind == "MATERIAL_FOLDER":
+        folder = bpy.path.abspath(settings.material_folder) if settings.material_folder else ""
+        if not folder or not os.path.isdir(folder):
+            raise ValueError("choose a material folder")
+        key = (folder, os.stat(folder).st_mtime_ns)
+        if key not in _dimension_cache:
+            sources, _ = core.find_material_maps(folder)
+            if "base_color" not in sources:
+                raise ValueError("the material folder has no base colour map")
+            _dimension_cache.clear()
+            _dimension_cache[key] = tuple(core.image_size(sources["base_color"]))
+        return _dimension_cache[key]
+    material = settings.source_material or (obj.active_material if obj is not None else None)
+    if material is None or not material.use_nodes:
+        raise ValueError("the object has no node material to read")
+    bsdf = next((n for n in material.node_tree.nodes if n.type == 'BSDF_PRINCIPLED'), None)
+    image = _image_feeding(bsdf.inputs["Base Color"])[0] if bsdf is not None else None
+    if image is None:
+        raise ValueError(f"no image texture feeds {material.name!r}'s Base Color")
+    return tuple(image.size)
+
+
+_dimension_cache = {}
 
 
 # --- estimate ------------------------------------------------------------------------------------------------
@@ -273,16 +510,17 @@ def _core_estimate(finest_faces, sample_size, levels, search):
         return None
 
 
-def estimate(obj, settings, image):
+def estimate(obj, settings, dimensions):
     """A rough forecast of the run the settings imply: {'finest_faces', 'base_faces', 'seconds',
     'megabytes', 'sample_size', 'knows_search'}. Uses the original mesh (not the evaluated one), so it
-    is approximate when modifiers change the area a lot. The sample side is the one the run gets
-    (settings.max_size, as SynthesisJob passes it). Raises ValueError when there is nothing to
-    estimate."""
+    is approximate when modifiers change the area a lot. dimensions: the sample's (width, height)
+    (sample_dimensions). The sample side is the one the run gets (settings.max_size, as SynthesisJob
+    passes it). Raises ValueError when there is nothing to estimate."""
     mesh = obj.data
-    width, height = image.size
+    width, height = dimensions
     key = (obj.name, mesh.name, len(mesh.vertices), len(mesh.polygons), tuple(map(tuple, obj.matrix_world)),
-           settings.levels, round(settings.scale, 6), width, height, settings.max_size, settings.search)
+           settings.levels, round(settings.scale, 6), round(settings.sample_width, 6), width, height,
+           settings.max_size, settings.search)
     cached = _estimate_cache.get(key)
     if cached is not None:
         return cached
@@ -296,7 +534,10 @@ def estimate(obj, settings, image):
     faces = _fan_triangles(mesh)
     levels = settings.levels
     m = core._core.prepared_sample_size(height, width, levels, settings.max_size)
-    base = max(8, int(round(core.base_faces_for_scale(vertices, faces, settings.scale, m, levels))))
+    scale = settings.scale
+    if settings.sample_width > 0:
+        scale = core.synthesis.scale_for_sample_width(vertices, faces, settings.sample_width, (height, width))
+    base = max(8, int(round(core.base_faces_for_scale(vertices, faces, scale, m, levels))))
     finest = base * 4 ** (levels - 1)
     forecast = _core_estimate(finest, m, levels, settings.search)
     if forecast is None:
@@ -318,9 +559,11 @@ def estimate(obj, settings, image):
 def synthesize(job, progress):
     """Runs the synthesis for a SynthesisJob's arrays. Worker-safe."""
     o = job.options
-    return core.synthesize(job.vertices, job.faces, job.pixels, levels=o["levels"], scale=o["scale"],
-                           seed=o["seed"], sampling=o["sampling"], search=o["search"], max_size=o["max_size"],
-                           progress=progress)
+    density = {"sample_width": o["sample_width"]} if o["sample_width"] else {"scale": o["scale"]}
+    material = {"height_weight": o["height_weight"]} if job.material is not None else {}
+    return core.synthesize(job.vertices, job.faces, job.pixels, levels=o["levels"], seed=o["seed"],
+                           sampling=o["sampling"], search=o["search"], max_size=o["max_size"], progress=progress,
+                           **density, **material)
 
 
 def bake(job, result, progress=None):
@@ -328,6 +571,10 @@ def bake(job, result, progress=None):
     mode; a core without bake_texture bakes the per-face colours. Worker-safe."""
     target = job.bake_target
     o = job.options
+    if job.material is not None:  # every map, one pass; {map name: texels}
+        return core.bake_material(result, target["vertices"], target["faces"], target["uvs"],
+                                  target_tangents=target.get("tangents"), target_normals=target.get("normals"),
+                                  size=o["bake_size"], margin=o["bake_margin"], progress=progress)
     if hasattr(core, "bake_texture"):
         return core.bake_texture(result, target["vertices"], target["faces"], target["uvs"], size=o["bake_size"],
                                  margin=o["bake_margin"], mode=o["bake_mode"], progress=progress)
@@ -360,7 +607,8 @@ class SynthesisJob:
         self.object_name = obj.name
         if settings.bake:
             check_writable(obj)
-        self.pixels = read_sample(settings)
+        self.pixels = read_sample(settings, obj)  # an image's pixels or a core Material
+        self.material = self.pixels if isinstance(self.pixels, core.Material) else None
         vertices, faces, _ = mesh_triangles(obj, context.evaluated_depsgraph_get())
         if len(faces) == 0:
             raise ValueError(f"{obj.name!r} has no faces to synthesize on")
@@ -371,7 +619,8 @@ class SynthesisJob:
             "levels": settings.levels, "scale": settings.scale, "seed": settings.seed,
             "sampling": settings.sampling, "search": settings.search, "max_size": settings.max_size,
             "bake": settings.bake, "bake_size": settings.bake_size, "bake_margin": settings.bake_margin,
-            "bake_mode": settings.bake_mode,
+            "bake_mode": settings.bake_mode, "height_weight": settings.height_weight,
+            "sample_width": settings.sample_width if settings.sample_width > 0 else None,
             "bake_directory": settings.bake_directory,
         }
         self.bake_target = None
@@ -443,8 +692,10 @@ def prepare_bake_target(context, job, obj):
         margin = job.options["bake_margin"] / job.options["bake_size"]
         job.added_uv_map = add_smart_uv_map(context, obj, island_margin=min(0.1, 2.0 * margin))
     uv_name = mesh.uv_layers.active.name
-    vertices, faces, uvs = mesh_triangles(obj, context.evaluated_depsgraph_get(), uv_name)
-    job.bake_target = {"vertices": vertices, "faces": faces, "uvs": uvs, "uv_name": uv_name}
+    frames = job.material is not None and "normal" in job.material.maps
+    target = evaluated_triangles(obj, context.evaluated_depsgraph_get(), uv_name, tangent_frames=frames)
+    job.notes.extend(target.pop("notes"))
+    job.bake_target = dict(target, uv_name=uv_name)
 
 
 # --- writing the results -------------------------------------------------------------------------------------
@@ -559,8 +810,8 @@ def create_result_object(context, obj, result):
     return new, seconds_attribute
 
 
-def _bake_path(directory, obj_name):
-    filename = bpy.path.clean_name(obj_name) + "_surfsynth_baked.png"
+def _bake_path(directory, obj_name, what="baked"):
+    filename = bpy.path.clean_name(obj_name) + f"_surfsynth_{what}.png"
     if directory.startswith("//") and not bpy.data.filepath:
         return None  # an unsaved file has no folder to be relative to: the image is packed instead
     return os.path.join(bpy.path.abspath(directory), filename)
@@ -608,24 +859,102 @@ def write_baked_image(obj, baked, directory):
     return image
 
 
-def add_baked_material(obj, image, uv_name):
-    """A material showing `image` through the UV map `uv_name`, in a new slot at the end of `obj`'s
-    material list. Faces keep their material index: if the object had no material, every face shows
-    the baked one. Returns the slot index."""
+# Maps written as 16-bit PNG whatever their input: their gradients are what a renderer uses, and 8 bits
+# band them. Any other map is written at 16 bits when it came in deeper than 8.
+SIXTEEN_BIT_MAPS = ("normal", "height")
+
+
+def baked_map_bits(name, material):
+    return 16 if name in SIXTEEN_BIT_MAPS or material.bit_depths.get(name, 8) > 8 else 8
+
+
+def write_baked_maps(obj, baked, material, directory):
+    """Each baked map as a PNG at its depth (the core writes it: no 8-bit step) in `directory`, or
+    packed into the .blend when the file is unsaved and the folder relative, loaded as an image
+    datablock (base colour sRGB, the others Non-Color). Returns {map: (image, path or None, bits)}."""
+    import tempfile
+
+    out = {}
+    scratch = None
+    for name, texels in baked.items():
+        bits = baked_map_bits(name, material)
+        path = _bake_path(directory, obj.name, name)
+        if path is None:
+            scratch = scratch or tempfile.mkdtemp(prefix="surfsynth-bake-")
+            path_written = os.path.join(scratch, os.path.basename(_bake_path("/", obj.name, name)))
+        else:
+            os.makedirs(os.path.dirname(path), exist_ok=True)
+            path_written = path
+        core.write_png(path_written, texels, bits)
+        image = bpy.data.images.load(path_written)
+        image.name = f"{obj.name}{BAKED_SUFFIX}.{name}"
+        image[SOURCE_KEY] = obj.name
+        image.colorspace_settings.name = "sRGB" if name == "base_color" else "Non-Color"
+        if path is None:
+            image.pack()
+            os.remove(path_written)
+        out[name] = (image, path, bits)
+    if scratch is not None:
+        os.rmdir(scratch)
+    return out
+
+
+def add_baked_material(obj, images, uv_name, bump_distance=0.01):
+    """A material showing the baked `images` ({map name: image}; base_color at least) through the UV
+    map `uv_name`, in a new slot at the end of `obj`'s material list: base colour, roughness, metallic
+    and opacity into the Principled BSDF, the normal map through a tangent-space Normal Map node into
+    its Normal, the height as bump mapping on top of it (a Displacement node on the output with the
+    material's displacement set to Bump Only: bump_distance scene units for the full range); other maps (ambient occlusion, extras) as image nodes left for the user to wire. Faces keep
+    their material index: if the object had no material, every face shows the baked one. Returns
+    the slot index."""
     material = bpy.data.materials.new(obj.name + BAKED_SUFFIX)
     material[SOURCE_KEY] = obj.name
     material["surfsynth_baked"] = True
     tree, bsdf = _principled(material)
-    texture = tree.nodes.new("ShaderNodeTexImage")
-    texture.image = image
-    texture.location = (bsdf.location.x - 320, bsdf.location.y)
+    x, y = bsdf.location.x, bsdf.location.y
     uv = tree.nodes.new("ShaderNodeUVMap")
     uv.uv_map = uv_name
-    uv.location = (texture.location.x - 220, texture.location.y)
-    tree.links.new(uv.outputs["UV"], texture.inputs["Vector"])
-    tree.links.new(texture.outputs["Color"], bsdf.inputs["Base Color"])
+    uv.location = (x - 1000, y)
+    textures = {}
+    for row, (name, image) in enumerate(images.items()):
+        node = tree.nodes.new("ShaderNodeTexImage")
+        node.image = image
+        node.label = name.replace("_", " ").title()
+        node.location = (x - 720, y - 300 * row)
+        tree.links.new(uv.outputs["UV"], node.inputs["Vector"])
+        textures[name] = node
+    for name, socket in (("base_color", "Base Color"), ("roughness", "Roughness"), ("metallic", "Metallic"),
+                         ("opacity", "Alpha")):
+        if name in textures:
+            tree.links.new(textures[name].outputs["Color"], bsdf.inputs[socket])
+    if "normal" in textures:
+        normal_map = tree.nodes.new("ShaderNodeNormalMap")
+        normal_map.space = 'TANGENT'
+        normal_map.uv_map = uv_name
+        normal_map.location = (x - 250, y - 750)
+        tree.links.new(textures["normal"].outputs["Color"], normal_map.inputs["Color"])
+        tree.links.new(normal_map.outputs["Normal"], bsdf.inputs["Normal"])
+    if "height" in textures:  # bump mapping on top of the normal map: Cycles' "Bump Only" displacement
+        output = next(n for n in tree.nodes if n.type == 'OUTPUT_MATERIAL')
+        displacement = tree.nodes.new("ShaderNodeDisplacement")
+        displacement.location = (output.location.x, output.location.y - 250)
+        displacement.inputs["Midlevel"].default_value = 0.5
+        displacement.inputs["Scale"].default_value = bump_distance
+        tree.links.new(textures["height"].outputs["Color"], displacement.inputs["Height"])
+        tree.links.new(displacement.outputs["Displacement"], output.inputs["Displacement"])
+        settings = material if hasattr(material, "displacement_method") else getattr(material, "cycles", None)
+        if settings is not None:
+            settings.displacement_method = 'BUMP'
     obj.data.materials.append(material)
     return len(obj.data.materials) - 1
+
+
+def bump_distance(result):
+    """The Bump node's distance for a baked height map: a hundredth of the sample's width on the
+    object (the sample spans diagonal / scale), a relief that reads as surface texture, not shape."""
+    extent = np.ptp(result.vertices, axis=0)
+    scale = result.stats.get("scale") or core.synthesis.DEFAULT_SCALE
+    return float(0.01 * np.linalg.norm(extent) / scale)
 
 
 def finish(context, job, result, baked):
@@ -642,10 +971,22 @@ def finish(context, job, result, baked):
             "warnings": list(result.stats.get("warnings", []))}
     if baked is not None:
         t = time.perf_counter()
-        image = write_baked_image(obj, baked, job.options["bake_directory"])
+        uv_name = job.bake_target["uv_name"]
+        if isinstance(baked, dict):  # a material: one PNG and one image per map
+            written = write_baked_maps(obj, baked, job.material, job.options["bake_directory"])
+            info["baked_maps"] = {name: {"image": image.name, "path": path, "bits": bits,
+                                         "channels": int(baked[name].shape[2]),
+                                         "size": [int(baked[name].shape[1]), int(baked[name].shape[0])]}
+                                  for name, (image, path, bits) in written.items()}
+            image, path, _ = written["base_color"]
+            info["baked_image"], info["baked_path"] = image.name, path
+            images = {name: image for name, (image, _, _) in written.items()}
+        else:
+            image = write_baked_image(obj, baked, job.options["bake_directory"])
+            info["baked_image"] = image.name
+            info["baked_path"] = bpy.path.abspath(image.filepath_raw) if image.filepath_raw else None
+            images = {"base_color": image}
         info["seconds_baked_image"] = time.perf_counter() - t
-        info["baked_image"] = image.name
-        info["baked_path"] = bpy.path.abspath(image.filepath_raw) if image.filepath_raw else None
-        info["baked_slot"] = add_baked_material(obj, image, job.bake_target["uv_name"])
+        info["baked_slot"] = add_baked_material(obj, images, uv_name, bump_distance(result))
         info["added_uv_map"] = job.added_uv_map
     return new, info

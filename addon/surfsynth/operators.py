@@ -49,7 +49,10 @@ def phase_fraction(stage, done, total):
 def _finish_message(info, result):
     faces = len(result.faces)
     text = f"SurfSynth: {info['object']} with {faces:,} faces in {result.stats['seconds_total']:.1f} s"
-    if "baked_image" in info:
+    if "baked_maps" in info:
+        text += f"; baked {len(info['baked_maps'])} maps ({', '.join(info['baked_maps'])}) into material slot " \
+                f"{info['baked_slot'] + 1}"
+    elif "baked_image" in info:
         text += f"; baked {info['baked_image']} into material slot {info['baked_slot'] + 1}"
     return text
 
@@ -106,8 +109,14 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
             cls.poll_message_set("SurfSynth is already running (ESC cancels it)")
             return False
         settings = context.scene.surfsynth
-        if settings.sample_image is None and not settings.sample_path:
+        if settings.sample_kind == "IMAGE" and settings.sample_image is None and not settings.sample_path:
             cls.poll_message_set("Pick or open a sample image in the SurfSynth panel")
+            return False
+        if settings.sample_kind == "MATERIAL_FOLDER" and not settings.material_folder:
+            cls.poll_message_set("Choose a material folder in the SurfSynth panel")
+            return False
+        if settings.sample_kind == "OBJECT_MATERIAL" and settings.source_material is None and obj.active_material is None:
+            cls.poll_message_set(f"{obj.name} has no material to read: pick one in the SurfSynth panel")
             return False
         return True
 

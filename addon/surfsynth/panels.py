@@ -27,15 +27,25 @@ class SURFSYNTH_PT_main(bpy.types.Panel):
         layout.use_property_decorate = False
         settings = context.scene.surfsynth
 
-        layout.label(text="Sample")
-        layout.template_ID(settings, "sample_image", open="image.open")
-        if settings.sample_image is None:
-            layout.prop(settings, "sample_path", text="File")
+        layout.prop(settings, "sample_kind")
+        if settings.sample_kind == "IMAGE":
+            layout.template_ID(settings, "sample_image", open="image.open")
+            if settings.sample_image is None:
+                layout.prop(settings, "sample_path", text="File")
+        elif settings.sample_kind == "MATERIAL_FOLDER":
+            layout.prop(settings, "material_folder", text="Folder")
+        else:
+            layout.prop(settings, "source_material", text="Material")
+        if settings.sample_kind != "IMAGE":
+            layout.prop(settings, "height_weight")
         layout.prop(settings, "max_size", text="Max Size")
 
         column = layout.column(align=True)
         column.prop(settings, "levels")
-        column.prop(settings, "scale")
+        row = column.row(align=True)
+        row.active = settings.sample_width == 0
+        row.prop(settings, "scale")
+        column.prop(settings, "sample_width")
         column.prop(settings, "seed")
         layout.prop(settings, "search")
         layout.prop(settings, "sampling")
@@ -65,13 +75,12 @@ class SURFSYNTH_PT_main(bpy.types.Panel):
     @staticmethod
     def draw_estimate(context, box, settings):
         obj = bridge.target_object(context)
-        image = settings.sample_image
-        if obj is None or obj.type != 'MESH' or image is None:
-            box.label(text="Estimate: pick a mesh and a sample image", icon='INFO')
+        if obj is None or obj.type != 'MESH':
+            box.label(text="Estimate: pick a mesh and a sample", icon='INFO')
             return
         try:
-            forecast = bridge.estimate(obj, settings, image)
-        except (ValueError, TypeError) as exc:
+            forecast = bridge.estimate(obj, settings, bridge.sample_dimensions(settings, obj))
+        except (ValueError, TypeError, OSError) as exc:
             box.label(text=str(exc), icon='ERROR')
             return
         column = box.column(align=True)

@@ -20,6 +20,16 @@ SEARCH_DESCRIPTIONS = {
                                  "the slowest, for reference"),
 }
 
+SAMPLE_KINDS = [
+    ("IMAGE", "Image", "One sample photo: the base colour is synthesized"),
+    ("MATERIAL_FOLDER", "Material Folder",
+     "A folder of aligned PBR maps (ambientCG or Poly Haven names: Color/diff, Roughness/rough, NormalGL/nor_gl, "
+     "Displacement/disp, Metalness/metal, AmbientOcclusion/ao): every map is synthesized and baked"),
+    ("OBJECT_MATERIAL", "Object's Material",
+     "The image textures feeding a material's Principled BSDF (default: the object's active material): makes "
+     "a tiling material seamless on this object"),
+]
+
 BAKE_MODE_DESCRIPTIONS = {
     "sample": ("Sample Pixels", "Read the sample's own pixels through each face's place in the sample: as crisp as "
                                 "the sample photo"),
@@ -42,6 +52,22 @@ class SURFSYNTH_PG_settings(bpy.types.PropertyGroup):
     sample_path: StringProperty(
         name="Sample File", subtype='FILE_PATH',
         description="Sample photo file, used when no sample image is picked")
+    sample_kind: EnumProperty(name="Sample", items=SAMPLE_KINDS, default="IMAGE",
+                              description="What the texture is grown from")
+    material_folder: StringProperty(
+        name="Material Folder", subtype='DIR_PATH',
+        description="Folder holding the maps of one material (base colour required)")
+    source_material: PointerProperty(
+        name="Material", type=bpy.types.Material,
+        description="The material whose image textures are the sample (empty: the object's active material)")
+    height_weight: FloatProperty(
+        name="Height Weight", default=DEFAULTS["height_weight"], min=0.0, max=100.0, soft_max=4.0,
+        description="How much the material's height map guides the matching, besides its base colour (0 = "
+                    "colour only; 1 = as much as an average colour channel)")
+    sample_width: FloatProperty(
+        name="Sample Width", default=0.0, min=0.0, soft_max=10.0, subtype='DISTANCE', unit='LENGTH',
+        description="How wide the sample is on the object, in scene units (the texel density as in other DCC "
+                    "tools); 0 = use Scale instead")
     levels: IntProperty(
         name="Levels", default=DEFAULTS["levels"], min=1, max=DEFAULTS["max_levels"], soft_max=6,
         description="Pyramid levels: each level has 4 times the faces of the one before")

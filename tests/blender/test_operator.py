@@ -443,11 +443,11 @@ def test_estimate_forecasts_the_face_count(addon, scene):
     bpy.ops.mesh.primitive_monkey_add(size=2.0)
     suzanne = active(bpy.context.active_object)
     settings = configure(scene, make_sample_image())
-    forecast = addon.bridge.estimate(suzanne, settings, settings.sample_image)
+    forecast = addon.bridge.estimate(suzanne, settings, tuple(settings.sample_image.size))
     assert forecast["seconds"] > 0 and forecast["megabytes"] > 0 and forecast["sample_size"] == 32
     assert isinstance(forecast["knows_search"], bool)
     settings.search = "fast"  # the forecast is made again for another search
-    exact = addon.bridge.estimate(suzanne, settings, settings.sample_image)
+    exact = addon.bridge.estimate(suzanne, settings, tuple(settings.sample_image.size))
     assert exact is not forecast and exact["sample_size"] == 32 and exact["finest_faces"] == forecast["finest_faces"]
     settings.search = "coherent"
     assert bpy.ops.surfsynth.synthesize() == {'FINISHED'}

@@ -10,8 +10,8 @@ from .analysis import AnalysisPyramid, GridPyramid, analysis_pyramid
 from .bake import BakeResult, bake, bake_material, bake_texture
 from .estimate import estimate
 from .hierarchy import HierarchyView, PyramidView
-from .image_io import ImageFile, read_image, write_png
-from .material import Appearance, Material, load_material
+from .image_io import ImageFile, image_size, read_image, write_png
+from .material import Appearance, Material, find_material_maps, load_material
 from .surface import RemeshResult, remesh, surface_hierarchy
 from .synthesis import (Cancelled, SynthesisResult, base_faces_for_scale, synthesize, synthesize_on_hierarchy,
                         synthesize_plane)
@@ -35,6 +35,8 @@ __all__ = [
     "bake",
     "bake_material",
     "bake_texture",
+    "find_material_maps",
+    "image_size",
     "load_material",
     "read_image",
     "write_png",

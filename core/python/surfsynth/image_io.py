@@ -158,6 +158,36 @@ def read_image(path):
     return _read_with_pillow(path)
 
 
+def image_size(path):
+    """(width, height) of an image file from its header, without decoding the pixels (PNG and JPEG
+    here, other formats through Pillow). Raises ValueError naming the file when it cannot tell."""
+    path = os.fspath(path)
+    try:
+        with open(path, "rb") as f:
+            head = f.read(64 * 1024)
+    except OSError as exc:
+        raise ValueError(f"cannot read {path!r}: {exc.strerror or exc}") from None
+    if head.startswith(PNG_SIGNATURE) and head[12:16] == b"IHDR":
+        return struct.unpack(">II", head[16:24])
+    if head.startswith(b"\xff\xd8"):  # JPEG: the first start-of-frame marker holds the size
+        at = 2
+        while at + 9 < len(head):
+            if head[at] != 0xFF:
+                break
+            marker, length = head[at + 1], struct.unpack(">H", head[at + 2:at + 4])[0]
+            if 0xC0 <= marker <= 0xCF and marker not in (0xC4, 0xC8, 0xCC):
+                height, width = struct.unpack(">HH", head[at + 5:at + 9])
+                return width, height
+            at += 2 + length
+    try:
+        from PIL import Image
+
+        with Image.open(path) as im:
+            return im.size
+    except (ImportError, OSError):
+        raise ValueError(f"cannot read the size of {path!r}") from None
+
+
 def _png_chunk(kind, body):
     return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
 

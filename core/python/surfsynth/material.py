@@ -12,7 +12,7 @@ import re
 import numpy as np
 
 from ._validate import as_image
-from .image_io import read_image
+from .image_io import ImageFile, read_image
 
 # Map names as the API and the baked files spell them; base_color and normal have 3 channels, every
 # other map (these and any extra) 1.
@@ -87,7 +87,11 @@ class Material:
 
 
 def _read(name, value):
-    """(pixels float32 H x W x C, bit depth, path or None) of one map given as a file or an array."""
+    """(pixels float32 H x W x C, bit depth, path or None) of one map given as a file, an ImageFile
+    (read elsewhere, e.g. by Blender) or an array."""
+    if isinstance(value, ImageFile):
+        pixels, _, _ = _read(name, value.pixels)
+        return pixels, value.bit_depth, value.path
     if isinstance(value, (str, os.PathLike)):
         try:
             image = read_image(value)
@@ -143,9 +147,16 @@ def _resample(pixels, width, height):
     return out.astype(np.float32)
 
 
-def _find_maps(folder):
-    """name -> path of the maps in `folder` (see FILE_KEYS), and the image files that are not maps."""
-    found, ignored = {}, []
+def find_material_maps(folder):
+    """The maps of a material folder: ({kind: path}, notes). Kinds are the keys of FILE_KEYS
+    ("normal_gl", "normal_dx" and "normal" for normal maps, "arm" for packed ones, as load_material's
+    mapping takes them); image files that are not maps are named in the notes, and when both normal
+    conventions are present (ambientCG ships both) the OpenGL one is kept. Raises ValueError for a
+    missing folder or two files of one kind."""
+    folder = os.fspath(folder)
+    if not os.path.isdir(folder):
+        raise ValueError(f"material: {folder} is not a folder (give a folder of maps or a mapping)")
+    found, ignored, notes = {}, [], []
     for entry in sorted(os.listdir(folder)):
         path = os.path.join(folder, entry)
         stem, ext = os.path.splitext(entry)
@@ -159,7 +170,11 @@ def _find_maps(folder):
             raise ValueError(f"material folder {folder}: two {kind} maps, {os.path.basename(found[kind])} and "
                              f"{entry}: keep one, or pass the maps as a mapping")
         found[kind] = path
-    return found, ignored
+    if ignored:
+        notes.append(f"not maps (ignored): {', '.join(ignored)}")
+    if "normal_gl" in found and "normal_dx" in found:  # GL needs no conversion
+        notes.append(f"normal map: {os.path.basename(found.pop('normal_dx'))} ignored, the OpenGL one is used")
+    return found, notes
 
 
 def load_material(folder_or_mapping, normal_convention=None, name=None):
@@ -170,7 +185,8 @@ def load_material(folder_or_mapping, normal_convention=None, name=None):
         way (*_diff, *_rough, *_nor_gl, *_nor_dx, *_disp, *_metal, *_ao, the packed *_arm), or a
         mapping {"base_color": path_or_array, "roughness": ..., "metallic": ..., "normal_gl" (or
         "normal_dx", or "normal" with normal_convention): ..., "height": ..., "ao": ..., "arm": ...,
-        and any extra scalar map by its name}. Arrays: uint8, uint16 or float, H x W or H x W x C.
+        and any extra scalar map by its name}. Values: file paths, ImageFile (pixels with their bit
+        depth) or arrays (uint8, uint16 or float, H x W or H x W x C).
     normal_convention: "gl" or "dx" for a normal map whose name does not say it.
     Every map keeps its bit depth (8 or 16-bit PNG, float EXR); maps of another size than the base
     colour are resampled to it; maps whose aspect differs, a missing base colour, an unreadable map
@@ -180,13 +196,7 @@ def load_material(folder_or_mapping, normal_convention=None, name=None):
         return folder_or_mapping
     if isinstance(folder_or_mapping, (str, os.PathLike)):
         folder = os.fspath(folder_or_mapping)
-        if not os.path.isdir(folder):
-            raise ValueError(f"material: {folder} is not a folder (give a folder of maps or a mapping)")
-        sources, ignored = _find_maps(folder)
-        if ignored:
-            notes.append(f"not maps (ignored): {', '.join(ignored)}")
-        if "normal_gl" in sources and "normal_dx" in sources:  # ambientCG ships both: GL needs no conversion
-            notes.append(f"normal map: {os.path.basename(sources.pop('normal_dx'))} ignored, the OpenGL one is used")
+        sources, notes = find_material_maps(folder)
         name = name or os.path.basename(os.path.normpath(folder))
         where = f"material folder {folder}"
     elif isinstance(folder_or_mapping, dict):
@@ -221,7 +231,8 @@ def load_material(folder_or_mapping, normal_convention=None, name=None):
         bits[key], sizes[key], paths[key] = depth, (pixels.shape[1], pixels.shape[0]), path
         maps[key] = pixels
     base = maps["base_color"]
-    if base.shape[2] in (2, 4) and "opacity" not in maps:
+    # An alpha channel that is not all opaque is the material's opacity (Blender gives every image one).
+    if base.shape[2] in (2, 4) and "opacity" not in maps and np.any(base[:, :, -1] < 1.0):
         maps["opacity"], bits["opacity"] = base[:, :, -1:], bits["base_color"]
         sizes["opacity"], paths["opacity"] = sizes["base_color"], paths["base_color"]
     if "arm" in maps:
@@ -269,7 +280,8 @@ class Appearance:
 
     def __init__(self, mean, basis, height_weight, height_scale, dropped):
         self.mean = mean              # (4,) mean of (R, G, B, scaled height)
-        self.basis = basis            # (4, 3) orthonormal columns, strongest first
+        self.basis = basis            # (4, 3) orthogonal columns, strongest first, of one common length
+                                      # that brings the sample's values into [0, 1] around 0.5
         self.height_weight = height_weight
         self.height_scale = height_scale  # height values are multiplied by this before the PCA
         self.dropped = dropped
@@ -280,7 +292,9 @@ class Appearance:
 
     def colours(self, values):
         """Base colours (N, 3) of appearance values (N, 3): the PCA's reconstruction."""
-        rgb = (np.asarray(values, dtype=np.float64) - 0.5) @ self.basis[:3].T + self.mean[:3]
+        # The basis columns are orthogonal with one common length: its inverse is basis.T / length^2.
+        length2 = float(np.sum(self.basis[:, 0] ** 2))
+        rgb = (np.asarray(values, dtype=np.float64) - 0.5) @ self.basis[:3].T / length2 + self.mean[:3]
         return np.ascontiguousarray(rgb, dtype=np.float32)
 
 
@@ -310,4 +324,9 @@ def appearance(material, height_weight=DEFAULT_HEIGHT_WEIGHT):
     order = np.argsort(values)[::-1]
     values, vectors = values[order], vectors[:, order]
     dropped = float(values[3] / values.sum()) if values.sum() > 0 else 0.0
-    return Appearance(mean, vectors[:, :3], height_weight, scale, dropped)
+    basis = vectors[:, :3]
+    # One factor for all three directions (distances keep their ratios, so the matching is the same)
+    # that keeps the sample's appearance values in [0, 1], as an image's.
+    reach = float(np.abs((x - mean) @ basis).max())
+    basis = basis * (0.5 / reach if reach > 0 else 1.0)
+    return Appearance(mean, basis, height_weight, scale, dropped)

@@ -278,7 +278,7 @@ def base_faces_for_scale(vertices, faces, scale, sample_size, levels):
     return finest / 4 ** (levels - 1)
 
 
-def _scale_for_sample_width(vertices, faces, sample_width, sample_shape):
+def scale_for_sample_width(vertices, faces, sample_width, sample_shape):
     """The scale (copies across the bounding-box diagonal) at which the sample's width measures
     sample_width scene units on the object. The analysed sample is the centre square of the image
     (side min(height, width)), so that square measures sample_width * side / width."""
@@ -378,7 +378,7 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     if sample_width is not None:
         if scale is not None or base_faces is not None:
             raise ValueError("give one of sample_width, scale and base_faces")
-        scale = _scale_for_sample_width(v, f, sample_width, pixels_shape)
+        scale = scale_for_sample_width(v, f, sample_width, pixels_shape)
     if base_faces is None:
         if scale is None:
             scale = DEFAULT_SCALE
