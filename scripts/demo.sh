@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The one-command demo: installs what it needs (Debian packages, Blender), fetches a real stone texture
 # from Debian's gimp-data package, builds and packages the add-on, and grows the texture on Suzanne
-# with the headless CLI. Writes out/demo/{render.png,baked.png,result.blend,report.json}.
+# with the headless CLI; then makes a PBR material from the same photo (scripts/make_demo_material.py)
+# and grows every map of it on a sphere. Writes out/demo/{render.png,baked.png,result.blend,report.json}
+# and out/demo/material/{render.png,baked_<map>.png,result.blend,report.json}.
 # Usage: scripts/demo.sh [extra synthesize.py options, e.g. --primitive torus --seed 3]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -49,4 +51,10 @@ blender -b --factory-startup --python-exit-code 1 --python scripts/synthesize.py
   --primitive monkey --sample "$SAMPLE" --levels 4 --scale 2.5 --bake 1024 --render-size 360 \
   --render-samples 16 --out "$OUT" "$@"
 
-echo "== demo: done in $(( $(date +%s) - started )) s: $OUT/render.png (report: $OUT/report.json)"
+echo "== demo: a material (base colour, height, normal, roughness) made from the photo, on a sphere"
+/usr/bin/python3 scripts/make_demo_material.py "$SAMPLE" "$OUT/stone_material"
+blender -b --factory-startup --python-exit-code 1 --python scripts/synthesize.py -- \
+  --primitive sphere --material "$OUT/stone_material" --levels 4 --scale 2.5 --bake 1024 --render-size 360 \
+  --render-samples 16 --out "$OUT/material"
+
+echo "== demo: done in $(( $(date +%s) - started )) s: $OUT/render.png and $OUT/material/render.png"

@@ -75,6 +75,8 @@ def parse_arguments(argv):
                          help="the sample's width on the object in scene units (instead of --scale)")
     parser.add_argument("--height-weight", type=float, metavar="W",
                         help="with --material: the height map's weight in the matching (default: the core's)")
+    parser.add_argument("--normal-convention", choices=("gl", "dx"),
+                        help="with --material: the convention of a normal map whose file name does not say it")
     parser.add_argument("--seed", type=int, help="random seed")
     parser.add_argument("--sampling", help="sampling mode (penalized or greedy)")
     parser.add_argument("--search", choices=SEARCH_MODES,
@@ -104,6 +106,8 @@ def parse_arguments(argv):
         raise BadInput(f"--material: no such folder: {args.material}")
     if args.height_weight is not None and args.material is None:
         raise BadInput("--height-weight needs --material")
+    if args.normal_convention is not None and args.material is None:
+        raise BadInput("--normal-convention needs --material")
     if args.sample_width is not None and not args.sample_width > 0:
         raise BadInput(f"--sample-width must be a positive length, got {args.sample_width}")
     if args.bake and not 16 <= args.bake <= 16384:
@@ -350,6 +354,8 @@ def _run_with_addon(args, out, addon, addon_zip, started):
     if args.material is not None:
         settings.sample_kind = "MATERIAL_FOLDER"
         settings.material_folder = os.path.abspath(args.material)
+        if args.normal_convention is not None:
+            settings.normal_convention = args.normal_convention.upper()
     else:
         settings.sample_image = load_sample(args.sample)
     for name, value in (("search", args.search), ("sampling", args.sampling), ("bake_mode", args.bake_mode)):

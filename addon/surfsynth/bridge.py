@@ -10,6 +10,7 @@ others must run on Blender's main thread.
 import inspect
 import math
 import os
+import shutil
 import time
 
 import bpy
@@ -256,7 +257,7 @@ def read_sample(settings, obj=None):
     read through a temporary image datablock so that the .blend gains nothing; or, for the material
     kinds, a core Material (read_material_folder, material_from_object)."""
     if settings.sample_kind == "MATERIAL_FOLDER":
-        return read_material_folder(settings.material_folder)
+        return read_material_folder(settings.material_folder, settings.normal_convention)
     if settings.sample_kind == "OBJECT_MATERIAL":
         return material_from_object(obj, settings.source_material)
     if settings.sample_image is not None:
@@ -271,7 +272,9 @@ def read_sample(settings, obj=None):
 
 
 class _temporary_image:
-    """An image datablock loaded from `path` for reading, removed afterwards unless it was there."""
+    """An image datablock loaded from `path` for reading, removed afterwards unless it was there.
+    With a colour space the image is always a fresh copy in it (the scene's own datablock of that
+    file may hold it converted to another)."""
 
     def __init__(self, path, colorspace=None):
         self.path, self.colorspace = path, colorspace
@@ -279,7 +282,7 @@ class _temporary_image:
     def __enter__(self):
         self.before = set(bpy.data.images)
         try:
-            self.image = bpy.data.images.load(self.path, check_existing=True)
+            self.image = bpy.data.images.load(self.path, check_existing=self.colorspace is None)
         except RuntimeError as exc:
             raise ValueError(f"cannot read the image {self.path}: {str(exc).strip()}") from None
         if self.colorspace is not None and self.image not in self.before:
@@ -320,14 +323,16 @@ def _image_pixels(image):
     return np.ascontiguousarray(flat.reshape(height, width, image.channels)[::-1])
 
 
-def read_material_folder(folder):
-    """The core Material of a folder of maps (names as core.find_material_maps knows them)."""
+def read_material_folder(folder, normal_convention="AUTO"):
+    """The core Material of a folder of maps (names as core.find_material_maps knows them).
+    normal_convention: "AUTO" (from the file names), "GL" or "DX" (for a map the names do not tell)."""
     path = bpy.path.abspath(folder) if folder else ""
     if not path:
         raise ValueError("no material folder: choose one in the SurfSynth panel")
     sources, notes = core.find_material_maps(path)
     maps = {kind: read_map_file(file) for kind, file in sources.items()}
-    material = core.load_material(maps, name=os.path.basename(os.path.normpath(path)))
+    convention = None if normal_convention == "AUTO" else normal_convention.lower()
+    material = core.load_material(maps, normal_convention=convention, name=os.path.basename(os.path.normpath(path)))
     material.notes[:0] = notes
     return material
 
@@ -376,9 +381,10 @@ def material_from_object(obj, material=None):
     node), Normal through a tangent-space Normal Map node (Blender's OpenGL convention), height from
     a Bump node there or a Displacement node on the output. Raises ValueError naming what is missing."""
     if material is None:
-        material = obj.active_material if obj is not None else None
+        material = own_material(obj)
     if material is None:
-        raise ValueError("no material to read: the object has none; pick one or choose another sample")
+        raise ValueError("no material to read: the object has none (besides SurfSynth's bakes); pick one or "
+                         "choose another sample")
     if not material.use_nodes or material.node_tree is None:
         raise ValueError(f"the material {material.name!r} uses no nodes: it has no image textures to read")
     nodes = material.node_tree.nodes
@@ -427,6 +433,15 @@ def material_from_object(obj, material=None):
     return core.load_material(maps, name=material.name)
 
 
+def own_material(obj):
+    """The object's active material, or its first, that is not a SurfSynth bake (a re-run must not
+    take the previous run's result as its sample); None when there is none."""
+    if obj is None:
+        return None
+    candidates = [obj.active_material] + [slot.material for slot in obj.material_slots]
+    return next((m for m in candidates if m is not None and not m.get("surfsynth_baked")), None)
+
+
 def sample_dimensions(settings, obj=None):
     """(width, height) of the sample the settings name (a material's base colour), for the estimate;
     cached for folders, whose files are only looked at when they change. Raises ValueError."""
@@ -447,7 +462,7 @@ def sample_dimensions(settings, obj=None):
             _dimension_cache.clear()
             _dimension_cache[key] = tuple(core.image_size(sources["base_color"]))
         return _dimension_cache[key]
-    material = settings.source_material or (obj.active_material if obj is not None else None)
+    material = settings.source_material or own_material(obj)
     if material is None or not material.use_nodes:
         raise ValueError("the object has no node material to read")
     bsdf = next((n for n in material.node_tree.nodes if n.type == 'BSDF_PRINCIPLED'), None)
@@ -868,43 +883,66 @@ def baked_map_bits(name, material):
     return 16 if name in SIXTEEN_BIT_MAPS or material.bit_depths.get(name, 8) > 8 else 8
 
 
-def write_baked_maps(obj, baked, material, directory):
-    """Each baked map as a PNG at its depth (the core writes it: no 8-bit step) in `directory`, or
-    packed into the .blend when the file is unsaved and the folder relative, loaded as an image
-    datablock (base colour sRGB, the others Non-Color). Returns {map: (image, path or None, bits)}."""
+def write_baked_map_files(obj, baked, material, directory):
+    """Each baked map as a PNG at its depth (the core writes it: no 8-bit step) in `directory`, or in
+    a scratch folder when the .blend is unsaved and the folder relative (load_baked_maps packs those).
+    The part of finishing that can fail (disk, permissions): it runs before the scene is touched, and
+    a failure removes what it wrote. Returns [(map, written path, final path or None, bits)]."""
     import tempfile
 
-    out = {}
-    scratch = None
-    for name, texels in baked.items():
-        bits = baked_map_bits(name, material)
-        path = _bake_path(directory, obj.name, name)
-        if path is None:
-            scratch = scratch or tempfile.mkdtemp(prefix="surfsynth-bake-")
-            path_written = os.path.join(scratch, os.path.basename(_bake_path("/", obj.name, name)))
-        else:
-            os.makedirs(os.path.dirname(path), exist_ok=True)
-            path_written = path
-        core.write_png(path_written, texels, bits)
-        image = bpy.data.images.load(path_written)
-        image.name = f"{obj.name}{BAKED_SUFFIX}.{name}"
-        image[SOURCE_KEY] = obj.name
-        image.colorspace_settings.name = "sRGB" if name == "base_color" else "Non-Color"
-        if path is None:
-            image.pack()
-            os.remove(path_written)
-        out[name] = (image, path, bits)
-    if scratch is not None:
-        os.rmdir(scratch)
+    files, scratch = [], None
+    try:
+        for name, texels in baked.items():
+            bits = baked_map_bits(name, material)
+            path = _bake_path(directory, obj.name, name)
+            if path is None:
+                scratch = scratch or tempfile.mkdtemp(prefix="surfsynth-bake-")
+                written = os.path.join(scratch, os.path.basename(_bake_path("/", obj.name, name)))
+            else:
+                os.makedirs(os.path.dirname(path), exist_ok=True)
+                written = path
+            core.write_png(written, texels, bits)
+            files.append((name, written, path, bits))
+    except BaseException:
+        for _, written, _, _ in files:
+            if os.path.isfile(written):
+                os.remove(written)
+        if scratch is not None:
+            shutil.rmtree(scratch, ignore_errors=True)
+        raise
+    return files
+
+
+def load_baked_maps(obj, files):
+    """The written PNGs as image datablocks (base colour sRGB, the others Non-Color), packed when
+    they were written to a scratch folder. Returns {map: (image, final path or None, bits)}."""
+    out, scratch = {}, set()
+    try:
+        for name, written, path, bits in files:
+            image = bpy.data.images.load(written)
+            out[name] = (image, path, bits)
+            image.name = f"{obj.name}{BAKED_SUFFIX}.{name}"
+            image[SOURCE_KEY] = obj.name
+            image.colorspace_settings.name = "sRGB" if name == "base_color" else "Non-Color"
+            if path is None:
+                image.pack()
+                scratch.add(os.path.dirname(written))
+    except BaseException:
+        for image, _, _ in out.values():
+            bpy.data.images.remove(image)
+        raise
+    finally:
+        for folder in scratch:
+            shutil.rmtree(folder, ignore_errors=True)
     return out
 
 
 def add_baked_material(obj, images, uv_name, bump_distance=0.01):
     """A material showing the baked `images` ({map name: image}; base_color at least) through the UV
     map `uv_name`, in a new slot at the end of `obj`'s material list: base colour, roughness, metallic
-    and opacity into the Principled BSDF, the normal map through a tangent-space Normal Map node into
-    its Normal, the height as bump mapping on top of it (a Displacement node on the output with the
-    material's displacement set to Bump Only: bump_distance scene units for the full range); other maps (ambient occlusion, extras) as image nodes left for the user to wire. Faces keep
+    and opacity into the Principled BSDF, the normal map through a tangent-space Normal Map node and
+    the height through a Bump node on top of it into its Normal (bump_distance scene units for the
+    full height range); other maps (ambient occlusion, extras) as image nodes left for the user to wire. Faces keep
     their material index: if the object had no material, every face shows the baked one. Returns
     the slot index."""
     material = bpy.data.materials.new(obj.name + BAKED_SUFFIX)
@@ -927,24 +965,25 @@ def add_baked_material(obj, images, uv_name, bump_distance=0.01):
                          ("opacity", "Alpha")):
         if name in textures:
             tree.links.new(textures[name].outputs["Color"], bsdf.inputs[socket])
+    # The normal map, then the height's bump on top of it (Node Wrangler's chain): Cycles' Normal Map
+    # node starts from the unperturbed normal, so a displacement bump under it would be lost.
+    normal_socket = bsdf.inputs["Normal"]
+    if "height" in textures:
+        bump = tree.nodes.new("ShaderNodeBump")
+        bump.location = (x - 250, y - 600)
+        bump.inputs["Distance"].default_value = bump_distance
+        tree.links.new(textures["height"].outputs["Color"], bump.inputs["Height"])
+        tree.links.new(bump.outputs["Normal"], normal_socket)
+        normal_socket = bump.inputs["Normal"]
     if "normal" in textures:
         normal_map = tree.nodes.new("ShaderNodeNormalMap")
         normal_map.space = 'TANGENT'
         normal_map.uv_map = uv_name
-        normal_map.location = (x - 250, y - 750)
+        normal_map.location = (x - 450, y - 750)
         tree.links.new(textures["normal"].outputs["Color"], normal_map.inputs["Color"])
-        tree.links.new(normal_map.outputs["Normal"], bsdf.inputs["Normal"])
-    if "height" in textures:  # bump mapping on top of the normal map: Cycles' "Bump Only" displacement
-        output = next(n for n in tree.nodes if n.type == 'OUTPUT_MATERIAL')
-        displacement = tree.nodes.new("ShaderNodeDisplacement")
-        displacement.location = (output.location.x, output.location.y - 250)
-        displacement.inputs["Midlevel"].default_value = 0.5
-        displacement.inputs["Scale"].default_value = bump_distance
-        tree.links.new(textures["height"].outputs["Color"], displacement.inputs["Height"])
-        tree.links.new(displacement.outputs["Displacement"], output.inputs["Displacement"])
-        settings = material if hasattr(material, "displacement_method") else getattr(material, "cycles", None)
-        if settings is not None:
-            settings.displacement_method = 'BUMP'
+        tree.links.new(normal_map.outputs["Normal"], normal_socket)
+    if "opacity" in textures and hasattr(material, "blend_method"):
+        material.blend_method = 'HASHED'  # EEVEE shows alpha only when the material blends
     obj.data.materials.append(material)
     return len(obj.data.materials) - 1
 
@@ -963,6 +1002,9 @@ def finish(context, job, result, baked):
     obj = bpy.data.objects.get(job.object_name)
     if obj is None:
         raise ValueError(f"the object {job.object_name!r} was removed while SurfSynth was running")
+    files = None
+    if isinstance(baked, dict):  # a material's maps: written before anything in the scene changes
+        files = write_baked_map_files(obj, baked, job.material, job.options["bake_directory"])
     remove_previous_result(obj)
     t = time.perf_counter()
     new, seconds_attribute = create_result_object(context, obj, result)
@@ -973,7 +1015,7 @@ def finish(context, job, result, baked):
         t = time.perf_counter()
         uv_name = job.bake_target["uv_name"]
         if isinstance(baked, dict):  # a material: one PNG and one image per map
-            written = write_baked_maps(obj, baked, job.material, job.options["bake_directory"])
+            written = load_baked_maps(obj, files)
             info["baked_maps"] = {name: {"image": image.name, "path": path, "bits": bits,
                                          "channels": int(baked[name].shape[2]),
                                          "size": [int(baked[name].shape[1]), int(baked[name].shape[0])]}

@@ -115,7 +115,8 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
         if settings.sample_kind == "MATERIAL_FOLDER" and not settings.material_folder:
             cls.poll_message_set("Choose a material folder in the SurfSynth panel")
             return False
-        if settings.sample_kind == "OBJECT_MATERIAL" and settings.source_material is None and obj.active_material is None:
+        if settings.sample_kind == "OBJECT_MATERIAL" and settings.source_material is None \
+                and bridge.own_material(obj) is None:
             cls.poll_message_set(f"{obj.name} has no material to read: pick one in the SurfSynth panel")
             return False
         return True

@@ -34,6 +34,7 @@ class SURFSYNTH_PT_main(bpy.types.Panel):
                 layout.prop(settings, "sample_path", text="File")
         elif settings.sample_kind == "MATERIAL_FOLDER":
             layout.prop(settings, "material_folder", text="Folder")
+            layout.prop(settings, "normal_convention")
         else:
             layout.prop(settings, "source_material", text="Material")
         if settings.sample_kind != "IMAGE":

@@ -60,6 +60,12 @@ class SURFSYNTH_PG_settings(bpy.types.PropertyGroup):
     source_material: PointerProperty(
         name="Material", type=bpy.types.Material,
         description="The material whose image textures are the sample (empty: the object's active material)")
+    normal_convention: EnumProperty(
+        name="Normal Maps", default="AUTO",
+        items=[("AUTO", "From Names", "The file names say it (NormalGL / nor_gl, NormalDX / nor_dx)"),
+               ("GL", "OpenGL", "Green points up (Blender, ambientCG's NormalGL)"),
+               ("DX", "DirectX", "Green points down (Unreal, ambientCG's NormalDX)")],
+        description="The convention of a normal map whose name does not tell (e.g. *_Normal)")
     height_weight: FloatProperty(
         name="Height Weight", default=DEFAULTS["height_weight"], min=0.0, max=100.0, soft_max=4.0,
         description="How much the material's height map guides the matching, besides its base colour (0 = "

@@ -613,10 +613,11 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
     double x, y;
     position(f, hit.point, x, y);
     read_through(f, x, y, own, acc);
-    if (normals) {
-      const Vec3 n = normalised(Vec3{acc[nc], acc[nc + 1], acc[nc + 2]}, {0, 0, 1});
-      for (int k = 0; k < 3; ++k) acc[nc + k] = n[k];
-    }
+    // The normal keeps the length it was read with: filtered normal maps hold vectors shorter than
+    // one (rock058's average 0.94), and normalising would tilt every texel's encoding away from the
+    // sample's (the renderer normalises anyway). Only a vector without direction becomes the normal.
+    if (normals && !(length(Vec3{acc[nc], acc[nc + 1], acc[nc + 2]}) > 1e-6))
+      acc[nc] = 0, acc[nc + 1] = 0, acc[nc + 2] = 1;
     for (int k = 0; k < channels; ++k) texel[k] = float(acc[k]);
   };
   BakeResult out = bake_with(source_positions, source_faces, *target.positions, *target.faces, *target.uvs, channels,

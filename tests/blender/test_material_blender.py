@@ -30,19 +30,23 @@ def write_maps(core, folder, size=32, names=None):
 
 
 def upstream(socket, kind):
-    """The first node of type `kind` upstream of `socket` (following first links)."""
-    while socket.is_linked:
-        node = socket.links[0].from_node
+    """The nearest node of type `kind` upstream of `socket` (breadth first over every link)."""
+    frontier = [link.from_node for link in socket.links]
+    seen = set()
+    while frontier:
+        node = frontier.pop(0)
         if node.type == kind:
             return node
-        inputs = [s for s in node.inputs if s.is_linked]
-        if not inputs:
-            return None
-        socket = inputs[0]
+        if node.name in seen:
+            continue
+        seen.add(node.name)
+        frontier.extend(link.from_node for s in node.inputs for link in s.links)
     return None
 
 
 def check_wired(material, folder_of_files=None):
+    """Base Color, Roughness and Metallic from image textures; Normal through a tangent-space Normal
+    Map node (under the height's Bump node); colour spaces; the files."""
     tree = material.node_tree
     bsdf = next(n for n in tree.nodes if n.type == 'BSDF_PRINCIPLED')
     images = {}
@@ -50,11 +54,12 @@ def check_wired(material, folder_of_files=None):
         texture = upstream(bsdf.inputs[socket], 'TEX_IMAGE')
         assert texture is not None, f"{socket} is not linked to an image"
         images[name] = texture.image
-    normal_map = bsdf.inputs["Normal"].links[0].from_node
-    assert normal_map.type == 'NORMAL_MAP' and normal_map.space == 'TANGENT'
+    normal_map = upstream(bsdf.inputs["Normal"], 'NORMAL_MAP')
+    assert normal_map is not None and normal_map.space == 'TANGENT'
     images["normal"] = upstream(normal_map.inputs["Color"], 'TEX_IMAGE').image
-    output = next(n for n in tree.nodes if n.type == 'OUTPUT_MATERIAL')
-    images["height"] = upstream(output.inputs["Displacement"], 'TEX_IMAGE').image
+    bump = upstream(bsdf.inputs["Normal"], 'BUMP')
+    assert bump is not None and bump.inputs["Normal"].links[0].from_node == normal_map
+    images["height"] = upstream(bump.inputs["Height"], 'TEX_IMAGE').image
     assert images["base_color"].colorspace_settings.name == "sRGB"
     for name in ("roughness", "metallic", "normal", "height"):
         assert images[name].colorspace_settings.name == "Non-Color", name
@@ -94,6 +99,10 @@ def test_material_folder_bakes_every_map_and_wires_a_material(addon, scene, tmp_
         read = core.read_image(baked["path"])
         assert read.bit_depth == (16 if name in ("normal", "height") else 8), name
         assert read.pixels.shape == (64, 64, 3 if name in ("base_color", "normal") else 1)
+    # The 16-bit height came through without an 8-bit step: most levels are not multiples of 257.
+    levels = np.rint(core.read_image(maps["height"]["path"]).pixels * 65535).astype(np.int64)
+    covered = levels > 0  # texels beyond the UV islands and the margin stay 0
+    assert covered.mean() > 0.2 and np.mean(levels[covered] % 257 != 0) > 0.9
     normal_map, images = check_wired(sphere.data.materials[-1])
     uv_name = sphere.data.uv_layers.active.name
     assert normal_map.uv_map == uv_name
@@ -149,6 +158,40 @@ def test_object_material_is_the_sample(addon, scene, tmp_path):
     np.testing.assert_array_equal(result.material.maps["roughness"], expected)
     assert [m.name for m in sphere.data.materials] == ["Stone", sphere.name + ".surfsynth.baked"]
     assert len(tree.links) == links_before
+    # Again, with the baked material active: the sample is still the object's own material.
+    sphere.active_material_index = 1
+    assert bpy.ops.surfsynth.synthesize() == {'FINISHED'}
+    assert addon.operators.last_run["result"].material.name == "Stone"
+    assert [m.name for m in sphere.data.materials] == ["Stone", sphere.name + ".surfsynth.baked"]
+
+
+def test_folder_with_a_plain_normal_name_needs_its_convention(addon, scene, tmp_path):
+    core = addon.bridge.core
+    folder = write_maps(core, tmp_path / "plain", names={"diff", "nor_gl"})
+    os.rename(os.path.join(folder, "stone_nor_gl_32.png"), os.path.join(folder, "stone_normal_32.png"))
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=2)
+    active(bpy.context.active_object)
+    settings = configure_material(scene, folder, tmp_path, bake=False)
+    with pytest.raises(RuntimeError):
+        bpy.ops.surfsynth.synthesize()
+    assert "convention" in addon.operators.last_run["error"]
+    settings.normal_convention = "DX"
+    assert bpy.ops.surfsynth.synthesize() == {'FINISHED'}
+    assert addon.operators.last_run["result"].material.normal_convention == "dx"
+
+
+def test_sample_width_sets_the_scale(addon, scene, tmp_path):
+    core = addon.bridge.core
+    folder = write_maps(core, tmp_path / "stone")
+    bpy.ops.mesh.primitive_cube_add(size=2.0)
+    cube = active(bpy.context.active_object)
+    configure_material(scene, folder, tmp_path, bake=False, sample_width=0.8)
+    assert bpy.ops.surfsynth.synthesize() == {'FINISHED'}
+    result = addon.operators.last_run["result"]
+    # The cube's diagonal is 2 sqrt 3; a sample 0.8 wide spans it 2 sqrt 3 / 0.8 times.
+    assert result.stats["scale"] == pytest.approx(2 * 3 ** 0.5 / 0.8, rel=1e-6)  # a float32 property
+    assert result.stats["sample_width"] == pytest.approx(0.8)
+    del cube
 
 
 @pytest.mark.parametrize("case,fragment", [

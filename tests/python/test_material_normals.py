@@ -46,7 +46,8 @@ def cone_material(convention="gl"):
 
 
 def decoded(baked):
-    return baked["normal"].astype(np.float64) * 2.0 - 1.0
+    n = baked["normal"].astype(np.float64) * 2.0 - 1.0
+    return n / np.linalg.norm(n, axis=2, keepdims=True)  # as the renderer reads it
 
 
 def angles_to_expected(n, slope_t, slope_b, mask):

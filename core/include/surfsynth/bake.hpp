@@ -35,7 +35,8 @@ struct BakeOptions {
   // map decoded to [-1, 1], x along the image's rows (right) and y up the image (the OpenGL convention).
   // Each read is turned from the sample's frame through its face's copy (the best-fitting rotation of
   // its source coordinates) into the target's tangent frame at the texel, before reads blend at cuts;
-  // the baked channels are the unit normal in that frame (x tangent, y bitangent, z normal). -1: none.
+  // the baked channels are the normal in that frame (x tangent, y bitangent, z normal), as long as
+  // it was read (filtered maps hold vectors shorter than one). -1: none.
   int32_t normal_channel = -1;
 };
 

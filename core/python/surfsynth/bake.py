@@ -134,7 +134,8 @@ def bake_material(result, target_vertices, target_faces, target_uvs, target_tang
     maps; values as they will be stored in a PNG, in [0, 1], row 0 at v = 1. The normal map is
     encoded as colour the way Blender's Normal Map node reads it (tangent space, OpenGL, Y up): each
     texel's sample normal is turned from the sample's frame through its face's copy orientation into
-    the target's tangent frame there. target_tangents: (F, 3, 4) per-corner tangent xyz and bitangent
+    the target's tangent frame there, keeping the length it was read with (as the sample's own
+    encoding: filtered maps hold vectors shorter than one; the renderer normalises). target_tangents: (F, 3, 4) per-corner tangent xyz and bitangent
     sign (MikkTSpace, as Blender computes for the UV map); None: each face's direction of increasing
     u from the UV derivatives, sign from the UV winding. target_normals: (F, 3, 3) per-corner shading
     normals; None: area-weighted vertex normals (smooth shading). Other arguments as bake_texture."""
@@ -181,9 +182,8 @@ def bake_material(result, target_vertices, target_faces, target_uvs, target_tang
     for name in maps:
         lo, hi = spans[name]
         values = image[:, :, lo:hi]
-        if name == "normal":
-            length = np.linalg.norm(values, axis=2, keepdims=True)
-            unit = np.where(length > 0, values / np.maximum(length, 1e-12), np.array([0, 0, 1], dtype=np.float32))
-            values = unit * 0.5 + 0.5
+        if name == "normal":  # texels beyond the islands and the margin: the unperturbed normal
+            empty = ~np.any(values != 0, axis=2)
+            values = np.where(empty[:, :, None], np.array([0, 0, 1], dtype=np.float32), values) * 0.5 + 0.5
         baked[name] = np.ascontiguousarray(np.clip(values, 0.0, 1.0), dtype=np.float32)
     return baked

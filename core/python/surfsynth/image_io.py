@@ -53,6 +53,8 @@ def _read_png(path, data):
     header, idat = None, []
     for kind, body in _png_chunks(data, path):
         if kind == b"IHDR":
+            if len(body) < 13:
+                raise ValueError(f"{path}: the PNG header chunk is too short (a corrupt file?)")
             header = struct.unpack(">IIBBBBB", body[:13])
         elif kind == b"IDAT":
             idat.append(body)
@@ -164,21 +166,25 @@ def image_size(path):
     path = os.fspath(path)
     try:
         with open(path, "rb") as f:
-            head = f.read(64 * 1024)
+            head = f.read(24)
+            if head.startswith(PNG_SIGNATURE) and head[12:16] == b"IHDR":
+                return struct.unpack(">II", head[16:24])
+            if head.startswith(b"\xff\xd8"):  # JPEG: segment by segment to the first start of frame
+                f.seek(2)
+                while True:
+                    segment = f.read(4)
+                    if len(segment) < 4 or segment[0] != 0xFF:
+                        break
+                    marker, length = segment[1], struct.unpack(">H", segment[2:4])[0]
+                    if 0xC0 <= marker <= 0xCF and marker not in (0xC4, 0xC8, 0xCC):
+                        frame = f.read(5)
+                        if len(frame) == 5:
+                            height, width = struct.unpack(">HH", frame[1:5])
+                            return width, height
+                        break
+                    f.seek(length - 2, os.SEEK_CUR)
     except OSError as exc:
         raise ValueError(f"cannot read {path!r}: {exc.strerror or exc}") from None
-    if head.startswith(PNG_SIGNATURE) and head[12:16] == b"IHDR":
-        return struct.unpack(">II", head[16:24])
-    if head.startswith(b"\xff\xd8"):  # JPEG: the first start-of-frame marker holds the size
-        at = 2
-        while at + 9 < len(head):
-            if head[at] != 0xFF:
-                break
-            marker, length = head[at + 1], struct.unpack(">H", head[at + 2:at + 4])[0]
-            if 0xC0 <= marker <= 0xCF and marker not in (0xC4, 0xC8, 0xCC):
-                height, width = struct.unpack(">HH", head[at + 5:at + 9])
-                return width, height
-            at += 2 + length
     try:
         from PIL import Image
 

@@ -140,11 +140,13 @@ def _resampling_weights(n_in, n_out):
 
 def _resample(pixels, width, height):
     """pixels resampled to width x height in float (no 8-bit step, so 16-bit maps keep their levels)."""
-    rows = _resampling_weights(pixels.shape[0], height)
-    columns = _resampling_weights(pixels.shape[1], width)
-    out = np.einsum("yh,hwc->ywc", rows, pixels.astype(np.float64))
-    out = np.einsum("xw,ywc->yxc", columns, out)
-    return out.astype(np.float32)
+    h, w, c = pixels.shape
+    rows = _resampling_weights(h, height).astype(np.float32)
+    columns = _resampling_weights(w, width).astype(np.float32)
+    # Two matrix products (BLAS), rows then columns; float32 holds 16-bit levels exactly enough.
+    out = (rows @ pixels.reshape(h, w * c)).reshape(height, w, c)
+    out = (columns @ out.transpose(1, 0, 2).reshape(w, height * c)).reshape(width, height, c)
+    return np.ascontiguousarray(out.transpose(1, 0, 2))
 
 
 def find_material_maps(folder):
@@ -269,7 +271,10 @@ def load_material(folder_or_mapping, normal_convention=None, name=None):
 
 # --- matching on an appearance vector -----------------------------------------------------------------------
 
-DEFAULT_HEIGHT_WEIGHT = 1.0
+# Measured with scripts/compare_material.py (both shared materials, seeds 1 and 2): at 1.5 every baked
+# map scores within 1.2x of base colour over its floor; at 1 the rock's height NN7r and at 2 its
+# roughness W1 fall outside, and base colour itself is the same at 1-2.
+DEFAULT_HEIGHT_WEIGHT = 1.5
 
 
 class Appearance:
