@@ -42,6 +42,17 @@ py::list histogram(const std::vector<int64_t>& h) {
   return out;
 }
 
+py::dict repairs_dict(const MeshRepairs& r) {
+  py::dict d;
+  d["welded_vertices"] = r.welded_vertices;
+  d["collapsed_faces"] = r.collapsed_faces;
+  d["degenerate_faces"] = r.degenerate_faces;
+  d["duplicate_faces"] = r.duplicate_faces;
+  d["nonmanifold_edges"] = r.nonmanifold_edges;
+  d["split_vertices"] = r.split_vertices;
+  return d;
+}
+
 py::dict stats_dict(const RemeshStats& s) {
   py::dict d;
   d["genus_in"] = s.input.genus;
@@ -68,6 +79,7 @@ py::dict stats_dict(const RemeshStats& s) {
   d["attempts"] = s.attempts;
   d["refine_steps"] = s.refine_steps;
   d["seconds"] = s.seconds;
+  d["repairs"] = repairs_dict(s.repairs);
   return d;
 }
 
@@ -102,15 +114,40 @@ void apply_tuning(RemeshOptions& o, const py::dict& tuning) {
 
 void bind_surface(py::module_& m) {
   m.def(
+      "repair_mesh",
+      [](const InArray<double>& vertices, const InArray<int64_t>& faces, bool repair) {
+        std::vector<Vec3> v = vertices_from(vertices);
+        std::vector<Triangle> f = faces_from(faces);
+        InputMesh mesh;
+        MeshRepairs repairs;
+        {
+          py::gil_scoped_release release;
+          mesh = repair ? repair_and_validate(v, f, &repairs) : validate_mesh(v, f);
+        }
+        py::dict d;
+        d["vertices"] = rows_to_array<double>(mesh.positions, 3);
+        d["faces"] = rows_to_array<int32_t>(mesh.faces, 3);
+        d["input_vertex"] = vector_to_array(mesh.input_vertex);
+        d["repairs"] = repairs_dict(repairs);
+        py::list notes;
+        for (const std::string& n : mesh.notes) notes.append(n);
+        d["notes"] = notes;
+        return d;
+      },
+      py::arg("vertices"), py::arg("faces"), py::arg("repair") = true,
+      "The mesh as remesh() takes it in: repaired (repair=True) and validated, or only validated.\n"
+      "Returns a dict: vertices, faces, input_vertex, repairs (counts), notes.");
+  m.def(
       "remesh",
       [](const InArray<double>& vertices, const InArray<int64_t>& faces, int64_t target_faces, uint64_t seed,
-         const std::string& two_colourable, const py::dict& tuning) {
+         const std::string& two_colourable, const py::dict& tuning, bool repair) {
         std::vector<Vec3> v = vertices_from(vertices);
         std::vector<Triangle> f = faces_from(faces);
         RemeshOptions options;
         options.target_faces = target_faces;
         options.seed = seed;
         options.two_colourable = two_colourable;
+        options.repair = repair;
         apply_tuning(options, tuning);
         RemeshResult r;
         {
@@ -120,7 +157,7 @@ void bind_surface(py::module_& m) {
         return result_dict(r);
       },
       py::arg("vertices"), py::arg("faces"), py::arg("target_faces"), py::arg("seed") = 0,
-      py::arg("two_colourable") = "auto", py::arg("tuning") = py::dict(),
+      py::arg("two_colourable") = "auto", py::arg("tuning") = py::dict(), py::arg("repair") = true,
       "Remeshes (V, 3) vertices and (F, 3) faces to about target_faces near-equilateral faces (§4.2).\n"
       "tuning: optional dict of RemeshOptions fields (iterations, attempts, refine_steps, relax_iterations,\n"
       "fit_iterations, parity_weight, feature_attempts) for experiments; unknown keys\n"
@@ -129,19 +166,19 @@ void bind_surface(py::module_& m) {
   m.def(
       "build_surface_hierarchy",
       [](const InArray<double>& vertices, const InArray<int64_t>& faces, int levels, int64_t base_faces,
-         uint64_t seed, const std::string& two_colourable) {
+         uint64_t seed, const std::string& two_colourable, bool repair) {
         std::vector<Vec3> v = vertices_from(vertices);
         std::vector<Triangle> f = faces_from(faces);
         SurfaceHierarchy s;
         {
           py::gil_scoped_release release;
-          s = build_surface_hierarchy(v, f, levels, base_faces, seed, two_colourable);
+          s = build_surface_hierarchy(v, f, levels, base_faces, seed, two_colourable, repair);
         }
         auto hierarchy = std::make_shared<Hierarchy>(std::move(s.hierarchy));
         return py::make_tuple(py::cast(hierarchy), result_dict(s.remesh));
       },
       py::arg("vertices"), py::arg("faces"), py::arg("levels"), py::arg("base_faces"), py::arg("seed") = 0,
-      py::arg("two_colourable") = "auto",
+      py::arg("two_colourable") = "auto", py::arg("repair") = true,
       "Remeshes to base_faces faces, then subdivides levels-1 times with the modified butterfly (§4.3).\n"
       "Returns (Hierarchy, remesh dict as from remesh()).");
 }

@@ -5,26 +5,13 @@
 #include <numeric>
 #include <queue>
 
+#include "surfsynth/disjoint_sets.hpp"
 #include "surfsynth/errors.hpp"
 
 namespace surfsynth {
 namespace {
 
 std::string face_str(size_t f) { return "face " + std::to_string(f); }
-
-// Disjoint sets with path halving; used to count the fans around each vertex.
-struct DisjointSets {
-  std::vector<int32_t> parent;
-  explicit DisjointSets(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int32_t find(int32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int32_t a, int32_t b) {
-    a = find(a), b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 struct HalfedgeKey {
   uint64_t key;  // undirected edge (min, max)
@@ -44,7 +31,7 @@ bool degenerate_triangle(const Vec3& p, const Vec3& q, const Vec3& r) {
   return !(n2 > 1e-24 * uu * ww);
 }
 
-InputMesh validate_mesh(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces) {
+void check_references(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces) {
   if (vertices.empty() || faces.empty())
     throw InputError("empty mesh: " + std::to_string(vertices.size()) + " vertices and " +
                      std::to_string(faces.size()) + " faces");
@@ -59,9 +46,6 @@ InputMesh validate_mesh(const std::vector<Vec3>& vertices, const std::vector<Tri
       if (t[i] < 0 || t[i] >= nv)
         throw InputError(face_str(f) + " refers to vertex " + std::to_string(t[i]) + ", outside 0.." +
                          std::to_string(nv - 1));
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
-      throw InputError(face_str(f) + " repeats a vertex index (" + std::to_string(t[0]) + ", " +
-                       std::to_string(t[1]) + ", " + std::to_string(t[2]) + ")");
   }
   for (size_t f = 0; f < nf; ++f)
     for (int32_t v : faces[f])
@@ -69,6 +53,18 @@ InputMesh validate_mesh(const std::vector<Vec3>& vertices, const std::vector<Tri
         if (!std::isfinite(c))
           throw InputError("vertex " + std::to_string(v) + " (used by " + face_str(f) +
                            ") has a NaN or infinite coordinate");
+}
+
+InputMesh validate_mesh(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces) {
+  check_references(vertices, faces);
+  const int64_t nv = static_cast<int64_t>(vertices.size());
+  const size_t nf = faces.size();
+  for (size_t f = 0; f < nf; ++f) {
+    const Triangle& t = faces[f];
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+      throw InputError(face_str(f) + " repeats a vertex index (" + std::to_string(t[0]) + ", " +
+                       std::to_string(t[1]) + ", " + std::to_string(t[2]) + ")");
+  }
   for (size_t f = 0; f < nf; ++f)
     if (degenerate_triangle(vertices[faces[f][0]], vertices[faces[f][1]], vertices[faces[f][2]]))
       throw InputError(face_str(f) + " has zero area (degenerate triangle)");

@@ -482,7 +482,12 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
 RemeshResult remesh(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,
                     const RemeshOptions& options) {
   check_options(options);
-  return remesh(validate_mesh(vertices, faces), options);
+  if (!options.repair) return remesh(validate_mesh(vertices, faces), options);
+  MeshRepairs repairs;
+  const InputMesh input = repair_and_validate(vertices, faces, &repairs);
+  RemeshResult result = remesh(input, options);
+  result.stats.repairs = repairs;
+  return result;
 }
 
 }  // namespace surfsynth

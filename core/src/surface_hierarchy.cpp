@@ -42,12 +42,13 @@ Hierarchy subdivide_hierarchy(const RemeshResult& base, int levels) {
 
 SurfaceHierarchy build_surface_hierarchy(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,
                                          int levels, int64_t base_faces, uint64_t seed,
-                                         const std::string& two_colourable) {
+                                         const std::string& two_colourable, bool repair) {
   check_levels(levels, base_faces);
   RemeshOptions options;
   options.target_faces = base_faces;
   options.seed = seed;
   options.two_colourable = two_colourable;
+  options.repair = repair;
   SurfaceHierarchy out;
   out.remesh = remesh(vertices, faces, options);
   out.hierarchy = subdivide_hierarchy(out.remesh, levels);

@@ -150,9 +150,9 @@ OPERATOR_ROWS = [
     ("mesh-loose-edges", loose_edges, default_sample, {}, "has no faces"),
     ("mesh-one-triangle", one_triangle, default_sample, {}, WORKS),
     ("mesh-nan-vertex", nan_vertex, default_sample, {}, "NaN"),
-    ("mesh-nonmanifold-edge", fin, default_sample, {}, "non-manifold edge"),
-    ("mesh-nonmanifold-vertex", bowtie, default_sample, {}, "non-manifold vertex"),
-    ("mesh-zero-area-face", with_sliver, default_sample, {}, "zero area"),
+    ("mesh-nonmanifold-edge", fin, default_sample, {}, WORKS),  # repaired: split into manifold pieces
+    ("mesh-nonmanifold-vertex", bowtie, default_sample, {}, WORKS),
+    ("mesh-zero-area-face", with_sliver, default_sample, {}, WORKS),  # repaired: the sliver is dropped
     ("mesh-flipped-faces", flipped, default_sample, {}, WORKS),
     ("mesh-scale-1e-6", tiny, default_sample, {}, WORKS),
     ("mesh-scale-1e6", huge, default_sample, {}, WORKS),
@@ -210,9 +210,6 @@ CLI_ROWS = [
     # id, files to write {name: writer}, arguments, fragment of the one error line
     ("cli-obj-no-faces", lambda d: write_obj(f"{d}/m.obj", [(0, 0, 0), (1, 0, 0), (0, 1, 0)], []),
      ["--mesh", "MESH"], "holds no faces"),
-    ("cli-obj-nonmanifold", lambda d: write_obj(f"{d}/m.obj", [(0, 0, 0), (1, 0, 0), (0.5, 1, 0), (0.5, -1, 0),
-                                                               (0.5, 0, 1)], [(0, 1, 2), (1, 0, 3), (0, 1, 4)]),
-     ["--mesh", "MESH"], "non-manifold"),
     ("cli-off-index-out-of-range", lambda d: _off(f"{d}/m.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
                                                                 "3 0 1 2\n3 0 1 99\n"),
      ["--mesh", "MESH"], "vertex 99|outside|not a valid OFF"),
@@ -253,3 +250,36 @@ def test_cli_bad_input(addon, tmp_path, row):
     assert len(errors) == 1 and re.search(fragment, errors[0]), done.stderr[-3000:]
     assert "Traceback" not in done.stderr + done.stdout
     assert not (out / "result.blend").exists()
+
+
+def test_non_manifold_object_is_repaired_not_refused(addon, scene):
+    """An icosphere with a fin on one of its edges (a non-manifold edge, as kit-bashed models have)
+    textures without error; the repair is reported, the original is left as it was."""
+    import bmesh
+
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=2)
+    sphere = active(bpy.context.active_object)
+    bm = bmesh.new()
+    bm.from_mesh(sphere.data)
+    bm.edges.ensure_lookup_table()
+    edge = bm.edges[0]
+    a, b = edge.verts
+    tip = bm.verts.new((a.co + b.co) * 0.7)
+    bm.faces.new((a, b, tip))
+    bm.to_mesh(sphere.data)
+    bm.free()
+    faces_on = {}
+    for polygon in sphere.data.polygons:
+        for key in polygon.edge_keys:
+            faces_on[key] = faces_on.get(key, 0) + 1
+    assert max(faces_on.values()) == 3
+    before = mesh_fingerprint(sphere)
+    settings = scene.surfsynth
+    settings.sample_image = make_sample_image()
+    for name, value in {**FAST, "levels": 2, "scale": 2.0}.items():
+        setattr(settings, name, value)
+    assert bpy.ops.surfsynth.synthesize() == {'FINISHED'}
+    info = addon.operators.last_run["info"]
+    assert any("non-manifold" in n for n in info["notes"]), info["notes"]
+    assert mesh_fingerprint(sphere) == before
+

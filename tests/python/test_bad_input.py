@@ -168,14 +168,14 @@ ENTRIES = {
 }
 
 
-def mesh_row(id, make_mesh, entry="remesh", **kw):
+def mesh_row(id, make_mesh, entry="remesh", options=None, **kw):
     def make(tmp):
         v, f = make_mesh()
         if entry == "synthesize":
-            return (v, f, sample()), dict(SMALL)
+            return (v, f, sample()), dict(SMALL, **(options or {}))
         if entry == "surface_hierarchy":
-            return (v, f), dict(levels=2, base_faces=REMESH_FACES)
-        return (v, f, REMESH_FACES), {}
+            return (v, f), dict(levels=2, base_faces=REMESH_FACES, **(options or {}))
+        return (v, f, REMESH_FACES), dict(options or {})
     kw.setdefault("isolated", True)
     return Row(id, entry, make, **kw)
 
@@ -315,18 +315,33 @@ ROWS = [
              raises=ValueError, fragment="int32 range", what="index 2^40 + 1 (would wrap to 1)"),
     mesh_row("mesh-index-uint64-max", with_faces(lambda f, v: f.astype(np.uint64) + np.uint64(2**63)),
              raises=ValueError, fragment="int64 range", what="uint64 indices >= 2^63"),
+    # Messy meshes: repaired and noted by default (repair=True), refused by the strict check.
     mesh_row("mesh-repeated-index", with_faces(lambda f, v: (f.__setitem__(5, [0, 0, 1]), f)[1]),
-             raises=ValueError, fragment="face 5 repeats a vertex", what="face (0, 0, 1)"),
-    mesh_row("mesh-zero-area", zero_area, raises=ValueError, fragment="face 32 has zero area",
-             what="three collinear corners"),
-    mesh_row("mesh-duplicate-face", with_faces(lambda f, v: np.vstack([f, f[7:8]])), raises=ValueError,
-             fragment="face 32 uses the same three vertices as face 7", what="face 7 twice"),
-    mesh_row("mesh-duplicate-face-reversed", with_faces(lambda f, v: np.vstack([f, f[7:8, ::-1]])),
-             raises=ValueError, fragment="duplicate face", what="face 7 again, wound the other way"),
-    mesh_row("mesh-nonmanifold-edge", fin, raises=ValueError, fragment="non-manifold edge",
-             what="three faces on one edge"),
-    mesh_row("mesh-nonmanifold-vertex", bowtie, raises=ValueError, fragment="non-manifold vertex",
-             what="two triangles touching at one vertex"),
+             check=lambda r, a, k: (remeshed(1)(r, a, k), noted("same vertex")(r, a, k)),
+             what="face (0, 0, 1): dropped and noted"),
+    mesh_row("mesh-repeated-index-strict", with_faces(lambda f, v: (f.__setitem__(5, [0, 0, 1]), f)[1]),
+             options=dict(repair=False), raises=ValueError, fragment="face 5 repeats a vertex",
+             what="face (0, 0, 1), repair=False"),
+    mesh_row("mesh-zero-area", zero_area, check=lambda r, a, k: (remeshed(1)(r, a, k), noted("no area")(r, a, k)),
+             what="three collinear corners: dropped and noted"),
+    mesh_row("mesh-zero-area-strict", zero_area, options=dict(repair=False), raises=ValueError,
+             fragment="face 32 has zero area", what="three collinear corners, repair=False"),
+    mesh_row("mesh-duplicate-face", with_faces(lambda f, v: np.vstack([f, f[7:8]])),
+             check=lambda r, a, k: (remeshed(1, 0)(r, a, k), noted("duplicates")(r, a, k)),
+             what="face 7 twice: dropped and noted"),
+    mesh_row("mesh-duplicate-face-strict", with_faces(lambda f, v: np.vstack([f, f[7:8]])), options=dict(repair=False),
+             raises=ValueError, fragment="face 32 uses the same three vertices as face 7", what="face 7 twice"),
+    mesh_row("mesh-duplicate-face-reversed-strict", with_faces(lambda f, v: np.vstack([f, f[7:8, ::-1]])),
+             options=dict(repair=False), raises=ValueError, fragment="duplicate face",
+             what="face 7 again, wound the other way, repair=False"),
+    mesh_row("mesh-nonmanifold-edge", fin, check=lambda r, a, k: (remeshed(2)(r, a, k), noted("non-manifold")(r, a, k)),
+             what="three faces on one edge: split into a two-face sheet and a triangle"),
+    mesh_row("mesh-nonmanifold-edge-strict", fin, options=dict(repair=False), raises=ValueError,
+             fragment="non-manifold edge", what="three faces on one edge, repair=False"),
+    mesh_row("mesh-nonmanifold-vertex", bowtie, check=lambda r, a, k: (remeshed(2)(r, a, k), noted("bow-ties")(r, a, k)),
+             what="two triangles touching at one vertex: split"),
+    mesh_row("mesh-nonmanifold-vertex-strict", bowtie, options=dict(repair=False), raises=ValueError,
+             fragment="non-manifold vertex", what="two triangles touching at one vertex, repair=False"),
     mesh_row("mesh-nonorientable", moebius, raises=ValueError, fragment="non-orientable", what="a Möbius strip"),
     mesh_row("mesh-flipped-faces", flipped, check=lambda r, a, k: (remeshed(1, 0)(r, a, k), noted("flipped")(r, a, k)),
              what="every other face wound the other way: repaired and noted"),

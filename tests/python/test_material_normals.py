@@ -53,7 +53,7 @@ def decoded(baked):
 def angles_to_expected(n, slope_t, slope_b, mask):
     """Degrees between the decoded normals n and the normals that tilt by TILT down the given
     tangent-space slope directions, over the masked texels."""
-    length = np.hypot(slope_t, slope_b)
+    length = np.maximum(np.hypot(slope_t, slope_b), 1e-12)  # flat texels are outside every mask
     expected = np.stack([-math.sin(TILT) * slope_t / length, -math.sin(TILT) * slope_b / length,
                          np.full(slope_t.shape, math.cos(TILT))], axis=2)
     cos = np.clip(np.einsum("ijk,ijk->ij", n, expected), -1, 1)

@@ -170,7 +170,7 @@ def test_remesh_rejects_bad_arrays_with_value_errors():
         remesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), 100)
     nonmanifold = np.vstack([f, [[f[0][0], f[0][1], len(v)]]])
     with pytest.raises(ValueError, match="non-manifold"):
-        remesh(np.vstack([v, [[0.1, 0.2, 3.0]]]), nonmanifold, 100)
+        remesh(np.vstack([v, [[0.1, 0.2, 3.0]]]), nonmanifold, 100, repair=False)
 
 
 def test_surface_hierarchy_levels_and_views():
@@ -247,11 +247,17 @@ def test_coincident_boundaries_terminate(mode):
     assert s["boundary_loops_out"] == s["boundary_loops_in"] and s["genus_out"] == s["genus_in"]
 
 
-@pytest.mark.xfail(reason="known remesher bug (left to the hard-surface / messy-mesh issue): on this machine the "
-                          "coincident-border torus remeshes to 69 faces for a target of 300, at 52839e2 as well",
-                   strict=False)
+STRICT_COINCIDENT = pytest.mark.xfail(
+    reason="known remesher bug with repair=False: on this machine the coincident-border torus remeshes to 69 "
+           "faces for a target of 300, at 52839e2 as well (repair welds the borders: the default passes)",
+    strict=False)
+
+
+@pytest.mark.parametrize("repair", [True, pytest.param(False, marks=STRICT_COINCIDENT)])
 @pytest.mark.parametrize("mode", ["off", "auto"])
-def test_coincident_boundaries_reach_the_face_count(mode):
+def test_coincident_boundaries_reach_the_face_count(mode, repair):
     v, f = _torus_cut_along_seams()
-    r = surfsynth.remesh(v, f, 300, two_colourable=mode)
+    r = surfsynth.remesh(v, f, 300, two_colourable=mode, repair=repair)
     assert 0.8 * 300 <= len(r.faces) <= 1.25 * 300
+    if repair:  # the seams are welded: a closed torus
+        assert r.stats["repairs"]["welded_vertices"] > 0 and r.stats["boundary_loops_out"] == 0

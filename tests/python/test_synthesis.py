@@ -234,8 +234,8 @@ def test_bad_meshes_fail_with_the_face_named(sample):
     v, f = _sphere(1)
     bad = f.copy()
     bad[5] = [0, 0, 1]
-    with pytest.raises(ValueError, match="5"):
-        surfsynth.synthesize(v, bad, sample, levels=3, base_faces=50, max_size=32)
+    with pytest.raises(ValueError, match="5"):  # strict; by default the face is dropped with a note
+        surfsynth.synthesize(v, bad, sample, levels=3, base_faces=50, max_size=32, repair=False)
     nan = v.copy()
     nan[3, 1] = np.nan
     with pytest.raises(ValueError, match="NaN|finite"):

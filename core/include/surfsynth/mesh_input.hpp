@@ -21,6 +21,10 @@ struct InputMesh {
 // relative to the triangle's own size, so that neither the unit nor the scale of a part matters.
 bool degenerate_triangle(const Vec3& p, const Vec3& q, const Vec3& r);
 
+// Throws InputError for what no repair can mend: an empty or too large mesh, indices outside the
+// vertex array, NaN or infinite coordinates on a vertex a face uses.
+void check_references(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces);
+
 // Validates `vertices` (#V x 3) and `faces` (#F x 3, indices into vertices) and returns the clean mesh.
 // Throws InputError, naming the first offending face, for: an empty mesh, out-of-range, negative or
 // repeated indices, NaN or infinite coordinates, zero-area faces, duplicate faces, non-manifold edges

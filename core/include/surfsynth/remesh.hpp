@@ -17,6 +17,7 @@
 
 #include "surfsynth/hierarchy.hpp"
 #include "surfsynth/mesh_input.hpp"
+#include "surfsynth/mesh_repair.hpp"
 #include "surfsynth/mesh_stats.hpp"
 
 namespace surfsynth {
@@ -37,6 +38,7 @@ struct RemeshOptions {
                                         // smoothing after the repair holds rim vertices
   int fit_iterations = 10;              // rounds pulling vertices into missed thin features (0: off)
   bool measure_distance = true;         // compute the two-sided Hausdorff figures
+  bool repair = true;                   // repair messy input (mesh_repair.hpp); false: refuse it
 };
 
 // A base farther than this (times the input's bounding-box diagonal) from the input gets a note: the
@@ -45,6 +47,7 @@ constexpr double kLostDetail = 0.02;
 
 struct RemeshStats {
   Topology input;                 // of the validated input
+  MeshRepairs repairs;            // what repairing the input did (all zero without repair)
   MeshStats output;               // valences, angles, area CV and topology of the result
   double hausdorff_rel = 0;       // two-sided Hausdorff distance / input bbox diagonal (-1 if not measured)
   double hausdorff_mean_rel = 0;  // mean two-sided distance / input bbox diagonal (-1 if not measured)
@@ -72,7 +75,7 @@ struct RemeshResult {
 // iterations outside 1..1000, relax_iterations outside 0..10000). Deterministic for a given seed.
 RemeshResult remesh(const InputMesh& input, const RemeshOptions& options);
 
-// Validates (validate_mesh) and remeshes.
+// Repairs (options.repair: repair_and_validate) or strictly validates (validate_mesh), and remeshes.
 RemeshResult remesh(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,
                     const RemeshOptions& options);
 

@@ -12,7 +12,7 @@ from .estimate import estimate
 from .hierarchy import HierarchyView, PyramidView
 from .image_io import ImageFile, image_size, read_image, write_png
 from .material import Appearance, Material, find_material_maps, load_material
-from .surface import RemeshResult, remesh, surface_hierarchy
+from .surface import RemeshResult, RepairResult, remesh, repair_mesh, surface_hierarchy
 from .synthesis import (Cancelled, SynthesisResult, base_faces_for_scale, synthesize, synthesize_on_hierarchy,
                         synthesize_plane)
 from . import metrics
@@ -30,6 +30,7 @@ __all__ = [
     "BakeResult",
     "Cancelled",
     "RemeshResult",
+    "RepairResult",
     "SynthesisResult",
     "analysis_pyramid",
     "bake",
@@ -44,6 +45,7 @@ __all__ = [
     "base_faces_for_scale",
     "metrics",
     "remesh",
+    "repair_mesh",
     "surface_hierarchy",
     "synthesize",
     "synthesize_on_hierarchy",

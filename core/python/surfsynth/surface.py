@@ -57,7 +57,34 @@ def _seed(seed):
     return check_int("seed", seed, 0, 2**64 - 1)
 
 
-def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=None):
+class RepairResult:
+    """A mesh as the remesher takes it in: vertices (V, 3) float64, faces (F, 3) int32 (manifold,
+    consistently oriented, only referenced vertices), input_vertex (V,) int32 (the caller's vertex
+    each stands for: welded vertices share one, split vertices appear once per fan), repairs (counts
+    of each kind), notes (one line per repair)."""
+
+    def __init__(self, native):
+        self.vertices = native["vertices"]
+        self.faces = native["faces"]
+        self.input_vertex = native["input_vertex"]
+        self.repairs = dict(native["repairs"])
+        self.notes = list(native["notes"])
+
+
+def repair_mesh(vertices, faces, repair=True):
+    """What remesh() makes of a messy mesh before remeshing it (see remesh(repair=...)), on its own:
+    a RepairResult. Raises ValueError for what cannot be repaired."""
+    v, f = _mesh_arrays(vertices, faces)
+    return RepairResult(_core.repair_mesh(v, f, _check_repair(repair)))
+
+
+def _check_repair(repair):
+    if not isinstance(repair, bool):
+        raise TypeError(f"repair must be True or False, got {repair!r}")
+    return repair
+
+
+def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=None, repair=True):
     """Remeshes a triangle mesh into about ``target_faces`` near-equilateral, near-uniform faces with
     the input's topology (components, genus, boundary loops) and its vertices on the input surface.
 
@@ -71,17 +98,24 @@ def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=
     done, e.g. "lost detail: ..." with the place when the result is more than 2% of the diagonal away.
     ``tuning`` (for experiments) overrides remesher knobs by name: iterations, attempts, refine_steps,
     relax_iterations, fit_iterations, parity_weight, feature_attempts.
+    repair (default True): messy input is repaired where the repair is unambiguous, each repair noted
+    and counted in stats["repairs"]: coincident vertices welded (within 1e-6 of the bounding-box
+    diagonal), faces without area or repeating another dropped, non-manifold edges and vertices split
+    into manifold pieces, orientation made consistent. False: such input is an error (the strict
+    check). NaN coordinates, indices out of range, non-orientable pieces and an empty result are
+    errors either way. The input arrays are never modified.
     Raises ValueError for an invalid mesh or argument."""
     v, f = _mesh_arrays(vertices, faces)
     target_faces = check_int("target_faces", target_faces, 4, 50_000_000)
     check_choice("two_colourable", two_colourable, TWO_COLOURABLE_MODES)
-    return RemeshResult(_core.remesh(v, f, target_faces, _seed(seed), two_colourable, dict(tuning or {})))
+    return RemeshResult(_core.remesh(v, f, target_faces, _seed(seed), two_colourable, dict(tuning or {}),
+                                     _check_repair(repair)))
 
 
-def surface_hierarchy(vertices, faces, levels=4, base_faces=2000, seed=0, two_colourable="auto"):
+def surface_hierarchy(vertices, faces, levels=4, base_faces=2000, seed=0, two_colourable="auto", repair=True):
     """The synthesis-side hierarchy: remesh to ``base_faces`` faces (level 0), then ``levels - 1``
     modified-butterfly subdivisions. Returns a HierarchyView (the same type as the analysis side)
-    with an extra attribute ``remesh``: the RemeshResult of the base."""
+    with an extra attribute ``remesh``: the RemeshResult of the base. repair: as for remesh()."""
     v, f = _mesh_arrays(vertices, faces)
     levels = check_levels(levels)
     base_faces = check_int("base_faces", base_faces, 4, 50_000_000)
@@ -89,7 +123,8 @@ def surface_hierarchy(vertices, faces, levels=4, base_faces=2000, seed=0, two_co
         raise ValueError(f"base_faces * 4**(levels - 1) = {base_faces * 4 ** (levels - 1)} finest faces is more "
                          f"than the limit {2**27}; lower levels or base_faces")
     check_choice("two_colourable", two_colourable, TWO_COLOURABLE_MODES)
-    native, base = _core.build_surface_hierarchy(v, f, levels, base_faces, _seed(seed), two_colourable)
+    native, base = _core.build_surface_hierarchy(v, f, levels, base_faces, _seed(seed), two_colourable,
+                                                 _check_repair(repair))
     view = HierarchyView(native)
     view.remesh = RemeshResult(base)
     return view

@@ -297,7 +297,8 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
                penalty_base=DEFAULT_PENALTY_BASE, penalty_levels=None, upsample="auto", threads=None, progress=None,
                max_size=None, two_colourable="auto", search=DEFAULT_SEARCH, coherence_k=COHERENCE_K, passes=1,
                random_candidates=1, penalise_continuations=False, coherence_bias=None, ring_proposals=True,
-               continuation="unfolded", face_budget=COHERENT_FACE_BUDGET, height_weight=None, sample_width=None):
+               continuation="unfolded", face_budget=COHERENT_FACE_BUDGET, height_weight=None, sample_width=None,
+               repair=True):
     """Synthesizes the texture of a sample image on a triangle mesh.
 
     vertices: (V, 3) float array; faces: (F, 3) int array (counter-clockwise seen from outside).
@@ -332,6 +333,9 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     height_weight: with a material that has a height map, the height channel's weight in the matching
         (its standard deviation relative to an average base colour channel's; default
         material.DEFAULT_HEIGHT_WEIGHT; 0 matches base colour alone).
+    repair: messy meshes (non-manifold edges and vertices, coincident vertices, zero-area and duplicate
+        faces) are repaired where the repair is unambiguous, each repair in the notes; False refuses
+        them (see surfsynth.remesh).
     sample_width: the sample's width on the object in scene units (the texel density as DCC tools
         set it), in place of scale or base_faces.
     face_budget: with search="coherent" and a scale, the sample is analysed smaller than max_size
@@ -415,7 +419,8 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
              "estimate": estimate, "scale": scale, "sample_width": sample_width}
     t = time.perf_counter()
     _report(progress, "remesh", 0, 1)
-    hierarchy = surface_hierarchy(v, f, levels=levels, base_faces=base_faces, seed=seed, two_colourable=two_colourable)
+    hierarchy = surface_hierarchy(v, f, levels=levels, base_faces=base_faces, seed=seed, two_colourable=two_colourable,
+                                  repair=repair)
     stats["seconds_by_stage"]["surface"] = time.perf_counter() - t
     remesh = getattr(hierarchy, "remesh", None)
     if remesh is not None:

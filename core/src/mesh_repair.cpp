@@ -1,0 +1,206 @@
+#include "surfsynth/mesh_repair.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "surfsynth/disjoint_sets.hpp"
+#include "surfsynth/errors.hpp"
+#include "surfsynth/vec3.hpp"
+
+namespace surfsynth {
+namespace {
+
+std::string count_of(int64_t n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+// Each referenced vertex's representative: the first vertex (in index order) within `tolerance` of
+// it, found through a grid of cells `tolerance` wide (a vertex's match is in its cell or a neighbour).
+std::vector<int32_t> weld(const std::vector<Vec3>& vertices, const std::vector<uint8_t>& used, double tolerance) {
+  std::vector<int32_t> rep(vertices.size());
+  for (size_t v = 0; v < vertices.size(); ++v) rep[v] = int32_t(v);
+  if (!(tolerance > 0)) return rep;
+  auto cell = [&](double x) { return int64_t(std::floor(x / tolerance)); };
+  auto key = [](int64_t x, int64_t y, int64_t z) {
+    return uint64_t(x) * 73856093u ^ uint64_t(y) * 19349663u ^ uint64_t(z) * 83492791u;
+  };
+  std::unordered_multimap<uint64_t, int32_t> grid;
+  grid.reserve(vertices.size());
+  const double tolerance2 = tolerance * tolerance;
+  for (size_t v = 0; v < vertices.size(); ++v) {
+    if (!used[v]) continue;
+    const Vec3& p = vertices[v];
+    const int64_t cx = cell(p[0]), cy = cell(p[1]), cz = cell(p[2]);
+    int32_t match = -1;
+    for (int64_t dx = -1; dx <= 1 && match < 0; ++dx)
+      for (int64_t dy = -1; dy <= 1 && match < 0; ++dy)
+        for (int64_t dz = -1; dz <= 1 && match < 0; ++dz) {
+          const auto range = grid.equal_range(key(cx + dx, cy + dy, cz + dz));
+          for (auto it = range.first; it != range.second; ++it) {
+            const Vec3 d = sub(vertices[it->second], p);
+            if (dot(d, d) <= tolerance2 && (match < 0 || it->second < match)) match = it->second;
+          }
+        }
+    if (match >= 0) {
+      rep[v] = match;
+    } else {
+      grid.emplace(key(cx, cy, cz), int32_t(v));
+    }
+  }
+  return rep;
+}
+
+}  // namespace
+
+RepairedMesh repair_mesh(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces) {
+  check_references(vertices, faces);
+  const size_t nv = vertices.size(), nf = faces.size();
+  RepairedMesh out;
+  MeshRepairs& r = out.repairs;
+
+  std::vector<uint8_t> used(nv, 0);
+  for (const Triangle& t : faces)
+    for (int32_t v : t) used[v] = 1;
+  Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  for (size_t v = 0; v < nv; ++v)
+    if (used[v])
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], vertices[v][k]), hi[k] = std::max(hi[k], vertices[v][k]);
+  const std::vector<int32_t> rep = weld(vertices, used, kWeldTolerance * length(sub(hi, lo)));
+  for (size_t v = 0; v < nv; ++v) r.welded_vertices += used[v] && rep[v] != int32_t(v);
+
+  // Faces on the welded vertices: those that lost a corner or their area, and repeats, are dropped.
+  std::vector<Triangle> kept;
+  std::vector<int32_t> kept_input;
+  {
+    std::vector<std::pair<std::array<int32_t, 3>, int32_t>> keys;
+    for (size_t f = 0; f < nf; ++f) {
+      const Triangle t{rep[faces[f][0]], rep[faces[f][1]], rep[faces[f][2]]};
+      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+        ++r.collapsed_faces;
+        continue;
+      }
+      if (degenerate_triangle(vertices[t[0]], vertices[t[1]], vertices[t[2]])) {
+        ++r.degenerate_faces;
+        continue;
+      }
+      std::array<int32_t, 3> sorted = t;
+      std::sort(sorted.begin(), sorted.end());
+      keys.push_back({sorted, int32_t(kept.size())});
+      kept.push_back(t);
+      kept_input.push_back(int32_t(f));
+    }
+    std::sort(keys.begin(), keys.end());
+    std::vector<uint8_t> repeat(kept.size(), 0);
+    for (size_t i = 1; i < keys.size(); ++i)
+      if (keys[i].first == keys[i - 1].first) repeat[keys[i].second] = 1;  // the later face of a pair
+    size_t w = 0;
+    for (size_t f = 0; f < kept.size(); ++f) {
+      if (repeat[f]) {
+        ++r.duplicate_faces;
+        continue;
+      }
+      kept[w] = kept[f], kept_input[w] = kept_input[f], ++w;
+    }
+    kept.resize(w), kept_input.resize(w);
+  }
+  if (kept.empty())
+    throw InputError("nothing is left of the mesh after repair: every face has no area or repeats another (" +
+                     std::to_string(nf) + " faces)");
+
+  // Edges on more than two faces: halfedges pair up with an opposite one in face order (a consistent
+  // sheet keeps its pairs); the rest become boundaries, which the fans below then split apart.
+  const size_t mf = kept.size();
+  std::vector<std::pair<uint64_t, int32_t>> halves(3 * mf);
+  for (size_t f = 0; f < mf; ++f)
+    for (int e = 0; e < 3; ++e) {
+      const uint32_t a = kept[f][e], b = kept[f][(e + 1) % 3];
+      halves[3 * f + e] = {(uint64_t(std::min(a, b)) << 32) | std::max(a, b), int32_t(3 * f + e)};
+    }
+  std::sort(halves.begin(), halves.end());
+  std::vector<int32_t> twin(3 * mf, -1);
+  auto from = [&](int32_t h) { return kept[h / 3][h % 3]; };
+  for (size_t i = 0; i < halves.size();) {
+    size_t j = i;
+    while (j < halves.size() && halves[j].first == halves[i].first) ++j;
+    if (j - i == 2) {
+      twin[halves[i].second] = halves[i + 1].second, twin[halves[i + 1].second] = halves[i].second;
+    } else if (j - i > 2) {
+      ++r.nonmanifold_edges;
+      for (size_t a = i; a < j; ++a) {
+        if (twin[halves[a].second] >= 0) continue;
+        for (size_t b = a + 1; b < j; ++b) {
+          const int32_t ha = halves[a].second, hb = halves[b].second;
+          if (twin[hb] < 0 && from(ha) != from(hb)) {
+            twin[ha] = hb, twin[hb] = ha;
+            break;
+          }
+        }
+      }
+    }
+    i = j;
+  }
+
+  // Fans: corners of one vertex joined across paired edges. A vertex with several fans (a bow-tie,
+  // two sheets touching at a point, the ends of a split edge) gets a copy per fan after the first.
+  DisjointSets corners(3 * mf);
+  for (size_t h = 0; h < 3 * mf; ++h) {
+    const int32_t t = twin[h];
+    if (t < int32_t(h)) continue;
+    const int32_t f = int32_t(h) / 3, e = int32_t(h) % 3, g = t / 3, l = t % 3;
+    for (int a = 0; a < 2; ++a) {
+      const int32_t v = kept[f][(e + a) % 3];
+      corners.unite(3 * f + (e + a) % 3, kept[g][l] == v ? 3 * g + l : 3 * g + (l + 1) % 3);
+    }
+  }
+  std::vector<int32_t> vertex_of_root(3 * mf, -1);  // the output vertex of each fan
+  std::vector<int32_t> first_fan(nv, -1);            // the output vertex of each input vertex's first fan
+  for (size_t c = 0; c < 3 * mf; ++c) {
+    const int32_t root = corners.find(int32_t(c));
+    if (vertex_of_root[root] < 0) {
+      const int32_t v = kept[root / 3][root % 3];
+      if (first_fan[v] >= 0) ++r.split_vertices;
+      vertex_of_root[root] = int32_t(out.positions.size());
+      if (first_fan[v] < 0) first_fan[v] = vertex_of_root[root];
+      out.positions.push_back(vertices[v]);
+      out.input_vertex.push_back(v);
+    }
+  }
+  out.faces.resize(mf);
+  for (size_t c = 0; c < 3 * mf; ++c) out.faces[c / 3][c % 3] = vertex_of_root[corners.find(int32_t(c))];
+  out.input_face = std::move(kept_input);
+
+  const int64_t unreferenced = std::count(used.begin(), used.end(), 0);
+  if (r.welded_vertices)
+    out.notes.push_back("welded " + count_of(r.welded_vertices, "vertex", "vertices") +
+                        " onto another within 1e-6 of the bounding-box diagonal (split seams, duplicate points)");
+  if (r.collapsed_faces)
+    out.notes.push_back("dropped " + count_of(r.collapsed_faces, "face", "faces") +
+                        " whose corners are the same vertex (repeated index, or welded together)");
+  if (r.degenerate_faces)
+    out.notes.push_back("dropped " + count_of(r.degenerate_faces, "face", "faces") + " of no area (slivers)");
+  if (r.duplicate_faces)
+    out.notes.push_back("dropped " + count_of(r.duplicate_faces, "face", "faces") +
+                        " on the same three vertices as an earlier face (duplicates)");
+  if (r.nonmanifold_edges)
+    out.notes.push_back("split " + count_of(r.nonmanifold_edges, "non-manifold edge", "non-manifold edges") +
+                        " (more than two faces each) into manifold sheets");
+  if (r.split_vertices)
+    out.notes.push_back("split vertices where separate fans of faces met (non-manifold vertices, bow-ties, the "
+                        "ends of split edges): " + count_of(r.split_vertices, "copy", "copies") + " added");
+  if (unreferenced)
+    out.notes.push_back("ignored " + count_of(unreferenced, "unreferenced vertex", "unreferenced vertices"));
+  return out;
+}
+
+InputMesh repair_and_validate(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,
+                              MeshRepairs* repairs) {
+  RepairedMesh repaired = repair_mesh(vertices, faces);
+  InputMesh mesh = validate_mesh(repaired.positions, repaired.faces);
+  for (int32_t& v : mesh.input_vertex) v = repaired.input_vertex[v];
+  mesh.notes.insert(mesh.notes.begin(), repaired.notes.begin(), repaired.notes.end());
+  if (repairs) *repairs = repaired.repairs;
+  return mesh;
+}
+
+}  // namespace surfsynth

@@ -1,0 +1,203 @@
+"""Messy meshes are repaired, not refused, where the repair is unambiguous: a table of kinds, each
+either repaired with a note and a count, or an error that says why it cannot be; the input arrays are
+never modified; repair=False keeps the strict check."""
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+
+sys.path.insert(0, str(ROOT / "scripts"))
+from surface_fixtures import sphere  # noqa: E402
+
+import surfsynth  # noqa: E402
+
+TETRA_V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+TETRA_F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+
+
+def grid(n=4):
+    """An open n x n square of quads split in two, counter-clockwise seen from +z."""
+    t = np.linspace(0, 1, n + 1)
+    x, y = np.meshgrid(t, t)
+    v = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], 1)
+    f = []
+    for j in range(n):
+        for i in range(n):
+            a = j * (n + 1) + i
+            f += [(a, a + 1, a + n + 2), (a, a + n + 2, a + n + 1)]
+    return v, np.array(f)
+
+
+def tetrahedron(points):
+    """Faces of the tetrahedron on four points (indices 0..3), wound outwards."""
+    p = np.asarray(points, float)
+    centre = p.mean(axis=0)
+    faces = []
+    for a, b, c in ((0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3)):
+        n = np.cross(p[b] - p[a], p[c] - p[a])
+        faces.append((a, b, c) if np.dot(n, p[a] - centre) > 0 else (a, c, b))
+    return faces
+
+
+def two_tetrahedra(shared):
+    """Two closed tetrahedra sharing their first `shared` vertices (1: a point, 2: an edge)."""
+    first = [[0, 0, 0], [0, 1, 0], [1, 0, 0], [0, 0, 1]]
+    second = [[0, 0, 0], [0, 1, 0], [-1, 0, 0], [0, 0, -1]] if shared == 2 else \
+        [[0, 0, 0], [-1, 0, 0], [0, -1, 0], [0, 0, -1]]
+    v = np.array(first + second[shared:], float)
+    index = list(range(shared)) + list(range(4, 4 + 4 - shared))
+    f = tetrahedron(first) + [tuple(index[i] for i in face) for face in tetrahedron(second)]
+    return v, np.array(f)
+
+
+def book():
+    """Three triangles on one edge (a book of three pages)."""
+    v = np.array([[0, 0, 0], [0, 0, 1], [1, 0, 0.5], [-0.5, 0.8, 0.5], [-0.5, -0.8, 0.5]], float)
+    return v, np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]])
+
+
+def bow_tie():
+    v = np.array([[0, 0, 0], [1, 1, 0], [1, -1, 0], [-1, 1, 0], [-1, -1, 0]], float)
+    return v, np.array([[0, 2, 1], [0, 3, 4]])
+
+
+def split_seam():
+    """The grid with its middle column of vertices doubled: the faces left of it use one copy, the
+    right the other (as exports split UV seams)."""
+    v, f = grid()
+    column = np.nonzero(np.isclose(v[:, 0], 0.5))[0]
+    copies = np.arange(len(v), len(v) + len(column))
+    v = np.concatenate([v, v[column]])
+    right = v[f].mean(axis=1)[:, 0] > 0.5
+    for c, d in zip(column, copies):
+        f[right & np.any(f == c, axis=1)] = np.where(f[right & np.any(f == c, axis=1)] == c, d,
+                                                     f[right & np.any(f == c, axis=1)])
+    return v, f
+
+
+def with_face(extra, base=grid):
+    v, f = base()
+    return v, np.concatenate([f, np.array([extra])])
+
+
+def coincident():
+    v, f = grid()
+    v = np.concatenate([v, v[6:7] + 1e-9])  # a second vertex 1e-9 from vertex 6
+    f[np.nonzero(np.any(f == 6, axis=1))[0][0]] = np.where(f[np.any(f == 6, axis=1)][0] == 6, len(v) - 1,
+                                                           f[np.any(f == 6, axis=1)][0])
+    return v, f
+
+
+def flipped():
+    v, f = grid()
+    f[5] = f[5][::-1]
+    return v, f
+
+
+def unreferenced():
+    v, f = grid()
+    return np.concatenate([v, [[5, 5, 5], [6, 6, 6]]]), f
+
+
+def mobius(n=12):
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    v = []
+    for a in t:
+        for s in (-0.3, 0.3):
+            v.append([(1 + s * np.cos(a / 2)) * np.cos(a), (1 + s * np.cos(a / 2)) * np.sin(a), s * np.sin(a / 2)])
+    f = []
+    for i in range(n):
+        a, b = 2 * i, 2 * i + 1
+        c, d = (2 * (i + 1), 2 * (i + 1) + 1) if i < n - 1 else (1, 0)  # the half twist
+        f += [(a, c, b), (b, c, d)]
+    return np.array(v), np.array(f)
+
+
+def nan_vertex():
+    v, f = grid()
+    v[3, 1] = np.nan
+    return v, f
+
+
+def all_slivers():
+    return np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0]], float), np.array([[0, 1, 2], [2, 1, 0]])
+
+
+REPAIRED = [  # kind, mesh, the count that must be positive, a word of the note
+    ("non-manifold edge (three faces)", book, "nonmanifold_edges", "non-manifold edge"),
+    ("non-manifold edge (two closed parts)", lambda: two_tetrahedra(2), "nonmanifold_edges", "non-manifold edge"),
+    ("non-manifold vertex (two parts at a point)", lambda: two_tetrahedra(1), "split_vertices", "fans"),
+    ("bow-tie", bow_tie, "split_vertices", "bow-ties"),
+    ("split seam", split_seam, "welded_vertices", "welded"),
+    ("coincident vertices", coincident, "welded_vertices", "welded"),
+    ("duplicate face", lambda: with_face([0, 1, 6]), "duplicate_faces", "duplicates"),
+    ("duplicate face, reversed", lambda: with_face([6, 1, 0]), "duplicate_faces", "duplicates"),
+    ("zero-area sliver", lambda: with_face([0, 1, 2]), "degenerate_faces", "no area"),
+    ("repeated index", lambda: with_face([3, 3, 4]), "collapsed_faces", "same vertex"),
+    ("flipped face", flipped, None, "flipped"),
+    ("unreferenced vertices", unreferenced, None, "unreferenced"),
+]
+
+REFUSED = [  # kind, mesh, a word of the error
+    ("NaN coordinate", nan_vertex, "NaN"),
+    ("index out of range", lambda: with_face([0, 1, 99]), "outside"),
+    ("nothing left", all_slivers, "nothing is left"),
+    ("non-orientable (Moebius strip)", mobius, "non-orientable"),
+]
+
+
+@pytest.mark.parametrize("kind,make,count,word", REPAIRED, ids=[r[0] for r in REPAIRED])
+def test_repaired_with_a_note(kind, make, count, word):
+    v, f = make()
+    v0, f0 = v.copy(), f.copy()
+    r = surfsynth.repair_mesh(v, f)
+    np.testing.assert_array_equal(v, v0)  # the caller's arrays are left alone
+    np.testing.assert_array_equal(f, f0)
+    assert any(word in n for n in r.notes), (kind, r.notes)
+    if count is not None:
+        assert r.repairs[count] > 0, (kind, r.repairs)
+    # The result is what the strict check accepts, on the input's own positions.
+    strict = surfsynth.repair_mesh(r.vertices, r.faces, repair=False)
+    assert len(strict.faces) == len(r.faces)
+    np.testing.assert_array_equal(r.vertices, v[r.input_vertex])
+    if count in ("nonmanifold_edges", "split_vertices", "duplicate_faces", "degenerate_faces", "collapsed_faces"):
+        with pytest.raises(ValueError):
+            surfsynth.repair_mesh(v, f, repair=False)
+
+
+@pytest.mark.parametrize("kind,make,word", REFUSED, ids=[r[0] for r in REFUSED])
+def test_refused_with_the_reason(kind, make, word):
+    v, f = make()
+    with pytest.raises(ValueError, match=word):
+        surfsynth.repair_mesh(v, f)
+
+
+def test_split_seam_closes_and_book_splits():
+    v, f = split_seam()
+    r = surfsynth.repair_mesh(v, f)
+    assert len(r.vertices) == 25 and r.repairs["welded_vertices"] == 5  # the grid's own vertices again
+    v, f = book()
+    r = surfsynth.repair_mesh(v, f)
+    # Two pages stay joined, the third is cut off with its own copy of the edge.
+    assert len(r.faces) == 3 and len(r.vertices) == 7 and r.repairs["split_vertices"] == 2
+
+
+def test_messy_sphere_remeshes_and_synthesizes():
+    """A sphere with a fin on an edge, a duplicated face and a doubled vertex: remeshed and textured
+    (the fin comes off as its own piece); refused with repair=False."""
+    v, f = sphere(2)
+    a, b = f[0][0], f[0][1]
+    tip = (v[a] + v[b]) / 2 * 1.4
+    v = np.concatenate([v, [tip]])
+    f = np.concatenate([f, [[a, b, len(v) - 1]], [f[7]]])
+    r = surfsynth.remesh(v, f, target_faces=200, seed=1)
+    assert r.stats["repairs"]["nonmanifold_edges"] == 1 and r.stats["repairs"]["duplicate_faces"] == 1
+    assert any("non-manifold" in n for n in r.notes)
+    with pytest.raises(ValueError, match="non-manifold|duplicate"):
+        surfsynth.remesh(v, f, target_faces=200, repair=False)
+    result = surfsynth.synthesize(v, f, np.random.default_rng(0).random((32, 32, 3)), levels=2, base_faces=64,
+                                  max_size=16, seed=1)
+    assert len(result.faces) > 0
+    assert any("non-manifold" in n for n in result.stats["notes"])
