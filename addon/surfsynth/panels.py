@@ -46,7 +46,9 @@ class SURFSYNTH_PT_main(bpy.types.Panel):
         row = column.row(align=True)
         row.active = settings.sample_width == 0
         row.prop(settings, "scale")
-        column.prop(settings, "sample_width")
+        row = column.row(align=True)
+        row.use_property_split = False  # the name inside the field: "Sample Width" does not fit the label column
+        row.prop(settings, "sample_width")
         column.prop(settings, "seed")
         layout.prop(settings, "search")
         layout.prop(settings, "sampling")
