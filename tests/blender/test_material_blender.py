@@ -253,3 +253,32 @@ def test_cli_material(addon, tmp_path):
 def test_cli_bad_material_exits_2(addon, tmp_path):
     done = run_cli(["--primitive", "torus", "--material", str(tmp_path), "--out", str(tmp_path / "out"), *FAST_ARGS])
     assert done.returncode == 2 and "no base colour" in done.stderr, done.stderr[-500:]
+
+
+def test_jpeg_and_exr_maps_are_read_by_blender(addon, scene, tmp_path):
+    """Formats the core leaves to Blender (no Pillow in Blender 4.2's Python): a JPEG base colour is
+    8-bit, a float EXR height keeps its float values (beyond [0, 1] too), both as stored."""
+    folder = tmp_path / "formats"
+    folder.mkdir()
+    size = 32
+    colour = make_sample_pixels(size, 5)
+    height = (np.linspace(0, 3, size * size, dtype=np.float32).reshape(size, size))
+    for name, pixels, kind in (("stone_diff_32.jpg", colour, 'JPEG'), ("stone_disp_32.exr", height, 'OPEN_EXR')):
+        image = bpy.data.images.new(name, size, size, alpha=False, float_buffer=kind == 'OPEN_EXR')
+        if kind == 'OPEN_EXR':  # before the pixels: changing it regenerates a generated image
+            image.colorspace_settings.name = "Non-Color"
+        rgba = np.ones((size, size, 4), np.float32)
+        rgba[:, :, :3] = (pixels if pixels.ndim == 3 else pixels[:, :, None])[::-1]
+        image.pixels.foreach_set(rgba.ravel())
+        image.filepath_raw = str(folder / name)
+        image.file_format = kind
+        image.save()
+        bpy.data.images.remove(image)
+    images_before = set(bpy.data.images)
+    material = addon.bridge.read_material_folder(str(folder))
+    assert set(bpy.data.images) == images_before  # the reads leave no datablocks behind
+    assert material.bit_depths == {"base_color": 8, "height": 32}
+    assert np.abs(material.maps["height"][:, :, 0] - height).max() < 1e-3  # half floats at most
+    assert material.maps["height"].max() > 2.9
+    # As stored, up to JPEG's loss (a colour transform would be off by about 0.2 on average).
+    assert np.abs(material.maps["base_color"] - colour).mean() < 0.03
