@@ -940,9 +940,10 @@ def load_baked_maps(obj, files):
 def add_baked_material(obj, images, uv_name, bump_distance=0.01):
     """A material showing the baked `images` ({map name: image}; base_color at least) through the UV
     map `uv_name`, in a new slot at the end of `obj`'s material list: base colour, roughness, metallic
-    and opacity into the Principled BSDF, the normal map through a tangent-space Normal Map node and
-    the height through a Bump node on top of it into its Normal (bump_distance scene units for the
-    full height range); other maps (ambient occlusion, extras) as image nodes left for the user to wire. Faces keep
+    and opacity into the Principled BSDF, the normal map through a tangent-space Normal Map node into
+    its Normal; the height through a Bump node into Normal when there is no normal map, else as the
+    material's displacement (a Displacement node on the output); bump_distance scene units for the
+    full height range; other maps (ambient occlusion, extras) as image nodes left for the user to wire. Faces keep
     their material index: if the object had no material, every face shows the baked one. Returns
     the slot index."""
     material = bpy.data.materials.new(obj.name + BAKED_SUFFIX)
@@ -965,23 +966,31 @@ def add_baked_material(obj, images, uv_name, bump_distance=0.01):
                          ("opacity", "Alpha")):
         if name in textures:
             tree.links.new(textures[name].outputs["Color"], bsdf.inputs[socket])
-    # The normal map, then the height's bump on top of it (Node Wrangler's chain): Cycles' Normal Map
-    # node starts from the unperturbed normal, so a displacement bump under it would be lost.
-    normal_socket = bsdf.inputs["Normal"]
-    if "height" in textures:
-        bump = tree.nodes.new("ShaderNodeBump")
-        bump.location = (x - 250, y - 600)
-        bump.inputs["Distance"].default_value = bump_distance
-        tree.links.new(textures["height"].outputs["Color"], bump.inputs["Height"])
-        tree.links.new(bump.outputs["Normal"], normal_socket)
-        normal_socket = bump.inputs["Normal"]
+    # Normal <- Normal Map <- the normal image, directly. A height map goes through a Bump node into
+    # Normal when there is no normal map; with one (which already holds the relief, and under which
+    # Cycles' Normal Map node would drop a bump), the height is the material's displacement, as Node
+    # Wrangler and Poly Haven wire map sets: real relief where the user turns displacement on.
     if "normal" in textures:
         normal_map = tree.nodes.new("ShaderNodeNormalMap")
         normal_map.space = 'TANGENT'
         normal_map.uv_map = uv_name
-        normal_map.location = (x - 450, y - 750)
+        normal_map.location = (x - 250, y - 600)
         tree.links.new(textures["normal"].outputs["Color"], normal_map.inputs["Color"])
-        tree.links.new(normal_map.outputs["Normal"], normal_socket)
+        tree.links.new(normal_map.outputs["Normal"], bsdf.inputs["Normal"])
+    if "height" in textures and "normal" not in textures:
+        bump = tree.nodes.new("ShaderNodeBump")
+        bump.location = (x - 250, y - 600)
+        bump.inputs["Distance"].default_value = bump_distance
+        tree.links.new(textures["height"].outputs["Color"], bump.inputs["Height"])
+        tree.links.new(bump.outputs["Normal"], bsdf.inputs["Normal"])
+    elif "height" in textures:
+        output = next(n for n in tree.nodes if n.type == 'OUTPUT_MATERIAL')
+        displacement = tree.nodes.new("ShaderNodeDisplacement")
+        displacement.location = (output.location.x, output.location.y - 250)
+        displacement.inputs["Midlevel"].default_value = 0.5
+        displacement.inputs["Scale"].default_value = bump_distance
+        tree.links.new(textures["height"].outputs["Color"], displacement.inputs["Height"])
+        tree.links.new(displacement.outputs["Displacement"], output.inputs["Displacement"])
     if "opacity" in textures and hasattr(material, "blend_method"):
         material.blend_method = 'HASHED'  # EEVEE shows alpha only when the material blends
     obj.data.materials.append(material)

@@ -46,7 +46,7 @@ def upstream(socket, kind):
 
 def check_wired(material, folder_of_files=None):
     """Base Color, Roughness and Metallic from image textures; Normal through a tangent-space Normal
-    Map node (under the height's Bump node); colour spaces; the files."""
+    Map node; the height as displacement; colour spaces; the files."""
     tree = material.node_tree
     bsdf = next(n for n in tree.nodes if n.type == 'BSDF_PRINCIPLED')
     images = {}
@@ -54,12 +54,12 @@ def check_wired(material, folder_of_files=None):
         texture = upstream(bsdf.inputs[socket], 'TEX_IMAGE')
         assert texture is not None, f"{socket} is not linked to an image"
         images[name] = texture.image
-    normal_map = upstream(bsdf.inputs["Normal"], 'NORMAL_MAP')
-    assert normal_map is not None and normal_map.space == 'TANGENT'
+    normal_map = bsdf.inputs["Normal"].links[0].from_node  # directly: Normal <- Normal Map <- image
+    assert normal_map.type == 'NORMAL_MAP' and normal_map.space == 'TANGENT'
     images["normal"] = upstream(normal_map.inputs["Color"], 'TEX_IMAGE').image
-    bump = upstream(bsdf.inputs["Normal"], 'BUMP')
-    assert bump is not None and bump.inputs["Normal"].links[0].from_node == normal_map
-    images["height"] = upstream(bump.inputs["Height"], 'TEX_IMAGE').image
+    output = next(n for n in tree.nodes if n.type == 'OUTPUT_MATERIAL')  # with a normal map: displacement
+    displacement = upstream(output.inputs["Displacement"], 'DISPLACEMENT')
+    images["height"] = upstream(displacement.inputs["Height"], 'TEX_IMAGE').image
     assert images["base_color"].colorspace_settings.name == "sRGB"
     for name in ("roughness", "metallic", "normal", "height"):
         assert images[name].colorspace_settings.name == "Non-Color", name
@@ -178,6 +178,21 @@ def test_folder_with_a_plain_normal_name_needs_its_convention(addon, scene, tmp_
     settings.normal_convention = "DX"
     assert bpy.ops.surfsynth.synthesize() == {'FINISHED'}
     assert addon.operators.last_run["result"].material.normal_convention == "dx"
+
+
+def test_height_without_a_normal_map_goes_through_a_bump_node(addon, scene, tmp_path):
+    core = addon.bridge.core
+    folder = write_maps(core, tmp_path / "bumpy", names={"diff", "disp"})
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=2)
+    sphere = active(bpy.context.active_object)
+    configure_material(scene, folder, tmp_path)
+    assert bpy.ops.surfsynth.synthesize() == {'FINISHED'}
+    tree = sphere.data.materials[-1].node_tree
+    bsdf = next(n for n in tree.nodes if n.type == 'BSDF_PRINCIPLED')
+    bump = bsdf.inputs["Normal"].links[0].from_node
+    assert bump.type == 'BUMP'
+    assert os.path.basename(bpy.path.abspath(upstream(bump.inputs["Height"], 'TEX_IMAGE').image.filepath)) \
+        .endswith("_surfsynth_height.png")
 
 
 def test_sample_width_sets_the_scale(addon, scene, tmp_path):
