@@ -283,13 +283,14 @@ class Appearance:
     match a PCA-reduced appearance space the same way). Distances there are the four-channel
     distances less the weakest direction, whose share of the variance is `dropped`."""
 
-    def __init__(self, mean, basis, height_weight, height_scale, dropped):
+    def __init__(self, mean, basis, height_weight, height_scale, dropped, colour_range):
         self.mean = mean              # (4,) mean of (R, G, B, scaled height)
         self.basis = basis            # (4, 3) orthogonal columns, strongest first, of one common length
                                       # that brings the sample's values into [0, 1] around 0.5
         self.height_weight = height_weight
         self.height_scale = height_scale  # height values are multiplied by this before the PCA
         self.dropped = dropped
+        self.colour_range = colour_range  # (lowest, highest) of the base colour, per channel
 
     def project(self, material):
         x = _appearance_features(material, self.height_scale)
@@ -300,7 +301,8 @@ class Appearance:
         # The basis columns are orthogonal with one common length: its inverse is basis.T / length^2.
         length2 = float(np.sum(self.basis[:, 0] ** 2))
         rgb = (np.asarray(values, dtype=np.float64) - 0.5) @ self.basis[:3].T / length2 + self.mean[:3]
-        return np.ascontiguousarray(rgb, dtype=np.float32)
+        # The dropped direction can push a colour a little past the sample's range: keep it inside.
+        return np.ascontiguousarray(np.clip(rgb, self.colour_range[0], self.colour_range[1]), dtype=np.float32)
 
 
 def _appearance_features(material, height_scale):
@@ -334,4 +336,4 @@ def appearance(material, height_weight=DEFAULT_HEIGHT_WEIGHT):
     # that keeps the sample's appearance values in [0, 1], as an image's.
     reach = float(np.abs((x - mean) @ basis).max())
     basis = basis * (0.5 / reach if reach > 0 else 1.0)
-    return Appearance(mean, basis, height_weight, scale, dropped)
+    return Appearance(mean, basis, height_weight, scale, dropped, (colour.min(axis=0), colour.max(axis=0)))
