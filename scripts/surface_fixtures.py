@@ -93,4 +93,19 @@ def uv_sphere(columns=64, rows=32, radius=1.0):
     return vertices, np.array(faces, np.int32), np.array(uvs, np.float32)
 
 
+def moebius(n=12):
+    """A Moebius strip of n quads split in two: orientable nowhere (the remesher's input check refuses it)."""
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    v = []
+    for a in t:
+        for s in (-0.3, 0.3):
+            v.append([(1 + s * np.cos(a / 2)) * np.cos(a), (1 + s * np.cos(a / 2)) * np.sin(a), s * np.sin(a / 2)])
+    f = []
+    for i in range(n):
+        a, b = 2 * i, 2 * i + 1
+        c, d = (2 * i + 2, 2 * i + 3) if i + 1 < n else (1, 0)  # the half twist: the sides swap as it closes
+        f += [(a, c, b), (b, c, d)]
+    return np.array(v), np.array(f)
+
+
 PROCEDURAL = {"sphere": sphere, "torus": torus, "cylinder": cylinder}

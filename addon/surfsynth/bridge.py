@@ -375,6 +375,15 @@ def _linked_node(socket, types):
     return None
 
 
+def _output_and_principled(material):
+    """The active Material Output node and the Principled BSDF feeding its Surface (else the first
+    Principled BSDF of the tree); either may be None."""
+    nodes = material.node_tree.nodes
+    output = next((n for n in nodes if n.type == 'OUTPUT_MATERIAL' and n.is_active_output), None)
+    bsdf = _linked_node(output.inputs["Surface"], {'BSDF_PRINCIPLED'}) if output is not None else None
+    return output, bsdf or next((n for n in nodes if n.type == 'BSDF_PRINCIPLED'), None)
+
+
 def material_from_object(obj, material=None):
     """The core Material of the image textures feeding a Principled BSDF: `material`, or the
     object's active one. Base Color, Roughness, Metallic (directly or through a Separate Color
@@ -387,10 +396,7 @@ def material_from_object(obj, material=None):
                          "choose another sample")
     if not material.use_nodes or material.node_tree is None:
         raise ValueError(f"the material {material.name!r} uses no nodes: it has no image textures to read")
-    nodes = material.node_tree.nodes
-    output = next((n for n in nodes if n.type == 'OUTPUT_MATERIAL' and n.is_active_output), None)
-    bsdf = _linked_node(output.inputs["Surface"], {'BSDF_PRINCIPLED'}) if output is not None else None
-    bsdf = bsdf or next((n for n in nodes if n.type == 'BSDF_PRINCIPLED'), None)
+    output, bsdf = _output_and_principled(material)
     if bsdf is None:
         raise ValueError(f"the material {material.name!r} has no Principled BSDF")
     found = {}  # map name -> (image, channel)
@@ -465,7 +471,7 @@ def sample_dimensions(settings, obj=None):
     material = settings.source_material or own_material(obj)
     if material is None or not material.use_nodes:
         raise ValueError("the object has no node material to read")
-    bsdf = next((n for n in material.node_tree.nodes if n.type == 'BSDF_PRINCIPLED'), None)
+    _, bsdf = _output_and_principled(material)
     image = _image_feeding(bsdf.inputs["Base Color"])[0] if bsdf is not None else None
     if image is None:
         raise ValueError(f"no image texture feeds {material.name!r}'s Base Color")

@@ -86,10 +86,7 @@ std::vector<Vec3> rasterise(const std::vector<Vec3>& positions, const std::vecto
     const Vec3& b = positions[faces[f][1]];
     const Vec3& c = positions[faces[f][2]];
     // The side of a texel on the surface: sqrt(3-D area / texel area).
-    double cr[3] = {(b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1]),
-                    (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2]),
-                    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])};
-    const float side = float(std::sqrt(std::sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]) / std::abs(area)));
+    const float side = float(std::sqrt(length(cross(sub(b, a), sub(c, a))) / std::abs(area)));
     for (int32_t y = y0; y <= y1; ++y)
       for (int32_t x = x0; x <= x1; ++x) {
         // Barycentric coordinates; inclusive edges so that shared UV edges leave no gap.
@@ -201,9 +198,7 @@ BakeResult bake_with(const std::vector<Vec3>& source_positions, const std::vecto
 // Barycentric coordinates of p projected onto the plane of (a, b, c); outside the triangle some are
 // negative (the face's own affine map, extended).
 std::array<double, 3> barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  double v0[3], v1[3], v2[3];
-  for (int k = 0; k < 3; ++k) v0[k] = b[k] - a[k], v1[k] = c[k] - a[k], v2[k] = p[k] - a[k];
-  auto dot = [](const double* x, const double* y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
+  const Vec3 v0 = sub(b, a), v1 = sub(c, a), v2 = sub(p, a);
   const double d00 = dot(v0, v0), d01 = dot(v0, v1), d11 = dot(v1, v1), d20 = dot(v2, v0), d21 = dot(v2, v1);
   const double det = d00 * d11 - d01 * d01;
   if (!(std::abs(det) > 0)) return {1.0, 0.0, 0.0};
@@ -230,9 +225,8 @@ struct SimilarityMap {
   }
 
   void apply(const Vec3& p, double& x, double& y) const {
-    const double d[3] = {p[0] - frame.origin[0], p[1] - frame.origin[1], p[2] - frame.origin[2]};
-    const double u = d[0] * frame.t1[0] + d[1] * frame.t1[1] + d[2] * frame.t1[2];
-    const double v = d[0] * frame.t2[0] + d[1] * frame.t2[1] + d[2] * frame.t2[2];
+    const Vec3 d = sub(p, frame.origin);
+    const double u = dot(d, frame.t1), v = dot(d, frame.t2);
     x = centre[0] + m[0][0] * u + m[0][1] * v;
     y = centre[1] + m[1][0] * u + m[1][1] * v;
   }
@@ -250,9 +244,9 @@ SimilarityMap fit_similarity(const Level& surface, int32_t f, const std::array<s
   for (int c = 0; c < 3; ++c) {
     const Vec3& corner = surface.positions[surface.faces[f][c]];
     const FaceFrame& fr = map.frame;
-    const double d[3] = {corner[0] - fr.origin[0], corner[1] - fr.origin[1], corner[2] - fr.origin[2]};
-    q[c][0] = d[0] * fr.t1[0] + d[1] * fr.t1[1] + d[2] * fr.t1[2];
-    q[c][1] = d[0] * fr.t2[0] + d[1] * fr.t2[1] + d[2] * fr.t2[2];
+    const Vec3 d = sub(corner, fr.origin);
+    q[c][0] = dot(d, fr.t1);
+    q[c][1] = dot(d, fr.t2);
     s[c][0] = sample[c][0] - map.centre[0];
     s[c][1] = sample[c][1] - map.centre[1];
   }

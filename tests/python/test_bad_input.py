@@ -30,7 +30,7 @@ if __name__ == "__main__":  # the subprocess: the same import path as conftest.p
 sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
 
 import surfsynth  # noqa: E402
-from surface_fixtures import sphere  # noqa: E402
+from surface_fixtures import moebius, sphere  # noqa: E402
 
 # --- tiny inputs -----------------------------------------------------------------------------------------------
 
@@ -62,24 +62,6 @@ def fin():
     """Three triangles on edge (0, 1): a non-manifold edge."""
     v = np.array([[0, 0, 0], [1, 0, 0], [0.5, 1, 0], [0.5, -1, 0], [0.5, 0, 1]], float)
     return v, np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]])
-
-
-def moebius(n=12):
-    """A Möbius strip: orientable nowhere."""
-    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
-    v = []
-    for a in t:
-        for s in (-0.3, 0.3):
-            v.append([(1 + s * np.cos(a / 2)) * np.cos(a), (1 + s * np.cos(a / 2)) * np.sin(a), s * np.sin(a / 2)])
-    f = []
-    for i in range(n):
-        a, b = 2 * i, 2 * i + 1
-        if i + 1 < n:
-            c, d = 2 * i + 2, 2 * i + 3
-        else:  # the half twist: the strip closes with its sides swapped
-            c, d = 1, 0
-        f += [(a, c, b), (b, c, d)]
-    return np.array(v), np.array(f)
 
 
 def with_faces(change):

@@ -9,7 +9,7 @@ import pytest
 from conftest import ROOT
 
 sys.path.insert(0, str(ROOT / "scripts"))
-from surface_fixtures import sphere  # noqa: E402
+from surface_fixtures import moebius, sphere  # noqa: E402
 
 import surfsynth  # noqa: E402
 
@@ -101,20 +101,6 @@ def unreferenced():
     return np.concatenate([v, [[5, 5, 5], [6, 6, 6]]]), f
 
 
-def mobius(n=12):
-    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
-    v = []
-    for a in t:
-        for s in (-0.3, 0.3):
-            v.append([(1 + s * np.cos(a / 2)) * np.cos(a), (1 + s * np.cos(a / 2)) * np.sin(a), s * np.sin(a / 2)])
-    f = []
-    for i in range(n):
-        a, b = 2 * i, 2 * i + 1
-        c, d = (2 * (i + 1), 2 * (i + 1) + 1) if i < n - 1 else (1, 0)  # the half twist
-        f += [(a, c, b), (b, c, d)]
-    return np.array(v), np.array(f)
-
-
 def nan_vertex():
     v, f = grid()
     v[3, 1] = np.nan
@@ -144,7 +130,7 @@ REFUSED = [  # kind, mesh, a word of the error
     ("NaN coordinate", nan_vertex, "NaN"),
     ("index out of range", lambda: with_face([0, 1, 99]), "outside"),
     ("nothing left", all_slivers, "nothing is left"),
-    ("non-orientable (Moebius strip)", mobius, "non-orientable"),
+    ("non-orientable (Moebius strip)", moebius, "non-orientable"),
 ]
 
 

@@ -90,27 +90,38 @@ def bake_texture(result, target_vertices, target_faces, target_uvs, size=1024, m
     if mode == "faces":
         return bake(result.vertices, result.faces, result.face_colors, target_vertices, target_faces, target_uvs,
                     size=size, margin=margin, threads=threads, progress=progress)
-    size, margin, threads = _check_bake_arguments(size, margin, threads, progress)
-    if isinstance(seam_band, bool) or not isinstance(seam_band, (int, float)) or not 0 <= seam_band <= 0.5:
-        raise ValueError(f"seam_band must be a number between 0 and 0.5, got {seam_band!r}")
-    check_choice("filter", filter, BAKE_FILTERS)
-    check_choice("map", map, BAKE_MAPS)
     if result.sample_image is None:
         raise ValueError("this result does not carry its sample image; use mode='faces'")
     sample = np.asarray(result.sample_image, dtype=np.float32)
     if sample.ndim == 2:
         sample = sample[:, :, None]
-    image, filled, stats = _core.bake_sample(
+    image, filled, stats = _bake_through_coordinates(result, sample, target_vertices, target_faces, target_uvs,
+                                                     size, margin, seam_band, filter, map, threads, progress)
+    stats["mode"] = mode
+    return BakeResult(image, filled, stats)
+
+
+def _bake_through_coordinates(result, sample, target_vertices, target_faces, target_uvs, size, margin, seam_band,
+                              filter, map, threads, progress, normal_channel=-1, target_tangents=None,
+                              target_normals=None):
+    """The native bake of `sample` (H x W x C) read through result.source_coords, arguments checked:
+    (image, filled, stats). Shared by bake_texture and bake_material."""
+    size, margin, threads = _check_bake_arguments(size, margin, threads, progress)
+    if isinstance(seam_band, bool) or not isinstance(seam_band, (int, float)) or not 0 <= seam_band <= 0.5:
+        raise ValueError(f"seam_band must be a number between 0 and 0.5, got {seam_band!r}")
+    check_choice("filter", filter, BAKE_FILTERS)
+    check_choice("map", map, BAKE_MAPS)
+    return _core.bake_sample(
         _array(result.vertices, "source_vertices", np.float64, (3,)),
         _array(result.faces, "source_faces", np.int32, (3,)),
         np.ascontiguousarray(result.source_coords, dtype=np.float32),
-        np.ascontiguousarray(sample),
+        np.ascontiguousarray(sample, dtype=np.float32),
         _array(target_vertices, "target_vertices", np.float64, (3,)),
         _array(target_faces, "target_faces", np.int32, (3,)),
         _array(target_uvs, "target_uvs", np.float32, (3, 2)),
-        size, margin, float(seam_band), filter, map, threads, progress)
-    stats["mode"] = mode
-    return BakeResult(image, filled, stats)
+        size, margin, float(seam_band), filter, map, threads, progress,
+        normal_channel=normal_channel, target_tangents=_corner_array(target_tangents, "target_tangents", 4),
+        target_normals=_corner_array(target_normals, "target_normals", 3))
 
 
 def _corner_array(value, name, width):
@@ -146,11 +157,6 @@ def bake_material(result, target_vertices, target_faces, target_uvs, target_tang
     if result.material is None:
         raise ValueError("this result was synthesized from an image, not a material: use bake_texture, or "
                          "synthesize with image=surfsynth.load_material(...)")
-    size, margin, threads = _check_bake_arguments(size, margin, threads, progress)
-    if isinstance(seam_band, bool) or not isinstance(seam_band, (int, float)) or not 0 <= seam_band <= 0.5:
-        raise ValueError(f"seam_band must be a number between 0 and 0.5, got {seam_band!r}")
-    check_choice("filter", filter, BAKE_FILTERS)
-    check_choice("map", map, BAKE_MAPS)
     maps = result.material.maps
     # One sample with every map's channels side by side; the normal map decoded to [-1, 1] last.
     names = [name for name in maps if name != "normal"]
@@ -167,17 +173,9 @@ def bake_material(result, target_vertices, target_faces, target_uvs, target_tang
         at += 3
     if at > 64:
         raise ValueError(f"the material has {at} channels in all; at most 64 bake together")
-    stacked = np.ascontiguousarray(np.concatenate(layers, axis=2), dtype=np.float32)
-    image, filled, stats = _core.bake_sample(
-        _array(result.vertices, "source_vertices", np.float64, (3,)),
-        _array(result.faces, "source_faces", np.int32, (3,)),
-        np.ascontiguousarray(result.source_coords, dtype=np.float32), stacked,
-        _array(target_vertices, "target_vertices", np.float64, (3,)),
-        _array(target_faces, "target_faces", np.int32, (3,)),
-        _array(target_uvs, "target_uvs", np.float32, (3, 2)),
-        size, margin, float(seam_band), filter, map, threads, progress,
-        normal_channel=normal_channel, target_tangents=_corner_array(target_tangents, "target_tangents", 4),
-        target_normals=_corner_array(target_normals, "target_normals", 3))
+    image, _, _ = _bake_through_coordinates(result, np.concatenate(layers, axis=2), target_vertices, target_faces,
+                                            target_uvs, size, margin, seam_band, filter, map, threads, progress,
+                                            normal_channel, target_tangents, target_normals)
     baked = {}
     for name in maps:
         lo, hi = spans[name]
