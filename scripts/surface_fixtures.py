@@ -109,3 +109,160 @@ def moebius(n=12):
 
 
 PROCEDURAL = {"sphere": sphere, "torus": torus, "cylinder": cylinder}
+
+
+# Crease-rich solids: every sharp edge is a mesh edge, as in a CAD export. Built from planar pieces
+# (quad grids, triangle grids) whose shared edges carry the same samples, welded into one mesh.
+
+def _quad_grid(a, b, c, d, nu, nv):
+    """Bilinear grid on the planar quad a, b, c, d (in order): nu x nv quads, 2 triangles each."""
+    a, b, c, d = (np.asarray(p, float) for p in (a, b, c, d))
+    s, t = np.meshgrid(np.linspace(0, 1, nu + 1), np.linspace(0, 1, nv + 1), indexing="ij")
+    s, t = s[..., None], t[..., None]
+    p = (1 - s) * (1 - t) * a + s * (1 - t) * b + s * t * c + (1 - s) * t * d
+    idx = lambda i, j: i * (nv + 1) + j
+    f = [tri for i in range(nu) for j in range(nv)
+         for tri in ((idx(i, j), idx(i + 1, j), idx(i + 1, j + 1)), (idx(i, j), idx(i + 1, j + 1), idx(i, j + 1)))]
+    return p.reshape(-1, 3), np.array(f, np.int64)
+
+
+def _triangle_grid(a, b, c, n):
+    """The triangle a, b, c split into n * n similar triangles."""
+    a, b, c = (np.asarray(p, float) for p in (a, b, c))
+    index, pts = {}, []
+    for i in range(n + 1):
+        for j in range(n + 1 - i):
+            index[i, j] = len(pts)
+            pts.append(a + (b - a) * i / n + (c - a) * j / n)
+    f = []
+    for i in range(n):
+        for j in range(n - i):
+            f.append((index[i, j], index[i + 1, j], index[i, j + 1]))
+            if i + j < n - 1:
+                f.append((index[i + 1, j], index[i + 1, j + 1], index[i, j + 1]))
+    return np.array(pts), np.array(f, np.int64)
+
+
+def _weld(pieces, outward):
+    """Concatenates (vertices, faces) pieces, merges coincident vertices and orients every face so
+    that its normal agrees with outward(centroid, normal) > 0."""
+    vs, fs, base = [], [], 0
+    for v, f in pieces:
+        vs.append(v)
+        fs.append(f + base)
+        base += len(v)
+    v = np.concatenate(vs)
+    f = np.concatenate(fs)
+    key = np.round(v * 1e7).astype(np.int64)
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    v, f = v[first], inverse.reshape(-1)[f]
+    p = v[f]
+    n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    flip = outward(p.mean(axis=1), n) < 0
+    f[flip] = f[flip][:, ::-1]
+    return v, f
+
+
+def _convex_outward(c, n):
+    return np.einsum("ij,ij->i", c, n)
+
+
+def box(n=8, size=(2.0, 2.0, 2.0)):
+    """Axis-aligned box centred at the origin, n quads along every edge of each side: 12 feature
+    edges, 8 corners."""
+    h = np.asarray(size, float) / 2
+    pieces = []
+    for axis in range(3):
+        u, w = (axis + 1) % 3, (axis + 2) % 3
+        for sign in (-1, 1):
+            corners = []
+            for su, sw in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+                p = np.zeros(3)
+                p[axis], p[u], p[w] = sign * h[axis], su * h[u], sw * h[w]
+                corners.append(p)
+            pieces.append(_quad_grid(*corners, n, n))
+    return _weld(pieces, _convex_outward)
+
+
+def capped_cylinder(n=64, rows=16, rings=8, radius=1.0, height=2.0):
+    """Closed cylinder: the side as n x rows quads, each cap as rings of triangles; two circular
+    feature lines (90 degrees) and no corners."""
+    pieces = []
+    z0, z1 = -height / 2, height / 2
+    angle = 2 * np.pi * np.arange(n + 1) / n
+    ring = np.stack([radius * np.cos(angle), radius * np.sin(angle)], -1)
+    for i in range(n):
+        a, b = ring[i], ring[i + 1]
+        pieces.append(_quad_grid((*a, z0), (*b, z0), (*b, z1), (*a, z1), rings, rows))
+        for z in (z0, z1):
+            # The cap's sector i as a triangle grid from the centre.
+            pieces.append(_triangle_grid((0, 0, z), (*a, z), (*b, z), rings))
+    return _weld(pieces, _convex_outward)
+
+
+def _voxel_surface(occupied, n):
+    """The boundary of a union of unit voxels (occupied[x, y, z] true), each voxel side an n x n grid."""
+    occ = np.pad(np.asarray(occupied, bool), 1)
+    pieces, normals = [], []
+    for x, y, z in np.argwhere(occ):
+        for axis in range(3):
+            for sign in (-1, 1):
+                q = [x, y, z]
+                q[axis] += sign
+                if occ[tuple(q)]:
+                    continue
+                u, w = (axis + 1) % 3, (axis + 2) % 3
+                corners = []
+                for su, sw in ((0, 0), (1, 0), (1, 1), (0, 1)):
+                    p = np.array([x - 1, y - 1, z - 1], float)
+                    p[axis] += 1 if sign > 0 else 0
+                    p[u] += su
+                    p[w] += sw
+                    corners.append(p)
+                pv, pf = _quad_grid(*corners, n, n)
+                pieces.append((pv, pf))
+                normal = np.zeros(3)
+                normal[axis] = sign
+                normals.append(np.repeat(normal[None], len(pf), 0))
+    face_normals = np.concatenate(normals)
+    return _weld(pieces, lambda c, nn: np.einsum("ij,ij->i", face_normals, nn))
+
+
+def notched_box(n=4):
+    """A 4 x 3 x 2 block with a 2 x 1 x 1 notch cut from one top edge: 18 feature edges, concave ones
+    among them, and corners where three meet."""
+    occ = np.ones((4, 3, 2), bool)
+    occ[1:3, 2:, 1:] = False
+    return _voxel_surface(occ, n)
+
+
+def bevelled_cube(n=8, k=2, width=0.3):
+    """A cube of side 2 with every edge chamfered by a one-segment bevel of `width` (Blender's Bevel
+    with one segment): 6 squares, 12 chamfer strips, 8 corner triangles; 48 feature edges at 45
+    degrees, 24 corners. n quads along a square's side, k across a chamfer."""
+    a = 1.0 - width
+    pieces = []
+    for axis in range(3):
+        u, w = (axis + 1) % 3, (axis + 2) % 3
+        for sign in (-1, 1):
+            corners = []
+            for su, sw in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+                p = np.zeros(3)
+                p[axis], p[u], p[w] = sign, su * a, sw * a
+                corners.append(p)
+            pieces.append(_quad_grid(*corners, n, n))
+    for axis in range(3):  # chamfer strips along `axis`, between the sides of the two other axes
+        u, w = (axis + 1) % 3, (axis + 2) % 3
+        for su in (-1, 1):
+            for sw in (-1, 1):
+                def point(t, s_u, s_w):
+                    p = np.zeros(3)
+                    p[axis], p[u], p[w] = t, s_u, s_w
+                    return p
+                pieces.append(_quad_grid(point(-a, su, sw * a), point(a, su, sw * a), point(a, su * a, sw),
+                                         point(-a, su * a, sw), n, k))
+    for sx in (-1, 1):
+        for sy in (-1, 1):
+            for sz in (-1, 1):
+                pieces.append(_triangle_grid((sx, sy * a, sz * a), (sx * a, sy, sz * a), (sx * a, sy * a, sz), k))
+    return _weld(pieces, _convex_outward)

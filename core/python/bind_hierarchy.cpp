@@ -67,6 +67,27 @@ void bind_hierarchy(py::module_& m) {
         return vector_to_array(l.colours);
       })
       .def("boundary_vertices", [](const Hierarchy& h, int k) { return vector_to_array(level_at(h, k).boundary_vertices); })
+      .def("creases", [](const Hierarchy& h, int k) -> py::object {
+        const Level& l = level_at(h, k);
+        if (!l.has_creases()) return py::none();
+        return rows_to_array<uint8_t>(l.creases, 3);
+      })
+      .def("crease_edges", [](const Hierarchy& h, int k) {
+        // Each crease edge once, as (a, b) with a < b.
+        const Level& l = level_at(h, k);
+        std::vector<std::array<int32_t, 2>> edges;
+        for (size_t f = 0; f < l.creases.size(); ++f)
+          for (int e = 0; e < 3; ++e) {
+            const int32_t a = l.faces[f][e], b = l.faces[f][(e + 1) % 3];
+            if (l.creases[f][e] && a < b) edges.push_back({a, b});
+          }
+        return rows_to_array<int32_t>(edges, 2);
+      })
+      .def("corner_vertices", [](const Hierarchy& h, int k) -> py::object {
+        const Level& l = level_at(h, k);
+        if (l.corner_vertices.empty()) return py::none();
+        return vector_to_array(l.corner_vertices);
+      })
       .def("neighbourhoods", [](const Hierarchy& h, int k, int size) {
         const Level& l = level_at(h, k);
         const Neighbourhoods n = build_neighbourhoods(l, size > 0 ? size : neighbourhood_size(k));

@@ -1,8 +1,10 @@
 // The surface side: remesh (§4.2) and the remeshed, butterfly-subdivided hierarchy (§4.3).
+#include <cmath>
 #include <cstring>
 #include <memory>
 
 #include "bindings.hpp"
+#include "surfsynth/closest_point.hpp"
 #include "surfsynth/remesh.hpp"
 #include "surfsynth/surface_hierarchy.hpp"
 
@@ -34,6 +36,32 @@ std::vector<Triangle> faces_from(const InArray<int64_t>& a) {
       out[f][i] = int32_t(v);
     }
   return out;
+}
+
+// (E, 2) integer pairs of the caller's vertices, or None for none.
+std::vector<Edge> edges_from(const py::object& edges) {
+  if (edges.is_none()) return {};
+  const auto a = edges.cast<InArray<int64_t>>();
+  if (a.size() == 0) return {};
+  if (a.ndim() != 2 || a.shape(1) != 2)
+    throw InputError("feature_edges must be an (E, 2) integer array of vertex pairs, got shape " + shape_of(a));
+  std::vector<Edge> out(a.shape(0));
+  const int64_t* p = a.data();
+  for (size_t i = 0; i < out.size(); ++i)
+    for (int k = 0; k < 2; ++k) {
+      const int64_t v = p[2 * i + k];
+      if (v < INT32_MIN || v > INT32_MAX)
+        throw InputError("feature_edges[" + std::to_string(i) + "] refers to vertex " + std::to_string(v) +
+                         ", outside the int32 range");
+      out[i][k] = int32_t(v);
+    }
+  return out;
+}
+
+void apply_features(RemeshOptions& o, const std::string& features, double feature_angle, const py::object& edges) {
+  o.features = features;
+  o.feature_angle = feature_angle;
+  o.feature_edges = edges_from(edges);
 }
 
 py::list histogram(const std::vector<int64_t>& h) {
@@ -80,6 +108,10 @@ py::dict stats_dict(const RemeshStats& s) {
   d["refine_steps"] = s.refine_steps;
   d["seconds"] = s.seconds;
   d["repairs"] = repairs_dict(s.repairs);
+  d["feature_edges_in"] = s.feature_edges_in;
+  d["feature_edges_out"] = s.feature_edges_out;
+  d["corners_in"] = s.corners_in;
+  d["corners_out"] = s.corners_out;
   return d;
 }
 
@@ -89,6 +121,8 @@ py::dict result_dict(const RemeshResult& r) {
   d["faces"] = rows_to_array<int32_t>(r.faces, 3);
   d["colors"] = r.colours.empty() ? py::object(py::none()) : py::object(vector_to_array(r.colours));
   d["stats"] = stats_dict(r.stats);
+  d["feature_edges"] = rows_to_array<int32_t>(r.features.edges, 2);
+  d["corners"] = vector_to_array(r.features.corners);
   py::list notes;
   for (const std::string& n : r.notes) notes.append(n);
   d["notes"] = notes;
@@ -113,6 +147,49 @@ void apply_tuning(RemeshOptions& o, const py::dict& tuning) {
 }  // namespace
 
 void bind_surface(py::module_& m) {
+  m.def(
+      "closest_points",
+      [](const InArray<double>& vertices, const InArray<int64_t>& elements, const InArray<double>& queries) {
+        const std::vector<Vec3> v = vertices_from(vertices);
+        const std::vector<Vec3> q = vertices_from(queries);
+        if (elements.ndim() != 2 || (elements.shape(1) != 3 && elements.shape(1) != 2) || elements.shape(0) == 0)
+          throw InputError("elements must be a non-empty (F, 3) array of triangles or (E, 2) of segments, got shape " +
+                           shape_of(elements));
+        const int64_t* e = elements.data();
+        const size_t n = size_t(elements.shape(0)), k = size_t(elements.shape(1));
+        for (size_t i = 0; i < n * k; ++i)
+          if (e[i] < 0 || size_t(e[i]) >= v.size())
+            throw InputError("element " + std::to_string(i / k) + " refers to vertex " + std::to_string(e[i]) +
+                             ", outside 0.." + std::to_string(int64_t(v.size()) - 1));
+        py::array_t<double> distance(static_cast<py::ssize_t>(q.size()));
+        py::array_t<double> points({static_cast<py::ssize_t>(q.size()), py::ssize_t(3)});
+        double* d = distance.mutable_data();
+        double* p = points.mutable_data();
+        {
+          py::gil_scoped_release release;
+          ClosestPointTree tree;
+          if (k == 3) {
+            std::vector<Triangle> t(n);
+            for (size_t i = 0; i < n; ++i) t[i] = {int32_t(e[3 * i]), int32_t(e[3 * i + 1]), int32_t(e[3 * i + 2])};
+            tree = ClosestPointTree(v, t);
+          } else {
+            std::vector<std::array<int32_t, 2>> s(n);
+            for (size_t i = 0; i < n; ++i) s[i] = {int32_t(e[2 * i]), int32_t(e[2 * i + 1])};
+            tree = ClosestPointTree::from_segments(v, s);
+          }
+          int32_t hint = kNone;
+          for (size_t i = 0; i < q.size(); ++i) {
+            const ClosestHit hit = tree.closest(q[i], hint);
+            hint = hit.primitive;
+            d[i] = std::sqrt(hit.distance2);
+            for (int c = 0; c < 3; ++c) p[3 * i + c] = hit.point[c];
+          }
+        }
+        return py::make_tuple(distance, points);
+      },
+      py::arg("vertices"), py::arg("elements"), py::arg("queries"),
+      "Distances from (Q, 3) query points to the closest of the triangles (F, 3) or segments (E, 2) over\n"
+      "(V, 3) vertices, and the closest points: (distances (Q,), points (Q, 3)). For measurements.");
   m.def(
       "repair_mesh",
       [](const InArray<double>& vertices, const InArray<int64_t>& faces, bool repair) {
@@ -140,7 +217,8 @@ void bind_surface(py::module_& m) {
   m.def(
       "remesh",
       [](const InArray<double>& vertices, const InArray<int64_t>& faces, int64_t target_faces, uint64_t seed,
-         const std::string& two_colourable, const py::dict& tuning, bool repair) {
+         const std::string& two_colourable, const py::dict& tuning, bool repair, const std::string& features,
+         double feature_angle, const py::object& feature_edges) {
         std::vector<Vec3> v = vertices_from(vertices);
         std::vector<Triangle> f = faces_from(faces);
         RemeshOptions options;
@@ -149,6 +227,7 @@ void bind_surface(py::module_& m) {
         options.two_colourable = two_colourable;
         options.repair = repair;
         apply_tuning(options, tuning);
+        apply_features(options, features, feature_angle, feature_edges);
         RemeshResult r;
         {
           py::gil_scoped_release release;
@@ -158,27 +237,39 @@ void bind_surface(py::module_& m) {
       },
       py::arg("vertices"), py::arg("faces"), py::arg("target_faces"), py::arg("seed") = 0,
       py::arg("two_colourable") = "auto", py::arg("tuning") = py::dict(), py::arg("repair") = true,
+      py::arg("features") = "auto", py::arg("feature_angle") = kDefaultFeatureAngle,
+      py::arg("feature_edges") = py::none(),
       "Remeshes (V, 3) vertices and (F, 3) faces to about target_faces near-equilateral faces (§4.2).\n"
       "tuning: optional dict of RemeshOptions fields (iterations, attempts, refine_steps, relax_iterations,\n"
       "fit_iterations, parity_weight, feature_attempts) for experiments; unknown keys\n"
       "raise ValueError.\n"
-      "Returns a dict: vertices, faces, colors (None or (F,) uint8 0/1), stats, notes.");
+      "features: \"auto\" (dihedral angle above feature_angle, plus feature_edges), \"edges\", \"off\".\n"
+      "Returns a dict: vertices, faces, colors (None or (F,) uint8 0/1), feature_edges (E, 2), corners,\n"
+      "stats, notes.");
   m.def(
       "build_surface_hierarchy",
       [](const InArray<double>& vertices, const InArray<int64_t>& faces, int levels, int64_t base_faces,
-         uint64_t seed, const std::string& two_colourable, bool repair) {
+         uint64_t seed, const std::string& two_colourable, bool repair, const std::string& features,
+         double feature_angle, const py::object& feature_edges) {
         std::vector<Vec3> v = vertices_from(vertices);
         std::vector<Triangle> f = faces_from(faces);
+        RemeshOptions options;
+        options.target_faces = base_faces;
+        options.seed = seed;
+        options.two_colourable = two_colourable;
+        options.repair = repair;
+        apply_features(options, features, feature_angle, feature_edges);
         SurfaceHierarchy s;
         {
           py::gil_scoped_release release;
-          s = build_surface_hierarchy(v, f, levels, base_faces, seed, two_colourable, repair);
+          s = build_surface_hierarchy(v, f, levels, options);
         }
         auto hierarchy = std::make_shared<Hierarchy>(std::move(s.hierarchy));
         return py::make_tuple(py::cast(hierarchy), result_dict(s.remesh));
       },
       py::arg("vertices"), py::arg("faces"), py::arg("levels"), py::arg("base_faces"), py::arg("seed") = 0,
-      py::arg("two_colourable") = "auto", py::arg("repair") = true,
+      py::arg("two_colourable") = "auto", py::arg("repair") = true, py::arg("features") = "auto",
+      py::arg("feature_angle") = kDefaultFeatureAngle, py::arg("feature_edges") = py::none(),
       "Remeshes to base_faces faces, then subdivides levels-1 times with the modified butterfly (§4.3).\n"
       "Returns (Hierarchy, remesh dict as from remesh()).");
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "surfsynth/feature_marks.hpp"
+
 namespace surfsynth {
 namespace {
 
@@ -140,8 +142,9 @@ uint64_t mix_seed(uint64_t x) {
   return x ^ (x >> 31);
 }
 
-ReferenceSurface::ReferenceSurface(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces)
-    : surface(positions, faces) {
+ReferenceSurface::ReferenceSurface(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces,
+                                   const FeatureLines& lines)
+    : surface(positions, faces), features(positions, lines) {
   face_normals_.reserve(faces.size());
   for (const Triangle& t : faces) {
     const Point n = tri_normal(to_point(positions[t[0]]), to_point(positions[t[1]]), to_point(positions[t[2]]));
@@ -258,12 +261,17 @@ int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface*
       const EH e = mesh.edge_handle(int(i));
       if (mesh.status(e).deleted()) continue;
       const HH h = mesh.halfedge_handle(e, 0);
-      const Point& a = mesh.point(mesh.from_vertex_handle(h));
-      const Point& b = mesh.point(mesh.to_vertex_handle(h));
+      const Point a = mesh.point(mesh.from_vertex_handle(h));
+      const Point b = mesh.point(mesh.to_vertex_handle(h));
       const double len2 = (a - b).sqrnorm();
       if (len2 <= high2) continue;
       Point mid = (a + b) * 0.5;
-      if (reference && !reference->boundary.empty() && mesh.is_boundary(e)) {
+      if (reference && is_feature(mesh, e)) {
+        // Along the input's feature line (halfway along the curve).
+        const Point along = to_point(reference->features.midpoint(to_vec(a), to_vec(b)));
+        const double limit2 = 0.5625 * (a - b).sqrnorm();
+        if ((along - a).sqrnorm() < limit2 && (along - b).sqrnorm() < limit2) mid = along;
+      } else if (reference && !reference->boundary.empty() && mesh.is_boundary(e)) {
         // On the boundary: halfway along the input curve, in the direction of the face's edge.
         const HH inner = mesh.is_boundary(h) ? mesh.opposite_halfedge_handle(h) : h;
         const Point along = to_point(reference->arc_midpoint(to_vec(mesh.point(mesh.from_vertex_handle(inner))),
@@ -273,8 +281,7 @@ int64_t split_long_edges(SurfaceMesh& mesh, double high, const ReferenceSurface*
         const double limit2 = 0.5625 * (a - b).sqrnorm();  // (3/4 |ab|)^2
         if ((along - a).sqrnorm() < limit2 && (along - b).sqrnorm() < limit2) mid = along;
       }
-      const VH v = mesh.add_vertex(mid);
-      mesh.split(e, v);
+      split_keeping_features(mesh, e, mid);
       ++splits;
       if (int64_t(mesh.n_faces()) > max_faces) return total + splits;
     }
@@ -311,6 +318,8 @@ int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high, const R
         // corners of the boundary stay.
         if (mesh.is_boundary(from) && !mesh.is_boundary(e)) continue;
         if (mesh.status(from).locked()) continue;
+        // Likewise a vertex on a feature line slides only along it.
+        if (on_feature(mesh, from) && !is_feature(mesh, e)) continue;
         if (!mesh.is_collapse_ok(hd)) continue;
         // The two apexes lose an edge: keep interior ones at valence >= 3 (tetrahedron guard).
         bool ok = true;
@@ -343,10 +352,21 @@ int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high, const R
               2.0 * high)
             continue;
         }
+        if (reference && is_feature(mesh, e)) {
+          // The feature edge that replaces (other, from) and (from, to) spans both arcs of the line.
+          VH ends[2];
+          if (feature_neighbours(mesh, from, ends) != 2) continue;
+          const VH other = ends[0] == to ? ends[1] : ends[0];
+          const Vec3 pf = to_vec(mesh.point(from));
+          if (reference->features.arc(to_vec(mesh.point(other)), pf) +
+                  reference->features.arc(pf, to_vec(mesh.point(to))) >
+              2.0 * high)
+            continue;
+        }
         if (!best.is_valid() || longest < best_len) best = hd, best_len = longest;
       }
       if (!best.is_valid()) continue;
-      mesh.collapse(best);
+      collapse_keeping_features(mesh, best);
       ++collapses;
     }
     total += collapses;
@@ -411,7 +431,7 @@ int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed
   // Energy change of flipping interior edge e at the current valences, or +inf if the flip would
   // take an endpoint below valence 3 inside (2 on the boundary) or break the mesh.
   auto flip_delta = [&](EH e) {
-    if (mesh.is_boundary(e)) return std::numeric_limits<double>::infinity();
+    if (mesh.is_boundary(e) || is_feature(mesh, e)) return std::numeric_limits<double>::infinity();
     const HH h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
     const VH a = mesh.from_vertex_handle(h0), b = mesh.to_vertex_handle(h0);
     const VH c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h0));
@@ -430,7 +450,7 @@ int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed
     const std::vector<int32_t> order = seeded_order(mesh.n_edges(), mix_seed(seed + 7919 * pass));
     for (int32_t i : order) {
       const EH e = mesh.edge_handle(i);
-      if (mesh.status(e).deleted() || mesh.is_boundary(e)) continue;
+      if (mesh.status(e).deleted() || mesh.is_boundary(e) || is_feature(mesh, e)) continue;
       const double d1 = flip_delta(e);
       // Energy-neutral flips are taken where they make the edge Delaunay: that moves 5-7 pairs
       // towards better-shaped places (and towards each other) instead of leaving them stuck.
@@ -473,6 +493,10 @@ void project_to_reference(SurfaceMesh& mesh, const ReferenceSurface& reference, 
                           const std::vector<Point>* fallback) {
   for (auto v : mesh.vertices()) {
     if (mesh.status(v).locked()) continue;  // boundary corners sit on the input already
+    if (on_feature(mesh, v) && !reference.features.empty()) {
+      mesh.set_point(v, to_point(reference.features.closest(to_vec(mesh.point(v)))));
+      continue;
+    }
     const bool on_boundary = mesh.is_boundary(v) && !reference.boundary.empty();
     const Point* n = normals && !on_boundary && (*normals)[v.idx()].sqrnorm() > 0 ? &(*normals)[v.idx()] : nullptr;
     if (n) {
@@ -496,6 +520,14 @@ void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference,
     const Point& p = mesh.point(v);
     target[v.idx()] = p;
     if (mesh.status(v).locked()) continue;
+    if (on_feature(mesh, v)) {
+      // Along its feature line, towards halfway between its two neighbours on the line.
+      VH ends[2];
+      if (feature_neighbours(mesh, v, ends) == 2 && !reference.features.empty())
+        target[v.idx()] = to_point(reference.features.slide_between(to_vec(p), to_vec(mesh.point(ends[0])),
+                                                                     to_vec(mesh.point(ends[1])), step));
+      continue;
+    }
     if (mesh.is_boundary(v)) {
       // Along the boundary: towards the midpoint of the two boundary neighbours.
       HH out;
@@ -632,7 +664,8 @@ int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rou
     const std::vector<double> area = vertex_areas(mesh);
     int64_t moved_now = 0;
     for (auto v : mesh.vertices()) {
-      if (mesh.status(v).locked() || mesh.is_boundary(v) || (hold_rims && on_rim(mesh, v))) continue;
+      if (mesh.status(v).locked() || mesh.is_boundary(v) || on_feature(mesh, v) || (hold_rims && on_rim(mesh, v)))
+        continue;
       const Point p = mesh.point(v);
       const Point n = vertex_normal(mesh, v);
       Point d;
@@ -667,12 +700,15 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
       const Point normal = vertex_normal(mesh, v);
       // Candidates go onto the input boundary curve for a boundary vertex, else onto the surface on the
       // side the vertex faces.
+      const bool on_line = on_feature(mesh, v);
       const bool on_curve = mesh.is_boundary(v);
       auto try_towards = [&](const Point& q) {
         for (double t : {0.25, 0.5, 0.75, 1.0}) {
           const Point c = p + (q - p) * t;
           Point cp;
-          if (on_curve) {
+          if (on_line) {
+            cp = to_point(reference.features.closest(to_vec(c)));
+          } else if (on_curve) {
             cp = to_point(reference.boundary.closest(to_vec(c)).point);
           } else {
             Vec3 hit;
@@ -683,7 +719,16 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
           if (a > best + 1e-9) best = a, best_p = cp;
         }
       };
-      if (mesh.is_boundary(v)) {
+      if (on_line) {
+        // Along the feature line only, as on the boundary below.
+        VH ends[2];
+        if (feature_neighbours(mesh, v, ends) != 2 || reference.features.empty()) continue;
+        const Point& behind = mesh.point(ends[0]);
+        const Point& ahead = mesh.point(ends[1]);
+        try_towards((behind + ahead) * 0.5);
+        try_towards(p + (behind - p) * 0.4);
+        try_towards(p + (ahead - p) * 0.4);
+      } else if (mesh.is_boundary(v)) {
         // Along the boundary only: towards the midpoint of the two boundary neighbours.
         if (reference.boundary.empty()) continue;
         HH out;
@@ -770,7 +815,7 @@ int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& referenc
     }
     if (far == 0) break;
     for (auto v : mesh.vertices()) {
-      if (weight[v.idx()] <= 0 || mesh.status(v).locked() || mesh.is_boundary(v)) continue;
+      if (weight[v.idx()] <= 0 || mesh.status(v).locked() || mesh.is_boundary(v) || on_feature(mesh, v)) continue;
       const Point target = mesh.point(v) + shift[v.idx()] * (0.5 / weight[v.idx()]);
       Vec3 r;
       if (!reference.project_facing(to_vec(target), to_vec(vertex_normal(mesh, v)), r)) continue;  // across a sheet
@@ -820,17 +865,17 @@ int64_t remove_slivers(SurfaceMesh& mesh, double below_deg, int sweeps) {
         if (mesh.calc_edge_sqr_length(g) > mesh.calc_edge_sqr_length(longest)) longest = g;
       const EH e = mesh.edge_handle(longest);
       const VH apex = mesh.to_vertex_handle(mesh.next_halfedge_handle(longest));
-      if (mesh.valence(apex) == 2 && !mesh.status(apex).locked()) {
+      if (mesh.valence(apex) == 2 && !mesh.status(apex).locked() && !on_feature(mesh, apex)) {
         // An ear (a boundary vertex in this face only): no flip splits its angle, so it goes
         // (collapsed onto a boundary neighbour), and the longest edge becomes the boundary.
         const HH in = mesh.prev_halfedge_handle(longest);  // apex -> from(longest)
         if (mesh.is_collapse_ok(in)) {
-          mesh.collapse(in);
+          collapse_keeping_features(mesh, in);
           ++now, ++collapsed;
         }
         continue;
       }
-      if (mesh.is_boundary(e) || !mesh.is_flip_ok(e)) continue;
+      if (mesh.is_boundary(e) || is_feature(mesh, e) || !mesh.is_flip_ok(e)) continue;
       const HH o = mesh.opposite_halfedge_handle(longest);
       const VH p = mesh.from_vertex_handle(longest), q = mesh.to_vertex_handle(longest);
       const VH r = mesh.to_vertex_handle(mesh.next_halfedge_handle(longest));

@@ -68,6 +68,7 @@ RepairedMesh repair_mesh(const std::vector<Vec3>& vertices, const std::vector<Tr
       for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], vertices[v][k]), hi[k] = std::max(hi[k], vertices[v][k]);
   const std::vector<int32_t> rep = weld(vertices, used, kWeldTolerance * length(sub(hi, lo)));
   for (size_t v = 0; v < nv; ++v) r.welded_vertices += used[v] && rep[v] != int32_t(v);
+  out.welded_into = rep;
 
   // Faces on the welded vertices: those that lost a corner or their area, and repeats, are dropped.
   std::vector<Triangle> kept;
@@ -198,6 +199,7 @@ InputMesh repair_and_validate(const std::vector<Vec3>& vertices, const std::vect
   RepairedMesh repaired = repair_mesh(vertices, faces);
   InputMesh mesh = validate_mesh(repaired.positions, repaired.faces);
   for (int32_t& v : mesh.input_vertex) v = repaired.input_vertex[v];
+  mesh.welded_into = std::move(repaired.welded_into);
   mesh.notes.insert(mesh.notes.begin(), repaired.notes.begin(), repaired.notes.end());
   if (repairs) *repairs = repaired.repairs;
   return mesh;

@@ -1,5 +1,7 @@
 #include "surfsynth/parity_repair.hpp"
 
+#include "surfsynth/feature_marks.hpp"
+
 #include <algorithm>
 #include <functional>
 #include <cmath>
@@ -314,12 +316,14 @@ class ApexGraph {
       const HH h = mesh_.halfedge_handle(e, dir);
       const VH from = mesh_.from_vertex_handle(h), to = mesh_.to_vertex_handle(h);
       if (mesh_.status(from).locked() || mesh_.status(to).locked()) return false;
+      // The midpoint of an edge touching a feature line is off the line.
+      if (on_feature(mesh_, from) || on_feature(mesh_, to)) return false;
       if (!mesh_.is_collapse_ok(h)) continue;
       const SurfaceMesh::Point mid = (mesh_.point(from) + mesh_.point(to)) * 0.5;
       const Vec3 q = reference_->surface.closest({mid[0], mid[1], mid[2]}).point;
       const SurfaceMesh::Point target(q[0], q[1], q[2]);
       if (moves_flip(from, target, to) || moves_flip(to, target, from)) return false;
-      mesh_.collapse(h);
+      collapse_keeping_features(mesh_, h);
       mesh_.set_point(to, target);
       return true;
     }
@@ -331,8 +335,8 @@ class ApexGraph {
   bool unsplit(EH e, int variant) {
     const HH h = mesh_.halfedge_handle(e, variant ? 1 : 0);  // from = the valence-4 vertex
     const VH v = mesh_.from_vertex_handle(h), other = mesh_.to_vertex_handle(h);
-    if (!mesh_.is_collapse_ok(h) || moves_flip(v, mesh_.point(other), other)) return false;
-    mesh_.collapse(h);
+    if (on_feature(mesh_, v) || !mesh_.is_collapse_ok(h) || moves_flip(v, mesh_.point(other), other)) return false;
+    collapse_keeping_features(mesh_, h);
     return true;
   }
 
@@ -361,7 +365,7 @@ class ApexGraph {
 
   // An interior edge whose flip keeps both new faces well oriented and not too thin.
   bool flip_ok(EH e) const {
-    if (mesh_.is_boundary(e) || !mesh_.is_flip_ok(e)) return false;
+    if (mesh_.is_boundary(e) || is_feature(mesh_, e) || !mesh_.is_flip_ok(e)) return false;
     const HH h0 = mesh_.halfedge_handle(e, 0), h1 = mesh_.halfedge_handle(e, 1);
     const VH a = mesh_.from_vertex_handle(h0), b = mesh_.to_vertex_handle(h0);
     const VH c = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h0));
@@ -398,7 +402,10 @@ class ApexGraph {
     SurfaceMesh::Point mid = (mesh_.point(a) + mesh_.point(b)) * 0.5;
     SURFSYNTH_CHECK(reference_ != nullptr, "apex graph without a reference surface cannot split");
     Vec3 q;
-    if (boundary && !reference_->boundary.empty()) {
+    if (is_feature(mesh_, e) && !reference_->features.empty()) {
+      q = reference_->features.midpoint({mesh_.point(a)[0], mesh_.point(a)[1], mesh_.point(a)[2]},
+                                        {mesh_.point(b)[0], mesh_.point(b)[1], mesh_.point(b)[2]});
+    } else if (boundary && !reference_->boundary.empty()) {
       // Halfway along the input boundary curve, in the loop's direction (that of the face's edge).
       const bool forward = !mesh_.is_boundary(h);
       const VH p0 = forward ? a : b, p1 = forward ? b : a;
@@ -407,8 +414,7 @@ class ApexGraph {
     } else {
       q = reference_->surface.closest({mid[0], mid[1], mid[2]}).point;
     }
-    const VH v = mesh_.add_vertex(SurfaceMesh::Point(q[0], q[1], q[2]));
-    mesh_.split(e, v);
+    const VH v = split_keeping_features(mesh_, e, SurfaceMesh::Point(q[0], q[1], q[2]));
     loop_of_.push_back(loop);
     SURFSYNTH_CHECK(size_t(v.idx()) + 1 == loop_of_.size(), "vertex numbering changed during repair");
     if (loop >= 0) loop_vertices_[loop].push_back(v.idx());

@@ -6,9 +6,12 @@
 #include <cstdio>
 #include <limits>
 #include <optional>
+#include <set>
+#include <unordered_map>
 
 #include "surfsynth/closest_point.hpp"
 #include "surfsynth/errors.hpp"
+#include "surfsynth/feature_marks.hpp"
 #include "surfsynth/isotropic_remesh.hpp"
 #include "surfsynth/parity_repair.hpp"
 
@@ -26,11 +29,21 @@ double surface_area(const std::vector<Vec3>& p, const std::vector<Triangle>& fac
   return a;
 }
 
+uint64_t edge_key(int32_t a, int32_t b) {
+  if (a > b) std::swap(a, b);
+  return (uint64_t(uint32_t(a)) << 32) | uint32_t(b);
+}
+
 // One 1-to-4 midpoint split (new vertex per edge at its midpoint). Keeps every old valence and gives
 // new vertices valence 6 (4 on the boundary): the parity of the mesh, and so a 2-colouring, survives.
+// A feature edge's midpoint goes halfway along the input's feature line, and its halves are feature
+// edges (`lines` is updated; old vertices keep their numbers, so corners stay).
 // Returns, for each new boundary vertex, {new vertex, edge end a, edge end b}.
-std::vector<std::array<int32_t, 3>> refine_midpoint(std::vector<Vec3>& positions, std::vector<Triangle>& faces) {
+std::vector<std::array<int32_t, 3>> refine_midpoint(std::vector<Vec3>& positions, std::vector<Triangle>& faces,
+                                                    FeatureLines& lines, const ReferenceSurface& reference) {
   std::vector<std::array<int32_t, 3>> boundary_mids;
+  std::unordered_map<uint64_t, int32_t> feature_mid;
+  for (const Edge& e : lines.edges) feature_mid.emplace(edge_key(e[0], e[1]), kNone);
   Level level;
   level.positions = positions;
   level.faces = faces;
@@ -40,8 +53,15 @@ std::vector<std::array<int32_t, 3>> refine_midpoint(std::vector<Vec3>& positions
   for (int32_t h = 0; h < 3 * nf; ++h) {
     const int32_t t = level.twins[h / 3][h % 3];
     if (t != kNone && t < h) continue;
-    const Vec3 &a = positions[faces[h / 3][h % 3]], &b = positions[faces[h / 3][(h % 3 + 1) % 3]];
-    positions.push_back({0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])});
+    const int32_t va = faces[h / 3][h % 3], vb = faces[h / 3][(h % 3 + 1) % 3];
+    const Vec3 a = positions[va], b = positions[vb];
+    const auto feature = feature_mid.find(edge_key(va, vb));
+    if (feature != feature_mid.end()) {
+      positions.push_back(reference.features.midpoint(a, b));
+      feature->second = int32_t(positions.size() - 1);
+    } else {
+      positions.push_back({0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])});
+    }
     mid[h] = int32_t(positions.size() - 1);
     if (t != kNone) mid[t] = mid[h];
     else boundary_mids.push_back({mid[h], faces[h / 3][h % 3], faces[h / 3][(h % 3 + 1) % 3]});
@@ -57,6 +77,16 @@ std::vector<std::array<int32_t, 3>> refine_midpoint(std::vector<Vec3>& positions
     out.push_back({v[2], m2, m1});
   }
   faces = std::move(out);
+  std::vector<Edge> halves;
+  halves.reserve(2 * lines.edges.size());
+  for (const Edge& e : lines.edges) {
+    const int32_t m = feature_mid.at(edge_key(e[0], e[1]));
+    if (m == kNone) continue;  // not an edge of the faces (cannot happen for marks taken from them)
+    halves.push_back({std::min(e[0], m), std::max(e[0], m)});
+    halves.push_back({std::min(e[1], m), std::max(e[1], m)});
+  }
+  std::sort(halves.begin(), halves.end());
+  lines.edges = std::move(halves);
   return boundary_mids;
 }
 
@@ -70,15 +100,16 @@ double mean_boundary_edge(const SurfaceMesh& mesh) {
 
 // Refines `steps` times by midpoint splits, each followed by projection and vertex-only smoothing
 // (which, with `hold_rims`, leaves rim vertices in place: see tangential_relaxation).
-void refine_on_reference(std::vector<Vec3>& positions, std::vector<Triangle>& faces, int steps,
-                         const ReferenceSurface& reference, int relax_iterations, double area_exponent,
+void refine_on_reference(std::vector<Vec3>& positions, std::vector<Triangle>& faces, FeatureLines& lines,
+                         int steps, const ReferenceSurface& reference, int relax_iterations, double area_exponent,
                          bool hold_rims = false) {
   for (int k = 0; k < steps; ++k) {
     // Boundary midpoints go halfway along the input boundary curve, not to the chord's closest point
     // (which can coincide with an end on a curved boundary).
-    for (const auto& [m, a, b] : refine_midpoint(positions, faces))
+    for (const auto& [m, a, b] : refine_midpoint(positions, faces, lines, reference))
       if (!reference.boundary.empty()) positions[m] = reference.arc_midpoint(positions[a], positions[b]);
     SurfaceMesh mesh = to_surface_mesh(positions, faces);
+    mark_features(mesh, lines);
     lock_boundary_corners(mesh, 40.0, 2.0 * mean_boundary_edge(mesh));
     project_to_reference(mesh, reference);
     for (int it = 0; it < relax_iterations; ++it)
@@ -216,13 +247,15 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
                       o.valence_lookahead && !parity);
     // Sliver flips ignore parity; in "auto" on a closed surface they cost more in the repair than
     // they gain (measured on the sphere), while along boundaries they are needed.
-    if (!parity || reference.has_boundary()) remove_slivers(mesh);
+    // So are they along feature lines: three vertices of a curved line make a face thinner than the
+    // line's turning angle (4 degrees on a 48-segment circle) that no vertex move repairs.
+    if (!parity || reference.has_boundary() || !reference.features.empty()) remove_slivers(mesh);
     tangential_relaxation(mesh, reference, 1.0, 1.0, true);
     if (it + 2 < o.iterations) length *= std::clamp(std::sqrt(double(mesh.n_faces()) / goal), 0.8, 1.25);
     check_growth();
   }
   for (int it = 0; it < 3; ++it) tangential_relaxation(mesh, reference, 1.0, 1.0, true);
-  if (!parity || reference.has_boundary()) remove_slivers(mesh);
+  if (!parity || reference.has_boundary() || !reference.features.empty()) remove_slivers(mesh);
 }
 
 // What the score of a run is made of.
@@ -269,6 +302,7 @@ void finish_run(RemeshResult& run, const std::vector<Vec3>& input_points, const 
                 bool parity, const RemeshOptions& o) {
   if (o.fit_iterations <= 0) return;
   SurfaceMesh mesh = to_surface_mesh(run.positions, run.faces);
+  mark_features(mesh, run.features);
   double total = 0;
   for (auto e : mesh.edges()) total += mesh.calc_edge_length(e);
   const double mean_edge = total / double(std::max<size_t>(1, mesh.n_edges()));
@@ -290,18 +324,33 @@ void finish_run(RemeshResult& run, const std::vector<Vec3>& input_points, const 
   if (first_degenerate(fitted) < 0 && (fitted.faces.size() == run.faces.size() || run.colours.empty())) {
     run.positions = std::move(fitted.positions);
     run.faces = std::move(fitted.faces);
+    run.features = marked_features(mesh);
   }
 }
 
-}  // namespace
+// Input corners that are corners of the result at the same place (corners are locked, so exactly).
+int64_t corners_kept(const std::vector<Vec3>& input_positions, const FeatureLines& input_lines,
+                     const RemeshResult& result) {
+  std::set<Vec3> at;
+  for (int32_t c : result.features.corners) at.insert(result.positions[c]);
+  int64_t kept = 0;
+  for (int32_t c : input_lines.corners) kept += at.count(input_positions[c]) > 0;
+  return kept;
+}
 
-RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
+// remesh() with the caller's feature edges already in the input's vertex numbers.
+RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o, const std::vector<Edge>& given) {
   const auto start = std::chrono::steady_clock::now();
   check_options(o);
   SURFSYNTH_CHECK(!input.faces.empty(), "remesh of an empty mesh");
   const bool parity = o.two_colourable == "auto";
-  const ReferenceSurface reference(input.positions, input.faces);
+  FeatureOptions feature_options;
+  feature_options.mode = o.features;
+  feature_options.angle_deg = o.feature_angle;
   const double area = surface_area(input.positions, input.faces);
+  const FeatureLines lines = find_feature_lines(input.positions, input.faces, feature_options, given,
+                                                kMinLineEdges * uniform_edge_length(area, double(o.target_faces)));
+  const ReferenceSurface reference(input.positions, input.faces, lines);
   const double target = double(o.target_faces);
   const double diagonal = bbox_diagonal(input.positions);
 
@@ -344,17 +393,20 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
     double& goal = goals[steps];
     std::vector<std::string> notes;
     SurfaceMesh mesh = to_surface_mesh(input.positions, input.faces);
+    mark_features(mesh, lines);
     const double coarse_length = uniform_edge_length(area, goal / scale);
     lock_boundary_corners(mesh, 40.0, 0.5 * coarse_length);
     const uint64_t seed = attempt == 0 ? o.seed : mix_seed(o.seed + 7777 * uint64_t(attempt));
     isotropic_stage(mesh, reference, area, goal / scale, parity, seed, o);
     RemeshResult candidate;
     from_surface_mesh(mesh, candidate.positions, candidate.faces);
+    candidate.features = marked_features(mesh);
     const double iso_faces_count = double(candidate.faces.size()) * scale;
     double repaired_faces_count = iso_faces_count;
     if (parity) {
       std::vector<Vec3> iso_positions = candidate.positions;
       std::vector<Triangle> iso_faces = candidate.faces;
+      FeatureLines iso_features = candidate.features;
       const ParityRepairReport rep = repair_parity(mesh, reference, seed);
       candidate.stats.odd_nodes_before_repair = rep.odd_nodes_before;
       candidate.stats.repair_splits = rep.splits;
@@ -368,7 +420,8 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
       improve_angles(mesh, reference);
       Level level;
       from_surface_mesh(mesh, level.positions, level.faces);
-      refine_on_reference(level.positions, level.faces, steps, reference, o.relax_iterations,
+      FeatureLines level_features = marked_features(mesh);
+      refine_on_reference(level.positions, level.faces, level_features, steps, reference, o.relax_iterations,
                           o.relax_area_exponent, hold_rims);
       complete_level(level);
       repaired_faces_count = double(level.faces.size());
@@ -379,6 +432,7 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
         candidate.positions = std::move(level.positions);
         candidate.faces = std::move(level.faces);
         candidate.colours = std::move(level.colours);
+        candidate.features = std::move(level_features);
       } else {
         // Keep the better-shaped isotropic mesh (refined like the repaired one would have been);
         // the colouring-free ("centre") mode works on it.
@@ -388,9 +442,10 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
                                   "); returned the isotropic mesh without colours"
                             : "not 2-colourable: the parity repair left " + std::to_string(rep.odd_nodes_after) +
                                   " odd nodes; returned the isotropic mesh without colours");
-        refine_on_reference(iso_positions, iso_faces, steps, reference, o.relax_iterations, 1.0);
+        refine_on_reference(iso_positions, iso_faces, iso_features, steps, reference, o.relax_iterations, 1.0);
         candidate.positions = std::move(iso_positions);
         candidate.faces = std::move(iso_faces);
+        candidate.features = std::move(iso_features);
       }
     }
     // A run with a face of no area is never kept (another seed usually has none).
@@ -427,6 +482,7 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
     result.positions = std::move(k.run.positions);
     result.faces = std::move(k.run.faces);
     result.colours = std::move(k.run.colours);
+    result.features = std::move(k.run.features);
     result.stats.odd_nodes_before_repair = k.run.stats.odd_nodes_before_repair;
     result.stats.repair_splits = k.run.stats.repair_splits;
     result.stats.repair_collapses = k.run.stats.repair_collapses;
@@ -447,6 +503,13 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
   }
   result.notes.insert(result.notes.end(), attempt_notes.begin(), attempt_notes.end());
   result.stats.two_colourable = !result.colours.empty();
+  result.stats.feature_edges_in = int64_t(lines.edges.size());
+  result.stats.corners_in = int64_t(lines.corners.size());
+  result.stats.feature_edges_out = int64_t(result.features.edges.size());
+  result.stats.corners_out = corners_kept(input.positions, lines, result);
+  if (result.stats.corners_out < result.stats.corners_in)
+    result.notes.push_back("feature corners: " + std::to_string(result.stats.corners_in - result.stats.corners_out) +
+                           " of " + std::to_string(result.stats.corners_in) + " not kept");
   const Topology& ti = result.stats.input;
   const Topology& to = result.stats.output.topology;
   if (ti.components != to.components || ti.genus != to.genus || ti.boundary_loops != to.boundary_loops)
@@ -479,13 +542,62 @@ RemeshResult remesh(const InputMesh& input, const RemeshOptions& o) {
   return result;
 }
 
+
+// Checks the caller's feature edges against their own arrays: indices in range, an edge of some face.
+void check_feature_edges(const std::vector<Edge>& edges, size_t vertex_count, const std::vector<Triangle>& faces) {
+  if (edges.empty()) return;
+  std::set<uint64_t> face_edges;
+  for (const Triangle& t : faces)
+    for (int e = 0; e < 3; ++e) face_edges.insert(edge_key(t[e], t[(e + 1) % 3]));
+  for (size_t i = 0; i < edges.size(); ++i) {
+    const Edge& e = edges[i];
+    const std::string name =
+        "feature_edges[" + std::to_string(i) + "] = (" + std::to_string(e[0]) + ", " + std::to_string(e[1]) + ")";
+    for (int32_t v : e)
+      if (v < 0 || size_t(v) >= vertex_count)
+        throw InputError(name + ": vertex " + std::to_string(v) + " is outside 0.." + std::to_string(vertex_count - 1));
+    if (!face_edges.count(edge_key(e[0], e[1])))
+      throw InputError(name + " is not an edge of any face (give pairs of vertices that share a face edge)");
+  }
+}
+
+// The caller's feature edges in the numbers of `input` (welded vertices followed; a split vertex's
+// edge marks every copy).
+std::vector<Edge> edges_in_input(const std::vector<Edge>& edges, const InputMesh& input) {
+  if (edges.empty()) return {};
+  auto welded = [&](int32_t v) { return input.welded_into.empty() ? v : input.welded_into[v]; };
+  std::set<uint64_t> wanted;
+  for (const Edge& e : edges) wanted.insert(edge_key(welded(e[0]), welded(e[1])));
+  std::vector<Edge> out;
+  for (const Triangle& t : input.faces)
+    for (int k = 0; k < 3; ++k) {
+      const int32_t a = t[k], b = t[(k + 1) % 3];
+      if (a < b && wanted.count(edge_key(input.input_vertex[a], input.input_vertex[b]))) out.push_back({a, b});
+      if (a > b && wanted.count(edge_key(input.input_vertex[a], input.input_vertex[b]))) out.push_back({b, a});
+    }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+}  // namespace
+
+RemeshResult remesh(const InputMesh& input, const RemeshOptions& options) {
+  check_feature_edges(options.feature_edges, input.positions.size(), input.faces);
+  return remesh_with_features(input, options, options.feature_edges);
+}
+
 RemeshResult remesh(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,
                     const RemeshOptions& options) {
   check_options(options);
-  if (!options.repair) return remesh(validate_mesh(vertices, faces), options);
+  check_feature_edges(options.feature_edges, vertices.size(), faces);
+  if (!options.repair) {
+    const InputMesh input = validate_mesh(vertices, faces);
+    return remesh_with_features(input, options, edges_in_input(options.feature_edges, input));
+  }
   MeshRepairs repairs;
   const InputMesh input = repair_and_validate(vertices, faces, &repairs);
-  RemeshResult result = remesh(input, options);
+  RemeshResult result = remesh_with_features(input, options, edges_in_input(options.feature_edges, input));
   result.stats.repairs = repairs;
   return result;
 }

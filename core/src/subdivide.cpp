@@ -1,6 +1,8 @@
 #include "surfsynth/subdivide.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "surfsynth/errors.hpp"
 
@@ -69,20 +71,64 @@ Vec3 extraordinary_point(const Level& L, int32_t h) {
   return acc.p;
 }
 
+// Feature lines of a level, per vertex: how many crease edges it has and up to two of their other ends.
+struct Creases {
+  std::vector<uint8_t> count;
+  std::vector<std::array<int32_t, 2>> ends;
+  explicit Creases(const Level& L) {
+    if (!L.has_creases()) return;
+    count.assign(L.positions.size(), 0);
+    ends.assign(L.positions.size(), {kNone, kNone});
+    for (int32_t h = 0; h < 3 * L.face_count(); ++h) {
+      const int32_t t = twin_he(L, h);
+      if (!L.creases[h / 3][h % 3] || t == kNone || t < h) continue;
+      for (const auto& [v, w] : {std::pair{from_v(L, h), to_v(L, h)}, std::pair{to_v(L, h), from_v(L, h)}}) {
+        if (count[v] < 2) ends[v][count[v]] = w;
+        count[v] = uint8_t(std::min(count[v] + 1, 255));
+      }
+    }
+  }
+  bool on_crease(int32_t v) const { return !count.empty() && count[v] > 0; }
+  // The neighbour of v along its line beyond `from`, or kNone where the line ends (a corner).
+  int32_t beyond(const Level& L, int32_t v, int32_t from) const {
+    if (count[v] != 2 || (!L.corner_vertices.empty() && L.corner_vertices[v])) return kNone;
+    return ends[v][0] == from ? ends[v][1] : ends[v][0];
+  }
+};
+
+// Is halfedge h's edge a cut for the stencils: the boundary, or a crease?
+inline bool cut(const Level& L, int32_t h) {
+  return twin_he(L, h) == kNone || (L.has_creases() && L.creases[h / 3][h % 3]);
+}
+
 // Wing vertex across the edge of halfedge `h` (whose face holds apex `z`): the apex on the other
-// side, or the parallelogram reflection x + y - z when that side is the boundary.
+// side, or the parallelogram reflection x + y - z when that side is the boundary or a crease.
 Vec3 wing(const Level& L, int32_t h) {
   const int32_t t = twin_he(L, h);
-  if (t != kNone) return L.positions[to_v(L, next_he(t))];
+  if (!cut(L, h)) return L.positions[to_v(L, next_he(t))];
   const Vec3 &x = L.positions[from_v(L, h)], &y = L.positions[to_v(L, h)], &z = L.positions[to_v(L, next_he(h))];
   return {x[0] + y[0] - z[0], x[1] + y[1] - z[1], x[2] + y[2] - z[2]};
 }
 
 // `valence`: interior valence per vertex (faces around it), or null to count rings on the fly.
-Vec3 butterfly_point_impl(const Level& L, int32_t f, int e, const std::vector<int32_t>* valence) {
+Vec3 butterfly_point_impl(const Level& L, int32_t f, int e, const std::vector<int32_t>* valence,
+                          const Creases& creases) {
   const int32_t h = 3 * f + e;
   const int32_t a0 = from_v(L, h), a1 = to_v(L, h);
   const int32_t t = twin_he(L, h);
+  if (t != kNone && L.has_creases() && L.creases[f][e]) {
+    // 4-point rule along the feature line; past a corner the line is extended straight.
+    const int32_t before = creases.beyond(L, a0, a1), after = creases.beyond(L, a1, a0);
+    const Vec3 &p0 = L.positions[a0], &p1 = L.positions[a1];
+    const Vec3 q0 = before != kNone ? L.positions[before] : Vec3{2 * p0[0] - p1[0], 2 * p0[1] - p1[1], 2 * p0[2] - p1[2]};
+    const Vec3 q1 = after != kNone ? L.positions[after] : Vec3{2 * p1[0] - p0[0], 2 * p1[1] - p0[1], 2 * p1[2] - p0[2]};
+    Accumulator acc;
+    acc.add(9.0 / 16.0, p0);
+    acc.add(9.0 / 16.0, p1);
+    acc.add(-1.0 / 16.0, q0);
+    acc.add(-1.0 / 16.0, q1);
+    return acc.p;
+  }
   if (t == kNone) {
     // 4-point rule along the boundary; h is the outgoing boundary halfedge of a0.
     const std::vector<int32_t> r0 = ring_from(L, h);
@@ -98,7 +144,7 @@ Vec3 butterfly_point_impl(const Level& L, int32_t f, int e, const std::vector<in
   // Valences: count the ring of each endpoint (boundary vertices are never "extraordinary" here).
   auto valence_if_interior = [&](int32_t out) -> int {
     const int32_t v = from_v(L, out);
-    if (L.boundary_vertices[v]) return -1;
+    if (L.boundary_vertices[v] || creases.on_crease(v)) return -1;
     return valence ? (*valence)[v] : int(ring_from(L, out).size());
   };
   const int k0 = valence_if_interior(h), k1 = valence_if_interior(t);
@@ -122,7 +168,9 @@ Vec3 butterfly_point_impl(const Level& L, int32_t f, int e, const std::vector<in
 
 }  // namespace
 
-Vec3 butterfly_point(const Level& level, int32_t f, int e) { return butterfly_point_impl(level, f, e, nullptr); }
+Vec3 butterfly_point(const Level& level, int32_t f, int e) {
+  return butterfly_point_impl(level, f, e, nullptr, Creases(level));
+}
 
 Level subdivide_butterfly(Level& parent) {
   const int32_t nf = parent.face_count(), nv = parent.vertex_count();
@@ -142,12 +190,13 @@ Level subdivide_butterfly(Level& parent) {
   std::vector<int32_t> valence(nv, 0);  // interior vertices: one edge per incident face
   for (const Triangle& t : parent.faces)
     for (int32_t v : t) ++valence[v];
+  const Creases creases(parent);
   Level child;
   child.positions.resize(next);
   std::copy(parent.positions.begin(), parent.positions.end(), child.positions.begin());  // bit for bit
   for (int32_t h = 0; h < 3 * nf; ++h) {
     const int32_t t = parent.twins[h / 3][h % 3];
-    if (t == kNone || t > h) child.positions[edge_vertex[h]] = butterfly_point_impl(parent, h / 3, h % 3, &valence);
+    if (t == kNone || t > h) child.positions[edge_vertex[h]] = butterfly_point_impl(parent, h / 3, h % 3, &valence, creases);
   }
   child.faces.resize(size_t(4) * nf);
   child.parents.resize(size_t(4) * nf);
@@ -161,6 +210,20 @@ Level subdivide_butterfly(Level& parent) {
     child.faces[4 * f + kCornerAtV2] = {v[2], m2, m1};
     for (int s = 0; s < 4; ++s) child.parents[4 * f + s] = f;
     parent.children[f] = {4 * f + kCentre, 4 * f + kCornerAtV0, 4 * f + kCornerAtV1, 4 * f + kCornerAtV2};
+  }
+  if (parent.has_creases()) {
+    // Parent edge e of face f is split into local edge 0 of corner child 1 + e and local edge 2 of
+    // corner child 1 + (e + 1) % 3.
+    child.creases.assign(child.faces.size(), {0, 0, 0});
+    for (int32_t f = 0; f < nf; ++f)
+      for (int e = 0; e < 3; ++e)
+        if (parent.creases[f][e]) {
+          child.creases[4 * f + 1 + e][0] = 1;
+          child.creases[4 * f + 1 + (e + 1) % 3][2] = 1;
+        }
+    child.corner_vertices.assign(child.positions.size(), 0);
+    if (!parent.corner_vertices.empty())
+      std::copy(parent.corner_vertices.begin(), parent.corner_vertices.end(), child.corner_vertices.begin());
   }
   complete_level(child);
   if (parent.coloured()) inherit_colours(parent, child);

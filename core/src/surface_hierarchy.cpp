@@ -1,6 +1,7 @@
 #include "surfsynth/surface_hierarchy.hpp"
 
 #include <cmath>
+#include <set>
 
 #include "surfsynth/errors.hpp"
 #include "surfsynth/subdivide.hpp"
@@ -28,6 +29,18 @@ Hierarchy subdivide_hierarchy(const RemeshResult& base, int levels) {
   level0.faces = base.faces;
   complete_level(level0);
   level0.parents.assign(level0.faces.size(), kNone);
+  if (!base.features.empty()) {
+    std::set<std::pair<int32_t, int32_t>> lines;
+    for (const Edge& e : base.features.edges) lines.insert({e[0], e[1]});
+    level0.creases.assign(level0.faces.size(), {0, 0, 0});
+    for (size_t f = 0; f < level0.faces.size(); ++f)
+      for (int e = 0; e < 3; ++e) {
+        const int32_t a = level0.faces[f][e], b = level0.faces[f][(e + 1) % 3];
+        level0.creases[f][e] = lines.count({std::min(a, b), std::max(a, b)}) > 0;
+      }
+    level0.corner_vertices.assign(level0.positions.size(), 0);
+    for (int32_t c : base.features.corners) level0.corner_vertices[c] = 1;
+  }
   if (!base.colours.empty()) {
     SURFSYNTH_CHECK(base.colours.size() == base.faces.size(), "colours do not match the faces");
     level0.colours = base.colours;
@@ -43,12 +56,17 @@ Hierarchy subdivide_hierarchy(const RemeshResult& base, int levels) {
 SurfaceHierarchy build_surface_hierarchy(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,
                                          int levels, int64_t base_faces, uint64_t seed,
                                          const std::string& two_colourable, bool repair) {
-  check_levels(levels, base_faces);
   RemeshOptions options;
   options.target_faces = base_faces;
   options.seed = seed;
   options.two_colourable = two_colourable;
   options.repair = repair;
+  return build_surface_hierarchy(vertices, faces, levels, options);
+}
+
+SurfaceHierarchy build_surface_hierarchy(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,
+                                         int levels, const RemeshOptions& options) {
+  check_levels(levels, options.target_faces);
   SurfaceHierarchy out;
   out.remesh = remesh(vertices, faces, options);
   out.hierarchy = subdivide_hierarchy(out.remesh, levels);

@@ -2,7 +2,9 @@
 // Test meshes for the surface side (notes §3.5): tiny OBJ/OFF readers for ../shared/data and
 // procedural fixtures with known topology.
 #include <cmath>
+#include <array>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -183,6 +185,36 @@ inline Mesh even_odd_torus() {
   auto id = [](int i, int j) { return int32_t(((i % 6 + 6) % 6) * 6 + ((j % 6 + 6) % 6)); };
   for (int k = 0; k < 6; ++k) split_edge(m, id(k, -2 * k - 1), id(k + 1, -2 * k - 1));
   return m;
+}
+
+// The cube [-1, 1]^3 with n x n quads (two triangles each) per side, ccw seen from outside: 12
+// feature edges of 90 degrees (n mesh edges each) and 8 corners.
+inline Mesh box(int n) {
+  Mesh out;
+  std::map<std::array<int, 3>, int32_t> index;  // integer grid coordinates in 0..n
+  auto vertex = [&](std::array<int, 3> g) {
+    const auto it = index.find(g);
+    if (it != index.end()) return it->second;
+    out.positions.push_back({2.0 * g[0] / n - 1, 2.0 * g[1] / n - 1, 2.0 * g[2] / n - 1});
+    return index[g] = int32_t(out.positions.size() - 1);
+  };
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+      auto at = [&](int i, int j) {
+        std::array<int, 3> g{};
+        g[axis] = side * n, g[u] = i, g[w] = j;
+        return vertex(g);
+      };
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const int32_t a = at(i, j), b = at(i + 1, j), c = at(i + 1, j + 1), d = at(i, j + 1);
+          // (u, w, axis) is right-handed, so (a, b, c) is ccw seen from +axis.
+          if (side == 1) out.faces.push_back({a, b, c}), out.faces.push_back({a, c, d});
+          else out.faces.push_back({a, c, b}), out.faces.push_back({a, d, c});
+        }
+    }
+  return out;
 }
 
 }  // namespace surfsynth::fixtures

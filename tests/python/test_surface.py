@@ -83,18 +83,24 @@ def test_remesh_sphere_returns_arrays_stats_and_colours():
 
 
 def test_remesh_says_where_it_lost_a_thin_spike():
-    """A needle on a sphere, far thinner than the base's edges, is smoothed over: the stats say where
-    the distance is reached (at the needle's tip) and a note tells the user what keeps it."""
+    """A needle on a sphere, far thinner than the base's edges, is smoothed over without features: the
+    stats say where the distance is reached (at the needle's tip) and a note tells the user what keeps
+    it. With features (the default) its edges are creases and its tip a corner, so it stays."""
     v, f = octasphere(4)
     v = v.copy()
     top = int(np.argmax(v[:, 2]))
     v[top] = (0.0, 0.0, 2.0)
-    r = remesh(v, f, 200, seed=0)
+    r = remesh(v, f, 200, seed=0, features="off")
     tip = np.array([0.0, 0.0, 2.0])
     assert r.stats["hausdorff_rel"] > 0.05
     assert np.linalg.norm(np.array(r.stats["hausdorff_at"]) - tip) < 0.25
     lost = [n for n in r.notes if n.startswith("lost detail")]
     assert len(lost) == 1 and "more base faces keep it" in lost[0] and "two_colourable" in lost[0]
+    # As a feature (its four edges are creases, the tip a corner) the needle is kept.
+    kept = remesh(v, f, 200, seed=0)
+    assert kept.stats["corners_out"] == kept.stats["corners_in"] >= 1
+    assert kept.stats["hausdorff_rel"] < 0.03 and not any(n.startswith("lost detail") for n in kept.notes)
+    assert np.min(np.linalg.norm(kept.vertices - tip, axis=1)) < 1e-12
     # A sphere it can follow gets no such note.
     s = remesh(*octasphere(4), 200, seed=0)
     assert s.stats["hausdorff_rel"] < 0.02 and not any(n.startswith("lost detail") for n in s.notes)

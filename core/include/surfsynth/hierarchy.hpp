@@ -40,6 +40,11 @@ struct Level {
   std::vector<std::array<int32_t, 4>> children;  // #F: {centre, corner@v0, corner@v1, corner@v2} at
                                                   // level k+1; empty at the finest level
   std::vector<uint8_t> colours;                // #F kWhite/kBlack; empty when not 2-coloured
+  std::vector<std::array<uint8_t, 3>> creases;  // #F: per local edge, 1 on a feature line (the surface is
+                                                // sharp there; both sides marked); empty: no creases
+  std::vector<uint8_t> corner_vertices;         // #V: 1 where feature lines meet, end or turn; empty with
+                                                // no creases
+  bool has_creases() const { return !creases.empty(); }
 
   int32_t face_count() const { return static_cast<int32_t>(faces.size()); }
   int32_t vertex_count() const { return static_cast<int32_t>(positions.size()); }

@@ -7,15 +7,20 @@
 #include <vector>
 
 #include "surfsynth/closest_point.hpp"
+#include "surfsynth/feature_lines.hpp"
 #include "surfsynth/surface_mesh.hpp"
 
 namespace surfsynth {
 
 // The input surface that remeshed vertices are projected back onto.
+// Vertices marked on a feature line (feature_marks.hpp) move along `features` only, as boundary
+// vertices move along the boundary, and corners not at all; every operation below keeps the marks.
 struct ReferenceSurface {
   ClosestPointTree surface;   // the input triangles
   ClosestPointTree boundary;  // the input boundary edges, loop by loop; empty for a closed input
-  ReferenceSurface(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces);
+  FeatureCurves features;     // the input's feature lines; empty without features
+  ReferenceSurface(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces,
+                   const FeatureLines& lines = {});
 
   // The closest input point to p on the side that `normal` (the mesh's normal there) faces: a point
   // on the far side of a sheet thinner than the move (a lip, an ear) is refused, because jumping

@@ -14,6 +14,7 @@ struct InputMesh {
   std::vector<Vec3> positions;         // #V (compacted: unreferenced input vertices dropped)
   std::vector<Triangle> faces;         // #F indices into positions, same order as the input faces
   std::vector<int32_t> input_vertex;   // #V: index of each vertex in the caller's array
+  std::vector<int32_t> welded_into;    // #caller V: the caller's vertex each was welded into; empty: none were
   std::vector<std::string> notes;      // what was repaired (dropped vertices, flipped faces)
 };
 

@@ -37,6 +37,7 @@ struct RepairedMesh {
   std::vector<Triangle> faces;      // #F, the kept input faces in input order
   std::vector<int32_t> input_vertex;  // #V: the caller's vertex each one stands for
   std::vector<int32_t> input_face;    // #F: the caller's face each one is
+  std::vector<int32_t> welded_into;   // #caller V: the caller's vertex each was welded into (or itself)
   MeshRepairs repairs;
   std::vector<std::string> notes;   // one per kind of repair made
 };

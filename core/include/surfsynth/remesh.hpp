@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "surfsynth/feature_lines.hpp"
 #include "surfsynth/hierarchy.hpp"
 #include "surfsynth/mesh_input.hpp"
 #include "surfsynth/mesh_repair.hpp"
@@ -39,6 +40,11 @@ struct RemeshOptions {
   int fit_iterations = 10;              // rounds pulling vertices into missed thin features (0: off)
   bool measure_distance = true;         // compute the two-sided Hausdorff figures
   bool repair = true;                   // repair messy input (mesh_repair.hpp); false: refuse it
+  std::string features = "auto";        // feature lines kept sharp (feature_lines.hpp): "auto" (dihedral
+                                        // angle and feature_edges), "edges" (feature_edges only), "off"
+  double feature_angle = kDefaultFeatureAngle;  // degrees between face normals that make a feature edge
+  std::vector<Edge> feature_edges;      // edges marked sharp by the caller: vertex pairs of the mesh given
+                                        // to remesh() (of the caller's arrays; of input for an InputMesh)
 };
 
 // A base farther than this (times the input's bounding-box diagonal) from the input gets a note: the
@@ -60,6 +66,11 @@ struct RemeshStats {
   int attempts = 0;                     // isotropic runs made to meet the face count
   int refine_steps = 0;                 // midpoint refinements after the repair in the kept run
   bool held_rims = false;               // the kept run held rim vertices in place (a lost thin part)
+  int64_t feature_edges_in = 0;         // feature edges of the input
+  int64_t corners_in = 0;               // their corners (feature_corners)
+  int64_t feature_edges_out = 0;        // feature edges of the result (each input one becomes about
+                                        // input length / base edge length of them)
+  int64_t corners_out = 0;              // input corners that are result corners at the same place
   double seconds = 0;                   // wall time of remesh(), measuring included
 };
 
@@ -67,6 +78,7 @@ struct RemeshResult {
   std::vector<Vec3> positions;       // #V
   std::vector<Triangle> faces;       // #F, ccw as the input
   std::vector<uint8_t> colours;      // #F kWhite/kBlack, empty when not 2-colourable (or mode "off")
+  FeatureLines features;             // the result's feature edges and corners (its vertex numbers)
   RemeshStats stats;
   std::vector<std::string> notes;    // input repairs and what the remesher could not do
 };

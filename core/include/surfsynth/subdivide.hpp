@@ -22,6 +22,11 @@ Level subdivide_butterfly(Level& parent);
 // - one endpoint interior of valence K != 6: its K-stencil 3/4 v + sum_j s_j e_j (K = 3, 4 special
 //   weights, K >= 5 the cosine formula); both such endpoints: the average of the two stencils;
 // - boundary edge: the 4-point rule 9/16 (a0 + a1) - 1/16 (a0- + a1+).
+// Creases (level.creases; Biermann, Levin and Zorin 2000, simplified as the boundary is here): a crease
+// edge takes the 4-point rule over its line's neighbours, a0- = 2 a0 - a1 where the line ends at a
+// corner (so a line between two corners stays straight where it was); the stencils of other edges
+// stop at creases as at the boundary (wing vertices across one are reflected, and a vertex on a crease
+// is never extraordinary). The child inherits the creases (both halves of each) and the corners.
 Vec3 butterfly_point(const Level& level, int32_t f, int e);
 
 }  // namespace surfsynth

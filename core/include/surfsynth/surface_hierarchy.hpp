@@ -23,6 +23,10 @@ SurfaceHierarchy build_surface_hierarchy(const std::vector<Vec3>& vertices, cons
                                          int levels, int64_t base_faces, uint64_t seed,
                                          const std::string& two_colourable = "auto", bool repair = true);
 
+// The same with every remeshing option (options.target_faces is the base's face count).
+SurfaceHierarchy build_surface_hierarchy(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,
+                                         int levels, const RemeshOptions& options);
+
 // The same from an already remeshed base (positions, faces and colours of `base`).
 Hierarchy subdivide_hierarchy(const RemeshResult& base, int levels);
 

@@ -83,6 +83,14 @@ class HierarchyView:
         """(F_k,) uint8 colours (0 white, 1 black), or None when the level is not 2-coloured."""
         return self._native.colours(self._k(k))
 
+    def crease_edges(self, k):
+        """(E, 2) int32 vertex pairs of level k's crease edges (its feature lines), each once."""
+        return self._native.crease_edges(self._k(k))
+
+    def corner_vertices(self, k):
+        """(V,) uint8, 1 at level k's feature corners; None without creases."""
+        return self._native.corner_vertices(self._k(k))
+
     def neighbourhoods(self, k, size=None):
         """(F_k, 3p) int32 ordered neighbourhoods (12 at level 0, 36 above); -1 where a walk left the mesh."""
         return self._native.neighbourhoods(self._k(k), 0 if size is None else size)

@@ -9,19 +9,24 @@ from ._validate import check_choice, check_int, check_levels
 from .hierarchy import HierarchyView
 
 TWO_COLOURABLE_MODES = ("auto", "off")
+FEATURE_MODES = ("auto", "edges", "off")
+DEFAULT_FEATURE_ANGLE = 40.0  # degrees; the core's kDefaultFeatureAngle (smooth meshes stay below 30)
 
 
 class RemeshResult:
     """A remeshed surface.
 
     vertices (V, 3) float64; faces (F, 3) int32, counter-clockwise like the input; colors None or an
-    (F,) uint8 array of 0/1 with edge-adjacent faces different; stats a dict (see remesh());
+    (F,) uint8 array of 0/1 with edge-adjacent faces different; feature_edges (E, 2) int32 vertex
+    pairs on the kept feature lines, corners (C,) int32 vertices; stats a dict (see remesh());
     notes a list of strings (input repairs, what could not be done)."""
 
     def __init__(self, native):
         self.vertices = native["vertices"]
         self.faces = native["faces"]
         self.colors = native["colors"]
+        self.feature_edges = native["feature_edges"]
+        self.corners = native["corners"]
         self.stats = dict(native["stats"])
         self.notes = list(native["notes"])
 
@@ -78,13 +83,43 @@ def repair_mesh(vertices, faces, repair=True):
     return RepairResult(_core.repair_mesh(v, f, _check_repair(repair)))
 
 
+def _feature_arguments(features, feature_angle, feature_edges, vertex_count):
+    """Checked (features, feature_angle, feature_edges or None) for the core."""
+    check_choice("features", features, FEATURE_MODES)
+    if feature_angle is None:
+        feature_angle = DEFAULT_FEATURE_ANGLE
+    if isinstance(feature_angle, bool) or not isinstance(feature_angle, (int, float, np.integer, np.floating)):
+        raise TypeError(f"feature_angle must be a number of degrees, got {feature_angle!r}")
+    feature_angle = float(feature_angle)
+    if not 0.0 < feature_angle < 180.0:
+        raise ValueError(f"feature_angle must be in (0, 180) degrees, got {feature_angle}")
+    if feature_edges is None:
+        return features, feature_angle, None
+    try:
+        e = np.asarray(feature_edges)
+    except Exception as exc:
+        raise ValueError(f"feature_edges must be an (E, 2) integer array of vertex pairs: {exc}") from exc
+    if e.size == 0:
+        return features, feature_angle, None
+    if e.dtype == object or e.dtype.kind not in "iu" or e.ndim != 2 or e.shape[1] != 2:
+        raise ValueError(f"feature_edges must be an (E, 2) integer array of vertex pairs, got shape {e.shape} "
+                         f"dtype {e.dtype}")
+    bad = np.flatnonzero((e < 0).any(axis=1) | (e >= vertex_count).any(axis=1))
+    if bad.size:
+        i = int(bad[0])
+        raise ValueError(f"feature_edges[{i}] = ({int(e[i, 0])}, {int(e[i, 1])}) refers to a vertex outside "
+                         f"0..{vertex_count - 1}")
+    return features, feature_angle, np.ascontiguousarray(e, dtype=np.int64)
+
+
 def _check_repair(repair):
     if not isinstance(repair, bool):
         raise TypeError(f"repair must be True or False, got {repair!r}")
     return repair
 
 
-def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=None, repair=True):
+def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=None, repair=True, features="auto",
+           feature_angle=None, feature_edges=None):
     """Remeshes a triangle mesh into about ``target_faces`` near-equilateral, near-uniform faces with
     the input's topology (components, genus, boundary loops) and its vertices on the input surface.
 
@@ -104,18 +139,31 @@ def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=
     into manifold pieces, orientation made consistent. False: such input is an error (the strict
     check). NaN coordinates, indices out of range, non-orientable pieces and an empty result are
     errors either way. The input arrays are never modified.
+    features: feature lines (creases) kept sharp. "auto" (default): edges whose faces meet at more than
+    ``feature_angle`` degrees (default 40) between their normals, plus ``feature_edges``; "edges": only
+    ``feature_edges`` (an (E, 2) array of vertex pairs of this mesh that share a face edge, e.g. the
+    edges a user marked sharp); "off": none (every crease is smoothed like the rest). A feature vertex
+    of the result moves only along its line and corners (where lines meet, end, turn by more than 40
+    degrees or reach the boundary) stay where they are; the result's lines are ``feature_edges`` and
+    ``corners``, counted in stats feature_edges_in / feature_edges_out / corners_in / corners_out
+    (corners_out: input corners kept at their place).
     Raises ValueError for an invalid mesh or argument."""
     v, f = _mesh_arrays(vertices, faces)
     target_faces = check_int("target_faces", target_faces, 4, 50_000_000)
     check_choice("two_colourable", two_colourable, TWO_COLOURABLE_MODES)
+    features, feature_angle, feature_edges = _feature_arguments(features, feature_angle, feature_edges, len(v))
     return RemeshResult(_core.remesh(v, f, target_faces, _seed(seed), two_colourable, dict(tuning or {}),
-                                     _check_repair(repair)))
+                                     _check_repair(repair), features, feature_angle, feature_edges))
 
 
-def surface_hierarchy(vertices, faces, levels=4, base_faces=2000, seed=0, two_colourable="auto", repair=True):
+def surface_hierarchy(vertices, faces, levels=4, base_faces=2000, seed=0, two_colourable="auto", repair=True,
+                      features="auto", feature_angle=None, feature_edges=None):
     """The synthesis-side hierarchy: remesh to ``base_faces`` faces (level 0), then ``levels - 1``
     modified-butterfly subdivisions. Returns a HierarchyView (the same type as the analysis side)
-    with an extra attribute ``remesh``: the RemeshResult of the base. repair: as for remesh()."""
+    with an extra attribute ``remesh``: the RemeshResult of the base. repair, features, feature_angle,
+    feature_edges: as for remesh(); the subdivision keeps the feature lines as creases (the 4-point
+    rule along them, corners interpolated), so every level has the same sharp edges
+    (``view.crease_edges(k)``)."""
     v, f = _mesh_arrays(vertices, faces)
     levels = check_levels(levels)
     base_faces = check_int("base_faces", base_faces, 4, 50_000_000)
@@ -123,8 +171,9 @@ def surface_hierarchy(vertices, faces, levels=4, base_faces=2000, seed=0, two_co
         raise ValueError(f"base_faces * 4**(levels - 1) = {base_faces * 4 ** (levels - 1)} finest faces is more "
                          f"than the limit {2**27}; lower levels or base_faces")
     check_choice("two_colourable", two_colourable, TWO_COLOURABLE_MODES)
+    features, feature_angle, feature_edges = _feature_arguments(features, feature_angle, feature_edges, len(v))
     native, base = _core.build_surface_hierarchy(v, f, levels, base_faces, _seed(seed), two_colourable,
-                                                 _check_repair(repair))
+                                                 _check_repair(repair), features, feature_angle, feature_edges)
     view = HierarchyView(native)
     view.remesh = RemeshResult(base)
     return view

@@ -56,6 +56,7 @@ class SynthesisResult:
     appearance: the material's Appearance (base colour + height) the search matched in, or None;
     face_appearance (F, 3) float32: the synthesized values in the space the search matched (the
         colours themselves unless a material's height took part);
+    feature_edges (E, 2) int32: the finest level's crease edges (its sharp feature lines), each once;
     stats: seconds per stage, candidate counts, modes, coherence, notes and warnings."""
 
     def __init__(self, hierarchy, analysis, native, stats, sample_image=None, material=None, appearance=None):
@@ -63,6 +64,7 @@ class SynthesisResult:
         self.analysis = analysis
         self.vertices = hierarchy.vertices(-1)
         self.faces = hierarchy.faces(-1)
+        self.feature_edges = hierarchy.crease_edges(-1)
         self.face_appearance = native["face_colors"]
         self.face_colors = appearance.colours(self.face_appearance) if appearance else self.face_appearance
         self.material = material
@@ -298,7 +300,7 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
                max_size=None, two_colourable="auto", search=DEFAULT_SEARCH, coherence_k=COHERENCE_K, passes=1,
                random_candidates=1, penalise_continuations=False, coherence_bias=None, ring_proposals=True,
                continuation="unfolded", face_budget=COHERENT_FACE_BUDGET, height_weight=None, sample_width=None,
-               repair=True):
+               repair=True, features="auto", feature_angle=None, feature_edges=None):
     """Synthesizes the texture of a sample image on a triangle mesh.
 
     vertices: (V, 3) float array; faces: (F, 3) int array (counter-clockwise seen from outside).
@@ -336,6 +338,9 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     repair: messy meshes (non-manifold edges and vertices, coincident vertices, zero-area and duplicate
         faces) are repaired where the repair is unambiguous, each repair in the notes; False refuses
         them (see surfsynth.remesh).
+    features, feature_angle, feature_edges: sharp feature lines kept as creases by the remeshing and
+        the subdivision (see surfsynth.remesh; "off" rounds them like the rest). The texture runs
+        across a crease as over a smooth fold: neighbourhoods and pyramids ignore them.
     sample_width: the sample's width on the object in scene units (the texel density as DCC tools
         set it), in place of scale or base_faces.
     face_budget: with search="coherent" and a scale, the sample is analysed smaller than max_size
@@ -420,7 +425,8 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     t = time.perf_counter()
     _report(progress, "remesh", 0, 1)
     hierarchy = surface_hierarchy(v, f, levels=levels, base_faces=base_faces, seed=seed, two_colourable=two_colourable,
-                                  repair=repair)
+                                  repair=repair, features=features, feature_angle=feature_angle,
+                                  feature_edges=feature_edges)
     stats["seconds_by_stage"]["surface"] = time.perf_counter() - t
     remesh = getattr(hierarchy, "remesh", None)
     if remesh is not None:
