@@ -25,12 +25,7 @@ import surface_fixtures as fixtures  # noqa: E402
 from meshio_lite import read_mesh  # noqa: E402
 
 DATA = os.environ.get("SURFSYNTH_SHARED_DATA", os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data"))
-PROCEDURAL = {
-    "box": fixtures.box,
-    "capped_cylinder": fixtures.capped_cylinder,
-    "notched_box": fixtures.notched_box,
-    "bevelled_cube": fixtures.bevelled_cube,
-}
+PROCEDURAL = fixtures.CREASE
 SHARED = ["stanford-bunny.obj", "camelhead.off", "spot_triangulated.obj", "bob_tri.obj"]
 
 

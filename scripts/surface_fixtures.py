@@ -266,3 +266,6 @@ def bevelled_cube(n=8, k=2, width=0.3):
             for sz in (-1, 1):
                 pieces.append(_triangle_grid((sx, sy * a, sz * a), (sx * a, sy, sz * a), (sx * a, sy * a, sz), k))
     return _weld(pieces, _convex_outward)
+
+
+CREASE = {"box": box, "capped_cylinder": capped_cylinder, "notched_box": notched_box, "bevelled_cube": bevelled_cube}

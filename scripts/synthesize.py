@@ -77,6 +77,12 @@ def parse_arguments(argv):
                         help="with --material: the height map's weight in the matching (default: the core's)")
     parser.add_argument("--normal-convention", choices=("gl", "dx"),
                         help="with --material: the convention of a normal map whose file name does not say it")
+    parser.add_argument("--features", choices=("auto", "edges", "off"),
+                        help="sharp edges kept sharp: auto (by --feature-angle, plus edges marked sharp or creased), "
+                             "edges (the marked ones only) or off; default auto")
+    parser.add_argument("--feature-angle", type=float, metavar="DEG",
+                        help="with --features auto: faces meeting at more than this angle make a sharp edge "
+                             "(default: the core's 40)")
     parser.add_argument("--seed", type=int, help="random seed")
     parser.add_argument("--sampling", help="sampling mode (penalized or greedy)")
     parser.add_argument("--search", choices=SEARCH_MODES,
@@ -108,6 +114,10 @@ def parse_arguments(argv):
         raise BadInput("--height-weight needs --material")
     if args.normal_convention is not None and args.material is None:
         raise BadInput("--normal-convention needs --material")
+    if args.feature_angle is not None and not 0 < args.feature_angle < 180:
+        raise BadInput(f"--feature-angle must be between 0 and 180 degrees, got {args.feature_angle}")
+    if args.feature_angle is not None and args.features not in (None, "auto"):
+        raise BadInput("--feature-angle needs --features auto")
     if args.sample_width is not None and not args.sample_width > 0:
         raise BadInput(f"--sample-width must be a positive length, got {args.sample_width}")
     if args.bake and not 16 <= args.bake <= 16384:
@@ -364,6 +374,10 @@ def _run_with_addon(args, out, addon, addon_zip, started):
             if value not in modes:
                 raise BadInput(f"--{name.replace('_', '-')} must be one of {', '.join(modes)}, got {value!r}")
             setattr(settings, name, value)
+    if args.features is not None:
+        settings.features = args.features.upper()
+    if args.feature_angle is not None:
+        settings.feature_angle = math.radians(args.feature_angle)
     # Without --max-size the sample side is the core's default for the search (as max_size=None is there).
     settings.max_size = addon.bridge.default_max_size_for(settings.search)
     for name, value in (("levels", args.levels), ("scale", args.scale), ("seed", args.seed),

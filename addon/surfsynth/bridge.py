@@ -50,6 +50,8 @@ def core_defaults():
         "max_size": default_max_size_for(synthesize["search"]),
         "max_levels": core._validate.MAX_LEVELS,
         "height_weight": core.material.DEFAULT_HEIGHT_WEIGHT,
+        "features": synthesize.get("features", "auto"),
+        "feature_angle": core.surface.DEFAULT_FEATURE_ANGLE,
         "bake_size": 1024,
         "bake_margin": 8,
         "bake_mode": "faces",
@@ -114,8 +116,9 @@ def mesh_triangles(obj, depsgraph, uv_name=None):
 
 
 def evaluated_triangles(obj, depsgraph, uv_name=None, tangent_frames=False):
-    """mesh_triangles as a dict {"vertices", "faces", "uvs"} and, with tangent_frames, the corners'
-    world-space frames for normal maps: "tangents" (F, 3, 4) MikkTSpace tangent and bitangent sign as
+    """mesh_triangles as a dict {"vertices", "faces", "uvs"}, "sharp_edges" (E, 2) int64 vertex pairs of
+    the edges marked sharp or given a crease (the lines a user wants kept sharp), and, with
+    tangent_frames, the corners' world-space frames for normal maps: "tangents" (F, 3, 4) MikkTSpace tangent and bitangent sign as
     Blender computes them for `uv_name` (None when Blender cannot: n-gons; the core then derives them
     from the UVs, and "notes" says so) and "normals" (F, 3, 3) the shading normals (flat or smooth as
     the mesh is shaded, custom normals included)."""
@@ -139,6 +142,7 @@ def evaluated_triangles(obj, depsgraph, uv_name=None, tangent_frames=False):
             out["uvs"] = corner_uvs.reshape(-1, 2)[loops].reshape(-1, 3, 2)
         if tangent_frames:
             out["tangents"], out["normals"] = _corner_frames(mesh, uv_name, loops, out["notes"])
+        out["sharp_edges"] = marked_sharp_edges(mesh)
     finally:
         obj_eval.to_mesh_clear()
     matrix = _matrix(obj)
@@ -160,6 +164,33 @@ def evaluated_triangles(obj, depsgraph, uv_name=None, tangent_frames=False):
             if out[key] is not None:
                 out[key] = np.ascontiguousarray(out[key][:, ::-1])
     return out
+
+
+def _edge_flags(mesh, attribute, legacy):
+    """Per edge: the attribute's values (Blender 4: "sharp_edge", "crease_edge"), or the MeshEdge
+    property of Blender 3.x (use_edge_sharp, crease); zeros when the mesh has neither."""
+    count = len(mesh.edges)
+    layer = mesh.attributes.get(attribute)
+    if layer is not None and layer.domain == 'EDGE' and len(layer.data) == count:
+        values = np.empty(count, dtype=np.float32 if layer.data_type == 'FLOAT' else bool)
+        layer.data.foreach_get("value", values)
+        return values.astype(np.float32)
+    if count and hasattr(mesh.edges[0], legacy):
+        values = np.empty(count, dtype=np.float32 if legacy == "crease" else bool)
+        mesh.edges.foreach_get(legacy, values)
+        return values.astype(np.float32)
+    return np.zeros(count, dtype=np.float32)
+
+
+def marked_sharp_edges(mesh):
+    """(E, 2) int64 vertex pairs of the edges marked sharp (Mark Sharp) or with an edge crease."""
+    count = len(mesh.edges)
+    if count == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    marked = (_edge_flags(mesh, "sharp_edge", "use_edge_sharp") > 0) | (_edge_flags(mesh, "crease_edge", "crease") > 0)
+    pairs = np.empty(count * 2, dtype=np.int32)
+    mesh.edges.foreach_get("vertices", pairs)
+    return pairs.reshape(-1, 2)[marked].astype(np.int64)
 
 
 def _corner_frames(mesh, uv_name, loops, notes):
@@ -193,13 +224,15 @@ def zip_seams(vertices, faces):
     boundary edge running the other way (as Blender meshes are split for UV seams or sharp edges, and
     PLY files store them) is merged with it, so the texture runs across the seam instead of meeting a
     boundary there. Vertices that merely touch elsewhere are left apart (merging those would make the
-    mesh non-manifold). Returns (vertices, faces, number of vertices merged)."""
+    mesh non-manifold). Returns (vertices, faces, number of vertices merged, new index of every old
+    vertex)."""
     count = len(vertices)
+    identity = np.arange(count)
     directed = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
     code = directed[:, 0] * count + directed[:, 1]
     boundary = directed[~np.isin(code, directed[:, 1] * count + directed[:, 0])]
     if len(boundary) == 0:
-        return vertices, faces, 0
+        return vertices, faces, 0, identity
     _, position = np.unique(vertices, axis=0, return_inverse=True)
     position = position.reshape(-1)
     span = int(position.max()) + 1
@@ -214,7 +247,7 @@ def zip_seams(vertices, faces):
     distinct = boundary[mine, 0] != boundary[theirs, 1]
     mine, theirs = mine[distinct], theirs[distinct]
     if len(mine) == 0:
-        return vertices, faces, 0
+        return vertices, faces, 0, identity
     left = np.concatenate([boundary[mine, 0], boundary[mine, 1]])
     right = np.concatenate([boundary[theirs, 1], boundary[theirs, 0]])
     label = np.arange(count)
@@ -227,9 +260,10 @@ def zip_seams(vertices, faces):
         if not changed:
             break
     representatives, compact = np.unique(label, return_inverse=True)
-    merged = compact.reshape(-1)[faces]
+    compact = compact.reshape(-1)
+    merged = compact[faces]
     keep = (merged[:, 0] != merged[:, 1]) & (merged[:, 1] != merged[:, 2]) & (merged[:, 2] != merged[:, 0])
-    return vertices[representatives], merged[keep], count - len(representatives)
+    return vertices[representatives], merged[keep], count - len(representatives), compact
 
 
 def sample_pixels(image):
@@ -582,9 +616,10 @@ def synthesize(job, progress):
     o = job.options
     density = {"sample_width": o["sample_width"]} if o["sample_width"] else {"scale": o["scale"]}
     material = {"height_weight": o["height_weight"]} if job.material is not None else {}
+    features = {"features": o["features"], "feature_angle": o["feature_angle"], "feature_edges": job.feature_edges}
     return core.synthesize(job.vertices, job.faces, job.pixels, levels=o["levels"], seed=o["seed"],
                            sampling=o["sampling"], search=o["search"], max_size=o["max_size"], progress=progress,
-                           **density, **material)
+                           **density, **material, **features)
 
 
 def bake(job, result, progress=None):
@@ -630,18 +665,26 @@ class SynthesisJob:
             check_writable(obj)
         self.pixels = read_sample(settings, obj)  # an image's pixels or a core Material
         self.material = self.pixels if isinstance(self.pixels, core.Material) else None
-        vertices, faces, _ = mesh_triangles(obj, context.evaluated_depsgraph_get())
+        triangles = evaluated_triangles(obj, context.evaluated_depsgraph_get())
+        vertices, faces = triangles["vertices"], triangles["faces"]
         if len(faces) == 0:
             raise ValueError(f"{obj.name!r} has no faces to synthesize on")
         self.input_faces = len(faces)
-        self.vertices, self.faces, merged = zip_seams(vertices, faces)
+        self.vertices, self.faces, merged, renumbered = zip_seams(vertices, faces)
         self.notes = [f"closed split seams: merged {merged} vertices"] if merged else []
+        # The edges marked sharp or creased, in the zipped numbering (an edge the zip closed is one edge).
+        sharp = renumbered[triangles["sharp_edges"]] if len(triangles["sharp_edges"]) else np.zeros((0, 2), np.int64)
+        sharp = np.unique(np.sort(sharp[sharp[:, 0] != sharp[:, 1]], axis=1), axis=0)
+        self.feature_edges = sharp if settings.features != "OFF" and len(sharp) else None
+        if self.feature_edges is not None:
+            self.notes.append(f"kept sharp: {len(sharp)} edges marked sharp or creased")
         self.options = {
             "levels": settings.levels, "scale": settings.scale, "seed": settings.seed,
             "sampling": settings.sampling, "search": settings.search, "max_size": settings.max_size,
             "bake": settings.bake, "bake_size": settings.bake_size, "bake_margin": settings.bake_margin,
             "bake_mode": settings.bake_mode, "height_weight": settings.height_weight,
             "sample_width": settings.sample_width if settings.sample_width > 0 else None,
+            "features": settings.features.lower(), "feature_angle": math.degrees(settings.feature_angle),
             "bake_directory": settings.bake_directory,
         }
         self.bake_target = None
@@ -783,6 +826,28 @@ def _new_mesh(name, vertices, faces):
     return mesh
 
 
+def mark_sharp(mesh, pairs):
+    """Marks the edges (a, b) of `mesh` sharp, so that the smooth-shaded result shows its creases as
+    creases (Blender 4.1+: the "sharp_edge" attribute; 3.x: use_edge_sharp with Auto Smooth at 180
+    degrees, so that only the marks split the normals)."""
+    if pairs is None or len(pairs) == 0:
+        return 0
+    edges = np.empty(len(mesh.edges) * 2, dtype=np.int32)
+    mesh.edges.foreach_get("vertices", edges)
+    edges = np.sort(edges.reshape(-1, 2).astype(np.int64), axis=1)
+    count = len(mesh.vertices)
+    wanted = np.sort(np.asarray(pairs, dtype=np.int64), axis=1)
+    flags = np.isin(edges[:, 0] * count + edges[:, 1], wanted[:, 0] * count + wanted[:, 1])
+    if hasattr(mesh, "use_auto_smooth"):  # Blender before 4.1
+        mesh.edges.foreach_set("use_edge_sharp", flags)
+        mesh.use_auto_smooth = True
+        mesh.auto_smooth_angle = math.pi
+    else:
+        layer = mesh.attributes.get("sharp_edge") or mesh.attributes.new("sharp_edge", 'BOOLEAN', 'EDGE')
+        layer.data.foreach_set("value", flags)
+    return int(flags.sum())
+
+
 def _principled(material):
     material.use_nodes = True
     nodes = material.node_tree.nodes
@@ -814,6 +879,7 @@ def create_result_object(context, obj, result):
     if np.linalg.det(linear) < 0:  # the mirroring transform flips it back to counter-clockwise
         faces = faces[:, ::-1]
     mesh = _new_mesh(name, local, faces)
+    mark_sharp(mesh, getattr(result, "feature_edges", None))
     t = time.perf_counter()
     attribute = mesh.color_attributes.new(COLOR_ATTRIBUTE, 'FLOAT_COLOR', 'CORNER')
     rgba = np.ones((len(faces), 4), dtype=np.float32)

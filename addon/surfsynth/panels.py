@@ -52,6 +52,11 @@ class SURFSYNTH_PT_main(bpy.types.Panel):
         column.prop(settings, "seed")
         layout.prop(settings, "search")
         layout.prop(settings, "sampling")
+        column = layout.column(align=True)
+        column.prop(settings, "features")
+        row = column.row(align=True)
+        row.active = settings.features == "AUTO"
+        row.prop(settings, "feature_angle")
 
         layout.separator()
         layout.prop(settings, "hide_original")

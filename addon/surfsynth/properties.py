@@ -1,4 +1,6 @@
 """The settings of a run, stored on the scene (``scene.surfsynth``). Defaults come from the core."""
+import math
+
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
 
@@ -74,6 +76,19 @@ class SURFSYNTH_PG_settings(bpy.types.PropertyGroup):
         name="Sample Width", default=0.0, min=0.0, soft_max=10.0, subtype='DISTANCE', unit='LENGTH',
         description="How wide the sample is on the object, in scene units (the texel density as in other DCC "
                     "tools); 0 = use Scale instead")
+    features: EnumProperty(
+        name="Sharp Edges", default=DEFAULTS["features"].upper(),
+        items=[("AUTO", "Detect + Marked",
+                "Edges sharper than Feature Angle, and edges marked sharp or given a crease, stay sharp"),
+               ("EDGES", "Marked Only", "Only edges marked sharp (Mark Sharp) or given an edge crease stay sharp"),
+               ("OFF", "Off", "Every edge is rounded like the rest of the surface")],
+        description="Feature lines kept sharp by the remeshing and the subdivision (hard-surface models): the "
+                    "texture still runs across them")
+    feature_angle: FloatProperty(
+        name="Feature Angle", subtype='ANGLE', default=math.radians(DEFAULTS["feature_angle"]),
+        min=math.radians(1.0), max=math.radians(179.0),
+        description="Faces meeting at more than this angle make a sharp edge (lines too short or too ragged for "
+                    "the remeshed base, as on scans, are left smooth)")
     levels: IntProperty(
         name="Levels", default=DEFAULTS["levels"], min=1, max=DEFAULTS["max_levels"], soft_max=6,
         description="Pyramid levels: each level has 4 times the faces of the one before")

@@ -17,8 +17,7 @@ from meshio_lite import read_mesh  # noqa: E402
 
 DATA = os.path.join(os.environ.get("SURFSYNTH_SHARED_DATA", os.path.join(os.path.dirname(__file__), "..", "..", "..",
                                                                           "shared", "data")), "meshes")
-CREASE_MESHES = {"box": fixtures.box, "capped_cylinder": fixtures.capped_cylinder,
-                 "notched_box": fixtures.notched_box, "bevelled_cube": fixtures.bevelled_cube}
+CREASE_MESHES = fixtures.CREASE
 
 
 def test_remesh_reports_feature_lines_and_keeps_the_interface():
