@@ -11,7 +11,7 @@ import sys
 import bpy
 
 ZIP, SAMPLE, OUT = sys.argv[sys.argv.index("--") + 1:][:3]
-CROP = (470, 60, 1060, 560)  # left, top, right, bottom in screen pixels: viewport and sidebar
+CROP = (470, 60, 1060, 610)  # left, top, right, bottom in screen pixels: viewport and sidebar
 
 
 def window():

@@ -53,10 +53,10 @@ class SURFSYNTH_PT_main(bpy.types.Panel):
         layout.prop(settings, "search")
         layout.prop(settings, "sampling")
         column = layout.column(align=True)
-        column.prop(settings, "features")
+        column.prop(settings, "features", text="Creases")  # short labels: the label column is narrow
         row = column.row(align=True)
         row.active = settings.features == "AUTO"
-        row.prop(settings, "feature_angle")
+        row.prop(settings, "feature_angle", text="Angle")
 
         layout.separator()
         layout.prop(settings, "hide_original")

@@ -78,9 +78,9 @@ class SURFSYNTH_PG_settings(bpy.types.PropertyGroup):
                     "tools); 0 = use Scale instead")
     features: EnumProperty(
         name="Sharp Edges", default=DEFAULTS["features"].upper(),
-        items=[("AUTO", "Detect + Marked",
+        items=[("AUTO", "Auto",
                 "Edges sharper than Feature Angle, and edges marked sharp or given a crease, stay sharp"),
-               ("EDGES", "Marked Only", "Only edges marked sharp (Mark Sharp) or given an edge crease stay sharp"),
+               ("EDGES", "Marked", "Only edges marked sharp (Mark Sharp) or given an edge crease stay sharp"),
                ("OFF", "Off", "Every edge is rounded like the rest of the surface")],
         description="Feature lines kept sharp by the remeshing and the subdivision (hard-surface models): the "
                     "texture still runs across them")

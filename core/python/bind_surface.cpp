@@ -112,6 +112,11 @@ py::dict stats_dict(const RemeshStats& s) {
   d["feature_edges_out"] = s.feature_edges_out;
   d["corners_in"] = s.corners_in;
   d["corners_out"] = s.corners_out;
+  d["smooth_min_angle_deg"] = s.smooth_min_angle_deg;
+  d["smooth_angle_p1_deg"] = s.smooth_angle_p1_deg;
+  d["smooth_area_cv"] = s.smooth_area_cv;
+  d["feature_min_angle_deg"] = s.feature_min_angle_deg;
+  d["feature_angle_p1_deg"] = s.feature_angle_p1_deg;
   return d;
 }
 

@@ -5,6 +5,7 @@
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <numeric>
 
@@ -20,6 +21,7 @@ double distance(const Vec3& a, const Vec3& b) {
 }
 
 constexpr int32_t kChunk = 2048;
+constexpr size_t kMaxRowFaces = 65536;  // the smallest cap on a kernel row (see build_kernel_rows)
 
 }  // namespace
 
@@ -69,7 +71,13 @@ Kernel build_kernel_rows(const Level& level, const KernelShape& shape, int32_t b
     std::vector<int32_t> queue;
   };
   tbb::enumerable_thread_specific<Scratch> scratch;
+  // sigma is the largest centroid distance of adjacent faces: one face far longer than the rest (a
+  // needle left by a bad remesh) widens every row to most of the level and would exhaust the memory.
+  // Such a row is refused instead (typical rows hold tens to a few hundred faces).
+  const size_t row_cap = std::max<size_t>(kMaxRowFaces, size_t(nf) / 16);
+  std::atomic<bool> too_wide{false};
   tbb::parallel_for(int32_t(0), chunks, [&](int32_t chunk) {
+    if (too_wide.load(std::memory_order_relaxed)) return;
     Scratch& s = scratch.local();
     if (s.stamp.size() != size_t(nf)) s.stamp.assign(nf, -1);
     auto& idx = chunk_indices[chunk];
@@ -91,10 +99,19 @@ Kernel build_kernel_rows(const Level& level, const KernelShape& shape, int32_t b
           s.stamp[g] = i;
           if (distance(level.centroids[i], level.centroids[g]) <= radius) s.queue.push_back(g);
         }
+        if (s.queue.size() > row_cap) {
+          too_wide = true;
+          return;
+        }
       }
       row_size[i - begin] = static_cast<int64_t>(s.queue.size());
     }
   });
+  if (too_wide)
+    throw InputError("the surface's faces are too uneven for the pyramid: adjacent faces up to " +
+                     std::to_string(kernel.sigma) + " apart make a kernel reach over " + std::to_string(row_cap) +
+                     " faces (a needle-thin face from remeshing); try more base faces, another seed or "
+                     "features=\"off\"");
   kernel.offsets.assign(rows + 1, 0);
   for (int32_t i = 0; i < rows; ++i) kernel.offsets[i + 1] = kernel.offsets[i] + row_size[i];
   kernel.indices.reserve(kernel.offsets[rows]);

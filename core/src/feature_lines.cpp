@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <unordered_set>
 
@@ -151,6 +152,7 @@ FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::v
     }
     auto sharp = [&](int32_t h) { return angle[h] > options.angle_deg; };
     std::vector<Edge> detected;
+    std::vector<double> contrast;  // per detected edge: its angle over the mean angle of its flanks
     for (int32_t h = 0; h < 3 * nf; ++h) {
       const int32_t t = level.twins[h / 3][h % 3];
       if (t == kNone || t < h || !sharp(h)) continue;
@@ -162,8 +164,8 @@ FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::v
           const int32_t o = 3 * (g / 3) + (g % 3 + k) % 3;
           if (angle[o] >= 0 && !sharp(o)) flank += angle[o], ++flanks;
         }
-      if (flanks > 0 && angle[h] < kCreaseContrast * flank / flanks) continue;
       detected.push_back({faces[h / 3][h % 3], faces[h / 3][(h % 3 + 1) % 3]});
+      contrast.push_back(flanks > 0 && flank > 0 ? angle[h] * flanks / flank : std::numeric_limits<double>::infinity());
     }
     // Lines too short for the base are dropped (connected sets of detected edges).
     std::vector<int32_t> root(positions.size());
@@ -177,12 +179,25 @@ FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::v
     std::vector<int32_t> line_corners(positions.size(), 0);
     for (const Edge& e : detected) line_length[find(e[0])] += length(sub(positions[e[0]], positions[e[1]]));
     for (int32_t c : feature_corners(positions, faces, detected)) ++line_corners[find(c)];
+    // The line's median contrast: a modelled crease is far sharper than its flanks along most of its
+    // length (only near its corners do other creases' faces bend the flanks), a scan's crest or a
+    // low-poly model's facets about as sharp as theirs.
+    std::vector<std::vector<double>> line_contrast(positions.size());
+    for (size_t i = 0; i < detected.size(); ++i) line_contrast[find(detected[i][0])].push_back(contrast[i]);
+    std::vector<double> median(positions.size(), 0.0);
+    for (size_t r = 0; r < positions.size(); ++r) {
+      auto& c = line_contrast[r];
+      if (c.empty()) continue;
+      std::nth_element(c.begin(), c.begin() + c.size() / 2, c.end());
+      median[r] = c[c.size() / 2];
+    }
     // A line that turns or branches sharply more often than every few base edges is a scan's ragged
     // crest, not a crease a base that coarse can follow.
     const double corner_spacing = kMinCornerSpacing * min_line_length / kMinLineEdges;
     for (const Edge& e : detected) {
       const int32_t r = find(e[0]);
-      if (line_length[r] >= min_line_length && line_length[r] >= corner_spacing * line_corners[r])
+      if (median[r] >= kCreaseContrast && line_length[r] >= min_line_length &&
+          line_length[r] >= corner_spacing * line_corners[r])
         chosen.insert(edge_key(e[0], e[1]));
     }
   }
@@ -203,7 +218,7 @@ FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::v
   // Two detected lines leaving a corner almost together (the lips of a slit meeting at its end) would
   // pin a face of that tiny angle there: the shorter one goes (lines the caller gave stay).
   const double cos_together = std::cos(kMinJunctionAngle * M_PI / 180.0);
-  for (int round = 0; round < 4 && !lines.corners.empty(); ++round) {
+  for (int round = 0; round < 8 && !lines.corners.empty(); ++round) {
     const std::vector<Chain> chains = feature_chains(positions.size(), lines);
     std::vector<std::vector<std::pair<size_t, bool>>> leaving(positions.size());  // (chain, from its start)
     for (size_t i = 0; i < chains.size(); ++i) {
@@ -212,21 +227,30 @@ FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::v
       leaving[chains[i].vertices.back()].push_back({i, false});
     }
     std::vector<uint8_t> drop(chains.size(), 0);
+    auto given_chain = [&](const Chain& ch) {
+      for (size_t k = 1; k < ch.vertices.size(); ++k)
+        if (user.count(edge_key(ch.vertices[k - 1], ch.vertices[k]))) return true;
+      return false;
+    };
+    // A chain between two corners shorter than kMinChainEdges base edges would pin two vertices that
+    // close together, and the faces around them thin (Suzanne's eye rims at 9,500 faces: 7.7 degrees).
+    const double base_edge = min_line_length / kMinLineEdges;
+    for (size_t i = 0; i < chains.size(); ++i)
+      if (!chains[i].closed && chain_length(positions, chains[i]) < kMinChainEdges * base_edge &&
+          !given_chain(chains[i]))
+        drop[i] = 1;
     for (int32_t c : lines.corners)
       for (size_t x = 0; x < leaving[c].size(); ++x)
         for (size_t y = x + 1; y < leaving[c].size(); ++y) {
           const auto [i, si] = leaving[c][x];
           const auto [j, sj] = leaving[c][y];
           if (i == j || drop[i] || drop[j]) continue;
-          const double reach = 0.5 * min_line_length / kMinLineEdges;  // half a base edge
+          const double reach = 0.5 * base_edge;
           if (dot(leaving_direction(positions, chains[i], si, reach), leaving_direction(positions, chains[j], sj, reach)) <
               cos_together)
             continue;
           const size_t shorter = chain_length(positions, chains[i]) < chain_length(positions, chains[j]) ? i : j;
-          const Chain& ch = chains[shorter];
-          bool given_line = false;
-          for (size_t k = 1; k < ch.vertices.size(); ++k) given_line |= user.count(edge_key(ch.vertices[k - 1], ch.vertices[k])) > 0;
-          if (!given_line) drop[shorter] = 1;
+          if (!given_chain(chains[shorter])) drop[shorter] = 1;
         }
     bool dropped = false;
     for (size_t i = 0; i < chains.size(); ++i) {
@@ -235,6 +259,26 @@ FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::v
       for (size_t k = 1; k < chains[i].vertices.size(); ++k) chosen.erase(edge_key(chains[i].vertices[k - 1], chains[i].vertices[k]));
     }
     if (!dropped) break;
+    // What is left of a detected line must still be long enough for the base (a needle's four edges
+    // leave its tip together: one is left, alone too short to keep).
+    std::vector<int32_t> root(positions.size());
+    for (size_t v = 0; v < root.size(); ++v) root[v] = int32_t(v);
+    auto find = [&](int32_t v) {
+      while (root[v] != v) v = root[v] = root[root[v]];
+      return v;
+    };
+    for (const uint64_t k : chosen) root[find(int32_t(k >> 32))] = find(int32_t(k & 0xffffffffu));
+    std::vector<double> left(positions.size(), 0.0);
+    std::vector<uint8_t> given_line(positions.size(), 0);
+    for (const uint64_t k : chosen) {
+      const int32_t a = int32_t(k >> 32), b = int32_t(k & 0xffffffffu);
+      left[find(a)] += length(sub(positions[a], positions[b]));
+      given_line[find(a)] |= user.count(k) > 0;
+    }
+    for (auto it = chosen.begin(); it != chosen.end();) {
+      const int32_t r = find(int32_t(*it >> 32));
+      it = !given_line[r] && left[r] < min_line_length ? chosen.erase(it) : std::next(it);
+    }
     collect();
   }
   return lines;

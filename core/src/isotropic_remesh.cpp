@@ -723,11 +723,14 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
         // Along the feature line only, as on the boundary below.
         VH ends[2];
         if (feature_neighbours(mesh, v, ends) != 2 || reference.features.empty()) continue;
+        // Towards halfway, or only a little off centre: uneven spacing bends the subdivided crease
+        // (the 4-point rule assumes even spacing; steps of 0.4 towards a neighbour left a 26-vertex
+        // rim 2% out of round, 0.15 within 0.7%, with the same angles away from the lines).
         const Point& behind = mesh.point(ends[0]);
         const Point& ahead = mesh.point(ends[1]);
         try_towards((behind + ahead) * 0.5);
-        try_towards(p + (behind - p) * 0.4);
-        try_towards(p + (ahead - p) * 0.4);
+        try_towards(p + (behind - p) * 0.15);
+        try_towards(p + (ahead - p) * 0.15);
       } else if (mesh.is_boundary(v)) {
         // Along the boundary only: towards the midpoint of the two boundary neighbours.
         if (reference.boundary.empty()) continue;

@@ -591,6 +591,13 @@ ParityRepairReport repair_parity(SurfaceMesh& mesh, const ReferenceSurface& refe
     }
     odd = graph.odd_nodes();
   }
+  // Whatever the walks' move budget left (moves blocked by feature lines use it up faster) is joined
+  // by plain splits, which always apply.
+  if (!odd.empty()) {
+    for (const auto& [s, t] : pair_odd_nodes(graph, odd))
+      if (graph.split_path(s, t)) ++report.pairs;
+    odd = graph.odd_nodes();
+  }
   report.odd_nodes_after = int64_t(odd.size());
   report.splits = graph.moves_made[0];
   report.collapses = graph.moves_made[1];

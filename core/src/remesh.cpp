@@ -258,9 +258,20 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
   if (!parity || reference.has_boundary() || !reference.features.empty()) remove_slivers(mesh);
 }
 
+// The faces of a run with no corner on a feature line (touching: false) or with one (true).
+std::vector<Triangle> faces_by_features(const RemeshResult& run, bool touching) {
+  std::vector<uint8_t> on_line(run.positions.size(), 0);
+  for (const Edge& e : run.features.edges) on_line[e[0]] = on_line[e[1]] = 1;
+  std::vector<Triangle> out;
+  for (const Triangle& t : run.faces)
+    if (bool(on_line[t[0]] || on_line[t[1]] || on_line[t[2]]) == touching) out.push_back(t);
+  return out;
+}
+
 // What the score of a run is made of.
 struct Assessed {
   MeshStats stats;
+  MeshStats shape;         // of the faces away from feature lines (all faces without features)
   double count_error = 0;  // |faces / target - 1|
   double distance = 0;     // input_distance
   double score = 0;        // attempt_score; lowest possible with a face of no area (never kept)
@@ -270,11 +281,13 @@ Assessed assess_run(const RemeshResult& run, const std::vector<Vec3>& input_poin
                     double diagonal) {
   Assessed a;
   a.stats = mesh_stats(run.positions, run.faces);
+  const std::vector<Triangle> away = run.features.empty() ? std::vector<Triangle>{} : faces_by_features(run, false);
+  a.shape = away.empty() ? a.stats : mesh_stats(run.positions, away);
   a.count_error = std::abs(double(run.faces.size()) / target - 1.0);
   a.distance = input_distance(input_points, run, diagonal);
   a.score = first_degenerate(run) >= 0
                 ? -std::numeric_limits<double>::max()
-                : attempt_score(a.stats, parity, !run.colours.empty(), a.count_error, a.distance);
+                : attempt_score(a.shape, parity, !run.colours.empty(), a.count_error, a.distance);
   return a;
 }
 
@@ -383,7 +396,14 @@ RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o
   // cycle; whether it has depends on the run, so a run that found none earns up to as many runs again.
   bool coloured_once = false, odd_cycle_seen = false;
   auto wants_colour_run = [&] { return parity && !coloured_once && odd_cycle_seen; };
-  for (int attempt = 0; attempt < attempts || (attempt < 2 * attempts && (best_error > 0.08 || wants_colour_run())) ||
+  // Feature lines pin vertices and so spread the runs' shapes more: a best run that misses a shape
+  // floor of a 2-colourable base away from the lines earns up to as many runs again (measured on the
+  // box at 2,000 faces: 1st-percentile angle 31.0 after 6 runs, 34.0 after 12).
+  bool best_misses_floor = false;
+  auto wants_shape_run = [&] { return parity && !lines.empty() && best_misses_floor; };
+  for (int attempt = 0;
+       attempt < attempts ||
+       (attempt < 2 * attempts && (best_error > 0.08 || wants_colour_run() || wants_shape_run())) ||
                         wants_feature_run();
        ++attempt) {
     const bool hold_rims = attempt >= attempts && wants_feature_run();
@@ -454,8 +474,10 @@ RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o
       best_score = a.score;
       best_error = a.count_error;
       best_distance = a.distance;
-      best_good = parity ? good_enough(a.stats, !candidate.colours.empty(), a.count_error, a.distance)
-                         : good_enough_isotropic(a.stats, a.count_error, a.distance);
+      best_misses_floor = candidate.colours.empty() || a.shape.min_angle_deg < 20 || a.shape.angle_p1_deg < 32 ||
+                          a.shape.area_cv > 0.25 || a.shape.valence6_fraction < 0.7;
+      best_good = parity ? good_enough(a.shape, !candidate.colours.empty(), a.count_error, a.distance)
+                         : good_enough_isotropic(a.shape, a.count_error, a.distance);
     }
     // The best few runs by this score are finished below and scored again as finished.
     candidate.stats.refine_steps = steps;
@@ -478,6 +500,9 @@ RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o
     Assessed a = assess_run(k.run, input.positions, parity, target, diagonal);
     if (&k != &kept.front() && !(a.score > best_finished)) continue;
     best_finished = a.score;
+    result.stats.smooth_min_angle_deg = a.shape.min_angle_deg;
+    result.stats.smooth_angle_p1_deg = a.shape.angle_p1_deg;
+    result.stats.smooth_area_cv = a.shape.area_cv;
     result.stats.output = std::move(a.stats);
     result.positions = std::move(k.run.positions);
     result.faces = std::move(k.run.faces);
@@ -507,6 +532,11 @@ RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o
   result.stats.corners_in = int64_t(lines.corners.size());
   result.stats.feature_edges_out = int64_t(result.features.edges.size());
   result.stats.corners_out = corners_kept(input.positions, lines, result);
+  if (!result.features.empty()) {
+    const MeshStats at = mesh_stats(result.positions, faces_by_features(result, true));
+    result.stats.feature_min_angle_deg = at.min_angle_deg;
+    result.stats.feature_angle_p1_deg = at.angle_p1_deg;
+  }
   if (result.stats.corners_out < result.stats.corners_in)
     result.notes.push_back("feature corners: " + std::to_string(result.stats.corners_in - result.stats.corners_out) +
                            " of " + std::to_string(result.stats.corners_in) + " not kept");

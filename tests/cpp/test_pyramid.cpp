@@ -5,6 +5,7 @@
 #include <random>
 
 #include "surfsynth/convolution.hpp"
+#include "surfsynth/errors.hpp"
 #include "surfsynth/image_grid.hpp"
 #include "surfsynth/pyramid.hpp"
 
@@ -32,6 +33,18 @@ TEST(Convolution, SigmaOnTheLatticeIsTheAnalyticValue) {
     const double s = std::ldexp(1.0, 3 - k) * 2.0 / std::sqrt(3.0);  // edge length at level k
     EXPECT_NEAR(max_adjacent_centroid_distance(h->levels[k]), s / std::sqrt(3.0), 1e-9) << k;
   }
+}
+
+TEST(Convolution, ANeedleFaceIsRefusedNotAllowedToExhaustMemory) {
+  // One vertex of a 256 x 256 lattice level pulled far out makes its faces needles: sigma, the largest
+  // adjacent centroid distance, then spans the level and every kernel row would hold all its faces.
+  const auto h = lattice(256, 2);
+  Level level = h->levels.back();
+  ASSERT_GT(level.face_count(), 100000);  // above the smallest row cap (65536)
+  level.positions[level.faces[level.face_count() / 2][0]][2] = 1e4;
+  complete_level(level);
+  EXPECT_THROW(build_kernel(level), InputError);
+  EXPECT_NO_THROW(build_kernel(h->levels.back()));
 }
 
 TEST(Convolution, InteriorSupportHas25FacesAndWeightsNormalise) {

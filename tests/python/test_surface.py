@@ -83,21 +83,23 @@ def test_remesh_sphere_returns_arrays_stats_and_colours():
 
 
 def test_remesh_says_where_it_lost_a_thin_spike():
-    """A needle on a sphere, far thinner than the base's edges, is smoothed over without features: the
-    stats say where the distance is reached (at the needle's tip) and a note tells the user what keeps
-    it. With features (the default) its edges are creases and its tip a corner, so it stays."""
+    """A needle on a sphere, far thinner than the base's edges, is smoothed over: the stats say where
+    the distance is reached (at the needle's tip) and a note tells the user what keeps it. With its
+    edges given as feature lines it stays."""
     v, f = octasphere(4)
     v = v.copy()
     top = int(np.argmax(v[:, 2]))
     v[top] = (0.0, 0.0, 2.0)
-    r = remesh(v, f, 200, seed=0, features="off")
+    r = remesh(v, f, 200, seed=0)
     tip = np.array([0.0, 0.0, 2.0])
     assert r.stats["hausdorff_rel"] > 0.05
     assert np.linalg.norm(np.array(r.stats["hausdorff_at"]) - tip) < 0.25
     lost = [n for n in r.notes if n.startswith("lost detail")]
     assert len(lost) == 1 and "more base faces keep it" in lost[0] and "two_colourable" in lost[0]
-    # As a feature (its four edges are creases, the tip a corner) the needle is kept.
-    kept = remesh(v, f, 200, seed=0)
+    # Marked as feature lines (its edges creases, the tip a corner) the needle is kept. "auto" does not
+    # find it: the sphere beside it bends too (its flanks) for a modelled crease.
+    needle = np.array([(top, w) for t in f if top in t for w in t if w != top])
+    kept = remesh(v, f, 200, seed=0, features="edges", feature_edges=needle)
     assert kept.stats["corners_out"] == kept.stats["corners_in"] >= 1
     assert kept.stats["hausdorff_rel"] < 0.03 and not any(n.startswith("lost detail") for n in kept.notes)
     assert np.min(np.linalg.norm(kept.vertices - tip, axis=1)) < 1e-12

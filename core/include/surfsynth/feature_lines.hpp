@@ -20,12 +20,13 @@ namespace surfsynth {
 // bunny 29, spot 27, the 40-segment sphere 9) while machined edges are 45 degrees (a chamfer) to 90.
 constexpr double kDefaultFeatureAngle = 40.0;
 
-// A detected feature edge must also be this many times sharper than the mean dihedral angle of the
-// other edges of its two faces that are not sharp themselves: a crease of a modelled surface has
-// flat or gently curved flanks, while a scan's noise and its rounded rims bend their surroundings
-// about as much (measured on the shared scans: 551 edges of the bunny above 40 degrees, 211 of them
-// at least 3 times sharper than their flanks; every edge of the procedural solids passes).
-constexpr double kCreaseContrast = 3.0;
+// A detected feature line (a connected set of edges sharper than the angle) must also be this many
+// times sharper than its flanks, in the median over its edges: an edge's flanks are the other edges of
+// its two faces that are not sharp themselves, measured by their mean angle. A modelled crease has
+// flat or finely tessellated flanks (the procedural solids: no flank angle; a 12-sided cylinder's rim:
+// 25 times), a scan's crest and a low-poly model's facets bend their surroundings nearly as much
+// (the shared scans' lines: at most 14 times, Suzanne's 6 in the median).
+constexpr double kCreaseContrast = 20.0;
 
 // Detected feature lines (connected sets of feature edges) shorter than this many base edges are
 // dropped: a base that coarse cannot keep them (a fold of a scan, a short scratch). Lines the caller
@@ -40,6 +41,10 @@ constexpr double kMinCornerSpacing = 2.0;
 // Two detected lines leaving a corner closer than this (measured half a base edge along them) are
 // one too many: the face between them could not be wider. The shorter one is dropped.
 constexpr double kMinJunctionAngle = 25.0;
+
+// Detected chains between two corners shorter than this many base edges are dropped (two corners
+// closer than that cannot both be base vertices with well-shaped faces around them).
+constexpr double kMinChainEdges = 0.5;
 
 // A feature line turning by more than this at a vertex makes a corner there (a notch's inner corner
 // on one line); a circle of 12 or more segments turns by at most 30 degrees per vertex.
@@ -62,8 +67,8 @@ struct FeatureLines {
 };
 
 // Feature edges of (positions, faces) by `options` (a validated manifold mesh): in mode "auto", the
-// interior edges sharper than options.angle_deg and kCreaseContrast times sharper than their flanks,
-// in lines at least `min_line_length` long; plus `given`, the options' edges already in this mesh's
+// interior edges sharper than options.angle_deg, in lines kCreaseContrast times sharper than their
+// flanks and at least `min_line_length` long; plus `given`, the options' edges already in this mesh's
 // vertex numbers (boundary edges among them are dropped: the boundary is kept anyway).
 // Throws InputError for a bad mode or angle.
 FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces,

@@ -71,6 +71,10 @@ struct RemeshStats {
   int64_t feature_edges_out = 0;        // feature edges of the result (each input one becomes about
                                         // input length / base edge length of them)
   int64_t corners_out = 0;              // input corners that are result corners at the same place
+  // The shape floors apart: faces with no corner on a feature line ("smooth", where the floors of
+  // a smooth mesh apply and what the runs are ranked by) and faces touching one (shaped by the line).
+  double smooth_min_angle_deg = 0, smooth_angle_p1_deg = 0, smooth_area_cv = 0;
+  double feature_min_angle_deg = 0, feature_angle_p1_deg = 0;  // 0 without features
   double seconds = 0;                   // wall time of remesh(), measuring included
 };
 
