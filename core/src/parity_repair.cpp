@@ -591,8 +591,9 @@ ParityRepairReport repair_parity(SurfaceMesh& mesh, const ReferenceSurface& refe
     }
     odd = graph.odd_nodes();
   }
-  // Whatever the walks' move budget left (moves blocked by feature lines use it up faster) is joined
-  // by plain splits, which always apply.
+  // Whatever the walks' move budget left is joined by plain splits, which always apply (moves blocked
+  // by feature lines use the budget up faster: crease meshes at 11,500 faces were left uncoloured; the
+  // shared smooth meshes' results at 2,000 and 8,000 faces are the same with and without this).
   if (!odd.empty()) {
     for (const auto& [s, t] : pair_odd_nodes(graph, odd))
       if (graph.split_path(s, t)) ++report.pairs;
