@@ -6,6 +6,7 @@
 #include <limits>
 #include <unordered_set>
 
+#include "surfsynth/disjoint_sets.hpp"
 #include "surfsynth/errors.hpp"
 #include "surfsynth/vec3.hpp"
 
@@ -168,13 +169,9 @@ FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::v
       contrast.push_back(flanks > 0 && flank > 0 ? angle[h] * flanks / flank : std::numeric_limits<double>::infinity());
     }
     // Lines too short for the base are dropped (connected sets of detected edges).
-    std::vector<int32_t> root(positions.size());
-    for (size_t v = 0; v < root.size(); ++v) root[v] = int32_t(v);
-    auto find = [&](int32_t v) {
-      while (root[v] != v) v = root[v] = root[root[v]];
-      return v;
-    };
-    for (const Edge& e : detected) root[find(e[0])] = find(e[1]);
+    DisjointSets sets(positions.size());
+    for (const Edge& e : detected) sets.unite(e[0], e[1]);
+    auto find = [&](int32_t v) { return sets.find(v); };
     std::vector<double> line_length(positions.size(), 0.0);
     std::vector<int32_t> line_corners(positions.size(), 0);
     for (const Edge& e : detected) line_length[find(e[0])] += length(sub(positions[e[0]], positions[e[1]]));
@@ -261,13 +258,9 @@ FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::v
     if (!dropped) break;
     // What is left of a detected line must still be long enough for the base (a needle's four edges
     // leave its tip together: one is left, alone too short to keep).
-    std::vector<int32_t> root(positions.size());
-    for (size_t v = 0; v < root.size(); ++v) root[v] = int32_t(v);
-    auto find = [&](int32_t v) {
-      while (root[v] != v) v = root[v] = root[root[v]];
-      return v;
-    };
-    for (const uint64_t k : chosen) root[find(int32_t(k >> 32))] = find(int32_t(k & 0xffffffffu));
+    DisjointSets sets(positions.size());
+    for (const uint64_t k : chosen) sets.unite(int32_t(k >> 32), int32_t(k & 0xffffffffu));
+    auto find = [&](int32_t v) { return sets.find(v); };
     std::vector<double> left(positions.size(), 0.0);
     std::vector<uint8_t> given_line(positions.size(), 0);
     for (const uint64_t k : chosen) {
