@@ -3,7 +3,7 @@
 meshes, and measure the crease stand-off of the finest level.
 
     feature_report.py [--faces 2000 8000] [--levels 4] [--features auto off] [--meshes box ...]
-                      [--json OUT.json]
+                      [--seeds 0 1 2 3] [--json OUT.json]
 
 Stand-off: points sampled along the input's feature edges (dihedral angle above 40 degrees) and, for
 the smooth parts, input vertices farther than two base edges from any feature edge; each one's
@@ -77,7 +77,7 @@ def measure(ss, name, v, f, base_faces, levels, features, seed=0):
     fine_v, fine_f = view.vertices(levels - 1), view.faces(levels - 1).astype(np.int64)
     edges = dihedral_edges(v, f)
     row = {"mesh": name, "base_faces": base_faces, "levels": levels, "features": features,
-           "seconds": round(seconds, 2), "face_count": s["face_count"], "two_colourable": s["two_colourable"],
+           "seed": seed, "seconds": round(seconds, 2), "face_count": s["face_count"], "two_colourable": s["two_colourable"],
            "genus": s["genus_out"], "topology_kept": (s["genus_in"], s["boundary_loops_in"], s["components_in"]) ==
            (s["genus_out"], s["boundary_loops_out"], s["components_out"]),
            "input_sharp_edges": int(len(edges))}
@@ -121,11 +121,12 @@ def main(argv=None):
     ap.add_argument("--levels", type=int, default=4)
     ap.add_argument("--features", nargs="+", default=["auto"], choices=["auto", "off", "edges"])
     ap.add_argument("--meshes", nargs="+", default=list(PROCEDURAL) + SHARED)
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     ap.add_argument("--json")
     args = ap.parse_args(argv)
     ss = import_surfsynth()
     rows = []
-    print(f"{'mesh':24s} {'faces':>6s} {'mode':>4s} {'F':>6s} {'2col':>4s} {'feat in/out':>11s} {'corn':>7s} "
+    print(f"{'mesh':24s} {'faces':>6s} {'mode':>4s} {'seed':>4s} {'F':>6s} {'2col':>4s} {'feat in/out':>11s} {'corn':>7s} "
           f"{'crease mean/p95/max %':>22s} {'smooth %':>8s} {'ratio':>5s} {'sm min/p1':>9s} {'ft min/p1':>9s} "
           f"{'s':>5s}")
     for name in args.meshes:
@@ -137,15 +138,14 @@ def main(argv=None):
                 print(f"{name}: not found under {DATA}, skipped")
                 continue
             v, f = read_mesh(path)
-        for faces in args.faces:
-            for mode in args.features:
-                r = measure(ss, name, np.asarray(v, float), np.asarray(f, np.int64), faces, args.levels, mode)
+        for faces, mode, seed in ((n, m, k) for n in args.faces for m in args.features for k in args.seeds):
+                r = measure(ss, name, np.asarray(v, float), np.asarray(f, np.int64), faces, args.levels, mode, seed)
                 rows.append(r)
                 c, sm = r["crease_standoff"], r["smooth_standoff"]
                 crease = f"{100 * c['mean']:.3f}/{100 * c['p95']:.3f}/{100 * c['max']:.3f}" if c else "-"
                 fmin = r["feature_min_angle_deg"]
                 feat = f"{fmin:4.1f}/{r['feature_angle_p1_deg']:4.1f}" if fmin is not None else "-"
-                print(f"{name:24s} {faces:6d} {mode:>4s} {r['face_count']:6d} {str(r['two_colourable'])[0]:>4s} "
+                print(f"{name:24s} {faces:6d} {mode:>4s} {seed:4d} {r['face_count']:6d} {str(r['two_colourable'])[0]:>4s} "
                       f"{r['feature_edges_in']:5d}/{r['feature_edges_out']:<5d} {r['corners_out']:3d}/{r['corners_in']:<3d} "
                       f"{crease:>22s} {100 * sm['mean']:8.3f} {r.get('crease_over_smooth', float('nan')):5.2f} "
                       f"{r['smooth_min_angle_deg']:4.1f}/{r['smooth_angle_p1_deg']:4.1f} {feat:>9s} {r['seconds']:5.1f}",
