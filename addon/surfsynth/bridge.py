@@ -675,6 +675,10 @@ class SynthesisJob:
         # The edges marked sharp or creased, in the zipped numbering (an edge the zip closed is one edge).
         sharp = renumbered[triangles["sharp_edges"]] if len(triangles["sharp_edges"]) else np.zeros((0, 2), np.int64)
         sharp = np.unique(np.sort(sharp[sharp[:, 0] != sharp[:, 1]], axis=1), axis=0)
+        # Only edges of faces (a loose edge marked sharp, or one of a face the zip dropped, is no crease).
+        face_edges = np.sort(self.faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+        count = len(self.vertices)
+        sharp = sharp[np.isin(sharp[:, 0] * count + sharp[:, 1], face_edges[:, 0] * count + face_edges[:, 1])]
         self.feature_edges = sharp if settings.features != "OFF" and len(sharp) else None
         if self.feature_edges is not None:
             self.notes.append(f"kept sharp: {len(sharp)} edges marked sharp or creased")

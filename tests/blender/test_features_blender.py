@@ -92,6 +92,10 @@ def test_marked_sharp_edges_and_a_non_manifold_edge(addon, scene):
     a, b = top.verts
     tip = bm.verts.new((a.co + b.co) * 0.8)
     bm.faces.new((a, b, tip))
+    # A loose edge marked sharp (no face on it): not a crease, and no error either.
+    bm.verts.ensure_lookup_table()
+    loose = bm.edges.new((bm.verts.new((3.0, 0.0, 0.0)), bm.verts.new((3.0, 1.0, 0.0))))
+    loose.smooth = False
     bm.to_mesh(mesh)
     bm.free()
     before = mesh_fingerprint(sphere)
