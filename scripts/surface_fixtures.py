@@ -167,10 +167,9 @@ def _convex_outward(c, n):
     return np.einsum("ij,ij->i", c, n)
 
 
-def box(n=8, size=(2.0, 2.0, 2.0)):
-    """Axis-aligned box centred at the origin, n quads along every edge of each side: 12 feature
-    edges, 8 corners."""
-    h = np.asarray(size, float) / 2
+def _axis_squares(offset, half, n):
+    """The six axis-aligned rectangles at +-offset[axis] along each axis, spanning +-half in the two
+    other axes, as n x n quad grids."""
     pieces = []
     for axis in range(3):
         u, w = (axis + 1) % 3, (axis + 2) % 3
@@ -178,10 +177,17 @@ def box(n=8, size=(2.0, 2.0, 2.0)):
             corners = []
             for su, sw in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
                 p = np.zeros(3)
-                p[axis], p[u], p[w] = sign * h[axis], su * h[u], sw * h[w]
+                p[axis], p[u], p[w] = sign * offset[axis], su * half[u], sw * half[w]
                 corners.append(p)
             pieces.append(_quad_grid(*corners, n, n))
-    return _weld(pieces, _convex_outward)
+    return pieces
+
+
+def box(n=8, size=(2.0, 2.0, 2.0)):
+    """Axis-aligned box centred at the origin, n quads along every edge of each side: 12 feature
+    edges, 8 corners."""
+    h = np.asarray(size, float) / 2
+    return _weld(_axis_squares(h, h, n), _convex_outward)
 
 
 def capped_cylinder(n=64, rows=16, rings=8, radius=1.0, height=2.0):
@@ -241,16 +247,7 @@ def bevelled_cube(n=8, k=2, width=0.3):
     with one segment): 6 squares, 12 chamfer strips, 8 corner triangles; 48 feature edges at 45
     degrees, 24 corners. n quads along a square's side, k across a chamfer."""
     a = 1.0 - width
-    pieces = []
-    for axis in range(3):
-        u, w = (axis + 1) % 3, (axis + 2) % 3
-        for sign in (-1, 1):
-            corners = []
-            for su, sw in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
-                p = np.zeros(3)
-                p[axis], p[u], p[w] = sign, su * a, sw * a
-                corners.append(p)
-            pieces.append(_quad_grid(*corners, n, n))
+    pieces = _axis_squares(np.ones(3), np.full(3, a), n)
     for axis in range(3):  # chamfer strips along `axis`, between the sides of the two other axes
         u, w = (axis + 1) % 3, (axis + 2) % 3
         for su in (-1, 1):

@@ -1,6 +1,7 @@
 // The surface side: remesh (§4.2) and the remeshed, butterfly-subdivided hierarchy (§4.3).
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <memory>
 
 #include "bindings.hpp"
@@ -21,21 +22,28 @@ std::vector<Vec3> vertices_from(const InArray<double>& a) {
   return out;
 }
 
-std::vector<Triangle> faces_from(const InArray<int64_t>& a) {
-  if (a.ndim() != 2 || a.shape(1) != 3)
-    throw InputError("faces must be an (F, 3) integer array, got shape " + shape_of(a));
-  std::vector<Triangle> out(a.shape(0));
+// Rows of K vertex indices from an (N, K) int64 array; `row` names row i in messages. Indices beyond
+// int32 must not wrap into valid ones; validate_mesh and check_feature_edges report the rest.
+template <size_t K>
+std::vector<std::array<int32_t, K>> index_rows(const InArray<int64_t>& a, const std::string& what,
+                                               const std::function<std::string(size_t)>& row) {
+  if (a.ndim() != 2 || a.shape(1) != py::ssize_t(K))
+    throw InputError(what + ", got shape " + shape_of(a));
+  std::vector<std::array<int32_t, K>> out(a.shape(0));
   const int64_t* p = a.data();
-  for (size_t f = 0; f < out.size(); ++f)
-    for (int i = 0; i < 3; ++i) {
-      const int64_t v = p[3 * f + i];
-      // Indices beyond int32 must not wrap into valid ones; validate_mesh reports the rest.
+  for (size_t i = 0; i < out.size(); ++i)
+    for (size_t k = 0; k < K; ++k) {
+      const int64_t v = p[K * i + k];
       if (v < INT32_MIN || v > INT32_MAX)
-        throw InputError("face " + std::to_string(f) + " refers to vertex " + std::to_string(v) +
-                         ", outside the int32 range");
-      out[f][i] = int32_t(v);
+        throw InputError(row(i) + " refers to vertex " + std::to_string(v) + ", outside the int32 range");
+      out[i][k] = int32_t(v);
     }
   return out;
+}
+
+std::vector<Triangle> faces_from(const InArray<int64_t>& a) {
+  return index_rows<3>(a, "faces must be an (F, 3) integer array",
+                       [](size_t f) { return "face " + std::to_string(f); });
 }
 
 // (E, 2) integer pairs of the caller's vertices, or None for none.
@@ -43,19 +51,8 @@ std::vector<Edge> edges_from(const py::object& edges) {
   if (edges.is_none()) return {};
   const auto a = edges.cast<InArray<int64_t>>();
   if (a.size() == 0) return {};
-  if (a.ndim() != 2 || a.shape(1) != 2)
-    throw InputError("feature_edges must be an (E, 2) integer array of vertex pairs, got shape " + shape_of(a));
-  std::vector<Edge> out(a.shape(0));
-  const int64_t* p = a.data();
-  for (size_t i = 0; i < out.size(); ++i)
-    for (int k = 0; k < 2; ++k) {
-      const int64_t v = p[2 * i + k];
-      if (v < INT32_MIN || v > INT32_MAX)
-        throw InputError("feature_edges[" + std::to_string(i) + "] refers to vertex " + std::to_string(v) +
-                         ", outside the int32 range");
-      out[i][k] = int32_t(v);
-    }
-  return out;
+  return index_rows<2>(a, "feature_edges must be an (E, 2) integer array of vertex pairs",
+                       [](size_t i) { return "feature_edges[" + std::to_string(i) + "]"; });
 }
 
 void apply_features(RemeshOptions& o, const std::string& features, double feature_angle, const py::object& edges) {

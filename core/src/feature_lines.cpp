@@ -13,11 +13,6 @@
 namespace surfsynth {
 namespace {
 
-uint64_t edge_key(int32_t a, int32_t b) {
-  if (a > b) std::swap(a, b);
-  return (uint64_t(uint32_t(a)) << 32) | uint32_t(b);
-}
-
 Vec3 face_normal(const std::vector<Vec3>& p, const Triangle& t) {
   return normalised(cross(sub(p[t[1]], p[t[0]]), sub(p[t[2]], p[t[0]])));
 }
@@ -95,21 +90,9 @@ Vec3 leaving_direction(const std::vector<Vec3>& p, const Chain& c, bool at_start
 
 }  // namespace
 
-std::vector<int32_t> feature_corners(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces,
+std::vector<int32_t> feature_corners(const std::vector<Vec3>& positions, const std::vector<uint8_t>& on_boundary,
                                      const std::vector<Edge>& edges) {
   const auto adjacent = feature_adjacency(positions.size(), edges);
-  std::vector<uint8_t> on_boundary(positions.size(), 0);
-  {
-    std::unordered_set<uint64_t> once, twice;
-    for (const Triangle& t : faces)
-      for (int e = 0; e < 3; ++e) {
-        const uint64_t k = edge_key(t[e], t[(e + 1) % 3]);
-        if (!once.insert(k).second) twice.insert(k);
-      }
-    for (const Triangle& t : faces)
-      for (int e = 0; e < 3; ++e)
-        if (!twice.count(edge_key(t[e], t[(e + 1) % 3]))) on_boundary[t[e]] = on_boundary[t[(e + 1) % 3]] = 1;
-  }
   const double cos_turn = std::cos(kCornerTurnAngle * M_PI / 180.0);
   std::vector<int32_t> corners;
   for (size_t v = 0; v < positions.size(); ++v) {
@@ -175,7 +158,7 @@ FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::v
     std::vector<double> line_length(positions.size(), 0.0);
     std::vector<int32_t> line_corners(positions.size(), 0);
     for (const Edge& e : detected) line_length[find(e[0])] += length(sub(positions[e[0]], positions[e[1]]));
-    for (int32_t c : feature_corners(positions, faces, detected)) ++line_corners[find(c)];
+    for (int32_t c : feature_corners(positions, level.boundary_vertices, detected)) ++line_corners[find(c)];
     // The line's median contrast: a modelled crease is far sharper than its flanks along most of its
     // length (only near its corners do other creases' faces bend the flanks), a scan's crest or a
     // low-poly model's facets about as sharp as theirs.
@@ -209,7 +192,7 @@ FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::v
     lines.edges.clear();
     for (const uint64_t k : chosen) lines.edges.push_back({int32_t(k >> 32), int32_t(k & 0xffffffffu)});
     std::sort(lines.edges.begin(), lines.edges.end());
-    lines.corners = feature_corners(positions, faces, lines.edges);
+    lines.corners = feature_corners(positions, level.boundary_vertices, lines.edges);
   };
   collect();
   // Two detected lines leaving a corner almost together (the lips of a slit meeting at its end) would

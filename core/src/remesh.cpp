@@ -29,11 +29,6 @@ double surface_area(const std::vector<Vec3>& p, const std::vector<Triangle>& fac
   return a;
 }
 
-uint64_t edge_key(int32_t a, int32_t b) {
-  if (a > b) std::swap(a, b);
-  return (uint64_t(uint32_t(a)) << 32) | uint32_t(b);
-}
-
 // One 1-to-4 midpoint split (new vertex per edge at its midpoint). Keeps every old valence and gives
 // new vertices valence 6 (4 on the boundary): the parity of the mesh, and so a 2-colouring, survives.
 // A feature edge's midpoint goes halfway along the input's feature line, and its halves are feature

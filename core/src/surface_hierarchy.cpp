@@ -1,7 +1,7 @@
 #include "surfsynth/surface_hierarchy.hpp"
 
 #include <cmath>
-#include <set>
+#include <unordered_set>
 
 #include "surfsynth/errors.hpp"
 #include "surfsynth/subdivide.hpp"
@@ -30,13 +30,13 @@ Hierarchy subdivide_hierarchy(const RemeshResult& base, int levels) {
   complete_level(level0);
   level0.parents.assign(level0.faces.size(), kNone);
   if (!base.features.empty()) {
-    std::set<std::pair<int32_t, int32_t>> lines;
-    for (const Edge& e : base.features.edges) lines.insert({e[0], e[1]});
+    std::unordered_set<uint64_t> lines;
+    for (const Edge& e : base.features.edges) lines.insert(edge_key(e[0], e[1]));
     level0.creases.assign(level0.faces.size(), {0, 0, 0});
     for (size_t f = 0; f < level0.faces.size(); ++f)
       for (int e = 0; e < 3; ++e) {
         const int32_t a = level0.faces[f][e], b = level0.faces[f][(e + 1) % 3];
-        level0.creases[f][e] = lines.count({std::min(a, b), std::max(a, b)}) > 0;
+        level0.creases[f][e] = lines.count(edge_key(a, b)) > 0;
       }
     level0.corner_vertices.assign(level0.positions.size(), 0);
     for (int32_t c : base.features.corners) level0.corner_vertices[c] = 1;

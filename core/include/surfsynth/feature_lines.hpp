@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "surfsynth/closest_point.hpp"
@@ -52,6 +53,12 @@ constexpr double kCornerTurnAngle = 40.0;
 
 using Edge = std::array<int32_t, 2>;
 
+// The key of the undirected edge (a, b): the same for (b, a).
+inline uint64_t edge_key(int32_t a, int32_t b) {
+  if (a > b) std::swap(a, b);
+  return (uint64_t(uint32_t(a)) << 32) | uint32_t(b);
+}
+
 struct FeatureOptions {
   std::string mode = "auto";                // "auto": dihedral angle plus `edges`; "edges": `edges` only;
                                             // "off": none (plain smooth remeshing)
@@ -75,9 +82,10 @@ FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::v
                                 const FeatureOptions& options, const std::vector<Edge>& given,
                                 double min_line_length = 0.0);
 
-// The corners of a set of feature edges on (positions, faces): vertices with one or with three or more
-// feature edges, on a feature and on the boundary, or where a line turns by more than kCornerTurnAngle.
-std::vector<int32_t> feature_corners(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces,
+// The corners of a set of feature edges: vertices with one or with three or more feature edges, on a
+// feature and on the boundary (`boundary_vertices`, as Level has them), or where a line turns by more
+// than kCornerTurnAngle.
+std::vector<int32_t> feature_corners(const std::vector<Vec3>& positions, const std::vector<uint8_t>& boundary_vertices,
                                      const std::vector<Edge>& edges);
 
 // The input's feature lines as polylines to move along: chains from corner to corner, and closed
