@@ -789,6 +789,102 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
   return moved;
 }
 
+namespace {
+
+// Shape energy of the faces around v if v were at p: for every corner angle below kShapeAngle the
+// squared shortfall (radians), plus the squared log of each face's area over `mean_area` (a face
+// of a fifth of the mean costs as much as one of five times it) weighted by kShapeAreaWeight. Infinity if a face would flip. Unlike star_min_angle this
+// counts every face, so a move that mends one face beside a worse one it cannot mend still scores.
+constexpr double kShapeAngle = 36.0 * M_PI / 180.0;
+constexpr double kShapeAreaWeight = 0.02;
+double star_shape_energy(const SurfaceMesh& mesh, VH v, const Point& p, double mean_area) {
+  double energy = 0;
+  for (auto h : mesh.voh_range(v)) {
+    if (mesh.is_boundary(h)) continue;
+    const Point& b = mesh.point(mesh.to_vertex_handle(h));
+    const Point& c = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
+    const Point n_old = tri_normal(mesh.point(v), b, c), n_new = tri_normal(p, b, c);
+    if (OpenMesh::dot(n_old, n_new) <= 0.2 * n_old.norm() * n_new.norm())
+      return std::numeric_limits<double>::infinity();
+    const Point* q[3] = {&p, &b, &c};
+    for (int i = 0; i < 3; ++i) {
+      const Point u = *q[(i + 1) % 3] - *q[i], w = *q[(i + 2) % 3] - *q[i];
+      const double angle = std::atan2(OpenMesh::cross(u, w).norm(), OpenMesh::dot(u, w));
+      if (angle < kShapeAngle) energy += (kShapeAngle - angle) * (kShapeAngle - angle);
+    }
+    const double area = std::log(std::max(0.5 * n_new.norm() / mean_area, 1e-12));
+    energy += kShapeAreaWeight * area * area;
+  }
+  return energy;
+}
+
+}  // namespace
+
+int64_t shape_near_lines(SurfaceMesh& mesh, const ReferenceSurface& reference, int rings, int sweeps,
+                         double floor_deg) {
+  // Vertices within `rings` rings of a feature vertex (feature vertices themselves excluded).
+  std::vector<int> ring(mesh.n_vertices(), -1);
+  std::vector<VH> front;
+  for (auto v : mesh.vertices())
+    if (on_feature(mesh, v)) ring[v.idx()] = 0, front.push_back(v);
+  if (front.empty() || mesh.n_faces() == 0) return 0;
+  std::vector<VH> near;
+  for (int k = 1; k <= rings; ++k) {
+    std::vector<VH> next;
+    for (VH v : front)
+      for (auto u : mesh.vv_range(v))
+        if (ring[u.idx()] < 0) ring[u.idx()] = k, next.push_back(u), near.push_back(u);
+    front = std::move(next);
+  }
+  double total_area = 0;
+  for (auto f : mesh.faces()) total_area += mesh.calc_face_area(f);
+  const double mean_area = total_area / double(mesh.n_faces());
+  const double floor = floor_deg * M_PI / 180.0;
+  int64_t moved = 0;
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    int64_t moved_now = 0;
+    for (VH v : near) {
+      if (mesh.status(v).locked() || mesh.is_boundary(v)) continue;
+      const Point p = mesh.point(v);
+      const Point normal = vertex_normal(mesh, v);
+      if (normal.sqrnorm() == 0) continue;
+      const double now = star_shape_energy(mesh, v, p, mean_area);
+      if (now == 0) continue;
+      const double now_min = star_min_angle(mesh, v, p);
+      double ring_length = 0;
+      int count = 0;
+      Point mean(0, 0, 0);
+      for (auto u : mesh.vv_range(v)) ring_length += (mesh.point(u) - p).norm(), mean += mesh.point(u), ++count;
+      ring_length /= std::max(count, 1);
+      const Point t1 = (std::abs(normal[0]) < 0.9 ? OpenMesh::cross(normal, Point(1, 0, 0))
+                                                   : OpenMesh::cross(normal, Point(0, 1, 0))).normalized();
+      const Point t2 = OpenMesh::cross(normal, t1);
+      double best = now;
+      Point best_p = p;
+      auto consider = [&](const Point& c) {
+        Vec3 hit;
+        if (!reference.project_facing(to_vec(c), to_vec(normal), hit)) return;  // across a sheet
+        const Point cp = to_point(hit);
+        const double e = star_shape_energy(mesh, v, cp, mean_area);
+        if (e < best - 1e-12 && star_min_angle(mesh, v, cp) >= std::min(now_min, floor)) best = e, best_p = cp;
+      };
+      consider(mean / std::max(count, 1));
+      for (double step : {0.05, 0.15, 0.3})
+        for (int k = 0; k < 8; ++k) {
+          const double a = k * M_PI / 4;
+          consider(p + (t1 * std::cos(a) + t2 * std::sin(a)) * (step * ring_length));
+        }
+      if (best < now) {
+        mesh.set_point(v, best_p);
+        ++moved_now;
+      }
+    }
+    moved += moved_now;
+    if (moved_now == 0) break;
+  }
+  return moved;
+}
+
 int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& reference_points,
                             const ReferenceSurface& reference, double threshold, int iterations, double min_angle_deg) {
   const double floor_angle = min_angle_deg * M_PI / 180.0;

@@ -183,6 +183,11 @@ bool good_enough(const MeshStats& s, bool coloured, double count_error, double d
          s.area_cv <= 0.22 && !has_other_valences(s);
 }
 
+// The shape floors a 2-colourable base must meet (away from feature lines, where they are measured).
+bool misses_shape_floor(const MeshStats& s) {
+  return s.min_angle_deg < 20 || s.angle_p1_deg < 32 || s.area_cv > 0.25 || s.valence6_fraction < 0.7;
+}
+
 // The same for mode "off" (plain isotropic): the targets with a margin.
 bool good_enough_isotropic(const MeshStats& s, double count_error, double distance_rel) {
   return count_error <= 0.03 && distance_rel <= 0.015 && s.valence6_fraction >= 0.8 && s.min_angle_deg >= 32 &&
@@ -326,6 +331,7 @@ void finish_run(RemeshResult& run, const std::vector<Vec3>& input_points, const 
   // The angle repair's moves uneven the areas; a 2-colourable base has less slack there. The plain
   // mode keeps its higher angles instead.
   if (parity) even_areas(mesh, reference, 20, 33.0, run.stats.held_rims);
+  shape_near_lines(mesh, reference);
   RemeshResult fitted;
   from_surface_mesh(mesh, fitted.positions, fitted.faces);
   // The fit only moves vertices to make things better; should it ever flatten a face, keep the run.
@@ -391,14 +397,29 @@ RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o
   // cycle; whether it has depends on the run, so a run that found none earns up to as many runs again.
   bool coloured_once = false, odd_cycle_seen = false;
   auto wants_colour_run = [&] { return parity && !coloured_once && odd_cycle_seen; };
-  // Feature lines pin vertices and so spread the runs' shapes more: a best run that misses a shape
-  // floor of a 2-colourable base away from the lines earns up to as many runs again (measured on the
-  // box at 2,000 faces: 1st-percentile angle 31.0 after 6 runs, 34.0 after 12).
+  // Feature lines pin vertices and so spread the runs' shapes more: while the best run, finished (the
+  // finishing mends most of what a run misses beside the lines: shape_near_lines), misses a shape
+  // floor of a 2-colourable base away from the lines, more runs follow, up to four times as many in
+  // all (measured on the bevelled cube at 2,000 faces, seed 2: area CV 0.31 after 12 runs, 0.25 after
+  // 24). The finished check runs once per best run, and only once the plain runs are spent.
   bool best_misses_floor = false;
-  auto wants_shape_run = [&] { return parity && !lines.empty() && best_misses_floor; };
+  double floor_checked_score = std::numeric_limits<double>::quiet_NaN();
+  bool finished_misses_floor = true;
+  auto wants_shape_run = [&] {
+    if (!parity || lines.empty() || !best_misses_floor || kept.empty()) return false;
+    if (!(kept.front().score == floor_checked_score)) {
+      floor_checked_score = kept.front().score;
+      RemeshResult finished = kept.front().run;
+      finish_run(finished, input.positions, reference, parity, o);
+      const Assessed a = assess_run(finished, input.positions, parity, target, diagonal);
+      finished_misses_floor = finished.colours.empty() || misses_shape_floor(a.shape);
+    }
+    return finished_misses_floor;
+  };
   for (int attempt = 0;
        attempt < attempts ||
-       (attempt < 2 * attempts && (best_error > 0.08 || wants_colour_run() || wants_shape_run())) ||
+       (attempt < 2 * attempts && (best_error > 0.08 || wants_colour_run())) ||
+       (attempt >= attempts && attempt < 4 * attempts && wants_shape_run()) ||
                         wants_feature_run();
        ++attempt) {
     const bool hold_rims = attempt >= attempts && wants_feature_run();
@@ -469,8 +490,7 @@ RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o
       best_score = a.score;
       best_error = a.count_error;
       best_distance = a.distance;
-      best_misses_floor = candidate.colours.empty() || a.shape.min_angle_deg < 20 || a.shape.angle_p1_deg < 32 ||
-                          a.shape.area_cv > 0.25 || a.shape.valence6_fraction < 0.7;
+      best_misses_floor = candidate.colours.empty() || misses_shape_floor(a.shape);
       best_good = parity ? good_enough(a.shape, !candidate.colours.empty(), a.count_error, a.distance)
                          : good_enough_isotropic(a.shape, a.count_error, a.distance);
     }

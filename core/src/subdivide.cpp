@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "surfsynth/errors.hpp"
+#include "surfsynth/vec3.hpp"
 
 namespace surfsynth {
 namespace {
@@ -110,6 +111,32 @@ Vec3 wing(const Level& L, int32_t h) {
   return {x[0] + y[0] - z[0], x[1] + y[1] - z[1], x[2] + y[2] - z[2]};
 }
 
+// The 4-point rule for the point between p0 and p1 of a curve q0, p0, p1, q1: Dyn, Levin and
+// Gregory's weights (-1, 9, 9, -1) / 16 (they reproduce cubics on even spacing), or with `chordal` the
+// cubic through the four at chord-length parameters evaluated halfway between p0 and p1, which is the
+// same on even spacing. Feature lines take the chordal rule: their vertices are spaced unevenly (a
+// remeshed rim's edges differ up to 3x), and there the uniform weights bent a cylinder's rim 1.3% off
+// round where the chordal ones keep it within 0.25%. The weights sum to 1 either way (straight lines
+// stay straight).
+Vec3 four_point(const Vec3& q0, const Vec3& p0, const Vec3& p1, const Vec3& q1, bool chordal) {
+  double w[4] = {-1.0 / 16.0, 9.0 / 16.0, 9.0 / 16.0, -1.0 / 16.0};
+  const double d0 = length(sub(p0, q0)), d1 = length(sub(p1, p0)), d2 = length(sub(q1, p1));
+  if (chordal && d1 > 0 && d0 > 1e-9 * d1 && d2 > 1e-9 * d1) {
+    const double t[4] = {-d0, 0.0, d1, d1 + d2}, at = 0.5 * d1;
+    for (int i = 0; i < 4; ++i) {
+      w[i] = 1.0;
+      for (int j = 0; j < 4; ++j)
+        if (j != i) w[i] *= (at - t[j]) / (t[i] - t[j]);
+    }
+  }
+  Accumulator acc;
+  acc.add(w[0], q0);
+  acc.add(w[1], p0);
+  acc.add(w[2], p1);
+  acc.add(w[3], q1);
+  return acc.p;
+}
+
 // `valence`: interior valence per vertex (faces around it), or null to count rings on the fly.
 Vec3 butterfly_point_impl(const Level& L, int32_t f, int e, const std::vector<int32_t>* valence,
                           const Creases& creases) {
@@ -122,24 +149,14 @@ Vec3 butterfly_point_impl(const Level& L, int32_t f, int e, const std::vector<in
     const Vec3 &p0 = L.positions[a0], &p1 = L.positions[a1];
     const Vec3 q0 = before != kNone ? L.positions[before] : Vec3{2 * p0[0] - p1[0], 2 * p0[1] - p1[1], 2 * p0[2] - p1[2]};
     const Vec3 q1 = after != kNone ? L.positions[after] : Vec3{2 * p1[0] - p0[0], 2 * p1[1] - p0[1], 2 * p1[2] - p0[2]};
-    Accumulator acc;
-    acc.add(9.0 / 16.0, p0);
-    acc.add(9.0 / 16.0, p1);
-    acc.add(-1.0 / 16.0, q0);
-    acc.add(-1.0 / 16.0, q1);
-    return acc.p;
+    return four_point(q0, p0, p1, q1, /*chordal=*/true);
   }
   if (t == kNone) {
     // 4-point rule along the boundary; h is the outgoing boundary halfedge of a0.
     const std::vector<int32_t> r0 = ring_from(L, h);
     const std::vector<int32_t> r1 = ring_from(L, boundary_start(L, next_he(h)));
     const int32_t before = r0.back(), after = r1.front();
-    Accumulator acc;
-    acc.add(9.0 / 16.0, L.positions[a0]);
-    acc.add(9.0 / 16.0, L.positions[a1]);
-    acc.add(-1.0 / 16.0, L.positions[before]);
-    acc.add(-1.0 / 16.0, L.positions[after]);
-    return acc.p;
+    return four_point(L.positions[before], L.positions[a0], L.positions[a1], L.positions[after], /*chordal=*/false);
   }
   // Valences: count the ring of each endpoint (boundary vertices are never "extraordinary" here).
   auto valence_if_interior = [&](int32_t out) -> int {

@@ -197,6 +197,65 @@ TEST(Butterfly, BoundaryFourPointRuleReproducesCubic) {
   }
 }
 
+TEST(Butterfly, CreaseRuleFollowsUnevenlySpacedCircle) {
+  // Row 1 of a lattice strip is a feature line lying on a circle of radius 5 (in x, z), its vertices
+  // spaced unevenly (steps alternating 0.1 and 0.3 radians) as a remeshed rim's are: the crease's
+  // edge points stay on the circle, as the classic (-1, 9, 9, -1) / 16 weights would not.
+  fixtures::Mesh m = fixtures::lattice(12, 2);
+  const double R = 5.0;
+  double theta = -1.0;
+  std::vector<double> angle;
+  for (int i = 0; i <= 12; ++i, theta += (i % 2 ? 0.1 : 0.3)) {
+    Vec3& p = m.positions[13 + i];
+    angle.push_back(theta);
+    p[0] = R * std::sin(theta);
+    p[2] = R * std::cos(theta) - R;
+  }
+  Level L = make_level(m);
+  L.creases.assign(L.faces.size(), {0, 0, 0});
+  for (size_t f = 0; f < L.faces.size(); ++f)
+    for (int e = 0; e < 3; ++e) {
+      const int32_t a = L.faces[f][e], b = L.faces[f][(e + 1) % 3];
+      if (a >= 13 && a <= 25 && b >= 13 && b <= 25) L.creases[f][e] = 1;  // both sides of the row's edges
+    }
+  L.corner_vertices.assign(L.positions.size(), 0);
+  double worst_chordal = 0, worst_uniform = 0;
+  for (int i = 1; i + 2 <= 12; ++i) {
+    const Vec3 p = edge_point(L, 13 + i, 14 + i);
+    worst_chordal = std::max(worst_chordal, std::abs(std::hypot(p[0], p[2] + R) - R));
+    const Vec3 &q0 = m.positions[12 + i], &p0 = m.positions[13 + i], &p1 = m.positions[14 + i], &q1 = m.positions[15 + i];
+    Vec3 u{};
+    for (int c = 0; c < 3; ++c) u[c] = (9 * (p0[c] + p1[c]) - q0[c] - q1[c]) / 16;
+    worst_uniform = std::max(worst_uniform, std::abs(std::hypot(u[0], u[2] + R) - R));
+    EXPECT_NEAR(p[1], m.positions[13 + i][1], 1e-12);  // stays in the row's plane
+  }
+  EXPECT_LT(worst_chordal, 2e-4 * R);
+  EXPECT_GT(worst_uniform, 10 * worst_chordal);
+}
+
+TEST(Butterfly, CreaseRuleOnEvenSpacingIsTheFourPointRule) {
+  // Evenly spaced along a circle (equal chords), the chordal rule is Dyn, Levin and Gregory's.
+  fixtures::Mesh m = fixtures::lattice(12, 2);
+  for (int i = 0; i <= 12; ++i) {
+    const double theta = 0.15 * (i - 6);
+    m.positions[13 + i][0] = 5 * std::sin(theta);
+    m.positions[13 + i][2] = 5 * std::cos(theta) - 5;
+  }
+  Level L = make_level(m);
+  L.creases.assign(L.faces.size(), {0, 0, 0});
+  for (size_t f = 0; f < L.faces.size(); ++f)
+    for (int e = 0; e < 3; ++e) {
+      const int32_t a = L.faces[f][e], b = L.faces[f][(e + 1) % 3];
+      if (a >= 13 && a <= 25 && b >= 13 && b <= 25) L.creases[f][e] = 1;
+    }
+  L.corner_vertices.assign(L.positions.size(), 0);
+  for (int i = 1; i + 2 <= 12; ++i) {
+    const Vec3 p = edge_point(L, 13 + i, 14 + i);
+    const Vec3 &q0 = m.positions[12 + i], &p0 = m.positions[13 + i], &p1 = m.positions[14 + i], &q1 = m.positions[15 + i];
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(p[c], (9 * (p0[c] + p1[c]) - q0[c] - q1[c]) / 16, 1e-12);
+  }
+}
+
 TEST(SurfaceHierarchy, ColoursAlternateAtEveryLevelAndChecksPass) {
   const fixtures::Mesh m = fixtures::octasphere(4);
   const SurfaceHierarchy s = build_surface_hierarchy(m.positions, m.faces, 4, 300, 0, "auto");

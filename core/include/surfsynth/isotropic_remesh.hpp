@@ -120,6 +120,15 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
 int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rounds = 20, double floor_deg = 33.0,
                    bool hold_rims = false);
 
+// Vertex-only shape repair beside feature lines, whose vertices move only along them, so that the
+// free vertices next to them carry the shape: every interior vertex within `rings` rings of a feature
+// vertex moves to the best of a few nearby points (projected on the reference) when that lowers the
+// shape energy of its faces (the shortfall of angles below 36 degrees, and a small weight on areas
+// far from the mean), never taking its smallest angle below min(what it was, floor_deg). At most
+// `sweeps` sweeps; keeps connectivity (and any colouring). Returns the number of moves. No lines: no-op.
+int64_t shape_near_lines(SurfaceMesh& mesh, const ReferenceSurface& reference, int rings = 3, int sweeps = 10,
+                         double floor_deg = 24.0);
+
 // Vertex-only fitting of features the mesh misses (thin parts, slits): reference points farther than
 // `threshold` from the mesh pull the corners of their closest mesh face towards them (then projection
 // and an angle repair round), for `iterations` rounds; no move makes an angle below `min_angle_deg`.
