@@ -13,7 +13,8 @@ W1, NN7r, copy fraction, pixel band-energy ratios; seconds are wall time (surfsy
 bake). Default samples: granite, rust, gravel, marble, burlwood from ../shared/data/textures (a
 procedural sample when they are absent).
 
-Writes OUT/table.md, OUT/results.json, OUT/<sample>.png (sample | each surfsynth mode | Embark, 1:1),
+Writes OUT/table.md, OUT/results.json, OUT/<sample>.png (sample | each surfsynth mode | Embark | the
+sample turned 37 degrees, a reference with no synthesis; 1:1),
 OUT/all.png (those stacked), OUT/samples/ (the prepared 128 px samples) and OUT/outputs/ (each
 output image); prints the table. Exits 1 when a run failed.
 """
@@ -129,6 +130,25 @@ def run_surfsynth(sample, mode):
     return image, record
 
 
+# ---------------------------------------------------------------------------------------- reference
+
+TURNED_DEGREES = 37  # an orientation no copy of the bank's six (0, 90, 120, 210, 240, 330) has
+
+
+def run_turned(sample):
+    """No synthesis: the sample itself turned by TURNED_DEGREES (bilinear, cropped to its valid
+    interior, about 91 px), scored whole. Copies on a remeshed surface land at any orientation (the
+    base triangles' own), so this is what NN7r charges any copy at an angle outside the bank."""
+    t0 = time.perf_counter()
+    turned = image_metrics._rotate_valid(sample.astype(np.float64), TURNED_DEGREES)
+    image = (turned / 255.0).astype(np.float32)
+    seconds = time.perf_counter() - t0
+    distance, copied = image_metrics.nn7r(image, sample)
+    scores = {"w1": image_metrics.w1_histogram(image, sample), "nn7r": distance, "copy_fraction": copied,
+              "band_ratios": image_metrics.pixel_band_energies(image, sample)}
+    return image, {"seconds": seconds, "scores": scores}
+
+
 # ---------------------------------------------------------------------------------------- Embark
 
 def embark_binary():
@@ -194,7 +214,9 @@ def table(results, methods):
     lines.append("")
     lines.append("Each cell: W1 / NN7r / copy fraction / pixel band-energy ratios (finest first) / seconds "
                  "(surfsynth: synthesis + bake), then coherence where the result reports it. Central 224 x 224 "
-                 "of a 256 x 256 output against the 128 x 128 sample, 0..255 units.")
+                 "of a 256 x 256 output against the 128 x 128 sample, 0..255 units. \"sample turned\": no synthesis, "
+                 f"the sample itself turned {TURNED_DEGREES} degrees (bilinear), scored whole: what the "
+                 "rotation bank charges a copy at an orientation outside it.")
     return "\n".join(lines) + "\n"
 
 
@@ -214,6 +236,8 @@ def main(argv=None):
     ap.add_argument("--out", default="out/compare_2d")
     ap.add_argument("--modes", default="coherent,fast", help="surfsynth search modes, comma-separated")
     ap.add_argument("--no-embark", action="store_true", help="skip EmbarkStudios/texture-synthesis")
+    ap.add_argument("--no-turned", action="store_true",
+                    help=f"skip the reference column: the sample turned {TURNED_DEGREES} degrees, no synthesis")
     args = ap.parse_args(argv)
     modes = [m.strip() for m in args.modes.split(",") if m.strip()]
     out = pathlib.Path(args.out)
@@ -226,6 +250,8 @@ def main(argv=None):
     if not args.no_embark:
         embark = embark_binary()
         methods.append(("embark", f"Embark {EMBARK_VERSION}"))
+    if not args.no_turned:
+        methods.append(("turned", f"turned {TURNED_DEGREES} deg"))
 
     results, rows, failed = [], [], False
     for name, source, sample in samples:
@@ -240,11 +266,14 @@ def main(argv=None):
                     if embark is None:
                         raise RuntimeError("texture-synthesis not available")
                     image, run = run_embark(embark, sample_png, out / "outputs" / f"{name}_embark.png")
+                elif key == "turned":
+                    image, run = run_turned(sample)
                 else:
                     image, run = run_surfsynth(sample, key[len("surfsynth-"):])
                     as_picture(image).save(out / "outputs" / f"{name}_{key}.png")
                 t = time.perf_counter()
-                run["scores"] = image_metrics.flat_protocol_scores(image, sample)
+                if "scores" not in run:
+                    run["scores"] = image_metrics.flat_protocol_scores(image, sample)
                 run["seconds_scoring"] = time.perf_counter() - t
                 log(f"{name:10s} {label:20s} {score_line(run)}  (scored in {run['seconds_scoring']:.1f} s)")
             except Exception as exc:  # one failed run must not lose the others
