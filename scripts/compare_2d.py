@@ -214,7 +214,7 @@ def table(results, methods):
     lines.append("")
     lines.append("Each cell: W1 / NN7r / copy fraction / pixel band-energy ratios (finest first) / seconds "
                  "(surfsynth: synthesis + bake), then coherence where the result reports it. Central 224 x 224 "
-                 "of a 256 x 256 output against the 128 x 128 sample, 0..255 units. \"sample turned\": no synthesis, "
+                 "of a 256 x 256 output against the 128 x 128 sample, 0..255 units. \"turned\": no synthesis, "
                  f"the sample itself turned {TURNED_DEGREES} degrees (bilinear), scored whole: what the "
                  "rotation bank charges a copy at an orientation outside it.")
     return "\n".join(lines) + "\n"

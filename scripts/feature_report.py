@@ -8,8 +8,8 @@ meshes, and measure the crease stand-off of the finest level.
 Stand-off: points sampled along the input's feature edges (dihedral angle above 40 degrees) and, for
 the smooth parts, input vertices farther than two base edges from any feature edge; each one's
 distance to the finest level, relative to the input's bounding-box diagonal (mean, 95th percentile,
-max). Also the feature counts of the base (stats) and its angles apart: faces touching a feature
-vertex and the others."""
+max). Also the feature counts of the base (stats) and its shape apart: faces touching a feature
+vertex and the others, whose angles and areas must meet the floors of a 2-colourable base ("floors")."""
 from __future__ import annotations
 
 import argparse
@@ -115,6 +115,12 @@ def measure(ss, name, v, f, base_faces, levels, features, seed=0):
     return row
 
 
+def meets_shape_floors(row):
+    """The floors of a 2-colourable base, on the faces that touch no feature vertex."""
+    return bool(row["two_colourable"] and row["smooth_min_angle_deg"] >= 20 and row["smooth_angle_p1_deg"] >= 32
+                and row["smooth_area_cv"] <= 0.25 and row["valence6_fraction"] >= 0.7)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--faces", type=int, nargs="+", default=[2000, 8000])
@@ -127,8 +133,8 @@ def main(argv=None):
     ss = import_surfsynth()
     rows = []
     print(f"{'mesh':24s} {'faces':>6s} {'mode':>4s} {'seed':>4s} {'F':>6s} {'2col':>4s} {'feat in/out':>11s} {'corn':>7s} "
-          f"{'crease mean/p95/max %':>22s} {'smooth %':>8s} {'ratio':>5s} {'sm min/p1':>9s} {'ft min/p1':>9s} "
-          f"{'s':>5s}")
+          f"{'crease mean/p95/max %':>22s} {'smooth %':>8s} {'ratio':>5s} {'sm min/p1':>9s} {'sm cv':>5s} {'v6':>4s} "
+          f"{'floors':>6s} {'ft min/p1':>9s} {'s':>5s}")
     for name in args.meshes:
         if name in PROCEDURAL:
             v, f = PROCEDURAL[name]()
@@ -140,6 +146,7 @@ def main(argv=None):
             v, f = read_mesh(path)
         for faces, mode, seed in ((n, m, k) for n in args.faces for m in args.features for k in args.seeds):
                 r = measure(ss, name, np.asarray(v, float), np.asarray(f, np.int64), faces, args.levels, mode, seed)
+                r["meets_shape_floors"] = meets_shape_floors(r)
                 rows.append(r)
                 c, sm = r["crease_standoff"], r["smooth_standoff"]
                 crease = f"{100 * c['mean']:.3f}/{100 * c['p95']:.3f}/{100 * c['max']:.3f}" if c else "-"
@@ -148,8 +155,12 @@ def main(argv=None):
                 print(f"{name:24s} {faces:6d} {mode:>4s} {seed:4d} {r['face_count']:6d} {str(r['two_colourable'])[0]:>4s} "
                       f"{r['feature_edges_in']:5d}/{r['feature_edges_out']:<5d} {r['corners_out']:3d}/{r['corners_in']:<3d} "
                       f"{crease:>22s} {100 * sm['mean']:8.3f} {r.get('crease_over_smooth', float('nan')):5.2f} "
-                      f"{r['smooth_min_angle_deg']:4.1f}/{r['smooth_angle_p1_deg']:4.1f} {feat:>9s} {r['seconds']:5.1f}",
-                      flush=True)
+                      f"{r['smooth_min_angle_deg']:4.1f}/{r['smooth_angle_p1_deg']:4.1f} {r['smooth_area_cv']:5.3f} "
+                      f"{r['valence6_fraction']:4.2f} {'ok' if r['meets_shape_floors'] else 'MISS':>6s} {feat:>9s} "
+                      f"{r['seconds']:5.1f}", flush=True)
+    met = sum(r["meets_shape_floors"] for r in rows)
+    print(f"shape floors away from the lines (min 20, 1st percentile 32, area CV 0.25, valence 6 0.7, "
+          f"2-colourable) met in {met} of {len(rows)} runs")
     text = json.dumps(rows, indent=1)
     if args.json:
         with open(args.json, "w") as fh:
