@@ -792,11 +792,12 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
 namespace {
 
 // Shape energy of the faces around v if v were at p: for every corner angle below kShapeAngle the
-// squared shortfall (radians), plus the squared log of each face's area over `mean_area` (a face
-// of a fifth of the mean costs as much as one of five times it) weighted by kShapeAreaWeight. Infinity if a face would flip. Unlike star_min_angle this
-// counts every face, so a move that mends one face beside a worse one it cannot mend still scores.
-constexpr double kShapeAngle = 36.0 * M_PI / 180.0;
-constexpr double kShapeAreaWeight = 0.02;
+// squared shortfall (radians), plus kShapeAreaWeight times the squared log of each face's area over
+// `mean_area` (a face of a fifth of the mean costs as much as one of five times it). Infinity if a
+// face would flip. Unlike star_min_angle this counts every face, so a move that mends one face beside
+// a worse one it cannot mend (one pinned by a feature line) still scores.
+constexpr double kShapeAngle = 36.0 * M_PI / 180.0;  // above the 32-degree 1st-percentile floor, with room
+constexpr double kShapeAreaWeight = 0.02;  // measured: 0.2 traded the angles away for areas, 0.02 kept both
 double star_shape_energy(const SurfaceMesh& mesh, VH v, const Point& p, double mean_area) {
   double energy = 0;
   for (auto h : mesh.voh_range(v)) {

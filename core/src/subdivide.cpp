@@ -156,7 +156,8 @@ Vec3 butterfly_point_impl(const Level& L, int32_t f, int e, const std::vector<in
     const std::vector<int32_t> r0 = ring_from(L, h);
     const std::vector<int32_t> r1 = ring_from(L, boundary_start(L, next_he(h)));
     const int32_t before = r0.back(), after = r1.front();
-    return four_point(L.positions[before], L.positions[a0], L.positions[a1], L.positions[after], /*chordal=*/false);
+    return four_point(L.positions[before], L.positions[a0], L.positions[a1], L.positions[after],
+                      /*chordal=*/false);
   }
   // Valences: count the ring of each endpoint (boundary vertices are never "extraordinary" here).
   auto valence_if_interior = [&](int32_t out) -> int {

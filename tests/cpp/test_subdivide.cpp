@@ -223,7 +223,8 @@ TEST(Butterfly, CreaseRuleFollowsUnevenlySpacedCircle) {
   for (int i = 1; i + 2 <= 12; ++i) {
     const Vec3 p = edge_point(L, 13 + i, 14 + i);
     worst_chordal = std::max(worst_chordal, std::abs(std::hypot(p[0], p[2] + R) - R));
-    const Vec3 &q0 = m.positions[12 + i], &p0 = m.positions[13 + i], &p1 = m.positions[14 + i], &q1 = m.positions[15 + i];
+    const Vec3 &q0 = m.positions[12 + i], &p0 = m.positions[13 + i];
+    const Vec3 &p1 = m.positions[14 + i], &q1 = m.positions[15 + i];
     Vec3 u{};
     for (int c = 0; c < 3; ++c) u[c] = (9 * (p0[c] + p1[c]) - q0[c] - q1[c]) / 16;
     worst_uniform = std::max(worst_uniform, std::abs(std::hypot(u[0], u[2] + R) - R));
@@ -251,7 +252,8 @@ TEST(Butterfly, CreaseRuleOnEvenSpacingIsTheFourPointRule) {
   L.corner_vertices.assign(L.positions.size(), 0);
   for (int i = 1; i + 2 <= 12; ++i) {
     const Vec3 p = edge_point(L, 13 + i, 14 + i);
-    const Vec3 &q0 = m.positions[12 + i], &p0 = m.positions[13 + i], &p1 = m.positions[14 + i], &q1 = m.positions[15 + i];
+    const Vec3 &q0 = m.positions[12 + i], &p0 = m.positions[13 + i];
+    const Vec3 &p1 = m.positions[14 + i], &q1 = m.positions[15 + i];
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(p[c], (9 * (p0[c] + p1[c]) - q0[c] - q1[c]) / 16, 1e-12);
   }
 }
