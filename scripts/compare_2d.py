@@ -137,16 +137,12 @@ TURNED_DEGREES = 37  # an orientation no copy of the bank's six (0, 90, 120, 210
 
 def run_turned(sample):
     """No synthesis: the sample itself turned by TURNED_DEGREES (bilinear, cropped to its valid
-    interior, about 91 px), scored whole. Copies on a remeshed surface land at any orientation (the
-    base triangles' own), so this is what NN7r charges any copy at an angle outside the bank."""
+    interior, about 91 px, so scored whole rather than by the protocol's crop). Copies on a remeshed
+    surface land at any orientation (the base triangles' own), so this is what NN7r charges any copy
+    at an angle outside the bank."""
     t0 = time.perf_counter()
-    turned = image_metrics._rotate_valid(sample.astype(np.float64), TURNED_DEGREES)
-    image = (turned / 255.0).astype(np.float32)
-    seconds = time.perf_counter() - t0
-    distance, copied = image_metrics.nn7r(image, sample)
-    scores = {"w1": image_metrics.w1_histogram(image, sample), "nn7r": distance, "copy_fraction": copied,
-              "band_ratios": image_metrics.pixel_band_energies(image, sample)}
-    return image, {"seconds": seconds, "scores": scores}
+    turned = image_metrics.rotate_valid(sample.astype(np.float64), TURNED_DEGREES)
+    return (turned / 255.0).astype(np.float32), {"seconds": time.perf_counter() - t0, "crop": False}
 
 
 # ---------------------------------------------------------------------------------------- Embark
@@ -272,8 +268,8 @@ def main(argv=None):
                     image, run = run_surfsynth(sample, key[len("surfsynth-"):])
                     as_picture(image).save(out / "outputs" / f"{name}_{key}.png")
                 t = time.perf_counter()
-                if "scores" not in run:
-                    run["scores"] = image_metrics.flat_protocol_scores(image, sample)
+                score = image_metrics.flat_protocol_scores if run.pop("crop", True) else image_metrics.scores
+                run["scores"] = score(image, sample)
                 run["seconds_scoring"] = time.perf_counter() - t
                 log(f"{name:10s} {label:20s} {score_line(run)}  (scored in {run['seconds_scoring']:.1f} s)")
             except Exception as exc:  # one failed run must not lose the others

@@ -51,15 +51,6 @@ def dihedral_edges(v, f, angle_deg=40.0):
     return key[i][cos < np.cos(np.radians(angle_deg))]
 
 
-def corner_angles(v, f):
-    p = v[f]
-    out = []
-    for k in range(3):
-        a, b = p[:, (k + 1) % 3] - p[:, k], p[:, (k + 2) % 3] - p[:, k]
-        out.append(np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))))
-    return np.stack(out, 1)
-
-
 def summary(d, diagonal):
     if len(d) == 0:
         return None
@@ -84,19 +75,13 @@ def measure(ss, name, v, f, base_faces, levels, features, seed=0):
     for k in ("feature_edges_in", "feature_edges_out", "corners_in", "corners_out", "hausdorff_rel",
               "hausdorff_mean_rel", "valence6_fraction", "area_cv", "min_angle_deg", "angle_p1_deg"):
         row[k] = s[k]
-    # Angles apart: base faces touching a feature vertex, and the rest.
-    angles = corner_angles(base.vertices, base.faces.astype(np.int64))
-    on_line = np.zeros(len(base.vertices), bool)
-    on_line[base.feature_edges.reshape(-1)] = True
-    touching = on_line[base.faces].any(axis=1)
-    for label, mask in (("smooth", ~touching), ("feature", touching)):
-        a = angles[mask].min(axis=1)
-        row[f"{label}_faces"] = int(mask.sum())
-        row[f"{label}_min_angle_deg"] = float(a.min()) if a.size else None
-        row[f"{label}_angle_p1_deg"] = float(np.percentile(angles[mask], 1)) if a.size else None
+    # Shape apart (the core's stats): base faces touching a feature vertex, and the rest.
+    for k in ("smooth_min_angle_deg", "smooth_angle_p1_deg", "smooth_area_cv"):
+        row[k] = s[k]
+    for k in ("feature_min_angle_deg", "feature_angle_p1_deg"):
+        row[k] = s[k] if s["feature_edges_out"] else None
     areas = 0.5 * np.linalg.norm(np.cross(*(base.vertices[base.faces[:, k]] - base.vertices[base.faces[:, 0]]
                                             for k in (1, 2))), axis=1)
-    row["smooth_area_cv"] = float(areas[~touching].std() / areas[~touching].mean()) if (~touching).any() else None
     # The crease stand-off of the finest level.
     mean_edge = float(np.sqrt(4 * areas.sum() / (np.sqrt(3) * len(base.faces))))
     if len(edges):

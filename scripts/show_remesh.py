@@ -124,7 +124,13 @@ def main(argv=None):
 
     v, f = load(args.mesh)
     v, f = np.asarray(v, float), np.asarray(f, np.int64)
-    r = surface.remesh(v, f, args.faces, seed=args.seed, two_colourable=args.mode, features=args.features)
+    h = None
+    if args.levels > 1:  # the hierarchy's own base: one remesh serves both
+        h = surface.surface_hierarchy(v, f, levels=args.levels, base_faces=args.faces, seed=args.seed,
+                                      two_colourable=args.mode, features=args.features)
+        r = h.remesh
+    else:
+        r = surface.remesh(v, f, args.faces, seed=args.seed, two_colourable=args.mode, features=args.features)
     verts, faces = r.vertices, r.faces.astype(np.int64)
     val, boundary = valences(faces, len(verts))
     if r.colors is not None:
@@ -139,11 +145,10 @@ def main(argv=None):
     views = [(0.0, 0.0), (np.pi / 2, 0.0), (np.pi, 0.0), (0.6, -1.1)]
     s = r.stats
     lines, corners = r.feature_edges, r.corners
-    panels = [render(verts, faces, face_rgb, dots, yaw, pitch, args.size, s["hausdorff_at"], lines, corners)
-              for yaw, pitch in views]
-    if args.levels > 1:  # the finest subdivided level, flat shaded without edges
-        h = surface.surface_hierarchy(v, f, levels=args.levels, base_faces=args.faces, seed=args.seed,
-                                      two_colourable=args.mode, features=args.features)
+    if h is None:
+        panels = [render(verts, faces, face_rgb, dots, yaw, pitch, args.size, s["hausdorff_at"], lines, corners)
+                  for yaw, pitch in views]
+    else:  # the finest subdivided level, flat shaded without edges
         fv, ff = h.vertices(args.levels - 1), h.faces(args.levels - 1).astype(np.int64)
         grey = np.full((len(ff), 3), 225.0)
         panels = [render(fv, ff, grey, {}, yaw, pitch, args.size, None, h.crease_edges(args.levels - 1), None,

@@ -149,6 +149,7 @@ void apply_tuning(RemeshOptions& o, const py::dict& tuning) {
 }  // namespace
 
 void bind_surface(py::module_& m) {
+  m.attr("DEFAULT_FEATURE_ANGLE") = RemeshOptions{}.feature_angle;
   m.def(
       "closest_points",
       [](const InArray<double>& vertices, const InArray<int64_t>& elements, const InArray<double>& queries) {

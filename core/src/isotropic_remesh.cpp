@@ -654,6 +654,27 @@ double star_min_angle(const SurfaceMesh& mesh, VH v, const Point& p) {
   return worst;
 }
 
+// The eight-direction searches of the angle repairs: v's mean edge length and two unit directions
+// spanning the tangent plane of `normal` (unit); step(k, fraction) is the move by `fraction` of that
+// length in direction k * 45 degrees.
+struct TangentSteps {
+  Point t1, t2;
+  double ring = 0;
+  TangentSteps(const SurfaceMesh& mesh, VH v, const Point& normal) {
+    const Point& p = mesh.point(v);
+    int count = 0;
+    for (auto u : mesh.vv_range(v)) ring += (mesh.point(u) - p).norm(), ++count;
+    ring /= std::max(count, 1);
+    t1 = (std::abs(normal[0]) < 0.9 ? OpenMesh::cross(normal, Point(1, 0, 0))
+                                    : OpenMesh::cross(normal, Point(0, 1, 0))).normalized();
+    t2 = OpenMesh::cross(normal, t1);
+  }
+  Point step(int k, double fraction) const {
+    const double a = k * M_PI / 4;
+    return (t1 * std::cos(a) + t2 * std::sin(a)) * (fraction * ring);
+  }
+};
+
 }  // namespace
 
 int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rounds, double floor_deg,
@@ -749,17 +770,8 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
         // always where the smallest angle grows (an obtuse face next to the boundary).
         // Only below search_below_deg: these moves trade area evenness for angle.
         if (normal.sqrnorm() > 0 && now < search_below_deg * M_PI / 180.0) {
-          double ring = 0;
-          int count = 0;
-          for (auto u : mesh.vv_range(v)) ring += (mesh.point(u) - p).norm(), ++count;
-          ring /= std::max(count, 1);
-          const Point t1 = (std::abs(normal[0]) < 0.9 ? OpenMesh::cross(normal, Point(1, 0, 0))
-                                                       : OpenMesh::cross(normal, Point(0, 1, 0))).normalized();
-          const Point t2 = OpenMesh::cross(normal, t1);
-          for (int k = 0; k < 8; ++k) {
-            const double a = k * M_PI / 4;
-            try_towards(p + (t1 * std::cos(a) + t2 * std::sin(a)) * (0.4 * ring));
-          }
+          const TangentSteps steps(mesh, v, normal);
+          for (int k = 0; k < 8; ++k) try_towards(p + steps.step(k, 0.4));
         }
         // Towards the plain and the area-weighted mean of the neighbours.
         Point plain(0, 0, 0), weighted(0, 0, 0);
@@ -852,14 +864,10 @@ int64_t shape_near_lines(SurfaceMesh& mesh, const ReferenceSurface& reference, i
       const double now = star_shape_energy(mesh, v, p, mean_area);
       if (now == 0) continue;
       const double now_min = star_min_angle(mesh, v, p);
-      double ring_length = 0;
-      int count = 0;
+      const TangentSteps steps(mesh, v, normal);
       Point mean(0, 0, 0);
-      for (auto u : mesh.vv_range(v)) ring_length += (mesh.point(u) - p).norm(), mean += mesh.point(u), ++count;
-      ring_length /= std::max(count, 1);
-      const Point t1 = (std::abs(normal[0]) < 0.9 ? OpenMesh::cross(normal, Point(1, 0, 0))
-                                                   : OpenMesh::cross(normal, Point(0, 1, 0))).normalized();
-      const Point t2 = OpenMesh::cross(normal, t1);
+      int count = 0;
+      for (auto u : mesh.vv_range(v)) mean += mesh.point(u), ++count;
       double best = now;
       Point best_p = p;
       auto consider = [&](const Point& c) {
@@ -870,11 +878,8 @@ int64_t shape_near_lines(SurfaceMesh& mesh, const ReferenceSurface& reference, i
         if (e < best - 1e-12 && star_min_angle(mesh, v, cp) >= std::min(now_min, floor)) best = e, best_p = cp;
       };
       consider(mean / std::max(count, 1));
-      for (double step : {0.05, 0.15, 0.3})
-        for (int k = 0; k < 8; ++k) {
-          const double a = k * M_PI / 4;
-          consider(p + (t1 * std::cos(a) + t2 * std::sin(a)) * (step * ring_length));
-        }
+      for (double fraction : {0.05, 0.15, 0.3})
+        for (int k = 0; k < 8; ++k) consider(p + steps.step(k, fraction));
       if (best < now) {
         mesh.set_point(v, best_p);
         ++moved_now;

@@ -291,10 +291,11 @@ Assessed assess_run(const RemeshResult& run, const std::vector<Vec3>& input_poin
   return a;
 }
 
-// A run of remesh() with its score.
+// A run of remesh() with its score, and once finished (finish_run) the finished run and its assessment.
 struct Scored {
   RemeshResult run;
   double score = 0;
+  std::optional<std::pair<RemeshResult, Assessed>> finished;
 };
 
 // How many of the best runs are finished and scored again.
@@ -402,6 +403,15 @@ RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o
   // floor of a 2-colourable base away from the lines, more runs follow, up to four times as many in
   // all (measured on the bevelled cube at 2,000 faces, seed 2: area CV 0.31 after 12 runs, 0.25 after
   // 24). The finished check runs once per best run, and only once the plain runs are spent.
+  auto finished = [&](Scored& k) -> const std::pair<RemeshResult, Assessed>& {
+    if (!k.finished) {
+      RemeshResult run = k.run;
+      finish_run(run, input.positions, reference, parity, o);
+      Assessed a = assess_run(run, input.positions, parity, target, diagonal);
+      k.finished.emplace(std::move(run), std::move(a));
+    }
+    return *k.finished;
+  };
   bool best_misses_floor = false;
   double floor_checked_score = std::numeric_limits<double>::quiet_NaN();
   bool finished_misses_floor = true;
@@ -409,10 +419,8 @@ RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o
     if (!parity || lines.empty() || !best_misses_floor || kept.empty()) return false;
     if (!(kept.front().score == floor_checked_score)) {
       floor_checked_score = kept.front().score;
-      RemeshResult finished = kept.front().run;
-      finish_run(finished, input.positions, reference, parity, o);
-      const Assessed a = assess_run(finished, input.positions, parity, target, diagonal);
-      finished_misses_floor = finished.colours.empty() || misses_shape_floor(a.shape);
+      const auto& [run, a] = finished(kept.front());
+      finished_misses_floor = run.colours.empty() || misses_shape_floor(a.shape);
     }
     return finished_misses_floor;
   };
@@ -511,25 +519,25 @@ RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o
   // costs): the kept runs are finished and the best as finished is returned.
   double best_finished = -std::numeric_limits<double>::infinity();
   for (Scored& k : kept) {
-    finish_run(k.run, input.positions, reference, parity, o);
-    Assessed a = assess_run(k.run, input.positions, parity, target, diagonal);
+    finished(k);  // the best run may have been finished already for the floor check
+    auto& [run, a] = *k.finished;
     if (&k != &kept.front() && !(a.score > best_finished)) continue;
     best_finished = a.score;
     result.stats.smooth_min_angle_deg = a.shape.min_angle_deg;
     result.stats.smooth_angle_p1_deg = a.shape.angle_p1_deg;
     result.stats.smooth_area_cv = a.shape.area_cv;
     result.stats.output = std::move(a.stats);
-    result.positions = std::move(k.run.positions);
-    result.faces = std::move(k.run.faces);
-    result.colours = std::move(k.run.colours);
-    result.features = std::move(k.run.features);
-    result.stats.odd_nodes_before_repair = k.run.stats.odd_nodes_before_repair;
-    result.stats.repair_splits = k.run.stats.repair_splits;
-    result.stats.repair_collapses = k.run.stats.repair_collapses;
-    result.stats.repair_double_flips = k.run.stats.repair_double_flips;
-    result.stats.refine_steps = k.run.stats.refine_steps;
-    result.stats.held_rims = k.run.stats.held_rims;
-    attempt_notes = std::move(k.run.notes);
+    result.positions = std::move(run.positions);
+    result.faces = std::move(run.faces);
+    result.colours = std::move(run.colours);
+    result.features = std::move(run.features);
+    result.stats.odd_nodes_before_repair = run.stats.odd_nodes_before_repair;
+    result.stats.repair_splits = run.stats.repair_splits;
+    result.stats.repair_collapses = run.stats.repair_collapses;
+    result.stats.repair_double_flips = run.stats.repair_double_flips;
+    result.stats.refine_steps = run.stats.refine_steps;
+    result.stats.held_rims = run.stats.held_rims;
+    attempt_notes = std::move(run.notes);
   }
   // A folded or self-overlapping input can bring two parts of the result onto each other; a face of no
   // area would break the subdivision's invariants downstream (fuzzing finding C): the same test as the

@@ -119,20 +119,23 @@ Vec3 wing(const Level& L, int32_t h) {
 // round where the chordal ones keep it within 0.25%. The weights sum to 1 either way (straight lines
 // stay straight).
 Vec3 four_point(const Vec3& q0, const Vec3& p0, const Vec3& p1, const Vec3& q1, bool chordal) {
-  double w[4] = {-1.0 / 16.0, 9.0 / 16.0, 9.0 / 16.0, -1.0 / 16.0};
-  const double d0 = length(sub(p0, q0)), d1 = length(sub(p1, p0)), d2 = length(sub(q1, p1));
-  if (chordal && d1 > 0 && d0 > 1e-9 * d1 && d2 > 1e-9 * d1) {
-    const double t[4] = {-d0, 0.0, d1, d1 + d2}, at = 0.5 * d1;
-    for (int i = 0; i < 4; ++i) {
-      w[i] = 1.0;
-      for (int j = 0; j < 4; ++j)
-        if (j != i) w[i] *= (at - t[j]) / (t[i] - t[j]);
+  double w[4] = {-1.0 / 16.0, 9.0 / 16.0, 9.0 / 16.0, -1.0 / 16.0};  // for q0, p0, p1, q1
+  if (chordal) {
+    const double d0 = length(sub(p0, q0)), d1 = length(sub(p1, p0)), d2 = length(sub(q1, p1));
+    if (d1 > 0 && d0 > 1e-9 * d1 && d2 > 1e-9 * d1) {
+      const double t[4] = {-d0, 0.0, d1, d1 + d2}, at = 0.5 * d1;
+      for (int i = 0; i < 4; ++i) {
+        w[i] = 1.0;
+        for (int j = 0; j < 4; ++j)
+          if (j != i) w[i] *= (at - t[j]) / (t[i] - t[j]);
+      }
     }
   }
+  // The inner pair first, the order the uniform rule has always summed in (boundaries keep their bits).
   Accumulator acc;
-  acc.add(w[0], q0);
   acc.add(w[1], p0);
   acc.add(w[2], p1);
+  acc.add(w[0], q0);
   acc.add(w[3], q1);
   return acc.p;
 }

@@ -51,7 +51,7 @@ def test_rotation_bank_holds_the_six_orientations_cropped_to_valid_pixels(sample
 
 def test_rotation_by_90_degrees_through_the_bilinear_path_is_exact(rng):
     img = rng.random((9, 9, 3))
-    assert np.allclose(im._rotate_valid(img, 90), np.rot90(img))
+    assert np.allclose(im.rotate_valid(img, 90), np.rot90(img))
 
 
 def test_nn7r_of_the_sample_against_itself_is_zero_and_all_copied(sample):

@@ -60,10 +60,9 @@ inline uint64_t edge_key(int32_t a, int32_t b) {
 }
 
 struct FeatureOptions {
-  std::string mode = "auto";                // "auto": dihedral angle plus `edges`; "edges": `edges` only;
-                                            // "off": none (plain smooth remeshing)
+  std::string mode = "auto";                // "auto": dihedral angle plus the given edges; "edges": the
+                                            // given edges only; "off": none (plain smooth remeshing)
   double angle_deg = kDefaultFeatureAngle;  // dihedral threshold of "auto", in (0, 180)
-  std::vector<Edge> edges;                  // edges the caller marks sharp, as vertex pairs of their mesh
 };
 
 // Feature edges and corners of one mesh, by its vertex indices.
@@ -76,7 +75,8 @@ struct FeatureLines {
 // Feature edges of (positions, faces) by `options` (a validated manifold mesh): in mode "auto", the
 // interior edges sharper than options.angle_deg, in lines kCreaseContrast times sharper than their
 // flanks and at least `min_line_length` long; plus `given`, the options' edges already in this mesh's
-// vertex numbers (boundary edges among them are dropped: the boundary is kept anyway).
+// vertex numbers (boundary edges among them are dropped: the boundary is kept anyway), the caller's
+// marked edges.
 // Throws InputError for a bad mode or angle.
 FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces,
                                 const FeatureOptions& options, const std::vector<Edge>& given,

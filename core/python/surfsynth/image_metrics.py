@@ -58,7 +58,7 @@ def w1_histogram(output, sample):
     return float(np.mean(per_channel))
 
 
-def _rotate_valid(image, degrees):
+def rotate_valid(image, degrees):
     """Bilinear rotation about the centre (counter-clockwise as displayed), cropped to the largest
     centred axis-aligned square whose every pixel interpolates between four real sample pixels."""
     h, w = image.shape[:2]
@@ -96,7 +96,7 @@ def rotation_bank(sample):
         elif angle % 90 == 0:
             bank.append(np.rot90(img, angle // 90))
         else:
-            bank.append(_rotate_valid(img, angle))
+            bank.append(rotate_valid(img, angle))
     return bank
 
 
@@ -209,15 +209,19 @@ def central_crop(image, size=PROTOCOL_CROP):
     return a[y:y + size, x:x + size]
 
 
-def flat_protocol_scores(output, sample, patches=2000, seed=0, threads=None):
-    """The note's flat protocol: the central 224 x 224 of `output` (256 x 256 in the protocol) scored
-    against the whole `sample` (128 x 128). Returns {"w1", "nn7r", "copy_fraction", "band_ratios"}
-    in 0..255 units (band_ratios: three ratios, finest first)."""
-    core = central_crop(output)
-    distance, copied = nn7r(core, sample, patches=patches, seed=seed, threads=threads)
+def scores(output, sample, patches=2000, seed=0, threads=None):
+    """The note's metrics of the whole `output` against the whole `sample`: {"w1", "nn7r",
+    "copy_fraction", "band_ratios"} in 0..255 units (band_ratios: three ratios, finest first)."""
+    distance, copied = nn7r(output, sample, patches=patches, seed=seed, threads=threads)
     return {
-        "w1": w1_histogram(core, sample),
+        "w1": w1_histogram(output, sample),
         "nn7r": distance,
         "copy_fraction": copied,
-        "band_ratios": pixel_band_energies(core, sample),
+        "band_ratios": pixel_band_energies(output, sample),
     }
+
+
+def flat_protocol_scores(output, sample, patches=2000, seed=0, threads=None):
+    """The note's flat protocol: scores() of the central 224 x 224 of `output` (256 x 256 in the
+    protocol) against the whole `sample` (128 x 128)."""
+    return scores(central_crop(output), sample, patches=patches, seed=seed, threads=threads)

@@ -10,7 +10,7 @@ from .hierarchy import HierarchyView
 
 TWO_COLOURABLE_MODES = ("auto", "off")
 FEATURE_MODES = ("auto", "edges", "off")
-DEFAULT_FEATURE_ANGLE = 40.0  # degrees; the core's kDefaultFeatureAngle (smooth meshes stay below 30)
+DEFAULT_FEATURE_ANGLE = _core.DEFAULT_FEATURE_ANGLE  # degrees, the core's default
 
 
 class RemeshResult:
