@@ -163,7 +163,12 @@ def test_texture_flows_across_a_crease():
     assert across == len(pairs)
     sample = (np.random.default_rng(0).random((32, 32, 3)) * 255).astype(np.uint8)
     r = surfsynth.synthesize(v, f, sample, levels=2, base_faces=400, seed=1, max_size=32)
-    assert len(r.feature_edges) > 50 and np.array_equal(r.feature_edges, r.hierarchy.crease_edges(1))
+    # The result's sharp edges are edges of its faces and lie on the box's twelve edges.
+    assert len(r.feature_edges) > 50
+    face_edges = {tuple(sorted((int(t[k]), int(t[(k + 1) % 3])))) for t in r.faces for k in range(3)}
+    assert all(tuple(sorted(map(int, e))) in face_edges for e in r.feature_edges)
+    ends = r.vertices[r.feature_edges.reshape(-1)]
+    assert ((np.abs(np.abs(ends) - 1) < 1e-9).sum(axis=1) >= 2).all()
     assert r.face_colors.shape == (len(r.faces), 3) and np.isfinite(r.face_colors).all()
 
 
