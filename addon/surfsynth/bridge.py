@@ -117,7 +117,8 @@ def mesh_triangles(obj, depsgraph, uv_name=None):
 
 def evaluated_triangles(obj, depsgraph, uv_name=None, tangent_frames=False):
     """mesh_triangles as a dict {"vertices", "faces", "uvs"}, "sharp_edges" (E, 2) int64 vertex pairs of
-    the edges marked sharp or given a crease (the lines a user wants kept sharp), and, with
+    the edges marked sharp or given a crease (the lines a user wants kept sharp), "crease_edges" those
+    with a crease, "sharp_by_angle" (marked_sharp_edges), and, with
     tangent_frames, the corners' world-space frames for normal maps: "tangents" (F, 3, 4) MikkTSpace tangent and bitangent sign as
     Blender computes them for `uv_name` (None when Blender cannot: n-gons; the core then derives them
     from the UVs, and "notes" says so) and "normals" (F, 3, 3) the shading normals (flat or smooth as
@@ -142,7 +143,7 @@ def evaluated_triangles(obj, depsgraph, uv_name=None, tangent_frames=False):
             out["uvs"] = corner_uvs.reshape(-1, 2)[loops].reshape(-1, 3, 2)
         if tangent_frames:
             out["tangents"], out["normals"] = _corner_frames(mesh, uv_name, loops, out["notes"])
-        out["sharp_edges"] = marked_sharp_edges(mesh)
+        out["sharp_edges"], out["crease_edges"], out["sharp_by_angle"] = marked_sharp_edges(mesh)
     finally:
         obj_eval.to_mesh_clear()
     matrix = _matrix(obj)
@@ -183,14 +184,51 @@ def _edge_flags(mesh, attribute, legacy):
 
 
 def marked_sharp_edges(mesh):
-    """(E, 2) int64 vertex pairs of the edges marked sharp (Mark Sharp) or with an edge crease."""
+    """The user's marks, as (E, 2) int64 vertex pairs: (the edges marked sharp (Mark Sharp) or with an
+    edge crease, the edges with a crease only, the angle in degrees when the sharp marks are exactly
+    the edges sharper than it, else None)."""
     count = len(mesh.edges)
     if count == 0:
-        return np.zeros((0, 2), dtype=np.int64)
-    marked = (_edge_flags(mesh, "sharp_edge", "use_edge_sharp") > 0) | (_edge_flags(mesh, "crease_edge", "crease") > 0)
+        none = np.zeros((0, 2), dtype=np.int64)
+        return none, none, None
+    sharp = _edge_flags(mesh, "sharp_edge", "use_edge_sharp") > 0
+    creased = _edge_flags(mesh, "crease_edge", "crease") > 0
     pairs = np.empty(count * 2, dtype=np.int32)
     mesh.edges.foreach_get("vertices", pairs)
-    return pairs.reshape(-1, 2)[marked].astype(np.int64)
+    pairs = pairs.reshape(-1, 2).astype(np.int64)
+    return pairs[sharp | creased], pairs[creased], _marked_by_angle(mesh, sharp)
+
+
+def _marked_by_angle(mesh, sharp):
+    """The angle (degrees) above which every edge between two faces is marked sharp and below which
+    none is, when `sharp` is such a set: what Shade Smooth by Angle and Auto Smooth write (Blender
+    4.1+ marks "sharp_edge" on every edge over 30 degrees), shading rather than a user's choice of
+    lines. None otherwise (hand-picked marks: some marked edge is flatter than an unmarked one)."""
+    if not sharp.any() or len(mesh.polygons) == 0:
+        return None
+    normals = np.empty(len(mesh.polygons) * 3, dtype=np.float32)
+    mesh.polygons.foreach_get("normal", normals)
+    normals = normals.reshape(-1, 3).astype(np.float64)
+    totals = np.empty(len(mesh.polygons), dtype=np.int32)
+    mesh.polygons.foreach_get("loop_total", totals)
+    edge_of_loop = np.empty(len(mesh.loops), dtype=np.int32)
+    mesh.loops.foreach_get("edge_index", edge_of_loop)
+    polygon_of_loop = np.repeat(np.arange(len(totals)), totals)
+    order = np.argsort(edge_of_loop, kind="stable")
+    edges, polygons = edge_of_loop[order], polygon_of_loop[order]
+    uses = np.bincount(edges, minlength=len(sharp))
+    first = np.searchsorted(edges, np.arange(len(sharp)))
+    between = np.flatnonzero(uses == 2)  # edges between two faces
+    if len(between) == 0:
+        return None
+    a, b = polygons[first[between]], polygons[first[between] + 1]
+    angle = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", normals[a], normals[b]), -1.0, 1.0)))
+    marked = sharp[between]
+    if not marked.any() or angle[marked].min() < 1.0:  # a mark on a flat edge is a choice
+        return None
+    if (~marked).any() and angle[~marked].max() >= angle[marked].min() - 1e-3:
+        return None
+    return float(angle[marked].min())
 
 
 def _corner_frames(mesh, uv_name, loops, notes):
@@ -673,7 +711,16 @@ class SynthesisJob:
         self.vertices, self.faces, merged, renumbered = zip_seams(vertices, faces)
         self.notes = [f"closed split seams: merged {merged} vertices"] if merged else []
         # The edges marked sharp or creased, in the zipped numbering (an edge the zip closed is one edge).
-        sharp = renumbered[triangles["sharp_edges"]] if len(triangles["sharp_edges"]) else np.zeros((0, 2), np.int64)
+        # Sharp marks that are only shading by angle (Shade Smooth by Angle marks every edge over 30
+        # degrees, a smooth low-poly model's facets too) are left to the Creases detection in Auto,
+        # which keeps the ones that are creases; Marked takes them as they are.
+        marks = triangles["sharp_edges"]
+        by_angle = triangles["sharp_by_angle"]
+        if by_angle is not None and settings.features == "AUTO":
+            marks = triangles["crease_edges"]
+            self.notes.append(f"sharp marks on every edge over {by_angle:.0f} degrees read as smooth-by-angle "
+                              "shading: Creases (Auto) decides which are creases (Marked takes them all)")
+        sharp = renumbered[marks]
         sharp = np.unique(np.sort(sharp[sharp[:, 0] != sharp[:, 1]], axis=1), axis=0)
         # Only edges of faces (a loose edge marked sharp, or one of a face the zip dropped, is no crease).
         face_edges = np.sort(self.faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)

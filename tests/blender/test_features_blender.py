@@ -113,3 +113,29 @@ def test_marked_sharp_edges_and_a_non_manifold_edge(addon, scene):
     # Off: the same sphere has no feature lines and is smooth everywhere.
     _, plain, _ = run(addon, scene, sphere, features="OFF")
     assert plain.stats["remesh"]["feature_edges_in"] == 0 and len(plain.feature_edges) == 0
+
+
+def test_smooth_by_angle_marks_are_shading_not_creases(addon, scene):
+    """Shade Smooth by Angle (Blender 4.1+; by hand in 3.x) marks every edge of Suzanne over 30
+    degrees sharp: shading, not lines the user chose. In Auto they go to the detection, which finds
+    no crease on her (a smooth low-poly model), as with no marks; the note says so."""
+    bpy.ops.mesh.primitive_monkey_add()
+    monkey = bpy.context.active_object
+    if bpy.app.version >= (4, 1, 0):
+        bpy.ops.object.shade_smooth_by_angle(angle=np.radians(30.0))
+    else:
+        mesh = monkey.data
+        bm = bmesh.new()
+        bm.from_mesh(mesh)
+        for e in bm.edges:
+            e.smooth = not (len(e.link_faces) == 2 and e.calc_face_angle() > np.radians(30.0))
+        bm.to_mesh(mesh)
+        bm.free()
+    marked = sum(1 for e in monkey.data.edges if e.use_edge_sharp)
+    assert marked > 100
+    before = mesh_fingerprint(monkey)
+    _, result, info = run(addon, scene, monkey)
+    assert result.stats["remesh"]["feature_edges_in"] == 0
+    assert any("smooth-by-angle" in n for n in info["notes"]), info["notes"]
+    assert not any("edges marked sharp" in n for n in info["notes"]), info["notes"]
+    assert mesh_fingerprint(monkey) == before
