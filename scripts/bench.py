@@ -93,12 +93,11 @@ def main(argv=None):
                remesh={k: st["remesh"][k] for k in ("valence6_fraction", "min_angle_deg", "area_cv", "two_colourable")})
 
     if args.queries > 0:
-        # Same surface, same sample, same seed: the run up to the finest level is the one above; then
-        # both searches answer each of the first `queries` finest visits on the very same state.
+        # Same surface, same sample, same seed, the coarser levels by the fast search; then both
+        # searches answer each of the first `queries` finest visits on the very same state.
         analysis = result.analysis
-        cmp = _core.synthesize(result.hierarchy.native, analysis.native, args.seed, "penalized",
-                               st["penalty_base"], st["penalty_levels"], 1, False, None, "fast", args.queries,
-                               True)["comparison"]
+        cmp = _core.compare_searches(result.hierarchy.native, analysis.native, args.seed, "penalized",
+                                     st["penalty_base"], st["penalty_levels"], 1, args.queries)
         out.update(queries_compared=cmp["queries"], identical_selections=cmp["identical"] == cmp["queries"],
                    identical_count=cmp["identical"], wildcard_queries=cmp["wildcard_queries"],
                    seconds_exhaustive=round(cmp["seconds_exhaustive"], 3), seconds_fast=round(cmp["seconds_fast"], 3),

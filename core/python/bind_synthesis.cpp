@@ -5,6 +5,7 @@
 #include "surfsynth/image_grid.hpp"
 #include "surfsynth/neighbourhood.hpp"
 #include "surfsynth/sampler.hpp"
+#include "surfsynth/search_comparison.hpp"
 #include "surfsynth/synthesize.hpp"
 
 namespace surfsynth::python {
@@ -67,8 +68,7 @@ void bind_synthesis(py::module_& m) {
   m.def("synthesize",
         [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, uint64_t seed,
            const std::string& sampling, std::vector<double> penalty_bases, std::vector<int> penalty_levels, int threads,
-           bool debug_identity, py::object progress_callback, const std::string& search, int64_t compare_queries,
-           bool stop_after_compare, int coherence_k, int passes, int random_candidates, bool penalise_continuations, double coherence_bias, bool ring_proposals, const std::string& continuation) {
+           bool debug_identity, py::object progress_callback, const std::string& search, int coherence_k, int passes, int random_candidates, bool penalise_continuations, double coherence_bias, bool ring_proposals, const std::string& continuation) {
           SynthesisOptions options;
           options.seed = seed;
           options.sampling = parse_sampling_mode(sampling);
@@ -77,8 +77,6 @@ void bind_synthesis(py::module_& m) {
           options.threads = threads;
           options.debug_identity = debug_identity;
           options.search = parse_search_mode(search);
-          options.compare_queries = compare_queries;
-          options.stop_after_compare = stop_after_compare;
           options.coherence_k = coherence_k;
           options.passes = passes;
           options.random_candidates = random_candidates;
@@ -129,24 +127,48 @@ void bind_synthesis(py::module_& m) {
           out["levels"] = levels;
           out["seconds_project"] = result.seconds_project;
           out["seconds_sampling"] = result.seconds_sampling;
-          py::dict cmp;
-          cmp["queries"] = result.comparison.queries;
-          cmp["identical"] = result.comparison.identical;
-          cmp["wildcard_queries"] = result.comparison.wildcard_queries;
-          cmp["seconds_exhaustive"] = result.comparison.seconds_exhaustive;
-          cmp["seconds_fast"] = result.comparison.seconds_fast;
-          out["comparison"] = cmp;
           return out;
         },
         py::arg("surface"), py::arg("analysis"), py::arg("seed"), py::arg("sampling"), py::arg("penalty_base"),
         py::arg("penalty_levels"), py::arg("threads"), py::arg("debug_identity"), py::arg("progress"),
-        py::arg("search") = "fast", py::arg("compare_queries") = 0, py::arg("stop_after_compare") = false,
+        py::arg("search") = "fast",
         py::arg("coherence_k") = SynthesisOptions{}.coherence_k, py::arg("passes") = SynthesisOptions{}.passes,
         py::arg("random_candidates") = SynthesisOptions{}.random_candidates,
         py::arg("penalise_continuations") = SynthesisOptions{}.penalise_continuations,
         py::arg("coherence_bias") = SynthesisOptions{}.coherence_bias,
         py::arg("ring_proposals") = SynthesisOptions{}.ring_proposals,
         py::arg("continuation") = "unfolded");
+
+  m.def("compare_searches",
+        [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, uint64_t seed,
+           const std::string& sampling, std::vector<double> penalty_bases, std::vector<int> penalty_levels, int threads,
+           int64_t queries) {
+          if (queries < 1) throw InputError("queries must be at least 1, got " + std::to_string(queries));
+          SynthesisOptions options;
+          options.seed = seed;
+          options.sampling = parse_sampling_mode(sampling);
+          options.penalty_bases = std::move(penalty_bases);
+          options.penalty_levels = std::move(penalty_levels);
+          options.threads = threads;
+          Progress progress(python_progress(py::none()));
+          SearchComparison c;
+          {
+            py::gil_scoped_release release;
+            PyramidOperators ops(surface, false);
+            c = compare_searches(ops, *analysis, options, queries, progress);
+          }
+          py::dict out;
+          out["queries"] = c.queries;
+          out["identical"] = c.identical;
+          out["wildcard_queries"] = c.wildcard_queries;
+          out["seconds_exhaustive"] = c.seconds_exhaustive;
+          out["seconds_fast"] = c.seconds_fast;
+          return out;
+        },
+        py::arg("surface"), py::arg("analysis"), py::arg("seed"), py::arg("sampling"), py::arg("penalty_base"),
+        py::arg("penalty_levels"), py::arg("threads"), py::arg("queries"),
+        "Benchmark: a fast-search synthesis up to the finest level, where the exhaustive scan and the fast "
+        "search answer the first `queries` visits on the same states (the exhaustive pick is kept).");
 }
 
 }  // namespace surfsynth::python

@@ -6,7 +6,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <chrono>
 #include <limits>
+#include <memory>
+#include <optional>
+#include <string>
 
 #include "surfsynth/errors.hpp"
 #include "surfsynth/sampler.hpp"
@@ -224,6 +228,105 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
       }
     }
   }
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// search = Coherent as a level sampler: sources inherited from the parents' (k > 0), the analysis
+// side's neighbourhoods, eligible candidates and k-coherence sets, then the coherent passes.
+class CoherentLevelSampler final : public LevelSampler {
+ public:
+  explicit CoherentLevelSampler(const SynthesisOptions& options) : continuation_(options.continuation) {
+    options_.passes = options.passes;
+    options_.random_candidates = options.random_candidates;
+    options_.penalise_continuations = options.penalise_continuations;
+    options_.coherence_bias = options.coherence_bias;
+    options_.ring_proposals = options.ring_proposals;
+    options_.geometric = continuation_ == Continuation::Geometric;
+    set_options_.k = options.coherence_k;
+  }
+
+  LevelStats sample(LevelJob& job) override {
+    const int k = job.k;
+    const Level& level = job.level();
+    const Level& grid_level = job.lattice_level();
+    inherit(job);
+    std::optional<LatticeLocator> locator;  // only the geometric continuation snaps to the lattice
+    if (continuation_ == Continuation::Geometric) locator.emplace(grid_level);
+    const auto t_index = Clock::now();
+    const int size = neighbourhood_size(k);
+    const Neighbourhoods lattice_n = build_neighbourhoods(grid_level, size);
+    const EligibleFaces eligible = eligible_candidates(grid_level, lattice_n);
+    if (eligible.count() == 0) throw InputError("the sample has no candidate faces at level " + std::to_string(k));
+    const auto& grids = job.analysis.grids;
+    const std::array<const FaceColours*, 2> values{&grids[0].gaussian[k], &grids[1].gaussian[k]};
+    const CoherenceSets sets(lattice_n, eligible, values, set_options_);
+    LevelStats stats;
+    stats.seconds_index = std::chrono::duration<double>(Clock::now() - t_index).count();
+    stats.faces = level.face_count();
+    stats.candidates = eligible.count();
+    const Neighbourhoods surface_n = build_neighbourhoods(level, size);
+    CoherentLevel input;
+    input.surface = &level;
+    input.surface_neighbourhoods = &surface_n;
+    input.lattice = &grid_level;
+    input.lattice_neighbourhoods = &lattice_n;
+    input.eligible = &eligible;
+    input.sets = &sets;
+    input.gaussian = values;
+    input.locator = locator ? &*locator : nullptr;
+    input.scale = job.copy_scale;
+    if (!job.finest()) input.laplacian_next = {&grids[0].laplacian[k + 1], &grids[1].laplacian[k + 1]};
+    CountPenalty penalty = level_penalty(job, eligible.count());
+    const std::vector<int32_t> order = job.random.permutation(level.face_count());
+    FaceColours next(job.finest() ? 0 : job.surface.levels[k + 1].faces.size(), Rgb{0, 0, 0});
+    CoherentStats counters;
+    sample_coherent(input, order, options_, job.gaussian, job.sources, next, penalty, job.random, job.progress,
+                    job.stage, counters);
+    job.laplacian_next = std::move(next);
+    stats.evaluations = counters.evaluations;
+    stats.continued = counters.continued;
+    stats.recomputed_queries = counters.recomputed;
+    stats.coherence_sets = sets.found();
+    return stats;
+  }
+
+ private:
+  using Continuation = SynthesisOptions::Continuation;
+
+  // Level k's sources before sampling: the matching children of the parents' (k > 0), or the random
+  // start's picks given their copy frames.
+  void inherit(LevelJob& job) const {
+    const Level& level = job.level();
+    const Level& grid_level = job.lattice_level();
+    Sources& sources = job.sources;
+    if (job.k > 0) {
+      const ChildFrames surface_frames = child_frames(job.surface.levels[job.k - 1], level);
+      const ChildFrames lattice_frames = child_frames(job.lattice.levels[job.k - 1], grid_level);
+      const double scale = job.copy_scale;
+      sources = continuation_ == Continuation::Geometric ? inherit_copies(surface_frames, lattice_frames, sources, scale)
+                : continuation_ == Continuation::Unfolded
+                    ? inherit_unfolded(surface_frames, lattice_frames, sources, scale)
+                    : inherit_sources(surface_frames, lattice_frames, sources);
+    } else if (continuation_ != Continuation::Lattice) {
+      sources.copy.resize(sources.id.size());
+      for (int32_t i = 0; i < sources.size(); ++i)
+        sources.copy[i] = fresh_copy(level, i, face_frame(level, i), grid_level,
+                                     sources.id[i] % grid_level.face_count(), sources.rotation[i]);
+    }
+  }
+
+  Continuation continuation_;
+  CoherentOptions options_;
+  CoherenceSetOptions set_options_;
+};
+
+}  // namespace
+
+std::unique_ptr<LevelSampler> make_coherent_sampler(const SynthesisOptions& options) {
+  return std::make_unique<CoherentLevelSampler>(options);
 }
 
 }  // namespace surfsynth

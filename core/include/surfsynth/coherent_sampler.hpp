@@ -10,6 +10,7 @@
 // per face does not depend on the sample's size. Approximate by design: it is not the exact argmin.
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "surfsynth/copy_frames.hpp"
 #include "surfsynth/count_penalty.hpp"
 #include "surfsynth/hierarchy.hpp"
+#include "surfsynth/level_sampler.hpp"
 #include "surfsynth/neighbourhood.hpp"
 #include "surfsynth/progress.hpp"
 #include "surfsynth/random.hpp"
@@ -64,5 +66,8 @@ struct CoherentStats {
 void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& order, const CoherentOptions& options,
                      FaceColours& gaussian, Sources& sources, FaceColours& laplacian_next, CountPenalty& penalty,
                      Random& random, Progress& progress, const std::string& stage, CoherentStats& stats);
+
+// The level sampler of search = Coherent, with the options it reads converted once.
+std::unique_ptr<LevelSampler> make_coherent_sampler(const SynthesisOptions& options);
 
 }  // namespace surfsynth

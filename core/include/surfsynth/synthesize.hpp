@@ -1,5 +1,5 @@
 #pragma once
-// Coarse-to-fine synthesis (§5, Algorithm 1). Read this first.
+// Coarse-to-fine synthesis (§5, Algorithm 1). Read this first, then level_sampler.hpp.
 //
 //   G_S(0) <- random values of G_A(0); one random-order pass of sampling
 //   for k = 1 .. K-1:
@@ -49,9 +49,6 @@ struct SynthesisOptions {
   std::vector<int> penalty_levels;                // levels the penalty applies to; empty = every level
   int threads = 0;                                // 0 = all cores; results never depend on it
   SearchMode search = SearchMode::Fast;
-  int64_t compare_queries = 0;                    // benchmarks: time both searches on the first N
-                                                  // finest-level visits and check they agree
-  bool stop_after_compare = false;                // benchmarks: end the run after those N visits
   bool debug_identity = false;                    // tests only: visit in order, pick j = i on grid 0
   // search = Coherent only:
   int coherence_k = 4;                            // k-coherence set size
@@ -87,15 +84,6 @@ struct LevelStats {
   double seconds = 0;
 };
 
-// The side-by-side measurement of compare_queries: same states, same counts, both searches.
-struct SearchComparison {
-  int64_t queries = 0;
-  int64_t identical = 0;
-  int64_t wildcard_queries = 0;  // queries touching the surface boundary (both searches scan them fully)
-  double seconds_exhaustive = 0;
-  double seconds_fast = 0;
-};
-
 struct SynthesisResult {
   FaceColours colours;            // #F of the finest level
   std::vector<int32_t> source;    // #F: chosen candidate id (grid * F_A + face) at the finest level
@@ -105,13 +93,18 @@ struct SynthesisResult {
   std::vector<LevelStats> levels;
   double seconds_project = 0;
   double seconds_sampling = 0;
-  SearchComparison comparison;
 };
 
 // Synthesises on `surface` from `analysis` (same number of levels, same upsample mode).
 // surface holds the pyramid operators of the surface hierarchy; kernels it lacks are built when
 // needed and released after use.
+// The level sampler is the one options.search names (level_sampler.hpp).
 SynthesisResult synthesize(PyramidOperators& surface, const AnalysisPyramid& analysis,
                            const SynthesisOptions& options, Progress& progress);
+
+// The same with a given level sampler (benchmarks drive their own).
+class LevelSampler;
+SynthesisResult synthesize(PyramidOperators& surface, const AnalysisPyramid& analysis,
+                           const SynthesisOptions& options, LevelSampler& sampler, Progress& progress);
 
 }  // namespace surfsynth

@@ -1,0 +1,57 @@
+#pragma once
+// The sampling step of one level (Algorithm 1's inner loop), chosen once per synthesis:
+//   exhaustive  every eligible analysis face scanned per visit: the paper's procedure, the reference
+//   fast        the same picks through an exact filter-and-refine search (search.hpp)
+//   coherent    continuations of the neighbours' copies and their k-coherence sets (approximate)
+//   identity    tests only: the lattice synthesises itself, face j picks analysis face j
+// A sampler reads G_S(k) after the inverse step and the sources of level k-1, and leaves the picks'
+// values in G_S(k), their sources, and the children's details L_S(k+1) for the next inverse step.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "surfsynth/analysis_pyramid.hpp"
+#include "surfsynth/count_penalty.hpp"
+#include "surfsynth/hierarchy.hpp"
+#include "surfsynth/progress.hpp"
+#include "surfsynth/random.hpp"
+#include "surfsynth/source_coordinates.hpp"
+#include "surfsynth/synthesize.hpp"
+
+namespace surfsynth {
+
+// What sampling level k reads and writes.
+struct LevelJob {
+  const Hierarchy& surface;
+  const Hierarchy& lattice;            // the analysis side's hierarchy
+  const AnalysisPyramid& analysis;
+  const SynthesisOptions& options;
+  int k = 0;
+  double penalty_base = 1;             // this level's base of the count penalty
+  double copy_scale = 1;               // sample-plane units per surface unit (copy_frames.hpp)
+  FaceColours& gaussian;               // G_S(k): in, the inverse step's values; out, the picks'
+  Sources& sources;                    // in: level k-1's picks (at k = 0 the random start's); out: level k's
+  FaceColours& laplacian_next;         // out: L_S(k+1), the picks' children's details (empty at the finest)
+  Random& random;
+  Progress& progress;
+  std::string stage;                   // progress text, "level k/K-1: sampling"
+
+  const Level& level() const { return surface.levels[k]; }
+  const Level& lattice_level() const { return lattice.levels[k]; }
+  bool finest() const { return k + 1 == surface.level_count(); }
+};
+
+class LevelSampler {
+ public:
+  virtual ~LevelSampler() = default;
+  virtual LevelStats sample(LevelJob& job) = 0;
+};
+
+// The sampler that options.search (or options.debug_identity) asks for.
+std::unique_ptr<LevelSampler> make_level_sampler(const SynthesisOptions& options);
+
+// The count penalty of a level over `candidates`: active for penalised sampling on the listed levels.
+CountPenalty level_penalty(const LevelJob& job, int32_t candidates);
+
+}  // namespace surfsynth
