@@ -7,8 +7,9 @@
 
 Each sample is centre-cropped to a square and Lanczos-resized to 128 x 128. surfsynth synthesizes
 on a flat 1 x 1 square (UV = (x, y), levels 4, seed 1, scale 2 sqrt 2: the sample spans half the
-square) once per search mode and bakes it at 256 x 256; Embark 0.8.3 makes a 256 x 256 image from
-the same sample (installed with cargo when missing). The central 224 x 224 of each output is scored:
+square; the UVs given as uv_target, as the add-on gives its bake's) once per search mode and bakes
+it at 256 x 256; Embark 0.8.3 makes a 256 x 256 image from the same sample (installed with cargo
+when missing). The central 224 x 224 of each output is scored:
 W1, NN7r, copy fraction, pixel band-energy ratios; seconds are wall time (surfsynth: synthesis +
 bake). Default samples: granite, rust, gravel, marble, burlwood from ../shared/data/textures (a
 procedural sample when they are absent).
@@ -109,7 +110,9 @@ def run_surfsynth(sample, mode):
     """One synthesis on the flat square and its 256 x 256 bake: (image float32 [0, 1], record)."""
     vertices, faces, uvs = flat_square()
     t0 = time.perf_counter()
-    r = surfsynth.synthesize(vertices, faces, sample, levels=4, seed=1, scale=2 * math.sqrt(2), search=mode)
+    # The result is baked to the square's own UVs: the synthesis knows them, as the add-on's does.
+    r = surfsynth.synthesize(vertices, faces, sample, levels=4, seed=1, scale=2 * math.sqrt(2), search=mode,
+                             uv_target=(vertices, faces, uvs))
     t1 = time.perf_counter()
     b = surfsynth.bake_texture(r, vertices, faces, uvs, size=OUTPUT_SIZE, margin=0, mode="sample")
     t2 = time.perf_counter()

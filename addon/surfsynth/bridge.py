@@ -655,9 +655,13 @@ def synthesize(job, progress):
     density = {"sample_width": o["sample_width"]} if o["sample_width"] else {"scale": o["scale"]}
     material = {"height_weight": o["height_weight"]} if job.material is not None else {}
     features = {"features": o["features"], "feature_angle": o["feature_angle"], "feature_edges": job.feature_edges}
+    # Baking: the copies are turned to the bake's texel grid, so that the bake copies whole sample pixels.
+    target = job.bake_target
+    aligned = {"uv_target": (target["vertices"], target["faces"], target["uvs"])} \
+        if target is not None and o["search"] == "coherent" and o["bake_mode"] != "faces" else {}
     return core.synthesize(job.vertices, job.faces, job.pixels, levels=o["levels"], seed=o["seed"],
                            sampling=o["sampling"], search=o["search"], max_size=o["max_size"], progress=progress,
-                           **density, **material, **features)
+                           **density, **material, **features, **aligned)
 
 
 def bake(job, result, progress=None):

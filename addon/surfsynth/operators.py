@@ -128,12 +128,13 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
         if job is None:
             return {'CANCELLED'}
         try:
+            if job.options["bake"]:  # first: the synthesis aligns its copies with the bake's texels
+                self._prepare_bake(context, job)
             t = time.perf_counter()
             result = bridge.synthesize(job, _StderrProgress() if bpy.app.background else None)
             job.seconds["synthesis"] = time.perf_counter() - t
             baked = None
             if job.options["bake"]:
-                self._prepare_bake(context, job)
                 t = time.perf_counter()
                 baked = bridge.bake(job, result, _StderrProgress() if bpy.app.background else None)
                 job.seconds["bake"] = time.perf_counter() - t
@@ -150,6 +151,12 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
         job = self._new_job(context)
         if job is None:
             return {'CANCELLED'}
+        if job.options["bake"]:  # first: the synthesis aligns its copies with the bake's texels
+            try:
+                self._prepare_bake(context, job)
+            except Exception as exc:
+                self._undo_changes(job)
+                return self._report_failure(exc)
         self._job = job
         self._cancel = threading.Event()
         self._progress = ("starting", 0, 1)
@@ -195,7 +202,6 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
             if self._phase == "synthesis":
                 self._result = worker.value
                 if self._job.options["bake"]:
-                    self._prepare_bake(context, self._job)
                     self._phase, self._started = "bake", time.perf_counter()
                     self._progress = ("bake", 0, 1)
                     self._worker = _Worker(bridge.bake, self._job, self._result, self._on_progress)

@@ -6,18 +6,6 @@
 
 namespace surfsynth::python {
 
-namespace {
-
-template <class Row, class T>
-std::vector<Row> rows_from(const InArray<T>& a, py::ssize_t cols, const std::string& what) {
-  if (a.ndim() != 2 || a.shape(1) != cols)
-    throw InputError(what + " must be an (N, " + std::to_string(cols) + ") array, got " + std::to_string(a.ndim()) +
-                     " dimensions");
-  std::vector<Row> out(a.shape(0));
-  if (!out.empty()) std::memcpy(out.data(), a.data(), out.size() * sizeof(Row));
-  return out;
-}
-
 std::vector<std::array<std::array<float, 2>, 3>> corner_uvs(const InArray<float>& a, const std::string& what) {
   if (a.ndim() != 3 || a.shape(1) != 3 || a.shape(2) != 2)
     throw InputError(what + " must be an (F, 3, 2) array of corner coordinates");
@@ -25,6 +13,8 @@ std::vector<std::array<std::array<float, 2>, 3>> corner_uvs(const InArray<float>
   if (!out.empty()) std::memcpy(out.data(), a.data(), out.size() * sizeof(out[0]));
   return out;
 }
+
+namespace {
 
 // An optional (F, 3, K) float32 array of per-corner values (None: absent).
 template <size_t K>

@@ -7,6 +7,7 @@
 #include "surfsynth/sampler.hpp"
 #include "surfsynth/search_comparison.hpp"
 #include "surfsynth/synthesize.hpp"
+#include "surfsynth/texel_axes.hpp"
 
 namespace surfsynth::python {
 
@@ -23,6 +24,7 @@ void bind_synthesis(py::module_& m) {
   // Defaults live in the C++ options struct; Python and the add-on read them from here.
   m.attr("DEFAULT_PENALTY_BASE") = SynthesisOptions{}.penalty_base;
   m.attr("DEFAULT_COHERENCE_K") = SynthesisOptions{}.coherence_k;
+  m.attr("DEFAULT_COARSE_PASSES") = SynthesisOptions{}.coarse_passes;
   m.attr("DEFAULT_COHERENCE_BIAS") = SynthesisOptions{}.coherence_bias;
   m.def("lattice_hierarchy", [](int32_t size, int levels) {
     if (size < 1 || levels < 1 || levels > 10) throw InputError("lattice_hierarchy needs size >= 1 and levels 1..10");
@@ -68,7 +70,8 @@ void bind_synthesis(py::module_& m) {
   m.def("synthesize",
         [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, uint64_t seed,
            const std::string& sampling, std::vector<double> penalty_bases, std::vector<int> penalty_levels, int threads,
-           bool debug_identity, py::object progress_callback, const std::string& search, int coherence_k, int passes, int random_candidates, bool penalise_continuations, double coherence_bias, bool ring_proposals, const std::string& continuation) {
+           bool debug_identity, py::object progress_callback, const std::string& search, int coherence_k, int passes, int coarse_passes, int random_candidates, bool penalise_continuations, double coherence_bias, bool ring_proposals, const std::string& continuation,
+           py::object texel_axes) {
           SynthesisOptions options;
           options.seed = seed;
           options.sampling = parse_sampling_mode(sampling);
@@ -79,10 +82,13 @@ void bind_synthesis(py::module_& m) {
           options.search = parse_search_mode(search);
           options.coherence_k = coherence_k;
           options.passes = passes;
+          options.coarse_passes = coarse_passes;
           options.random_candidates = random_candidates;
           options.penalise_continuations = penalise_continuations;
           options.coherence_bias = coherence_bias;
           options.ring_proposals = ring_proposals;
+          if (!texel_axes.is_none())
+            options.base_texel_axes = rows_from<Vec3>(texel_axes.cast<InArray<double>>(), 3, "texel_axes");
           using C = SynthesisOptions::Continuation;
           if (continuation == "lattice") options.continuation = C::Lattice;
           else if (continuation == "unfolded") options.continuation = C::Unfolded;
@@ -133,11 +139,29 @@ void bind_synthesis(py::module_& m) {
         py::arg("penalty_levels"), py::arg("threads"), py::arg("debug_identity"), py::arg("progress"),
         py::arg("search") = "fast",
         py::arg("coherence_k") = SynthesisOptions{}.coherence_k, py::arg("passes") = SynthesisOptions{}.passes,
+        py::arg("coarse_passes") = SynthesisOptions{}.coarse_passes,
         py::arg("random_candidates") = SynthesisOptions{}.random_candidates,
         py::arg("penalise_continuations") = SynthesisOptions{}.penalise_continuations,
         py::arg("coherence_bias") = SynthesisOptions{}.coherence_bias,
         py::arg("ring_proposals") = SynthesisOptions{}.ring_proposals,
-        py::arg("continuation") = "unfolded");
+        py::arg("continuation") = "unfolded", py::arg("texel_axes") = py::none());
+
+  m.def("texel_axes",
+        [](std::shared_ptr<Hierarchy> surface, const InArray<double>& tv, const InArray<int32_t>& tf,
+           const InArray<float>& tuv) {
+          const auto positions = rows_from<Vec3>(tv, 3, "target_vertices");
+          const auto faces = rows_from<Triangle>(tf, 3, "target_faces");
+          const auto uvs = corner_uvs(tuv, "target_uvs");
+          std::vector<Vec3> axes;
+          {
+            py::gil_scoped_release release;
+            axes = texel_axes(surface->levels.front(), positions, faces, uvs);
+          }
+          return rows_to_array<double>(axes, 3);
+        },
+        py::arg("surface"), py::arg("target_vertices"), py::arg("target_faces"), py::arg("target_uvs"),
+        "Per base face of the surface, the unit u direction of the UV target face closest to its centroid "
+        "(zero where that face has no UV area): the texel axes that synthesize(texel_axes=...) aligns copies with.");
 
   m.def("compare_searches",
         [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, uint64_t seed,

@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -34,6 +35,20 @@ py::array_t<T> vector_to_array(const std::vector<T>& v) {
   if (!v.empty()) std::memcpy(out.mutable_data(), v.data(), v.size() * sizeof(T));
   return out;
 }
+
+// An (N, cols) array as N rows of type Row (cols values of T each), with a ValueError naming `what`.
+template <class Row, class T>
+std::vector<Row> rows_from(const InArray<T>& a, py::ssize_t cols, const std::string& what) {
+  if (a.ndim() != 2 || a.shape(1) != cols)
+    throw InputError(what + " must be an (N, " + std::to_string(cols) + ") array, got " + std::to_string(a.ndim()) +
+                     " dimensions");
+  std::vector<Row> out(a.shape(0));
+  if (!out.empty()) std::memcpy(out.data(), a.data(), out.size() * sizeof(Row));
+  return out;
+}
+
+// (F, 3, 2) float32 per-corner UVs (or sample coordinates), with a ValueError naming `what`.
+std::vector<std::array<std::array<float, 2>, 3>> corner_uvs(const InArray<float>& a, const std::string& what);
 
 // (F, 3) float32 -> FaceColours, with a ValueError naming `what` on a wrong shape.
 FaceColours colours_from_array(const InArray<float>& a, const std::string& what);

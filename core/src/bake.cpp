@@ -216,10 +216,11 @@ struct SimilarityMap {
   double m[2][2] = {{0, 0}, {0, 0}};  // zero for a face without area: every point reads the centroid
   double centre[2] = {0, 0};          // sample centroid
 
-  // Whether the copy keeps the pixel grid's directions (a rotation by a multiple of 90 degrees, within
-  // 2 degrees): then whole pixels can be copied.
-  bool grid_aligned() const {
-    const double angle = std::atan2(m[1][0], m[0][0]) * 180.0 / M_PI;
+  // Whether the copy lays the texels' u direction (a surface direction) along a pixel axis of the
+  // sample, within 2 degrees: then whole pixels can be copied.
+  bool grid_aligned(const Vec3& texel_u) const {
+    const double u = dot(texel_u, frame.t1), v = dot(texel_u, frame.t2);
+    const double angle = std::atan2(m[1][0] * u + m[1][1] * v, m[0][0] * u + m[0][1] * v) * 180.0 / M_PI;
     const double off = std::abs(angle - 90.0 * std::round(angle / 90.0));
     return off < 2.0;
   }
@@ -571,12 +572,12 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
     const double pixels_per_texel = footprint[texel_index] * scale;
     const bool one_to_one = pixels_per_texel > 0.7 && pixels_per_texel < 1.5;
     TangentFrame frame;
-    if (normals) frame = target_frames.at(sites[texel_index]);
+    if (normals || (one_to_one && options.filter == BakeOptions::Filter::Auto)) frame = target_frames.at(sites[texel_index]);
     auto read_through = [&](int32_t face, double x, double y, double w, double* acc) {
       using Filter = BakeOptions::Filter;
       Filter filter = options.filter;
       if (filter == Filter::Auto)
-        filter = !one_to_one ? Filter::Bicubic : maps[face].grid_aligned() ? Filter::Nearest : Filter::Bilinear;
+        filter = !one_to_one ? Filter::Bicubic : maps[face].grid_aligned(frame.t) ? Filter::Nearest : Filter::Bilinear;
       double value[64] = {};
       if (filter == Filter::Nearest) read_nearest(sample, x, y, 1.0, value);
       else if (filter == Filter::Bilinear) read_bilinear(sample, x, y, 1.0, value);
@@ -615,7 +616,7 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
     for (int k = 0; k < channels; ++k) texel[k] = float(acc[k]);
   };
   BakeResult out = bake_with(source_positions, source_faces, *target.positions, *target.faces, *target.uvs, channels,
-                             options, progress, shade, TexelExtras{&footprint, normals ? &sites : nullptr});
+                             options, progress, shade, TexelExtras{&footprint, normals || options.filter == BakeOptions::Filter::Auto ? &sites : nullptr});
   out.texels_blended = blended;
   out.tangents_given = normals && target.tangents != nullptr;
   return out;

@@ -14,6 +14,8 @@
 
 #include "surfsynth/errors.hpp"
 #include "surfsynth/sampler.hpp"
+#include "surfsynth/texel_axes.hpp"
+#include "surfsynth/vec3.hpp"
 
 namespace surfsynth {
 
@@ -91,6 +93,7 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
   const double start_scale = 1.0 + options.coherence_bias;
   const int proposal_codes = options.ring_proposals ? kRingOneCodes : 1;
   auto candidate_of = [&](int32_t id) { return eligible.candidate(id / lattice_faces, id % lattice_faces); };
+  const SampleBounds bounds = sample_bounds(lattice);
 
   // The choice of face i on the current state; random[r] are its pre-drawn random candidates.
   auto evaluate = [&](int32_t i, const std::pair<int32_t, int8_t>* random_candidates, Visit& v) {
@@ -138,13 +141,29 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
         for (int r = 0; r < sets.k(); ++r)
           if (set.members[r] != kNone) v.add(set.members[r], (p.rotation + set.rotations[r]) % 3, false);
       }
-    for (int r = 0; r < randoms - 1 || (r == randoms - 1 && v.list.empty()); ++r)
-      v.add(random_candidates[r].first, random_candidates[r].second, false);
+    const double axis_angle = level.axis_angles ? double((*level.axis_angles)[i]) : NAN;
+    const bool align = !std::isnan(axis_angle);
+    const FaceFrame start_frame = align ? face_frame(surface, i) : FaceFrame{};
+    // The turn that aligns a patch start (m, rotation).
+    auto start_turn = [&](int32_t m, int rotation) {
+      const double angle = copy_angle(surface, i, start_frame, lattice, eligible.faces[m % per_grid], rotation);
+      return std::abs(turn_to_aligned(angle, axis_angle, m / per_grid));
+    };
+    // Aligned, the last random start is always proposed (with its most aligned rotation): a visit
+    // whose proposals are all turned too far still has a start.
+    for (int r = 0; r < randoms - 1 || (r == randoms - 1 && (v.list.empty() || align)); ++r) {
+      const int32_t m = random_candidates[r].first;
+      int rotation = random_candidates[r].second;
+      for (int rho = 0; align && rho < 3; ++rho)
+        if (start_turn(m, rho) < start_turn(m, rotation)) rotation = rho;
+      v.add(m, rotation, false);
+    }
     v.best = Choice{};
     v.best.score = std::numeric_limits<double>::infinity();
     v.continues = false;
     v.chosen = nullptr;
     for (const Candidate& c : v.list) {
+      if (align && !c.continues && start_turn(c.m, c.rotation) > kAlignedStartTurn && &c != &v.list.back()) continue;
       const double scale =
           c.continues ? (options.penalise_continuations ? factor[c.m] : 1.0) : factor[c.m] * start_scale;
       // Sums above best / scale cannot win; the float limit is rounded up so that ties are still seen.
@@ -165,10 +184,14 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
     gaussian[i] = (*level.gaussian[grid])[f];
     sources.id[i] = grid * lattice_faces + f;
     sources.rotation[i] = int8_t(v.best.rotation);
-    if (!sources.copy.empty())
-      sources.copy[i] = v.chosen->framed && copy_near_source(v.chosen->copy, lattice, f)
-                            ? v.chosen->copy
-                            : fresh_copy(surface, i, face_frame(surface, i), lattice, f, v.best.rotation);
+    if (!sources.copy.empty()) {
+      if (v.chosen->framed && copy_over_sample(v.chosen->copy, bounds)) {
+        sources.copy[i] = v.chosen->copy;
+      } else {
+        sources.copy[i] = aligned_fresh_copy(surface, i, face_frame(surface, i), lattice, f, grid, v.best.rotation,
+                                             level.axis_angles ? (*level.axis_angles)[i] : NAN);
+      }
+    }
     if (has_children) {
       const FaceColours& details = *level.laplacian_next[grid];
       const auto& theirs = lattice.children[f];
@@ -239,7 +262,8 @@ using Clock = std::chrono::steady_clock;
 class CoherentLevelSampler final : public LevelSampler {
  public:
   explicit CoherentLevelSampler(const SynthesisOptions& options) : continuation_(options.continuation) {
-    options_.passes = options.passes;
+    finest_passes_ = options.passes;
+    coarse_passes_ = options.coarse_passes;
     options_.random_candidates = options.random_candidates;
     options_.penalise_continuations = options.penalise_continuations;
     options_.coherence_bias = options.coherence_bias;
@@ -252,7 +276,8 @@ class CoherentLevelSampler final : public LevelSampler {
     const int k = job.k;
     const Level& level = job.level();
     const Level& grid_level = job.lattice_level();
-    inherit(job);
+    const std::vector<float> axis_angles = texel_axis_angles(job);
+    inherit(job, axis_angles);
     std::optional<LatticeLocator> locator;  // only the geometric continuation snaps to the lattice
     if (continuation_ == Continuation::Geometric) locator.emplace(grid_level);
     const auto t_index = Clock::now();
@@ -279,11 +304,14 @@ class CoherentLevelSampler final : public LevelSampler {
     input.locator = locator ? &*locator : nullptr;
     input.scale = job.copy_scale;
     if (!job.finest()) input.laplacian_next = {&grids[0].laplacian[k + 1], &grids[1].laplacian[k + 1]};
+    if (!axis_angles.empty()) input.axis_angles = &axis_angles;
     CountPenalty penalty = level_penalty(job, eligible.count());
     const std::vector<int32_t> order = job.random.permutation(level.face_count());
     FaceColours next(job.finest() ? 0 : job.surface.levels[k + 1].faces.size(), Rgb{0, 0, 0});
     CoherentStats counters;
-    sample_coherent(input, order, options_, job.gaussian, job.sources, next, penalty, job.random, job.progress,
+    CoherentOptions level_options = options_;
+    level_options.passes = job.finest() ? finest_passes_ : coarse_passes_;
+    sample_coherent(input, order, level_options, job.gaussian, job.sources, next, penalty, job.random, job.progress,
                     job.stage, counters);
     job.laplacian_next = std::move(next);
     stats.evaluations = counters.evaluations;
@@ -298,7 +326,7 @@ class CoherentLevelSampler final : public LevelSampler {
 
   // Level k's sources before sampling: the matching children of the parents' (k > 0), or the random
   // start's picks given their copy frames.
-  void inherit(LevelJob& job) const {
+  void inherit(LevelJob& job, const std::vector<float>& axis_angles) const {
     const Level& level = job.level();
     const Level& grid_level = job.lattice_level();
     Sources& sources = job.sources;
@@ -308,17 +336,50 @@ class CoherentLevelSampler final : public LevelSampler {
       const double scale = job.copy_scale;
       sources = continuation_ == Continuation::Geometric ? inherit_copies(surface_frames, lattice_frames, sources, scale)
                 : continuation_ == Continuation::Unfolded
-                    ? inherit_unfolded(surface_frames, lattice_frames, sources, scale)
+                    ? inherit_unfolded(surface_frames, lattice_frames, sources, scale,
+                                       axis_angles.empty() ? nullptr : &axis_angles)
                     : inherit_sources(surface_frames, lattice_frames, sources);
     } else if (continuation_ != Continuation::Lattice) {
       sources.copy.resize(sources.id.size());
-      for (int32_t i = 0; i < sources.size(); ++i)
-        sources.copy[i] = fresh_copy(level, i, face_frame(level, i), grid_level,
-                                     sources.id[i] % grid_level.face_count(), sources.rotation[i]);
+      for (int32_t i = 0; i < sources.size(); ++i) {
+        const FaceFrame frame = face_frame(level, i);
+        const int32_t j = sources.id[i] % grid_level.face_count(), grid = sources.id[i] / grid_level.face_count();
+        const float axis_angle = axis_angles.empty() ? NAN : axis_angles[i];
+        auto turn = [&](int rho) {
+          return std::abs(turn_to_aligned(copy_angle(level, i, frame, grid_level, j, rho), axis_angle, grid));
+        };
+        for (int rho = 0; !std::isnan(axis_angle) && rho < 3; ++rho)  // the random start's most aligned rotation
+          if (turn(rho) < turn(sources.rotation[i])) sources.rotation[i] = int8_t(rho);
+        sources.copy[i] = aligned_fresh_copy(level, i, frame, grid_level, j, grid, sources.rotation[i], axis_angle);
+      }
     }
   }
 
+  // Per face of the level, the angle of its texel axis (texel_axes.hpp) in its tangent frame, NaN where
+  // the axis is missing or nearly normal to the face; empty when no axes are given. The base level's
+  // axes come with the options, each finer level's from its parents.
+  std::vector<float> texel_axis_angles(const LevelJob& job) {
+    if (job.options.base_texel_axes.empty() || continuation_ == Continuation::Lattice) return {};
+    const Level& level = job.level();
+    axes_ = job.k == 0 ? job.options.base_texel_axes : inherited_texel_axes(level, axes_);
+    if (axes_.size() != level.faces.size())
+      throw InputError("base_texel_axes needs one axis per base face: " + std::to_string(axes_.size()) + " for " +
+                       std::to_string(level.faces.size()));
+    std::vector<float> out(level.face_count());
+    tbb::parallel_for(int32_t(0), level.face_count(), [&](int32_t f) {
+      const FaceFrame frame = face_frame(level, f);
+      const double u = dot(axes_[f], frame.t1), v = dot(axes_[f], frame.t2);
+      // Within 25 degrees of the normal the projected axis turns fast from face to face: no alignment.
+      out[f] = u * u + v * v < 0.18 * dot(axes_[f], axes_[f]) || !(dot(axes_[f], axes_[f]) > 0)
+                   ? NAN
+                   : float(std::atan2(v, u));
+    });
+    return out;
+  }
+
+  std::vector<Vec3> axes_;  // the current level's texel axes
   Continuation continuation_;
+  int finest_passes_ = 1, coarse_passes_ = 1;
   CoherentOptions options_;
   CoherenceSetOptions set_options_;
 };

@@ -1,5 +1,6 @@
 #include "surfsynth/copy_frames.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 
@@ -126,13 +127,35 @@ CopyFrame fresh_copy(const Level& surface, int32_t i, const FaceFrame& frame, co
   return CopyFrame{float(c[0]), float(c[1]), float(copy_angle(surface, i, frame, lattice, j, rho))};
 }
 
-bool copy_near_source(const CopyFrame& copy, const Level& lattice, int32_t j, double edges) {
-  const Triangle& t = lattice.faces[j];
-  const Vec3 e = sub(lattice.positions[t[1]], lattice.positions[t[0]]);
-  const double limit = edges * std::sqrt(dot(e, e));
-  const Vec3& c = lattice.centroids[j];
-  const double dx = copy.x - c[0], dy = copy.y - c[1];
-  return dx * dx + dy * dy <= limit * limit;
+double turn_to_aligned(double angle, double axis_angle, int grid) {
+  const double alpha = angle + axis_angle;
+  const double shown = grid == 0 ? 0.0 : M_PI / 2;  // the image's turn at alpha = 0
+  const double a = std::remainder(shown - alpha, 2 * M_PI), b = std::remainder(shown - M_PI / 2 - alpha, 2 * M_PI);
+  return std::abs(a) <= std::abs(b) ? a : b;
+}
+
+CopyFrame aligned_fresh_copy(const Level& surface, int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j,
+                             int grid, int rho, float axis_angle) {
+  CopyFrame copy = fresh_copy(surface, i, frame, lattice, j, rho);
+  if (!std::isnan(axis_angle)) copy.angle = float(wrap(copy.angle + turn_to_aligned(copy.angle, axis_angle, grid)));
+  return copy;
+}
+
+SampleBounds sample_bounds(const Level& lattice) {
+  SURFSYNTH_CHECK(lattice.face_count() > 0, "empty lattice level");
+  SampleBounds b{INFINITY, INFINITY, -INFINITY, -INFINITY};
+  for (const Vec3& c : lattice.centroids) {
+    b.x0 = std::min(b.x0, c[0]), b.y0 = std::min(b.y0, c[1]);
+    b.x1 = std::max(b.x1, c[0]), b.y1 = std::max(b.y1, c[1]);
+  }
+  const Triangle& t = lattice.faces[0];
+  const double edge = std::sqrt(dot(sub(lattice.positions[t[1]], lattice.positions[t[0]]),
+                                    sub(lattice.positions[t[1]], lattice.positions[t[0]])));
+  return {b.x0 + edge, b.y0 + edge, b.x1 - edge, b.y1 - edge};
+}
+
+bool copy_over_sample(const CopyFrame& copy, const SampleBounds& bounds) {
+  return copy.x >= bounds.x0 && copy.x <= bounds.x1 && copy.y >= bounds.y0 && copy.y <= bounds.y1;
 }
 
 double copy_scale(const Level& surface_finest, const Level& lattice_finest) {

@@ -152,9 +152,11 @@ CornerCoordinates copy_corners(const Level& surface, const Level& lattice, int32
   return out;
 }
 
-Sources inherit_unfolded(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent, double scale) {
+Sources inherit_unfolded(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent, double scale,
+                         const std::vector<float>* axis_angles) {
   Sources out = inherit_sources(surface, lattice, parent);
   out.copy.resize(out.id.size());
+  const SampleBounds bounds = sample_bounds(*lattice.child);
   tbb::parallel_for(int32_t(0), parent.size(), [&](int32_t i) {
     if (parent.id[i] == kNone) return;
     const FaceFrame from = face_frame(*surface.parent, i);
@@ -163,8 +165,10 @@ Sources inherit_unfolded(const ChildFrames& surface, const ChildFrames& lattice,
       const FaceFrame to = face_frame(*surface.child, c);
       const CopyFrame copy = continue_copy(from, parent.copy[i], to, scale);
       const int32_t j = out.id[c] % child_faces;
-      out.copy[c] = copy_near_source(copy, *lattice.child, j) ? copy
-                                                             : fresh_copy(*surface.child, c, to, *lattice.child, j, out.rotation[c]);
+      out.copy[c] = copy_over_sample(copy, bounds)
+                        ? copy
+                        : aligned_fresh_copy(*surface.child, c, to, *lattice.child, j, out.id[c] / child_faces,
+                                             out.rotation[c], axis_angles ? (*axis_angles)[c] : NAN);
     }
   });
   return out;

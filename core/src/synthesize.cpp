@@ -58,6 +58,8 @@ std::vector<double> checked_bases(const SynthesisOptions& options, const Hierarc
   if (!(options.coherence_bias >= 0.0 && options.coherence_bias <= 100.0))
     throw InputError("coherence_bias must be between 0 and 100, got " + std::to_string(options.coherence_bias));
   if (options.passes < 1 || options.passes > 16) throw InputError("passes must be 1..16, got " + std::to_string(options.passes));
+  if (options.coarse_passes < 1 || options.coarse_passes > 16)
+    throw InputError("coarse_passes must be 1..16, got " + std::to_string(options.coarse_passes));
   if (options.random_candidates < 0 || options.random_candidates > 64)
     throw InputError("random_candidates must be 0..64, got " + std::to_string(options.random_candidates));
   if (options.debug_identity && surface.face_counts() != lattice.face_counts())

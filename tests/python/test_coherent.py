@@ -244,3 +244,76 @@ def test_unfolded_copies_stay_over_their_sources_on_a_curved_surface():
     centre = r.source_coords.mean(axis=1)
     assert r.stats["coherence"] > 0.5
     assert centre.min() > 0 and centre.max() < 48
+
+
+def flat_square(n=16):
+    """The unit square in (n x n) x 2 triangles, with UV = (x, y) per corner."""
+    xs = np.linspace(0.0, 1.0, n + 1)
+    v = np.array([[x, y, 0.0] for y in xs for x in xs])
+    f = []
+    for j in range(n):
+        for i in range(n):
+            a = j * (n + 1) + i
+            f += [[a, a + 1, a + n + 2], [a, a + n + 2, a + n + 1]]
+    f = np.array(f, np.int32)
+    return v, f, v[:, :2][f].astype(np.float32)
+
+
+def texel_turns(r):
+    """Per finest face of a result on the flat square, the turn (degrees, 0..360) at which a bake with
+    UV = (x, y) shows the sample: the angle of the texel -> input-image map (texel rows run down)."""
+    p = r.vertices[r.faces][:, :, :2]
+    s = r.source_coords.astype(np.float64)
+    dp = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]], -1)
+    ds = np.stack([s[:, 1] - s[:, 0], s[:, 2] - s[:, 0]], -1)
+    a = ds @ np.linalg.inv(dp) @ np.diag([1.0, -1.0])
+    return np.degrees(np.arctan2(a[:, 1, 0], a[:, 0, 0])) % 360, np.linalg.det(a)
+
+
+def test_uv_target_turns_every_copy_to_the_texel_grid():
+    # Given the UV layout it will be baked to, every copy shows the sample unturned or turned a
+    # quarter (the two orientations whole pixels can copy); without it, copies take the base
+    # triangles' own orientations, any angle.
+    sample = structured((64, 64, 3), seed=3)
+    v, f, uv = flat_square()
+    aligned = surfsynth.synthesize(v, f, sample, levels=3, scale=3.0, seed=2, uv_target=(v, f, uv))
+    free = surfsynth.synthesize(v, f, sample, levels=3, scale=3.0, seed=2)
+    turns, det = texel_turns(aligned)
+    off = np.minimum(np.abs(turns - 0), np.minimum(np.abs(turns - 90), np.abs(turns - 360)))
+    assert np.all(off < 0.05), np.percentile(off, [50, 99, 100])
+    assert np.all(det > 0)  # rotations, not mirror images
+    assert 0.2 < np.mean(np.abs(turns - 90) < 0.05) < 0.8  # both orientations are used
+    free_turns, _ = texel_turns(free)
+    free_off = np.minimum(np.abs(free_turns % 90), 90 - np.abs(free_turns % 90))
+    assert np.mean(free_off < 1.0) < 0.2
+
+
+def test_uv_target_makes_the_bake_copy_whole_pixels():
+    # At one texel per sample pixel, aligned copies are read as whole pixels: a bake of the pixel
+    # coordinates themselves shows long runs of neighbouring texels one pixel apart.
+    n = 64
+    sample = structured((n, n, 3), seed=3)
+    v, f, uv = flat_square()
+    scale = 2 * np.sqrt(2) * 2  # four sample widths across the square: 256 texels, 64 px sample
+    coords = np.stack(np.meshgrid(np.arange(n), np.arange(n)) + [np.zeros((n, n))], -1).astype(np.float32)
+    steps = {}
+    for name, target in (("aligned", (v, f, uv)), ("free", None)):
+        r = surfsynth.synthesize(v, f, sample, levels=3, scale=scale, seed=2, uv_target=target)
+        r.sample_image = coords
+        c = surfsynth.bake_texture(r, v, f, uv, size=256, margin=0, seam_band=0).image[:, :, :2]
+        step = np.abs(np.diff(c, axis=1)).sum(-1)
+        steps[name] = np.mean(np.isclose(step, 1.0))
+    assert steps["aligned"] > 0.8, steps
+    assert steps["free"] < 0.5, steps
+
+
+@pytest.mark.parametrize("uv_target, error", [
+    ("uvs", TypeError), ((np.zeros((3, 3)),), TypeError),
+    ((np.zeros((3, 3)), np.array([[0, 1, 2]]), np.zeros((2, 3, 2))), ValueError),
+    ((np.zeros((3, 3)), np.array([[0, 1, 5]]), np.zeros((1, 3, 2))), ValueError),
+    ((np.full((3, 3), np.nan), np.array([[0, 1, 2]]), np.zeros((1, 3, 2))), ValueError),
+])
+def test_uv_target_is_checked(uv_target, error):
+    v, f, _ = flat_square(2)
+    with pytest.raises(error, match="uv_target"):
+        surfsynth.synthesize(v, f, structured((32, 32, 3)), levels=2, base_faces=64, uv_target=uv_target)

@@ -9,6 +9,7 @@
 // continuing a copy is free (charging it would break every patch; see the fidelity notes). The cost
 // per face does not depend on the sample's size. Approximate by design: it is not the exact argmin.
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -52,7 +53,12 @@ struct CoherentLevel {
   std::array<const FaceColours*, 2> laplacian_next{};  // L_A(k+1) of each grid; nullptr at the finest
   const LatticeLocator* locator = nullptr;             // geometric continuation: the lattice level's faces
   double scale = 1;                                    // and sample-plane units per surface unit
+  // Texel-aligned copies: per face of the level, the angle of the target's texel u axis in its tangent
+  // frame (copy_frames.hpp), NaN where there is none; patch starts turn to an aligned orientation.
+  // nullptr: copies at the angles the matching gives.
+  const std::vector<float>* axis_angles = nullptr;
 };
+
 
 struct CoherentStats {
   int64_t evaluations = 0;    // candidate distances computed

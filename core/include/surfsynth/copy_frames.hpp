@@ -7,6 +7,7 @@
 // Here a neighbour's copy is extended to the face by its own map (position and transported angle, as
 // Lefebvre and Hoppe 2006 and Ying et al. 2001 do), and only snapped to the lattice for matching.
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -59,10 +60,35 @@ Snap snap_copy(const LatticeLocator& locator, const Level& surface, int32_t i, c
 // A fresh copy of lattice face j with rotation rho on surface face i (a patch start).
 CopyFrame fresh_copy(const Level& surface, int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j, int rho);
 
-// Whether a continued copy still lies over its lattice source (its centroid within `edges` edge
-// lengths of lattice face j's): far-drifted copies (long patches over curved or uneven faces) would
-// read beyond what was matched, and beyond the sample; they start afresh instead.
-bool copy_near_source(const CopyFrame& copy, const Level& lattice, int32_t j, double edges = 1.5);
+// Texel-aligned copies. `axis_angle` is the angle of the target's texel u axis in a face's tangent
+// frame (NaN where there is none). A copy at `angle` turns the surface by alpha = angle + axis_angle
+// into its grid's sample plane; through plane_to_input's reflections and the texels' rows running down,
+// the texels show the input image turned by -alpha (grid 0) or 90 degrees - alpha (grid 1). Aligned:
+// turned by 0 or 90 degrees, the two orientations in which whole sample pixels can be copied and
+// which the analysis grids hold. The turn (radians) that takes a copy there:
+double turn_to_aligned(double angle, double axis_angle, int grid);
+// Patch starts are kept within this turn of their matched angle. The six (grid, rotation) choices of
+// a lattice face reach an aligned orientation within 30 degrees at any face orientation.
+constexpr double kAlignedStartTurn = M_PI / 6 + 1e-9;
+// fresh_copy of lattice face j of grid `grid`, turned to an aligned orientation (unchanged where
+// axis_angle is NaN).
+CopyFrame aligned_fresh_copy(const Level& surface, int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j,
+                             int grid, int rho, float axis_angle);
+
+// Where on a lattice level's plane a continued copy may lie: its faces' centroids' bounding box, one
+// edge length in from every side.
+struct SampleBounds {
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+SampleBounds sample_bounds(const Level& lattice);
+
+// Whether a continued copy still lies over the sample. A copy runs on as long as it does, however far
+// its map has drifted from the lattice face the walk matched (surface faces are not equilateral, so
+// the two part along a patch): restarting it there cuts a patch at a fraction of a pixel's offset,
+// which a bake through whole pixels shows as a seam (measured on the flat protocol, granite: a start
+// beyond 1.5 edges gave copy fraction 0.03 and NN7r 20.0, no limit 0.20 and 14.7; 0.05% of faces read
+// over the sample's border). Copies that leave the sample start afresh.
+bool copy_over_sample(const CopyFrame& copy, const SampleBounds& bounds);
 
 // Sample-plane units per surface unit: a finest surface face gets the size of a finest lattice face.
 double copy_scale(const Level& surface_finest, const Level& lattice_finest);

@@ -52,7 +52,12 @@ struct SynthesisOptions {
   bool debug_identity = false;                    // tests only: visit in order, pick j = i on grid 0
   // search = Coherent only:
   int coherence_k = 4;                            // k-coherence set size
-  int passes = 1;                                 // sampling passes per level
+  int passes = 1;                                 // sampling passes at the finest level
+  int coarse_passes = 3;                          // and at every coarser one: a patch settled there
+                                                  // is inherited by every finer level (measured on the
+                                                  // flat protocol, granite aligned: NN7r 14.7 at 1,
+                                                  // 12.6 at 2, 12.1 at 3, 11.9 at 4; finest passes
+                                                  // beyond 1 gave nothing)
   int random_candidates = 1;                      // random candidates per visit
   bool ring_proposals = true;                     // proposals from vertex ring 1, else edge neighbours
   // How a face continues its neighbour's copy (copy_frames.hpp): Lattice, the analysis face the lattice
@@ -65,6 +70,10 @@ struct SynthesisOptions {
                                                   // (measured: coherence 0.69 -> 0.93, W1 9.3 -> 4.9 on granite)
   bool penalise_continuations = false;            // the count penalty on every candidate (the paper's
                                                   // place) instead of on patch starts only
+  // Texel-aligned copies (Unfolded and Geometric continuations): per base face, the bake target's u
+  // direction (texel_axes.hpp); patch starts turn so that it runs along a sample pixel axis, and the
+  // bake copies whole pixels. Empty: copies at the angles the matching gives.
+  std::vector<Vec3> base_texel_axes;
 };
 
 struct LevelStats {

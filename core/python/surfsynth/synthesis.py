@@ -33,6 +33,7 @@ DEFAULT_MAX_SIZE_COHERENT = 1024
 # faces than this (about half a minute on two cores); synthesize(face_budget=None) lifts it.
 COHERENT_FACE_BUDGET = 1 << 21
 COHERENCE_K = _core.DEFAULT_COHERENCE_K
+COARSE_PASSES = _core.DEFAULT_COARSE_PASSES
 DEFAULT_COHERENCE_BIAS = _core.DEFAULT_COHERENCE_BIAS
 
 
@@ -141,12 +142,32 @@ def _check_coherent_options(coherence_k, passes, random_candidates, coherence_bi
             check_int("random_candidates", random_candidates, 0, 64), float(coherence_bias))
 
 
+def _checked_uv_target(uv_target):
+    """uv_target: None or (target_vertices, target_faces, target_uvs) as bake_texture takes them;
+    returned as contiguous arrays (or None)."""
+    if uv_target is None:
+        return None
+    from .bake import _array
+    if not isinstance(uv_target, (tuple, list)) or len(uv_target) != 3:
+        raise TypeError("uv_target must be (target_vertices, target_faces, target_uvs), the bake target")
+    vertices = _array(uv_target[0], "uv_target vertices", np.float64, (3,))
+    faces = _array(uv_target[1], "uv_target faces", np.int32, (3,))
+    uvs = _array(uv_target[2], "uv_target uvs", np.float32, (3, 2))
+    if len(uvs) != len(faces):
+        raise ValueError(f"uv_target needs one (3, 2) UV entry per face: {len(uvs)} for {len(faces)} faces")
+    if len(faces) and (faces.min() < 0 or faces.max() >= len(vertices)):
+        raise ValueError(f"uv_target faces refer to vertices outside 0..{len(vertices) - 1}")
+    if not np.all(np.isfinite(vertices)) or not np.all(np.isfinite(uvs)):
+        raise ValueError("uv_target contains NaN or infinite values")
+    return vertices, faces, uvs
+
+
 def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", penalty_base=DEFAULT_PENALTY_BASE,
                             penalty_levels=None, upsample="auto", threads=None, progress=None,
                             max_size=None, search=DEFAULT_SEARCH, coherence_k=COHERENCE_K, passes=1,
-                            random_candidates=1, penalise_continuations=False, coherence_bias=DEFAULT_COHERENCE_BIAS,
-                            ring_proposals=True, continuation="unfolded", height_weight=None, _debug_identity=False,
-                            _stats=None):
+                            coarse_passes=COARSE_PASSES, random_candidates=1, penalise_continuations=False, coherence_bias=DEFAULT_COHERENCE_BIAS,
+                            ring_proposals=True, continuation="unfolded", height_weight=None, uv_target=None,
+                            _debug_identity=False, _stats=None):
     """Synthesizes on an existing hierarchy (a HierarchyView: a surface, or a flat lattice for a
     plane). The sample gets as many levels as the hierarchy has. See synthesize() for the options."""
     if not isinstance(hierarchy, HierarchyView):
@@ -156,7 +177,9 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
     check_choice("search", search, SEARCH_MODES)
     coherence_k, passes, random_candidates, coherence_bias = _check_coherent_options(
         coherence_k, passes, random_candidates, coherence_bias)
+    coarse_passes = check_int("coarse_passes", coarse_passes, 1, 16)
     check_choice("continuation", continuation, CONTINUATIONS)
+    uv_target = _checked_uv_target(uv_target)
     max_size = default_max_size(search) if max_size is None else max_size
     material, space = _material_and_appearance(image, height_weight)
     pixels = material.base_color if material else as_image(image)
@@ -181,9 +204,10 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
 
     native = _core.synthesize(hierarchy.native, analysis.native, seed, sampling, penalty_base, penalty_levels,
                               threads, bool(_debug_identity), progress, search, coherence_k=coherence_k,
-                              passes=passes, random_candidates=random_candidates,
+                              passes=passes, coarse_passes=coarse_passes, random_candidates=random_candidates,
                               penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias,
-                              ring_proposals=bool(ring_proposals), continuation=continuation)
+                              ring_proposals=bool(ring_proposals), continuation=continuation,
+                              texel_axes=None if uv_target is None else _core.texel_axes(hierarchy.native, *uv_target))
     seconds["project"] = native["seconds_project"]
     seconds["sampling"] = native["seconds_sampling"]
     stats.update(
@@ -191,7 +215,8 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
         sampling=sampling,
         search=search,
         coherence=float(native["coherence"]),
-        coherent_options=dict(coherence_k=coherence_k, passes=passes, random_candidates=random_candidates,
+        coherent_options=dict(coherence_k=coherence_k, passes=passes, coarse_passes=coarse_passes,
+                              random_candidates=random_candidates,
                               penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias,
                               ring_proposals=bool(ring_proposals), continuation=continuation)
         if search == "coherent" else None,
@@ -298,9 +323,10 @@ def scale_for_sample_width(vertices, faces, sample_width, sample_shape):
 def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, seed=0, sampling="penalized",
                penalty_base=DEFAULT_PENALTY_BASE, penalty_levels=None, upsample="auto", threads=None, progress=None,
                max_size=None, two_colourable="auto", search=DEFAULT_SEARCH, coherence_k=COHERENCE_K, passes=1,
+               coarse_passes=COARSE_PASSES,
                random_candidates=1, penalise_continuations=False, coherence_bias=None, ring_proposals=True,
                continuation="unfolded", face_budget=COHERENT_FACE_BUDGET, height_weight=None, sample_width=None,
-               repair=True, features="auto", feature_angle=None, feature_edges=None):
+               repair=True, features="auto", feature_angle=None, feature_edges=None, uv_target=None):
     """Synthesizes the texture of a sample image on a triangle mesh.
 
     vertices: (V, 3) float array; faces: (F, 3) int array (counter-clockwise seen from outside).
@@ -323,8 +349,10 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
         and their k-coherence sets, patch-crisp, cost independent of the sample's size), "fast" (the
         exact penalised argmin of the paper, PCA filter-and-refine) or "exhaustive" (the reference
         scan, the same result as "fast").
-    coherence_k, passes, random_candidates, penalise_continuations: the coherent search's k-coherence
-        set size, passes per level, random candidates per visit, and whether continuations pay the
+    coherence_k, passes, coarse_passes, random_candidates, penalise_continuations: the coherent
+        search's k-coherence set size, passes at the finest level and at every coarser one (patches
+        settled on a coarse level are inherited by the finer ones: 3 passes there, 1 at the finest, cost
+        about half a finest pass more), random candidates per visit, and whether continuations pay the
         count penalty too (the paper's place for it; default: only patch starts pay).
     continuation: how the coherent search continues a neighbour's copy: "unfolded" (the default: the
         analysis face the lattice walk reaches is matched, and the copy is rendered through the
@@ -341,6 +369,11 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     features, feature_angle, feature_edges: sharp feature lines kept as creases by the remeshing and
         the subdivision (see surfsynth.remesh; "off" rounds them like the rest). The texture runs
         across a crease as over a smooth fold: neighbourhoods and pyramids ignore them.
+    uv_target: (target_vertices, target_faces, target_uvs), the UV layout the result will be baked to
+        (bake_texture's target, in the same space as `vertices`). With search="coherent", patches are
+        then turned so that the bake's texel rows run along the sample's pixel rows (unturned or a
+        quarter turn), and a bake at about one texel per sample pixel copies whole sample pixels
+        instead of resampling them: crisp. None: copies keep the angles the matching gives.
     sample_width: the sample's width on the object in scene units (the texel density as DCC tools
         set it), in place of scale or base_faces.
     face_budget: with search="coherent" and a scale, the sample is analysed smaller than max_size
@@ -355,7 +388,9 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     check_choice("search", search, SEARCH_MODES)
     coherence_bias = DEFAULT_COHERENCE_BIAS if coherence_bias is None else coherence_bias
     _check_coherent_options(coherence_k, passes, random_candidates, coherence_bias)
+    check_int("coarse_passes", coarse_passes, 1, 16)
     check_choice("continuation", continuation, CONTINUATIONS)
+    uv_target = _checked_uv_target(uv_target)
     if face_budget is not None:
         face_budget = check_int("face_budget", face_budget, 1)
     _material_and_appearance(image, height_weight)  # checks height_weight before any work
@@ -437,7 +472,7 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     return synthesize_on_hierarchy(hierarchy, image, seed=seed, sampling=sampling, penalty_base=penalty_base,
                                    penalty_levels=penalty_levels, upsample=upsample, threads=threads or None,
                                    progress=progress, max_size=max_size, search=search, coherence_k=coherence_k,
-                                   passes=passes, random_candidates=random_candidates,
+                                   passes=passes, coarse_passes=coarse_passes, random_candidates=random_candidates,
                                    penalise_continuations=penalise_continuations, coherence_bias=coherence_bias,
                                    ring_proposals=ring_proposals, continuation=continuation,
-                                   height_weight=height_weight, _stats=stats)
+                                   height_weight=height_weight, uv_target=uv_target, _stats=stats)
