@@ -11,6 +11,7 @@
 #include "surfsynth/closest_point.hpp"
 #include "surfsynth/copy_frames.hpp"
 #include "surfsynth/errors.hpp"
+#include "surfsynth/texel_axes.hpp"
 #include "surfsynth/vec3.hpp"
 
 namespace surfsynth {
@@ -365,13 +366,13 @@ class TargetFrames {
         // along n x t (as MikkTSpace's bitangent) or against it (a mirrored UV island).
         const Vec3& p0 = positions[faces[f][0]];
         const Vec3 e1 = sub(positions[faces[f][1]], p0), e2 = sub(positions[faces[f][2]], p0);
-        const double du1 = uvs[f][1][0] - uvs[f][0][0], dv1 = uvs[f][1][1] - uvs[f][0][1];
-        const double du2 = uvs[f][2][0] - uvs[f][0][0], dv2 = uvs[f][2][1] - uvs[f][0][1];
+        const double du1 = uvs[f][1][0] - uvs[f][0][0], du2 = uvs[f][2][0] - uvs[f][0][0];
+        const double dv1 = uvs[f][1][1] - uvs[f][0][1], dv2 = uvs[f][2][1] - uvs[f][0][1];
         const double det = du1 * dv2 - du2 * dv1;
         const Vec3 normal = cross(e1, e2);
         Vec3 dpdu{1, 0, 0}, dpdv{0, 1, 0};
         if (det != 0) {
-          dpdu = scaled(sub(scaled(e1, dv2), scaled(e2, dv1)), 1.0 / det);
+          dpdu = uv_u_direction(p0, positions[faces[f][1]], positions[faces[f][2]], uvs[f][0], uvs[f][1], uvs[f][2]);
           dpdv = scaled(sub(scaled(e2, du1), scaled(e1, du2)), 1.0 / det);
         }
         const float sign = dot(cross(normal, dpdu), dpdv) < 0 ? -1.0f : 1.0f;

@@ -29,7 +29,8 @@ PARALLEL_EFFICIENCY = 0.5
 # search="coherent"
 COHERENT_BYTES_PER_FINEST_FACE = 350.0   # --huge: 1.72 GB at 4.46M finest faces
 COHERENT_BYTES_PER_CANDIDATE = 400.0
-COHERENT_SECONDS_PER_FACE = 4.0e-5    # one thread, remeshing to colours (standard 8.1 s, --huge 126 s on 2)
+COHERENT_SECONDS_PER_FACE = 4.0e-5    # one thread, remeshing to colours (on 2: standard 6.7 s, estimated
+                                      # 6.5 s; --huge 77 s, estimated 104 s)
 COHERENT_SECONDS_PER_CANDIDATE = 2.0e-6
 COHERENT_PARALLEL_EFFICIENCY = 0.6
 
