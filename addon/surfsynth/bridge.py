@@ -658,7 +658,8 @@ def synthesize(job, progress):
     # Baking: the copies are turned to the bake's texel grid, so that the bake copies whole sample pixels.
     target = job.bake_target
     aligned = {"uv_target": (target["vertices"], target["faces"], target["uvs"])} \
-        if target is not None and o["search"] == "coherent" and o["bake_mode"] != "faces" else {}
+        if target is not None and o["search"] == "coherent" and (job.material is not None or o["bake_mode"] != "faces") \
+        else {}
     return core.synthesize(job.vertices, job.faces, job.pixels, levels=o["levels"], seed=o["seed"],
                            sampling=o["sampling"], search=o["search"], max_size=o["max_size"], progress=progress,
                            **density, **material, **features, **aligned)

@@ -309,7 +309,12 @@ classes = (SURFSYNTH_OT_synthesize,)
 
 
 def cancel_running():
+    """Unregistering: every run in flight stops and takes back its change (a UV map it added)."""
     for run in list(_active_runs):
         run._cancel.set()
         run._worker.join()
         _active_runs.discard(run)
+        try:
+            run._undo_changes(run._job)
+        except Exception:  # the object may be gone already: nothing left to take back
+            pass

@@ -58,6 +58,7 @@ struct TexelSite {
 struct TexelExtras {
   std::vector<float>* footprint = nullptr;  // the side of the texel on the surface
   std::vector<TexelSite>* sites = nullptr;
+  std::vector<int32_t>* target_face = nullptr;  // the target face the texel lies in
 };
 
 // Texel (x, y) has its centre at u = (x + 1/2) / n, v = 1 - (y + 1/2) / n. Sequential in face order, so
@@ -70,6 +71,7 @@ std::vector<Vec3> rasterise(const std::vector<Vec3>& positions, const std::vecto
   std::vector<float>* footprint = extras.footprint;
   if (footprint) footprint->assign(size_t(n) * n, 0.0f);
   if (extras.sites) extras.sites->assign(size_t(n) * n, TexelSite{});
+  if (extras.target_face) extras.target_face->assign(size_t(n) * n, kNone);
   for (size_t f = 0; f < faces.size(); ++f) {
     const auto& uv = uvs[f];
     double px[3], py[3];
@@ -99,6 +101,7 @@ std::vector<Vec3> rasterise(const std::vector<Vec3>& positions, const std::vecto
         out.filled[t] = 1;
         if (footprint) (*footprint)[t] = side;
         if (extras.sites) (*extras.sites)[t] = TexelSite{int32_t(f), {float(w0), float(w1), float(w2)}};
+        if (extras.target_face) (*extras.target_face)[t] = int32_t(f);
         for (int k = 0; k < 3; ++k) point[t][k] = w0 * a[k] + w1 * b[k] + w2 * c[k];
       }
   }
@@ -566,19 +569,34 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
   const int channels = sample.channels;
   const double band = options.seam_band;
   std::vector<float> footprint;  // surface units per texel, per texel
+  // Auto reads whole pixels where a copy lays the texel grid on the pixel grid: it needs each texel's
+  // u direction (from the tangent frame with normals, else from its target face's UVs).
+  const bool whole_pixels = options.filter == BakeOptions::Filter::Auto;
+  std::vector<int32_t> target_face;
+  std::vector<Vec3> target_u;
+  if (whole_pixels && !normals) {
+    const auto& tp = *target.positions;
+    const auto& tf = *target.faces;
+    target_u.resize(tf.size());
+    for (size_t f = 0; f < tf.size(); ++f)
+      target_u[f] = normalised(uv_u_direction(tp[tf[f][0]], tp[tf[f][1]], tp[tf[f][2]], (*target.uvs)[f][0],
+                                              (*target.uvs)[f][1], (*target.uvs)[f][2]));
+  }
   auto shade = [&](size_t texel_index, const ClosestHit& hit, float* texel) {
     const int32_t f = hit.primitive;
-    // About one sample pixel per texel: copies along the pixel grid read whole pixels, the others
-    // (120 and 240 degrees) bilinearly, as a rotation of the sample does; magnified: bicubic.
+    // About one sample pixel per texel: copies that lay the texel grid on the pixel grid read whole
+    // pixels, the others bilinearly, as a rotation of the sample does; magnified: bicubic.
     const double pixels_per_texel = footprint[texel_index] * scale;
     const bool one_to_one = pixels_per_texel > 0.7 && pixels_per_texel < 1.5;
     TangentFrame frame;
-    if (normals || (one_to_one && options.filter == BakeOptions::Filter::Auto)) frame = target_frames.at(sites[texel_index]);
+    if (normals) frame = target_frames.at(sites[texel_index]);
+    // The texels' u direction on the surface, for the whole-pixel test.
+    const Vec3 texel_u = normals ? frame.t : whole_pixels ? target_u[target_face[texel_index]] : Vec3{0, 0, 0};
     auto read_through = [&](int32_t face, double x, double y, double w, double* acc) {
       using Filter = BakeOptions::Filter;
       Filter filter = options.filter;
       if (filter == Filter::Auto)
-        filter = !one_to_one ? Filter::Bicubic : maps[face].grid_aligned(frame.t) ? Filter::Nearest : Filter::Bilinear;
+        filter = !one_to_one ? Filter::Bicubic : maps[face].grid_aligned(texel_u) ? Filter::Nearest : Filter::Bilinear;
       double value[64] = {};
       if (filter == Filter::Nearest) read_nearest(sample, x, y, 1.0, value);
       else if (filter == Filter::Bilinear) read_bilinear(sample, x, y, 1.0, value);
@@ -617,7 +635,7 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
     for (int k = 0; k < channels; ++k) texel[k] = float(acc[k]);
   };
   BakeResult out = bake_with(source_positions, source_faces, *target.positions, *target.faces, *target.uvs, channels,
-                             options, progress, shade, TexelExtras{&footprint, normals || options.filter == BakeOptions::Filter::Auto ? &sites : nullptr});
+                             options, progress, shade, TexelExtras{&footprint, normals ? &sites : nullptr, whole_pixels && !normals ? &target_face : nullptr});
   out.texels_blended = blended;
   out.tangents_given = normals && target.tangents != nullptr;
   return out;

@@ -149,8 +149,8 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
       const double angle = copy_angle(surface, i, start_frame, lattice, eligible.faces[m % per_grid], rotation);
       return std::abs(turn_to_aligned(angle, axis_angle, m / per_grid));
     };
-    // Aligned, the last random start is always proposed (with its most aligned rotation): a visit
-    // whose proposals are all turned too far still has a start.
+    // Aligned, the last random start is always proposed (with its most aligned rotation), and the
+    // list's last entry is always scored: a visit whose starts are all turned too far still has one.
     for (int r = 0; r < randoms - 1 || (r == randoms - 1 && (v.list.empty() || align)); ++r) {
       const int32_t m = random_candidates[r].first;
       int rotation = random_candidates[r].second;
@@ -334,10 +334,10 @@ class CoherentLevelSampler final : public LevelSampler {
       const ChildFrames surface_frames = child_frames(job.surface.levels[job.k - 1], level);
       const ChildFrames lattice_frames = child_frames(job.lattice.levels[job.k - 1], grid_level);
       const double scale = job.copy_scale;
-      sources = continuation_ == Continuation::Geometric ? inherit_copies(surface_frames, lattice_frames, sources, scale)
+      const std::vector<float>* axes = axis_angles.empty() ? nullptr : &axis_angles;
+      sources = continuation_ == Continuation::Geometric ? inherit_copies(surface_frames, lattice_frames, sources, scale, axes)
                 : continuation_ == Continuation::Unfolded
-                    ? inherit_unfolded(surface_frames, lattice_frames, sources, scale,
-                                       axis_angles.empty() ? nullptr : &axis_angles)
+                    ? inherit_unfolded(surface_frames, lattice_frames, sources, scale, axes)
                     : inherit_sources(surface_frames, lattice_frames, sources);
     } else if (continuation_ != Continuation::Lattice) {
       sources.copy.resize(sources.id.size());

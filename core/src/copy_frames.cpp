@@ -137,7 +137,9 @@ double turn_to_aligned(double angle, double axis_angle, int grid) {
 CopyFrame aligned_fresh_copy(const Level& surface, int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j,
                              int grid, int rho, float axis_angle) {
   CopyFrame copy = fresh_copy(surface, i, frame, lattice, j, rho);
-  if (!std::isnan(axis_angle)) copy.angle = float(wrap(copy.angle + turn_to_aligned(copy.angle, axis_angle, grid)));
+  if (std::isnan(axis_angle)) return copy;
+  const double turn = turn_to_aligned(copy.angle, axis_angle, grid);
+  if (std::abs(turn) <= kAlignedFreshTurn) copy.angle = float(wrap(copy.angle + turn));
   return copy;
 }
 

@@ -174,7 +174,8 @@ Sources inherit_unfolded(const ChildFrames& surface, const ChildFrames& lattice,
   return out;
 }
 
-Sources inherit_copies(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent, double scale) {
+Sources inherit_copies(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent, double scale,
+                       const std::vector<float>* axis_angles) {
   Sources out = inherit_sources(surface, lattice, parent);
   out.copy.resize(out.id.size());
   const Level& child = *surface.child;
@@ -194,7 +195,8 @@ Sources inherit_copies(const ChildFrames& surface, const ChildFrames& lattice, c
         out.rotation[c] = snap.rotation;
         out.copy[c] = copy;
       } else {
-        out.copy[c] = fresh_copy(child, c, to, grid_child, out.id[c] % child_faces, out.rotation[c]);
+        out.copy[c] = aligned_fresh_copy(child, c, to, grid_child, out.id[c] % child_faces, out.id[c] / child_faces,
+                                         out.rotation[c], axis_angles ? (*axis_angles)[c] : NAN);
       }
     }
   });

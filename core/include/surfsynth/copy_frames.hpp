@@ -70,8 +70,10 @@ double turn_to_aligned(double angle, double axis_angle, int grid);
 // Patch starts are kept within this turn of their matched angle. The six (grid, rotation) choices of
 // a lattice face reach an aligned orientation within 30 degrees at any face orientation.
 constexpr double kAlignedStartTurn = M_PI / 6 + 1e-9;
-// fresh_copy of lattice face j of grid `grid`, turned to an aligned orientation (unchanged where
-// axis_angle is NaN).
+// fresh_copy of lattice face j of grid `grid`, turned to an aligned orientation where that takes at
+// most kAlignedFreshTurn (one of a grid's three rotations always reaches one within it: a fresh copy
+// whose rotation was matched, not chosen, stays as matched beyond it); unchanged where axis_angle is NaN.
+constexpr double kAlignedFreshTurn = M_PI / 4 + 1e-9;
 CopyFrame aligned_fresh_copy(const Level& surface, int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j,
                              int grid, int rho, float axis_angle);
 

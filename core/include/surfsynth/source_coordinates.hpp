@@ -44,8 +44,10 @@ ChildFrames child_frames(const Level& parent, const Level& child);
 Sources inherit_sources(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent);
 
 // The same for copies held as similarities (parent.copy filled): each child extends its parent's map
-// and snaps to the child lattice level; where that leaves the lattice it keeps the combinatorial child.
-Sources inherit_copies(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent, double scale);
+// and snaps to the child lattice level; where that leaves the lattice it keeps the combinatorial child
+// (aligned as inherit_unfolded's fresh copies with axis_angles).
+Sources inherit_copies(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent, double scale,
+                       const std::vector<float>* axis_angles = nullptr);
 
 // inherit_sources, with each child's similarity its parent's extended to it (no snapping).
 // axis_angles: the child level's (copy_frames.hpp), to align the copies that start afresh; or nullptr.

@@ -5,6 +5,7 @@
 //   for k = 1 .. K-1:
 //     G_S(k) <- L_S(k) + project(G_S(k-1))          one inverse Laplacian step (eq. 9)
 //     one random-order pass of sampling at level k    (each pick also writes L_S(k+1))
+//   (the paper's procedure; search = Coherent runs coarse_passes passes on every level but the finest)
 //   return G_S(K-1), one RGB value per face of the finest surface level
 //
 // Every pick is also a source: the analysis face and rotation it copies (source_coordinates.hpp).
@@ -83,7 +84,7 @@ struct LevelStats {
   int64_t fine_evaluations = 0;   // 32-coordinate bounds computed
   double seconds_index = 0;       // PCA index build (fast) or k-coherence sets (coherent)
   int64_t evaluations = 0;        // coherent: candidate distances computed
-  int64_t continued = 0;          // coherent: visits that kept a continuation
+  int64_t continued = 0;          // coherent: visits that kept a continuation (over all passes)
   int64_t coherence_sets = 0;     // coherent: k-coherence sets found (on first use)
   int64_t candidates = 0;       // eligible analysis faces, both grids
   int64_t wildcard_queries = 0; // faces whose neighbourhood left the surface

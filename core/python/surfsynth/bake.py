@@ -24,7 +24,7 @@ def _array(value, name, dtype, shape_tail):
     if a.ndim != 1 + len(shape_tail) or a.shape[1:] != shape_tail:
         want = "(N, " + ", ".join(map(str, shape_tail)) + ")"
         raise ValueError(f"{name} must be a {want} array, got shape {a.shape}")
-    if dtype is np.int32 and a.dtype.kind not in "ui":
+    if np.dtype(dtype).kind == "i" and a.dtype.kind not in "ui":
         raise TypeError(f"{name} must hold integers, got dtype {a.dtype}")
     return np.ascontiguousarray(a, dtype=dtype)
 

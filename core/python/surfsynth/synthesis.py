@@ -151,15 +151,15 @@ def _checked_uv_target(uv_target):
     if not isinstance(uv_target, (tuple, list)) or len(uv_target) != 3:
         raise TypeError("uv_target must be (target_vertices, target_faces, target_uvs), the bake target")
     vertices = _array(uv_target[0], "uv_target vertices", np.float64, (3,))
-    faces = _array(uv_target[1], "uv_target faces", np.int32, (3,))
+    faces = _array(uv_target[1], "uv_target faces", np.int64, (3,))  # range-checked before narrowing
     uvs = _array(uv_target[2], "uv_target uvs", np.float32, (3, 2))
     if len(uvs) != len(faces):
         raise ValueError(f"uv_target needs one (3, 2) UV entry per face: {len(uvs)} for {len(faces)} faces")
-    if len(faces) and (faces.min() < 0 or faces.max() >= len(vertices)):
-        raise ValueError(f"uv_target faces refer to vertices outside 0..{len(vertices) - 1}")
+    if len(faces) == 0 or faces.min() < 0 or faces.max() >= len(vertices):
+        raise ValueError(f"uv_target faces must be a non-empty array of vertices in 0..{len(vertices) - 1}")
     if not np.all(np.isfinite(vertices)) or not np.all(np.isfinite(uvs)):
         raise ValueError("uv_target contains NaN or infinite values")
-    return vertices, faces, uvs
+    return vertices, faces.astype(np.int32), uvs
 
 
 def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", penalty_base=DEFAULT_PENALTY_BASE,
@@ -195,6 +195,13 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
     elif upsample == "paper" and not hierarchy.coloured:
         raise ValueError("upsample='paper' needs a 2-colourable base mesh; use 'auto' or 'centre'")
 
+    texel_axes = None
+    if uv_target is not None:
+        if search == "coherent" and continuation != "lattice":
+            texel_axes = _core.texel_axes(hierarchy.native, *uv_target)
+        else:  # exact picks and lattice corners have no copy frames to turn
+            notes.append(f"uv_target unused: search={search!r}, continuation={continuation!r} copies at the "
+                         "lattice's angles")
     t = time.perf_counter()
     _report(progress, "analysis", 0, 1)
     analysis = AnalysisPyramid(_core.analysis_pyramid(matched, levels, check_int("max_size", max_size, 0), upsample))
@@ -207,7 +214,7 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
                               passes=passes, coarse_passes=coarse_passes, random_candidates=random_candidates,
                               penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias,
                               ring_proposals=bool(ring_proposals), continuation=continuation,
-                              texel_axes=None if uv_target is None else _core.texel_axes(hierarchy.native, *uv_target))
+                              texel_axes=texel_axes)
     seconds["project"] = native["seconds_project"]
     seconds["sampling"] = native["seconds_sampling"]
     stats.update(
@@ -352,7 +359,7 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     coherence_k, passes, coarse_passes, random_candidates, penalise_continuations: the coherent
         search's k-coherence set size, passes at the finest level and at every coarser one (patches
         settled on a coarse level are inherited by the finer ones: 3 passes there, 1 at the finest, cost
-        about half a finest pass more), random candidates per visit, and whether continuations pay the
+        about two thirds of a finest pass more), random candidates per visit, and whether continuations pay the
         count penalty too (the paper's place for it; default: only patch starts pay).
     continuation: how the coherent search continues a neighbour's copy: "unfolded" (the default: the
         analysis face the lattice walk reaches is matched, and the copy is rendered through the
