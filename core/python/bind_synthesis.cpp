@@ -20,6 +20,22 @@ ProgressCallback python_progress(py::object callback) {
   };
 }
 
+namespace {
+
+// The options synthesize and compare_searches share: seed, count penalty and threads.
+SynthesisOptions sampling_options(uint64_t seed, const std::string& sampling, std::vector<double> penalty_bases,
+                                  std::vector<int> penalty_levels, int threads) {
+  SynthesisOptions options;
+  options.seed = seed;
+  options.sampling = parse_sampling_mode(sampling);
+  options.penalty_bases = std::move(penalty_bases);
+  options.penalty_levels = std::move(penalty_levels);
+  options.threads = threads;
+  return options;
+}
+
+}  // namespace
+
 void bind_synthesis(py::module_& m) {
   // Defaults live in the C++ options struct; Python and the add-on read them from here.
   m.attr("DEFAULT_PENALTY_BASE") = SynthesisOptions{}.penalty_base;
@@ -72,12 +88,8 @@ void bind_synthesis(py::module_& m) {
            const std::string& sampling, std::vector<double> penalty_bases, std::vector<int> penalty_levels, int threads,
            bool debug_identity, py::object progress_callback, const std::string& search, int coherence_k, int passes, int coarse_passes, int random_candidates, bool penalise_continuations, double coherence_bias, bool ring_proposals, const std::string& continuation,
            py::object texel_axes) {
-          SynthesisOptions options;
-          options.seed = seed;
-          options.sampling = parse_sampling_mode(sampling);
-          options.penalty_bases = std::move(penalty_bases);
-          options.penalty_levels = std::move(penalty_levels);
-          options.threads = threads;
+          SynthesisOptions options =
+              sampling_options(seed, sampling, std::move(penalty_bases), std::move(penalty_levels), threads);
           options.debug_identity = debug_identity;
           options.search = parse_search_mode(search);
           options.coherence_k = coherence_k;
@@ -168,12 +180,8 @@ void bind_synthesis(py::module_& m) {
            const std::string& sampling, std::vector<double> penalty_bases, std::vector<int> penalty_levels, int threads,
            int64_t queries) {
           if (queries < 1) throw InputError("queries must be at least 1, got " + std::to_string(queries));
-          SynthesisOptions options;
-          options.seed = seed;
-          options.sampling = parse_sampling_mode(sampling);
-          options.penalty_bases = std::move(penalty_bases);
-          options.penalty_levels = std::move(penalty_levels);
-          options.threads = threads;
+          const SynthesisOptions options =
+              sampling_options(seed, sampling, std::move(penalty_bases), std::move(penalty_levels), threads);
           Progress progress(python_progress(py::none()));
           SearchComparison c;
           {

@@ -143,20 +143,15 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
       }
     const double axis_angle = level.axis_angles ? double((*level.axis_angles)[i]) : NAN;
     const bool align = !std::isnan(axis_angle);
-    const FaceFrame start_frame = align ? face_frame(surface, i) : FaceFrame{};
+    StartTurns turns(surface, i, align ? face_frame(surface, i) : FaceFrame{}, lattice, axis_angle);
     // The turn that aligns a patch start (m, rotation).
-    auto start_turn = [&](int32_t m, int rotation) {
-      const double angle = copy_angle(surface, i, start_frame, lattice, eligible.faces[m % per_grid], rotation);
-      return std::abs(turn_to_aligned(angle, axis_angle, m / per_grid));
-    };
+    auto start_turn = [&](int32_t m, int rotation) { return turns.of(eligible.faces[m % per_grid], m / per_grid, rotation); };
     // Aligned, the last random start is always proposed (with its most aligned rotation), and the
     // list's last entry is always scored: a visit whose starts are all turned too far still has one.
     for (int r = 0; r < randoms - 1 || (r == randoms - 1 && (v.list.empty() || align)); ++r) {
       const int32_t m = random_candidates[r].first;
-      int rotation = random_candidates[r].second;
-      for (int rho = 0; align && rho < 3; ++rho)
-        if (start_turn(m, rho) < start_turn(m, rotation)) rotation = rho;
-      v.add(m, rotation, false);
+      const int rotation = random_candidates[r].second;
+      v.add(m, align ? turns.most_aligned(eligible.faces[m % per_grid], m / per_grid, rotation) : rotation, false);
     }
     v.best = Choice{};
     v.best.score = std::numeric_limits<double>::infinity();
@@ -345,11 +340,8 @@ class CoherentLevelSampler final : public LevelSampler {
         const FaceFrame frame = face_frame(level, i);
         const int32_t j = sources.id[i] % grid_level.face_count(), grid = sources.id[i] / grid_level.face_count();
         const float axis_angle = axis_angles.empty() ? NAN : axis_angles[i];
-        auto turn = [&](int rho) {
-          return std::abs(turn_to_aligned(copy_angle(level, i, frame, grid_level, j, rho), axis_angle, grid));
-        };
-        for (int rho = 0; !std::isnan(axis_angle) && rho < 3; ++rho)  // the random start's most aligned rotation
-          if (turn(rho) < turn(sources.rotation[i])) sources.rotation[i] = int8_t(rho);
+        if (!std::isnan(axis_angle))  // the random start's most aligned rotation
+          sources.rotation[i] = int8_t(StartTurns(level, i, frame, grid_level, axis_angle).most_aligned(j, grid, sources.rotation[i]));
         sources.copy[i] = aligned_fresh_copy(level, i, frame, grid_level, j, grid, sources.rotation[i], axis_angle);
       }
     }

@@ -143,6 +143,22 @@ CopyFrame aligned_fresh_copy(const Level& surface, int32_t i, const FaceFrame& f
   return copy;
 }
 
+double StartTurns::of(int32_t j, int grid, int rho) {
+  const Triangle& t = lattice_.faces[j];
+  const Vec3 first = sub(lattice_.positions[t[1]], lattice_.positions[t[0]]);
+  const int up = std::abs(first[1]) < std::abs(first[0]);  // up faces start along a row, down faces across
+  double& angle = angle_[up][rho];
+  if (std::isnan(angle)) angle = copy_angle(surface_, i_, frame_, lattice_, j, rho);
+  return std::abs(turn_to_aligned(angle, axis_angle_, grid));
+}
+
+int StartTurns::most_aligned(int32_t j, int grid, int rho) {
+  int best = rho;
+  for (int r = 0; r < 3; ++r)
+    if (of(j, grid, r) < of(j, grid, best)) best = r;
+  return best;
+}
+
 SampleBounds sample_bounds(const Level& lattice) {
   SURFSYNTH_CHECK(lattice.face_count() > 0, "empty lattice level");
   SampleBounds b{INFINITY, INFINITY, -INFINITY, -INFINITY};
@@ -151,8 +167,7 @@ SampleBounds sample_bounds(const Level& lattice) {
     b.x1 = std::max(b.x1, c[0]), b.y1 = std::max(b.y1, c[1]);
   }
   const Triangle& t = lattice.faces[0];
-  const double edge = std::sqrt(dot(sub(lattice.positions[t[1]], lattice.positions[t[0]]),
-                                    sub(lattice.positions[t[1]], lattice.positions[t[0]])));
+  const double edge = length(sub(lattice.positions[t[1]], lattice.positions[t[0]]));
   return {b.x0 + edge, b.y0 + edge, b.x1 - edge, b.y1 - edge};
 }
 

@@ -42,8 +42,7 @@ std::vector<Vec3> texel_axes(const Level& level, const std::vector<Vec3>& target
     const Triangle& t = target_faces[f];
     const auto& uv = target_uvs[f];
     face_axes[f] = normalised(uv_u_direction(target_positions[t[0]], target_positions[t[1]], target_positions[t[2]],
-                                             uv[0], uv[1], uv[2]),
-                              Vec3{0, 0, 0});
+                                             uv[0], uv[1], uv[2]));
   }
   const ClosestPointTree tree(target_positions, target_faces);
   std::vector<Vec3> out(level.faces.size());

@@ -70,6 +70,28 @@ double turn_to_aligned(double angle, double axis_angle, int grid);
 // Patch starts are kept within this turn of their matched angle. The six (grid, rotation) choices of
 // a lattice face reach an aligned orientation within 30 degrees at any face orientation.
 constexpr double kAlignedStartTurn = M_PI / 6 + 1e-9;
+// The aligning turns of one surface face's copies of any lattice face: copy_angle depends only on the
+// lattice face's orientation (up or down: faces of one orientation are translates of each other) and
+// the rotation, so the six angles are computed once, when first asked for.
+class StartTurns {
+ public:
+  StartTurns(const Level& surface, int32_t i, const FaceFrame& frame, const Level& lattice, double axis_angle)
+      : surface_(surface), lattice_(lattice), frame_(frame), i_(i), axis_angle_(axis_angle) {}
+
+  // |turn_to_aligned| of copying lattice face j of grid `grid` with rotation rho.
+  double of(int32_t j, int grid, int rho);
+  // Of rho and the other two rotations, the one with the smallest turn (rho on ties).
+  int most_aligned(int32_t j, int grid, int rho);
+
+ private:
+  const Level& surface_;
+  const Level& lattice_;
+  FaceFrame frame_;
+  int32_t i_;
+  double axis_angle_;
+  double angle_[2][3] = {{NAN, NAN, NAN}, {NAN, NAN, NAN}};
+};
+
 // fresh_copy of lattice face j of grid `grid`, turned to an aligned orientation where that takes at
 // most kAlignedFreshTurn (one of a grid's three rotations always reaches one within it: a fresh copy
 // whose rotation was matched, not chosen, stays as matched beyond it); unchanged where axis_angle is NaN.
