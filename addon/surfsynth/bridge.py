@@ -35,51 +35,40 @@ def _parameter_defaults(function):
 
 
 def core_defaults():
-    """Defaults of every setting the add-on exposes, taken from the core's own signatures. The core's
-    max_size=None means "the default for the search": the add-on's Sample Size starts at the default
-    of the default search (default_max_size_for)."""
+    """Defaults of every setting the add-on exposes: limits and option defaults from core.limits (which
+    the native core owns), the choices' defaults from the core's signatures. The core's max_size=None
+    means "the default for the search": the add-on's Sample Size starts at the default search's."""
+    limits = core.limits
     synthesize = _parameter_defaults(core.synthesize)
-    defaults = {
-        "levels": synthesize["levels"],
-        "scale": core.synthesis.DEFAULT_SCALE,
+    bake = _parameter_defaults(core.bake_texture)
+    return {
+        "levels": limits.DEFAULT_LEVELS,
+        "max_levels": limits.MAX_LEVELS,
+        "scale": limits.DEFAULT_SCALE,
         "seed": synthesize["seed"],
         "sampling": synthesize["sampling"],
         "sampling_modes": tuple(core.synthesis.SAMPLING_MODES),
-        "search": synthesize["search"],
+        "search": limits.DEFAULT_SEARCH,
         "search_modes": tuple(core.synthesis.SEARCH_MODES),
-        "max_size": default_max_size_for(synthesize["search"]),
-        "max_levels": core._validate.MAX_LEVELS,
-        "height_weight": core.material.DEFAULT_HEIGHT_WEIGHT,
-        "features": synthesize.get("features", "auto"),
-        "feature_angle": core.surface.DEFAULT_FEATURE_ANGLE,
-        "bake_size": 1024,
-        "bake_margin": 8,
-        "bake_mode": "faces",
-        "bake_modes": ("faces",),
+        "max_size": limits.default_max_size(limits.DEFAULT_SEARCH),
+        "height_weight": limits.DEFAULT_HEIGHT_WEIGHT,
+        "features": synthesize["features"],
+        "feature_angle": limits.DEFAULT_FEATURE_ANGLE,
+        "bake_size": limits.DEFAULT_BAKE_SIZE,
+        "bake_margin": limits.DEFAULT_BAKE_MARGIN,
+        "bake_mode": bake["mode"],
+        "bake_modes": tuple(core.BAKE_MODES),
     }
-    bake = getattr(core, "bake_texture", None) or getattr(core, "bake", None)
-    if bake is not None:
-        b = _parameter_defaults(bake)
-        defaults["bake_size"] = b.get("size", defaults["bake_size"])
-        defaults["bake_margin"] = b.get("margin", defaults["bake_margin"])
-    if hasattr(core, "bake_texture"):
-        defaults["bake_mode"] = _parameter_defaults(core.bake_texture)["mode"]
-        defaults["bake_modes"] = tuple(inspect.getmodule(core.bake_texture).BAKE_MODES)  # core.bake is the function
-    return defaults
 
 
 def default_max_size_for(search):
     """The core's sample side for `search` when max_size is not given (1024 px for the coherent search,
     128 for the exact ones)."""
-    return int(core.synthesis.default_max_size(search))
+    return int(core.limits.default_max_size(search))
 
 
 def core_version():
     return core.__version__
-
-
-def bake_available():
-    return hasattr(core, "bake_texture") or hasattr(core, "bake")
 
 
 # --- colour encodings ----------------------------------------------------------------------------------------
@@ -554,16 +543,6 @@ _dimension_cache = {}
 
 
 # --- estimate ------------------------------------------------------------------------------------------------
-# Until the core offers an estimate, a rough model fitted to runs on 2 cores (planes of 26k faces with
-# samples of 48-96 px, Suzanne with 260k faces and a 96 px sample): per finest face a fixed cost plus one
-# per analysis candidate (about 2.7 m^2 for a prepared sample of side m), both per core; memory about
-# 4 kB per finest face (Blender's peak in that 260k-face run: hierarchy, neighbourhoods, result arrays
-# and the Blender mesh) plus the analysis pyramid.
-SECONDS_PER_FACE_CORE = 1.2e-4
-SECONDS_PER_FACE_CANDIDATE_CORE = 2.3e-8
-CANDIDATES_PER_SAMPLE_PIXEL = 2.7
-BYTES_PER_FINEST_FACE = 4000
-BYTES_PER_SAMPLE_PIXEL = 400
 
 _estimate_cache = {}
 
@@ -585,27 +564,9 @@ def _fan_triangles(mesh):
     return np.stack([corners[base], corners[base + step], corners[base + step + 1]], axis=1)
 
 
-def _core_estimate(finest_faces, sample_size, levels, search):
-    """The core's own forecast {'seconds', 'megabytes', 'knows_search'} when it has one, else None.
-    knows_search is False when the core's model does not take the search (it models the exact search
-    then: for the coherent one its time and memory can be far off)."""
-    model = getattr(core, "estimate", None)
-    if model is None:
-        return None
-    try:
-        base_faces = max(1, finest_faces // 4 ** (levels - 1))
-        knows_search = "search" in inspect.signature(model).parameters
-        options = {"search": search} if knows_search else {}
-        forecast = dict(model(base_faces, levels=levels, sample_size=sample_size, **options))
-        return {"seconds": float(forecast["seconds"]), "megabytes": float(forecast["memory_mb"]),
-                "knows_search": knows_search}
-    except (TypeError, KeyError, ValueError):  # another signature than expected: keep the add-on's model
-        return None
-
-
 def estimate(obj, settings, dimensions):
-    """A rough forecast of the run the settings imply: {'finest_faces', 'base_faces', 'seconds',
-    'megabytes', 'sample_size', 'knows_search'}. Uses the original mesh (not the evaluated one), so it
+    """The core's forecast of the run the settings imply: {'finest_faces', 'base_faces', 'seconds',
+    'megabytes', 'sample_size'} (surfsynth.plan: the sizes synthesize would choose, face budget included). Uses the original mesh (not the evaluated one), so it
     is approximate when modifiers change the area a lot. dimensions: the sample's (width, height)
     (sample_dimensions). The sample side is the one the run gets (settings.max_size, as SynthesisJob
     passes it). Raises ValueError when there is nothing to estimate."""
@@ -626,21 +587,13 @@ def estimate(obj, settings, dimensions):
     vertices = _to_world(local.reshape(-1, 3), _matrix(obj))
     faces = _fan_triangles(mesh)
     levels = settings.levels
-    m = core._core.prepared_sample_size(height, width, levels, settings.max_size)
-    scale = settings.scale
-    if settings.sample_width > 0:
-        scale = core.synthesis.scale_for_sample_width(vertices, faces, settings.sample_width, (height, width))
-    base = max(8, int(round(core.base_faces_for_scale(vertices, faces, scale, m, levels))))
-    finest = base * 4 ** (levels - 1)
-    forecast = _core_estimate(finest, m, levels, settings.search)
-    if forecast is None:
-        per_face = SECONDS_PER_FACE_CORE + SECONDS_PER_FACE_CANDIDATE_CORE * CANDIDATES_PER_SAMPLE_PIXEL * m * m
-        forecast = {
-            "seconds": finest * per_face / max(1, os.cpu_count() or 1),
-            "megabytes": (finest * BYTES_PER_FINEST_FACE + m * m * BYTES_PER_SAMPLE_PIXEL) / 1e6,
-            "knows_search": False,
-        }
-    forecast.update(finest_faces=finest, base_faces=base, sample_size=m)
+    sample_width = settings.sample_width if settings.sample_width > 0 else None
+    planned = core.plan(vertices, faces, (height, width), levels=levels, max_size=settings.max_size,
+                        search=settings.search, scale=None if sample_width else settings.scale,
+                        sample_width=sample_width)
+    forecast = {"seconds": planned["seconds"], "megabytes": planned["memory_mb"],
+                "finest_faces": planned["finest_faces"], "base_faces": planned["base_faces"],
+                "sample_size": planned["sample_size"]}
     if len(_estimate_cache) > 64:
         _estimate_cache.clear()
     _estimate_cache[key] = forecast
@@ -686,6 +639,7 @@ def metrics(result):
 
 
 Cancelled = core.Cancelled
+Stage = core.Stage
 
 
 def check_writable(obj):
@@ -1129,7 +1083,7 @@ def bump_distance(result):
     """The Bump node's distance for a baked height map: a hundredth of the sample's width on the
     object (the sample spans diagonal / scale), a relief that reads as surface texture, not shape."""
     extent = np.ptp(result.vertices, axis=0)
-    scale = result.stats.get("scale") or core.synthesis.DEFAULT_SCALE
+    scale = result.stats.get("scale") or core.limits.DEFAULT_SCALE
     return float(0.01 * np.linalg.norm(extent) / scale)
 
 

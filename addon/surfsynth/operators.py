@@ -5,7 +5,6 @@ status-bar text; ESC cancels and leaves the scene as it was. In background mode 
 through EXEC_DEFAULT) ``execute()`` runs the same steps synchronously. bpy is only touched on the main
 thread: the worker gets plain arrays (bridge.SynthesisJob) and hands back plain results.
 """
-import re
 import sys
 import threading
 import time
@@ -21,29 +20,9 @@ last_run = {}
 
 _active_runs = set()  # modal runs in flight (their .status is shown in the panel); unregister() cancels them
 
-LEVEL_STAGE = re.compile(r"level (\d+)/(\d+): (\w+)")
-PREFIX_SHARE = 0.08  # remesh and analysis, before the levels
-
-
-def overall_fraction(stage, done, total):
-    """A 0..1 estimate of how far the synthesis is, from the core's (stage, done, total): level k
-    weighs 4^k (its face count) after a small share for remeshing and analysis."""
-    part = done / total if total > 0 else 0.0
-    match = LEVEL_STAGE.match(stage)
-    if match is None:
-        return (0.0 if stage == "remesh" else PREFIX_SHARE / 2) + PREFIX_SHARE / 2 * part
-    level, last = int(match.group(1)), int(match.group(2))
-    weights = [4 ** k for k in range(last + 1)]
-    step = part if match.group(3) == "sampling" else 0.0
-    levels_done = (sum(weights[:level]) + weights[level] * step) / sum(weights)
-    return PREFIX_SHARE + (1.0 - PREFIX_SHARE) * levels_done
-
-
 def phase_fraction(stage, done, total):
-    """overall_fraction for the synthesis; the bake's own done/total for its closest-point stage."""
-    if stage.startswith("bake"):
-        return done / total if total > 0 and stage.endswith("closest points") else 0.0
-    return overall_fraction(stage, done, total)
+    """How far the current phase (synthesis or bake) is, 0..1, from the core's structured stage."""
+    return stage.fraction(done, total)
 
 
 def _finish_message(info, result):
@@ -159,7 +138,7 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
                 return self._report_failure(exc)
         self._job = job
         self._cancel = threading.Event()
-        self._progress = ("starting", 0, 1)
+        self._progress = (bridge.Stage("starting"), 0, 1)
         self._phase = "synthesis"
         self._result = None
         self.status = "starting"
@@ -203,7 +182,7 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
                 self._result = worker.value
                 if self._job.options["bake"]:
                     self._phase, self._started = "bake", time.perf_counter()
-                    self._progress = ("bake", 0, 1)
+                    self._progress = (bridge.Stage("bake"), 0, 1)
                     self._worker = _Worker(bridge.bake, self._job, self._result, self._on_progress)
                     self._worker.start()
                     return {'RUNNING_MODAL'}
@@ -255,8 +234,6 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
             return None
 
     def _prepare_bake(self, context, job):
-        if not bridge.bake_available():
-            raise ValueError("this build of the core cannot bake yet: turn off Bake")
         bridge.prepare_bake_target(context, job, bpy.data.objects[job.object_name])
 
     def _undo_changes(self, job):

@@ -96,9 +96,7 @@ class SURFSYNTH_PT_main(bpy.types.Panel):
         column.label(text=f"Base {forecast['base_faces']:,}, sample {forecast['sample_size']} px")
         column.label(text=f"About {_format_seconds(forecast['seconds'])}, {forecast['megabytes']:,.0f} MB",
                      icon='TIME')
-        if settings.search == "coherent" and not forecast["knows_search"]:
-            column.label(text="(exact-search model)")
-        elif settings.search != "coherent" and forecast["sample_size"] > EXACT_SEARCH_SLOW_ABOVE:
+        if settings.search != "coherent" and forecast["sample_size"] > EXACT_SEARCH_SLOW_ABOVE:
             column.label(text=f"Exact search: slow above {EXACT_SEARCH_SLOW_ABOVE} px", icon='ERROR')
 
 

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "bindings.hpp"
+#include "surfsynth/mesh_extent.hpp"
 #include "surfsynth/closest_point.hpp"
 #include "surfsynth/remesh.hpp"
 #include "surfsynth/surface_hierarchy.hpp"
@@ -149,7 +150,14 @@ void apply_tuning(RemeshOptions& o, const py::dict& tuning) {
 }  // namespace
 
 void bind_surface(py::module_& m) {
-  m.attr("DEFAULT_FEATURE_ANGLE") = RemeshOptions{}.feature_angle;
+  m.def(
+      "mesh_extent",
+      [](const InArray<double>& vertices, const InArray<int64_t>& faces) {
+        const MeshExtent e = mesh_extent(vertices_from(vertices), faces_from(faces));
+        return py::make_tuple(e.diagonal, e.area);
+      },
+      py::arg("vertices"), py::arg("faces"),
+      "(bounding-box diagonal of the used vertices, total area); InputError for bad references.");
   m.def(
       "closest_points",
       [](const InArray<double>& vertices, const InArray<int64_t>& elements, const InArray<double>& queries) {

@@ -3,6 +3,7 @@
 
 #include "bindings.hpp"
 #include "surfsynth/image_grid.hpp"
+#include "surfsynth/limits.hpp"
 #include "surfsynth/neighbourhood.hpp"
 #include "surfsynth/sampler.hpp"
 #include "surfsynth/search_comparison.hpp"
@@ -13,9 +14,13 @@ namespace surfsynth::python {
 
 ProgressCallback python_progress(py::object callback) {
   if (callback.is_none()) return {};
-  return [callback](const std::string& stage, int64_t done, int64_t total) {
+  return [callback](const ProgressStage& stage, int64_t done, int64_t total) {
     py::gil_scoped_acquire acquire;
-    py::object keep_going = callback(stage, done, total);
+    // surfsynth.progress.Stage: the text as a str, with .name, .level and .levels
+    const py::object stage_type = py::module_::import("surfsynth.progress").attr("Stage");
+    const py::object level = stage.level < 0 ? py::object(py::none()) : py::object(py::int_(stage.level));
+    const py::object levels = stage.level < 0 ? py::object(py::none()) : py::object(py::int_(stage.levels));
+    py::object keep_going = callback(stage_type(stage.name, level, levels), done, total);
     return keep_going.is_none() || keep_going.cast<bool>();
   };
 }
@@ -37,13 +42,9 @@ SynthesisOptions sampling_options(uint64_t seed, const std::string& sampling, st
 }  // namespace
 
 void bind_synthesis(py::module_& m) {
-  // Defaults live in the C++ options struct; Python and the add-on read them from here.
-  m.attr("DEFAULT_PENALTY_BASE") = SynthesisOptions{}.penalty_base;
-  m.attr("DEFAULT_COHERENCE_K") = SynthesisOptions{}.coherence_k;
-  m.attr("DEFAULT_COARSE_PASSES") = SynthesisOptions{}.coarse_passes;
-  m.attr("DEFAULT_COHERENCE_BIAS") = SynthesisOptions{}.coherence_bias;
   m.def("lattice_hierarchy", [](int32_t size, int levels) {
-    if (size < 1 || levels < 1 || levels > 10) throw InputError("lattice_hierarchy needs size >= 1 and levels 1..10");
+    if (size < 1 || levels < 1 || levels > limits::kMaxLevels)
+      throw InputError("lattice_hierarchy needs size >= 1 and levels 1.." + std::to_string(limits::kMaxLevels));
     return std::make_shared<Hierarchy>(build_lattice_hierarchy(size, levels));
   }, py::arg("size"), py::arg("levels"), "The flat triangular-grid hierarchy over a size x size square.");
 

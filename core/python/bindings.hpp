@@ -60,6 +60,7 @@ ProgressCallback python_progress(py::object callback);
 void bind_bake(py::module_& m);
 void bind_hierarchy(py::module_& m);
 void bind_image_io(py::module_& m);
+void bind_limits(py::module_& m);
 void bind_analysis(py::module_& m);
 void bind_surface(py::module_& m);
 void bind_synthesis(py::module_& m);

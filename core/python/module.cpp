@@ -6,6 +6,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = SURFSYNTH_VERSION;
   namespace ss = surfsynth::python;
   ss::py::register_exception<surfsynth::Cancelled>(m, "Cancelled");
+  ss::bind_limits(m);
   ss::bind_hierarchy(m);
   ss::bind_analysis(m);
   ss::bind_synthesis(m);

@@ -75,7 +75,7 @@ struct Visit {
 
 void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& order, const CoherentOptions& options,
                      FaceColours& gaussian, Sources& sources, FaceColours& laplacian_next, CountPenalty& penalty,
-                     Random& random, Progress& progress, const std::string& stage, CoherentStats& stats) {
+                     Random& random, Progress& progress, const ProgressStage& stage, CoherentStats& stats) {
   const Level& surface = *level.surface;
   const Level& lattice = *level.lattice;
   const Neighbourhoods& sn = *level.surface_neighbourhoods;

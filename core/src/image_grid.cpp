@@ -8,13 +8,12 @@
 #include <unordered_map>
 
 #include "surfsynth/errors.hpp"
+#include "surfsynth/limits.hpp"
 #include "surfsynth/neighbourhood.hpp"
 
 namespace surfsynth {
 
 namespace {
-
-constexpr int kMaxLevels = 10;
 
 std::string size_text(int64_t w, int64_t h) { return std::to_string(w) + " x " + std::to_string(h); }
 
@@ -127,12 +126,12 @@ bool every_level_has_candidates(const Hierarchy& h) {
 }  // namespace
 
 int32_t minimum_sample_size(int levels) {
-  if (levels < 1 || levels > kMaxLevels)
-    throw InputError("levels must be between 1 and " + std::to_string(kMaxLevels) + ", got " +
+  if (levels < 1 || levels > limits::kMaxLevels)
+    throw InputError("levels must be between 1 and " + std::to_string(limits::kMaxLevels) + ", got " +
                      std::to_string(levels));
   // Eligibility only depends on the number of level-0 rows r; levels 0 and 1 are the hardest.
   // Computed once per level count; atomic because callers release the GIL and may run concurrently.
-  static std::atomic<int32_t> cached[kMaxLevels + 1] = {};
+  static std::atomic<int32_t> cached[limits::kMaxLevels + 1] = {};
   int32_t r = cached[levels].load();
   if (r == 0) {
     r = 1;

@@ -4,24 +4,33 @@
 #include <unordered_set>
 
 #include "surfsynth/errors.hpp"
+#include "surfsynth/limits.hpp"
 #include "surfsynth/subdivide.hpp"
 
 namespace surfsynth {
 namespace {
 
+void check_level_count(int levels) {
+  if (levels < 1 || levels > limits::kMaxLevels)
+    throw InputError("levels must be in 1.." + std::to_string(limits::kMaxLevels) + ", got " + std::to_string(levels));
+}
+
 void check_levels(int levels, int64_t base_faces) {
-  if (levels < 1 || levels > 10) throw InputError("levels must be in 1..10, got " + std::to_string(levels));
-  if (base_faces < 4) throw InputError("base_faces must be at least 4, got " + std::to_string(base_faces));
+  check_level_count(levels);
+  if (base_faces < limits::kMinBaseFaces)
+    throw InputError("base_faces must be at least " + std::to_string(limits::kMinBaseFaces) + ", got " +
+                     std::to_string(base_faces));
   const double finest = double(base_faces) * std::pow(4.0, levels - 1);
-  if (finest > double(1 << 27))
+  if (finest > double(limits::kMaxFinestFaces))
     throw InputError("base_faces * 4^(levels-1) = " + std::to_string(int64_t(finest)) +
-                     " faces at the finest level is more than the limit 134217728");
+                     " faces at the finest level is more than the limit " + std::to_string(limits::kMaxFinestFaces) +
+                     ": lower levels or base_faces");
 }
 
 }  // namespace
 
 Hierarchy subdivide_hierarchy(const RemeshResult& base, int levels) {
-  if (levels < 1 || levels > 10) throw InputError("levels must be in 1..10, got " + std::to_string(levels));
+  check_level_count(levels);
   Hierarchy h;
   h.levels.reserve(levels);
   Level level0;

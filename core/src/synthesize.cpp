@@ -111,16 +111,15 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
     random_start(analysis, surface, options.debug_identity, random, gaussian, sources);
     const double copy_scale = surfsynth::copy_scale(surface.levels.back(), lattice.levels.back());
     for (int k = 0; k < levels; ++k) {
-      const std::string tag = "level " + std::to_string(k) + "/" + std::to_string(levels - 1);
       const auto t0 = Clock::now();
       if (k > 0) {
-        progress.report(tag + ": project", 0, 1, true);
+        progress.report({"project", k, levels}, 0, 1, true);
         gaussian = inverse_step(surface_ops, k, laplacian, gaussian, mode);  // streams the kernel when not held
         result.seconds_project += since(t0);
       }
       const auto t1 = Clock::now();
       LevelJob job{surface, lattice, analysis, options, k, bases[k], copy_scale, gaussian, sources, laplacian,
-                   random, progress, tag + ": sampling"};
+                   random, progress, {"sampling", k, levels}};
       LevelStats stats = sampler.sample(job);
       result.seconds_sampling += since(t1);
       stats.seconds = since(t0);

@@ -135,7 +135,7 @@ class Script:
         real = bridge.synthesize
 
         def broken(job, progress):
-            progress("remesh", 0, 1)
+            progress(bridge.Stage("remesh"), 0, 1)
             raise RuntimeError("simulated failure on the worker thread")
 
         bridge.synthesize = broken

@@ -399,11 +399,26 @@ def test_sample_from_a_file_path_adds_no_image(addon, scene, tmp_path):
 
 
 def test_progress_fraction_grows_with_the_levels(addon):
-    fraction = addon.operators.overall_fraction
-    steps = [("remesh", 0, 1), ("analysis", 1, 1), ("level 0/2: project", 0, 1), ("level 0/2: sampling", 5, 10),
-             ("level 1/2: sampling", 10, 10), ("level 2/2: sampling", 1, 10), ("level 2/2: sampling", 10, 10)]
+    fraction = addon.operators.phase_fraction
+    stage = addon.bridge.Stage
+    steps = [(stage("remesh"), 0, 1), (stage("analysis"), 1, 1), (stage("project", 0, 3), 0, 1),
+             (stage("sampling", 0, 3), 5, 10), (stage("sampling", 1, 3), 10, 10), (stage("sampling", 2, 3), 1, 10),
+             (stage("sampling", 2, 3), 10, 10)]
     values = [fraction(*s) for s in steps]
     assert values == sorted(values) and values[0] == 0.0 and abs(values[-1] - 1.0) < 1e-9
+    assert str(steps[3][0]) == "level 0/2: sampling" and steps[3][0].level == 0 and steps[3][0].levels == 3
+
+
+def test_progress_reaches_the_add_on_as_structured_stages(addon):
+    """The core's own callbacks carry the level as numbers: no text is parsed on the way."""
+    core = addon.bridge.core
+    seen = []
+    core.synthesize_plane(make_sample_pixels(), size=24, levels=3, max_size=32, search="coherent",
+                          progress=lambda s, d, t: seen.append((s.name, s.level, s.levels)) or True)
+    assert ("analysis", None, None) in seen
+    assert {(n, k) for n, k, _ in seen if k is not None} >= {("sampling", 0), ("sampling", 1), ("sampling", 2),
+                                                            ("project", 1), ("project", 2)}
+    assert {levels for _, k, levels in seen if k is not None} == {3}
 
 
 def _read_off(path):
@@ -445,7 +460,6 @@ def test_estimate_forecasts_the_face_count(addon, scene):
     settings = configure(scene, make_sample_image())
     forecast = addon.bridge.estimate(suzanne, settings, tuple(settings.sample_image.size))
     assert forecast["seconds"] > 0 and forecast["megabytes"] > 0 and forecast["sample_size"] == 32
-    assert isinstance(forecast["knows_search"], bool)
     settings.search = "fast"  # the forecast is made again for another search
     exact = addon.bridge.estimate(suzanne, settings, tuple(settings.sample_image.size))
     assert exact is not forecast and exact["sample_size"] == 32 and exact["finest_faces"] == forecast["finest_faces"]

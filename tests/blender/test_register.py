@@ -48,7 +48,8 @@ def test_settings_defaults_come_from_the_core(addon, scene):
     # the core's max_size=None means the search's own default: 1024 px for the coherent search
     assert defaults["max_size"].default is None
     assert settings.max_size == core.synthesis.default_max_size(settings.search) == 1024
-    assert abs(settings.scale - core.synthesis.DEFAULT_SCALE) < 1e-6
+    assert abs(settings.scale - core.limits.DEFAULT_SCALE) < 1e-6
+    assert settings.bl_rna.properties["levels"].hard_max == core.limits.MAX_LEVELS
     bake = inspect.signature(core.bake_texture).parameters
     assert settings.bake_size == bake["size"].default and settings.bake_margin == bake["margin"].default
     assert settings.bake_mode == bake["mode"].default == "sample"

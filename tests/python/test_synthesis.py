@@ -91,6 +91,20 @@ def test_progress_reaches_every_level(sample):
     assert {"level 0/2", "level 1/2", "level 2/2", "analysis"} <= stages
 
 
+def test_progress_stages_are_structured(sample):
+    """Every report names its stage and, inside the levels, k and K as numbers; the fraction grows."""
+    seen = []
+    surfsynth.synthesize_plane(sample, progress=lambda s, d, t: seen.append((s, d, t)) or True, **SMALL)
+    assert all(isinstance(s, surfsynth.Stage) for s, _, _ in seen)
+    levels = {(s.name, s.level) for s, _, _ in seen if s.level is not None}
+    assert {("sampling", 0), ("sampling", 1), ("sampling", 2), ("project", 1), ("project", 2)} <= levels
+    assert all(s.levels == 3 for s, _, _ in seen if s.level is not None)
+    assert all(s.levels is None for s, _, _ in seen if s.level is None)
+    fractions = [s.fraction(d, t) for s, d, t in seen]
+    assert fractions == sorted(fractions) and 0 <= fractions[0] and abs(fractions[-1] - 1.0) < 1e-9
+    assert str(surfsynth.Stage("sampling", 1, 3)) == "level 1/2: sampling"
+
+
 @pytest.mark.parametrize(
     "kwargs, exc, fragment",
     [
@@ -240,3 +254,32 @@ def test_bad_meshes_fail_with_the_face_named(sample):
     nan[3, 1] = np.nan
     with pytest.raises(ValueError, match="NaN|finite"):
         surfsynth.synthesize(nan, f, sample, levels=3, base_faces=50, max_size=32)
+
+
+def test_a_scale_too_small_names_the_smallest_that_works():
+    """No silent clamp: the error names the smallest useful scale, and that scale runs."""
+    import re
+
+    v, f = _sphere(2)
+    sample = np.random.default_rng(2).random((32, 32, 3)).astype(np.float32)
+    options = dict(levels=2, max_size=16, search="fast")
+    with pytest.raises(ValueError, match="too small") as caught:
+        surfsynth.synthesize(v, f, sample, scale=0.01, **options)
+    smallest = float(re.search(r"use scale >= ([0-9.e+-]+)", str(caught.value)).group(1))
+    planned = surfsynth.plan(v, f, sample.shape[:2], scale=smallest * 1.001, **options)
+    assert planned["base_faces"] == surfsynth.limits.MIN_SCALED_BASE_FACES
+    with pytest.raises(ValueError, match="too small"):
+        surfsynth.plan(v, f, sample.shape[:2], scale=smallest * 0.97, **options)
+    r = surfsynth.synthesize(v, f, sample, scale=smallest * 1.001, **options)
+    assert r.stats["base_faces_requested"] == surfsynth.limits.MIN_SCALED_BASE_FACES
+
+
+def test_plan_is_what_synthesize_does():
+    """The forecast the add-on shows comes from the sizes synthesize itself chooses."""
+    v, f = _sphere(3)
+    sample = np.random.default_rng(3).random((48, 40, 3)).astype(np.float32)
+    planned = surfsynth.plan(v, f, sample.shape[:2], levels=3, scale=2.0, search="fast")
+    r = surfsynth.synthesize(v, f, sample, levels=3, scale=2.0, search="fast")
+    assert planned["base_faces"] == r.stats["base_faces_requested"]
+    assert planned["sample_size"] == r.stats["sample_size"] == 40
+    assert planned["seconds"] == r.stats["estimate"]["seconds"] and planned["memory_mb"] == r.stats["estimate"]["memory_mb"]

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "surfsynth/hierarchy.hpp"
+#include "surfsynth/limits.hpp"
 
 namespace surfsynth {
 
@@ -19,8 +20,9 @@ struct SampleImage {
 };
 
 struct SampleOptions {
-  int levels = 4;            // K, pyramid levels (m must be a multiple of 2^(K-1))
-  int max_size = 256;        // larger samples are downscaled (area filter) to this side; 0 keeps any size
+  int levels = limits::kDefaultLevels;  // K, pyramid levels (m must be a multiple of 2^(K-1))
+  int max_size = limits::kCoherentMaxSampleSize;  // larger samples are downscaled (area filter) to this
+                                                  // side; 0 keeps any size
 };
 
 // Where the prepared m x m sample lies in the image the user gave: a point (x, y) of the prepared

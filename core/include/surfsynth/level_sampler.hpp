@@ -35,7 +35,7 @@ struct LevelJob {
   FaceColours& laplacian_next;         // out: L_S(k+1), the picks' children's details (empty at the finest)
   Random& random;
   Progress& progress;
-  std::string stage;                   // progress text, "level k/K-1: sampling"
+  ProgressStage stage;                 // for progress: "sampling" at level k of K
 
   const Level& level() const { return surface.levels[k]; }
   const Level& lattice_level() const { return lattice.levels[k]; }

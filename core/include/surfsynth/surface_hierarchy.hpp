@@ -16,7 +16,7 @@ struct SurfaceHierarchy {
   RemeshResult remesh;  // the base mesh with its stats and notes
 };
 
-// vertices #V x 3, faces #F x 3; levels K in 1..10; base_faces >= 4 (faces of G0; the finest level
+// vertices #V x 3, faces #F x 3; levels K in 1..limits::kMaxLevels; base_faces >= 4 (faces of G0; the finest level
 // has about base_faces * 4^(K-1) faces, at most 2^27); two_colourable "auto" | "off".
 // Throws InputError on bad input or parameters. Satisfies check_hierarchy with no violations.
 SurfaceHierarchy build_surface_hierarchy(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,

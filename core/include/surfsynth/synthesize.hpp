@@ -49,7 +49,7 @@ struct SynthesisOptions {
   std::vector<double> penalty_bases;              // per level, overriding penalty_base where given
   std::vector<int> penalty_levels;                // levels the penalty applies to; empty = every level
   int threads = 0;                                // 0 = all cores; results never depend on it
-  SearchMode search = SearchMode::Fast;
+  SearchMode search = SearchMode::Coherent;        // the Python package's default too (surfsynth.limits)
   bool debug_identity = false;                    // tests only: visit in order, pick j = i on grid 0
   // search = Coherent only:
   int coherence_k = 4;                            // k-coherence set size

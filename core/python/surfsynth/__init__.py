@@ -6,20 +6,23 @@ over them; synthesis runs coarse to fine. This package is a thin, validating lay
 core ``surfsynth._core``.
 """
 from . import _core
-from .analysis import AnalysisPyramid, GridPyramid, analysis_pyramid
-from .bake import BakeResult, bake, bake_material, bake_texture
+from . import limits
+from .analysis import AnalysisPyramid, GridPyramid, analysis_pyramid, prepared_sample_size
+from .bake import BAKE_MODES, BakeResult, bake, bake_material, bake_texture
 from .estimate import estimate
 from .hierarchy import HierarchyView, PyramidView
 from .image_io import ImageFile, image_size, read_image, write_png
 from .material import Appearance, Material, find_material_maps, load_material
+from .progress import Stage
 from .surface import RemeshResult, RepairResult, remesh, repair_mesh, surface_hierarchy
-from .synthesis import (Cancelled, SynthesisResult, base_faces_for_scale, synthesize, synthesize_on_hierarchy,
-                        synthesize_plane)
+from .synthesis import (Cancelled, SynthesisResult, base_faces_for_scale, plan, scale_for_sample_width, synthesize,
+                        synthesize_on_hierarchy, synthesize_plane)
 from . import metrics
 
 __version__ = _core.__version__
 
 __all__ = [
+    "BAKE_MODES",
     "AnalysisPyramid",
     "Appearance",
     "ImageFile",
@@ -31,8 +34,13 @@ __all__ = [
     "Cancelled",
     "RemeshResult",
     "RepairResult",
+    "Stage",
     "SynthesisResult",
     "analysis_pyramid",
+    "limits",
+    "plan",
+    "prepared_sample_size",
+    "scale_for_sample_width",
     "bake",
     "bake_material",
     "bake_texture",

@@ -7,7 +7,7 @@ import os
 
 import numpy as np
 
-MAX_LEVELS = 10
+from .limits import MAX_LEVELS
 
 
 def check_int(name, value, lo=None, hi=None):
@@ -80,3 +80,27 @@ def as_face_values(values, count, name):
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} has non-finite values")
     return np.ascontiguousarray(a)
+
+
+def mesh_arrays(vertices, faces):
+    """The one conversion of a caller's mesh: (V, 3) float64 and (F, 3) int64, C-contiguous. Shapes and
+    dtypes are checked here; what the indices and coordinates mean is checked once, in the core."""
+    try:
+        v = np.asarray(vertices)
+        f = np.asarray(faces)
+    except Exception as exc:  # ragged lists and the like
+        raise ValueError(f"vertices and faces must be array-like: {exc}") from exc
+    if v.dtype == object or v.dtype.kind not in "uif":
+        raise ValueError(f"vertices must be a numeric (V, 3) array, got dtype {v.dtype}")
+    if v.ndim != 2 or v.shape[1] != 3:
+        raise ValueError(f"vertices must be a (V, 3) array, got shape {v.shape}")
+    if f.dtype == object or f.dtype.kind not in "iu":
+        if f.size == 0 and f.dtype.kind == "f":
+            f = f.astype(np.int64)
+        else:
+            raise ValueError(f"faces must be an integer (F, 3) array, got dtype {f.dtype}")
+    if f.ndim != 2 or f.shape[1] != 3:
+        raise ValueError(f"faces must be an (F, 3) array of triangles, got shape {f.shape}")
+    if f.dtype.kind == "u" and f.size and int(f.max()) > np.iinfo(np.int64).max:  # int(): no float rounding
+        raise ValueError("faces has indices beyond the int64 range")
+    return np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(f, dtype=np.int64)

@@ -4,8 +4,8 @@ from __future__ import annotations
 from . import _core
 from ._validate import as_image, check_choice, check_int, check_levels
 from .hierarchy import UPSAMPLE_MODES, HierarchyView
+from .limits import DEFAULT_LEVELS, DEFAULT_SEARCH, default_max_size
 
-DEFAULT_MAX_SIZE = 256
 
 
 class GridPyramid:
@@ -66,18 +66,28 @@ class AnalysisPyramid:
         return self._native
 
 
-def analysis_pyramid(image, levels=4, max_size=DEFAULT_MAX_SIZE, upsample="paper"):
+def analysis_pyramid(image, levels=DEFAULT_LEVELS, max_size=None, upsample="paper"):
     """Builds the analysis pyramids of a sample image.
 
     image: H x W x C numpy array (uint8, uint16 or float; C = 1, 2, 3 or 4; a 2-D array is grey)
         or an image file path. Non-square images are centre-cropped, images larger than
         ``max_size`` downscaled, and the side cropped to a multiple of 2^(levels-1); ``notes`` says so.
-    levels: K, the number of pyramid levels (1..10).
-    max_size: the largest sample side kept (0 keeps any size).
+    levels: K, the number of pyramid levels (1..surfsynth.limits.MAX_LEVELS).
+    max_size: the largest sample side kept (0 keeps any size); None: the side synthesize() keeps for
+        its default search (surfsynth.limits.default_max_size(DEFAULT_SEARCH)), so that the pyramid is the
+        one a default synthesis analyses (before any face budget).
     upsample: "paper" (white faces inherit, §4.4) or "centre" (only centre children inherit).
     """
     levels = check_levels(levels)
-    max_size = check_int("max_size", max_size, 0)
+    max_size = check_int("max_size", default_max_size(DEFAULT_SEARCH) if max_size is None else max_size, 0)
     check_choice("upsample", upsample, UPSAMPLE_MODES)
     pixels = as_image(image)
     return AnalysisPyramid(_core.analysis_pyramid(pixels, levels, max_size, upsample))
+
+
+def prepared_sample_size(height, width, levels=DEFAULT_LEVELS, max_size=None):
+    """The side m of the square sample a height x width image becomes for `levels` levels: centre-cropped,
+    downscaled to max_size (None: the default search's, 0: any size) and cut to a multiple of 2^(levels-1)."""
+    levels = check_levels(levels)
+    max_size = check_int("max_size", default_max_size(DEFAULT_SEARCH) if max_size is None else max_size, 0)
+    return _core.prepared_sample_size(check_int("height", height, 0), check_int("width", width, 0), levels, max_size)

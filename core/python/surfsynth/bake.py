@@ -5,6 +5,7 @@ import numpy as np
 
 from . import _core
 from ._validate import check_choice, check_int
+from .limits import DEFAULT_BAKE_MARGIN, DEFAULT_BAKE_SIZE, DEFAULT_SEAM_BAND
 
 
 class BakeResult:
@@ -38,8 +39,8 @@ def _check_bake_arguments(size, margin, threads, progress):
     return size, margin, threads
 
 
-def bake(source_vertices, source_faces, source_colors, target_vertices, target_faces, target_uvs, size=1024,
-         margin=8, threads=None, progress=None):
+def bake(source_vertices, source_faces, source_colors, target_vertices, target_faces, target_uvs, size=DEFAULT_BAKE_SIZE,
+         margin=DEFAULT_BAKE_MARGIN, threads=None, progress=None):
     """Bakes the per-face colours of the source surface onto the target mesh's UV layout.
 
     Each texel inside a UV triangle of the target takes the colour of the source face closest to
@@ -60,10 +61,9 @@ def bake(source_vertices, source_faces, source_colors, target_vertices, target_f
 BAKE_MODES = ("sample", "faces")
 BAKE_FILTERS = ("auto", "nearest", "bilinear", "bicubic")
 BAKE_MAPS = ("affine", "similarity")
-DEFAULT_SEAM_BAND = 0.5
 
 
-def bake_texture(result, target_vertices, target_faces, target_uvs, size=1024, margin=8, mode="sample",
+def bake_texture(result, target_vertices, target_faces, target_uvs, size=DEFAULT_BAKE_SIZE, margin=DEFAULT_BAKE_MARGIN, mode="sample",
                  seam_band=DEFAULT_SEAM_BAND, filter="auto", map="affine", threads=None,
                  progress=None):
     """Bakes a SynthesisResult onto the target mesh's UV layout.
@@ -135,7 +135,7 @@ def _corner_array(value, name, width):
     return np.ascontiguousarray(a, dtype=np.float32)
 
 
-def bake_material(result, target_vertices, target_faces, target_uvs, target_tangents=None, size=1024, margin=8,
+def bake_material(result, target_vertices, target_faces, target_uvs, target_tangents=None, size=DEFAULT_BAKE_SIZE, margin=DEFAULT_BAKE_MARGIN,
                   target_normals=None, seam_band=DEFAULT_SEAM_BAND, filter="auto", map="affine", threads=None,
                   progress=None):
     """Bakes every map of the material a SynthesisResult was made from onto the target's UV layout,

@@ -13,6 +13,7 @@ import numpy as np
 
 from ._validate import as_image
 from .image_io import ImageFile, read_image
+from .limits import DEFAULT_HEIGHT_WEIGHT
 
 # Map names as the API and the baked files spell them; base_color and normal have 3 channels, every
 # other map (these and any extra) 1.
@@ -270,12 +271,6 @@ def load_material(folder_or_mapping, normal_convention=None, name=None):
 
 
 # --- matching on an appearance vector -----------------------------------------------------------------------
-
-# Measured with scripts/compare_material.py (both shared materials, seeds 1 and 2): at 1.5 every baked
-# map scores within 1.2x of base colour over its floor; at 1 the rock's height NN7r and at 2 its
-# roughness W1 fall outside, and base colour itself is the same at 1-2.
-DEFAULT_HEIGHT_WEIGHT = 1.5
-
 
 class Appearance:
     """The space the search matches in for a material: base colour plus weighted height, turned by

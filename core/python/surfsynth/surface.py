@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 
 from . import _core
-from ._validate import check_choice, check_int, check_levels
+from ._validate import check_choice, check_int, check_levels, mesh_arrays
+from .limits import DEFAULT_FEATURE_ANGLE, MAX_REMESH_FACES, MAX_SEED, MIN_BASE_FACES
 from .hierarchy import HierarchyView
 
 TWO_COLOURABLE_MODES = ("auto", "off")
 FEATURE_MODES = ("auto", "edges", "off")
-DEFAULT_FEATURE_ANGLE = _core.DEFAULT_FEATURE_ANGLE  # degrees, the core's default
 
 
 class RemeshResult:
@@ -36,30 +36,8 @@ class RemeshResult:
                 f"{s['boundary_loops_out']} boundary loops, two_colourable={s['two_colourable']})")
 
 
-def _mesh_arrays(vertices, faces):
-    try:
-        v = np.asarray(vertices)
-        f = np.asarray(faces)
-    except Exception as exc:  # ragged lists and the like
-        raise ValueError(f"vertices and faces must be array-like: {exc}") from exc
-    if v.dtype == object or v.dtype.kind not in "uif":
-        raise ValueError(f"vertices must be a numeric (V, 3) array, got dtype {v.dtype}")
-    if v.ndim != 2 or v.shape[1] != 3:
-        raise ValueError(f"vertices must be a (V, 3) array, got shape {v.shape}")
-    if f.dtype == object or f.dtype.kind not in "iu":
-        if f.size == 0 and f.dtype.kind == "f":
-            f = f.astype(np.int64)
-        else:
-            raise ValueError(f"faces must be an integer (F, 3) array, got dtype {f.dtype}")
-    if f.ndim != 2 or f.shape[1] != 3:
-        raise ValueError(f"faces must be an (F, 3) array of triangles, got shape {f.shape}")
-    if f.dtype.kind == "u" and f.size and int(f.max()) > np.iinfo(np.int64).max:  # int(): no float rounding
-        raise ValueError("faces has indices beyond the int64 range")
-    return np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(f, dtype=np.int64)
-
-
 def _seed(seed):
-    return check_int("seed", seed, 0, 2**64 - 1)
+    return check_int("seed", seed, 0, MAX_SEED)
 
 
 class RepairResult:
@@ -79,7 +57,7 @@ class RepairResult:
 def repair_mesh(vertices, faces, repair=True):
     """What remesh() makes of a messy mesh before remeshing it (see remesh(repair=...)), on its own:
     a RepairResult. Raises ValueError for what cannot be repaired."""
-    v, f = _mesh_arrays(vertices, faces)
+    v, f = mesh_arrays(vertices, faces)
     return RepairResult(_core.repair_mesh(v, f, _check_repair(repair)))
 
 
@@ -148,8 +126,8 @@ def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=
     ``corners``, counted in stats feature_edges_in / feature_edges_out / corners_in / corners_out
     (corners_out: input corners kept at their place).
     Raises ValueError for an invalid mesh or argument."""
-    v, f = _mesh_arrays(vertices, faces)
-    target_faces = check_int("target_faces", target_faces, 4, 50_000_000)
+    v, f = mesh_arrays(vertices, faces)
+    target_faces = check_int("target_faces", target_faces, MIN_BASE_FACES, MAX_REMESH_FACES)
     check_choice("two_colourable", two_colourable, TWO_COLOURABLE_MODES)
     features, feature_angle, feature_edges = _feature_arguments(features, feature_angle, feature_edges, len(v))
     return RemeshResult(_core.remesh(v, f, target_faces, _seed(seed), two_colourable, dict(tuning or {}),
@@ -164,12 +142,16 @@ def surface_hierarchy(vertices, faces, levels=4, base_faces=2000, seed=0, two_co
     feature_edges: as for remesh(); the subdivision keeps the feature lines as creases (the 4-point
     rule along them, corners interpolated), so every level has the same sharp edges
     (``view.crease_edges(k)``)."""
-    v, f = _mesh_arrays(vertices, faces)
+    return surface_hierarchy_of_arrays(*mesh_arrays(vertices, faces), levels=levels, base_faces=base_faces,
+                                       seed=seed, two_colourable=two_colourable, repair=repair, features=features,
+                                       feature_angle=feature_angle, feature_edges=feature_edges)
+
+
+def surface_hierarchy_of_arrays(v, f, levels, base_faces, seed, two_colourable, repair, features, feature_angle,
+                                feature_edges):
+    """surface_hierarchy() on arrays mesh_arrays() has converted (synthesize converts them once)."""
     levels = check_levels(levels)
-    base_faces = check_int("base_faces", base_faces, 4, 50_000_000)
-    if base_faces * 4 ** (levels - 1) > 2**27:
-        raise ValueError(f"base_faces * 4**(levels - 1) = {base_faces * 4 ** (levels - 1)} finest faces is more "
-                         f"than the limit {2**27}; lower levels or base_faces")
+    base_faces = check_int("base_faces", base_faces, MIN_BASE_FACES)  # the finest-face limit: the core's check
     check_choice("two_colourable", two_colourable, TWO_COLOURABLE_MODES)
     features, feature_angle, feature_edges = _feature_arguments(features, feature_angle, feature_edges, len(v))
     native, base = _core.build_surface_hierarchy(v, f, levels, base_faces, _seed(seed), two_colourable,

@@ -8,38 +8,24 @@ import time
 import numpy as np
 
 from . import _core
-from ._validate import as_image, check_choice, check_int, check_levels
+from ._validate import as_image, check_choice, check_int, check_levels, mesh_arrays
 from .analysis import AnalysisPyramid
-from .estimate import check_fits
+from .estimate import check_fits, estimate
 from .hierarchy import HierarchyView
-from .material import DEFAULT_HEIGHT_WEIGHT, Material, appearance
+from .limits import (COHERENT_FACE_BUDGET, DEFAULT_COARSE_PASSES, DEFAULT_COHERENCE_BIAS, DEFAULT_COHERENCE_K,
+                     DEFAULT_HEIGHT_WEIGHT, DEFAULT_LEVELS, DEFAULT_PASSES, DEFAULT_PENALTY_BASE, DEFAULT_RANDOM_CANDIDATES,
+                     DEFAULT_SCALE, DEFAULT_SEARCH, MAX_FINEST_FACES, MAX_SEED, MAX_THREADS, MIN_BASE_FACES,
+                     MIN_SCALED_BASE_FACES, default_max_size)
+from .material import Material, appearance
+from .progress import report as report_progress
 
 Cancelled = _core.Cancelled
 Cancelled.__doc__ = "Raised when the progress callback returned False; nothing half-made is returned."
 
-DEFAULT_PENALTY_BASE = _core.DEFAULT_PENALTY_BASE  # chosen by measurement, see the issue 4 note
 SAMPLING_MODES = ("penalized", "greedy")
 SEARCH_MODES = ("coherent", "fast", "exhaustive")
-DEFAULT_SEARCH = "coherent"
 CONTINUATIONS = ("unfolded", "lattice", "geometric")
 UPSAMPLE_CHOICES = ("auto", "paper", "centre")
-DEFAULT_SCALE = 3.0
-# Samples are downscaled to this side for synthesis. The exact searches' cost grows with the sample's
-# area (about 48k candidates at 128 px, 200k at 256), so they keep the paper's small samples; the
-# coherent search costs the same per face at any size, so it keeps the user's photo up to 1024 px.
-DEFAULT_MAX_SIZE = 128
-DEFAULT_MAX_SIZE_COHERENT = 1024
-# A coherent run analyses the sample smaller than max_size when the scale would ask for more finest
-# faces than this (about half a minute on two cores); synthesize(face_budget=None) lifts it.
-COHERENT_FACE_BUDGET = 1 << 21
-COHERENCE_K = _core.DEFAULT_COHERENCE_K
-COARSE_PASSES = _core.DEFAULT_COARSE_PASSES
-DEFAULT_COHERENCE_BIAS = _core.DEFAULT_COHERENCE_BIAS
-
-
-def default_max_size(search):
-    return DEFAULT_MAX_SIZE_COHERENT if search == "coherent" else DEFAULT_MAX_SIZE
-MAX_FINEST_FACES = 1 << 24  # refuse before any work: more would not fit a desktop's memory
 
 
 class SynthesisResult:
@@ -118,20 +104,15 @@ def _check_penalty_bases(penalty_base, levels):
 
 def _check_options(levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress):
     levels = check_levels(levels)
-    seed = check_int("seed", seed, 0, 2**63 - 1)
+    seed = check_int("seed", seed, 0, MAX_SEED)
     check_choice("sampling", sampling, SAMPLING_MODES)
     penalty_base = _check_penalty_bases(penalty_base, levels)
     penalty_levels = _check_penalty_levels(penalty_levels, levels)
     check_choice("upsample", upsample, UPSAMPLE_CHOICES)
-    threads = 0 if threads is None else check_int("threads", threads, 1, 1024)
+    threads = 0 if threads is None else check_int("threads", threads, 1, MAX_THREADS)
     if progress is not None and not callable(progress):
         raise TypeError("progress must be None or a callable progress(stage, done, total) -> bool")
     return levels, seed, penalty_base, penalty_levels, threads
-
-
-def _report(progress, stage, done, total):
-    if progress is not None and progress(stage, done, total) is False:
-        raise Cancelled("surfsynth: cancelled by the progress callback")
 
 
 def _check_coherent_options(coherence_k, passes, random_candidates, coherence_bias):
@@ -164,8 +145,8 @@ def _checked_uv_target(uv_target):
 
 def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", penalty_base=DEFAULT_PENALTY_BASE,
                             penalty_levels=None, upsample="auto", threads=None, progress=None,
-                            max_size=None, search=DEFAULT_SEARCH, coherence_k=COHERENCE_K, passes=1,
-                            coarse_passes=COARSE_PASSES, random_candidates=1, penalise_continuations=False, coherence_bias=DEFAULT_COHERENCE_BIAS,
+                            max_size=None, search=DEFAULT_SEARCH, coherence_k=DEFAULT_COHERENCE_K, passes=DEFAULT_PASSES,
+                            coarse_passes=DEFAULT_COARSE_PASSES, random_candidates=DEFAULT_RANDOM_CANDIDATES, penalise_continuations=False, coherence_bias=DEFAULT_COHERENCE_BIAS,
                             ring_proposals=True, continuation="unfolded", height_weight=None, uv_target=None,
                             _debug_identity=False, _stats=None):
     """Synthesizes on an existing hierarchy (a HierarchyView: a surface, or a flat lattice for a
@@ -203,11 +184,11 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
             notes.append(f"uv_target unused: search={search!r}, continuation={continuation!r} copies at the "
                          "lattice's angles")
     t = time.perf_counter()
-    _report(progress, "analysis", 0, 1)
+    report_progress(progress, "analysis", 0, 1)
     analysis = AnalysisPyramid(_core.analysis_pyramid(matched, levels, check_int("max_size", max_size, 0), upsample))
     seconds["analysis"] = time.perf_counter() - t
     notes.extend(analysis.notes)
-    _report(progress, "analysis", 1, 1)
+    report_progress(progress, "analysis", 1, 1)
 
     native = _core.synthesize(hierarchy.native, analysis.native, seed, sampling, penalty_base, penalty_levels,
                               threads, bool(_debug_identity), progress, search, coherence_k=coherence_k,
@@ -277,7 +258,7 @@ def _sample_shape(image):
     return (image.base_color if isinstance(image, Material) else as_image(image)).shape[:2]
 
 
-def synthesize_plane(image, size=None, levels=4, max_size=None, **options):
+def synthesize_plane(image, size=None, levels=DEFAULT_LEVELS, max_size=None, **options):
     """Synthesizes on a flat square of `size` finest rows (default: twice the sample's side), the
     2-D case used to look at results as images."""
     levels = check_levels(levels)
@@ -300,16 +281,30 @@ def base_faces_for_scale(vertices, faces, scale, sample_size, levels):
     A finest surface face gets the area of a finest analysis face: one copy of the sample (side
     diagonal / scale) holds sqrt(3) m^2 finest faces, so the finest level needs
     sqrt(3) m^2 scale^2 area / diagonal^2 faces, and G0 a 4^(levels-1)-th of that."""
-    v = np.asarray(vertices, dtype=np.float64)
-    f = np.asarray(faces, dtype=np.int64)
-    used = v[np.unique(f)]
-    diagonal = float(np.linalg.norm(used.max(axis=0) - used.min(axis=0)))
-    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-    area = float(0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1).sum())
+    diagonal, area = _core.mesh_extent(*mesh_arrays(vertices, faces))
     if not diagonal > 0 or not area > 0:
         raise ValueError("the mesh has no extent (zero area or bounding box)")
     finest = math.sqrt(3.0) * sample_size**2 * scale**2 * area / diagonal**2
     return finest / 4 ** (levels - 1)
+
+
+def _scaled_base_faces(vertices, faces, scale, sample_size, levels, sample_width=None):
+    """G0's face count for a scale, or a ValueError naming the smallest useful scale (or the largest
+    sample_width) when the scale asks for fewer base faces than the method can use."""
+    wanted = base_faces_for_scale(vertices, faces, scale, sample_size, levels)
+    base_faces = int(round(wanted))
+    if base_faces >= MIN_SCALED_BASE_FACES:
+        return base_faces
+    # base faces grow as scale^2: the smallest scale that rounds to MIN_SCALED_BASE_FACES faces
+    smallest = scale * math.sqrt((MIN_SCALED_BASE_FACES - 0.5) / wanted) if wanted > 0 else math.inf
+    fewer = f" or fewer levels than {levels}" if levels > 1 else ""
+    if sample_width is not None:
+        largest = sample_width * scale / smallest
+        raise ValueError(f"sample_width {sample_width:g} makes the sample larger than the object can hold: it implies "
+                         f"{wanted:.2g} base faces, below the {MIN_SCALED_BASE_FACES} the method needs; use "
+                         f"sample_width <= {largest:.4g}{fewer}")
+    raise ValueError(f"scale {scale:g} is too small for this mesh at levels={levels}: it implies {wanted:.2g} base "
+                     f"faces, below the {MIN_SCALED_BASE_FACES} the method needs; use scale >= {smallest:.4g}{fewer}")
 
 
 def scale_for_sample_width(vertices, faces, sample_width, sample_shape):
@@ -320,18 +315,86 @@ def scale_for_sample_width(vertices, faces, sample_width, sample_shape):
         raise TypeError(f"sample_width must be a number (scene units), got {type(sample_width).__name__}")
     if not math.isfinite(sample_width) or sample_width <= 0:
         raise ValueError(f"sample_width must be a positive length in scene units, got {sample_width}")
-    used = vertices[np.unique(faces)]
-    diagonal = float(np.linalg.norm(used.max(axis=0) - used.min(axis=0)))
+    diagonal, _ = _core.mesh_extent(*mesh_arrays(vertices, faces))
     height, width = sample_shape
     side = float(sample_width) * min(height, width) / width
     return diagonal / side
 
 
-def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, seed=0, sampling="penalized",
+def _plan(v, f, pixels_shape, levels, max_size, search, scale, base_faces, sample_width, face_budget, threads):
+    """The sizes a synthesis gets: the prepared sample side, the base face count (from base_faces, scale
+    or sample_width), the face budget's smaller analysis, and the forecast. Checks them, before any work."""
+    max_size = check_int("max_size", default_max_size(search) if max_size is None else max_size, 0)
+    m = _core.prepared_sample_size(pixels_shape[0], pixels_shape[1], levels, max_size)
+    # The image would do but max_size cuts it below the minimum: name max_size, not the image.
+    if min(pixels_shape) >= _core.minimum_sample_size(levels) and 0 < max_size < _core.minimum_sample_size(levels):
+        raise ValueError(f"max_size {max_size} is below the smallest sample {_core.minimum_sample_size(levels)} px "
+                         f"that levels={levels} needs (raise max_size or use fewer levels)")
+    if m < _core.minimum_sample_size(levels):
+        raise ValueError(f"image of {pixels_shape[1]} x {pixels_shape[0]} pixels is too small for levels={levels}: "
+                         f"it needs at least {_core.minimum_sample_size(levels)} px")
+    if sample_width is not None:
+        if scale is not None or base_faces is not None:
+            raise ValueError("give one of sample_width, scale and base_faces")
+        scale = scale_for_sample_width(v, f, sample_width, pixels_shape)
+    if base_faces is None:
+        if scale is None:
+            scale = DEFAULT_SCALE
+        if isinstance(scale, bool) or not isinstance(scale, numbers.Real):
+            raise TypeError(f"scale must be a number, got {type(scale).__name__}")
+        if not math.isfinite(scale) or scale <= 0:
+            raise ValueError(f"scale must be a positive number (copies of the sample across the diagonal), got {scale}")
+        base_faces = _scaled_base_faces(v, f, float(scale), m, levels, sample_width)
+    else:
+        if scale is not None:
+            raise ValueError("give either base_faces or scale, not both")
+        base_faces = check_int("base_faces", base_faces, MIN_BASE_FACES)
+    finest = base_faces * 4 ** (levels - 1)
+    size_notes = []
+    if face_budget is not None and search == "coherent" and scale is not None and finest > face_budget:
+        # One finest face per analysed sample pixel: a large photo at this scale would need more faces
+        # than the budget. Analyse it smaller; the bake still reads it at full resolution.
+        step = 1 << (levels - 1)
+        smaller = int(m * math.sqrt(face_budget / finest)) // step * step
+        smaller = max(smaller, _core.minimum_sample_size(levels))
+        if smaller < m:
+            size_notes.append(f"sample analysed at {smaller} px (not {m}): at scale {scale:g} a {m} px sample needs "
+                              f"{finest:,} finest faces, over the face budget of {face_budget:,}; the bake reads the "
+                              f"full-resolution sample (face_budget=None keeps {m} px)")
+            m, max_size = smaller, smaller
+            base_faces = max(MIN_SCALED_BASE_FACES, int(round(base_faces_for_scale(v, f, float(scale), m, levels))))
+            finest = base_faces * 4 ** (levels - 1)
+    if finest > MAX_FINEST_FACES:
+        raise ValueError(f"these settings imply {finest:,} finest faces (base_faces {base_faces:,} x 4^{levels - 1}); "
+                         f"the limit is {MAX_FINEST_FACES:,}: lower scale or levels")
+
+    forecast = estimate(base_faces, levels, m, threads, search)
+    return {"sample_size": m, "max_size": max_size, "base_faces": base_faces, "finest_faces": finest,
+            "scale": scale, "notes": size_notes, "seconds": forecast["seconds"], "memory_mb": forecast["memory_mb"]}
+
+
+def plan(vertices, faces, sample_shape, levels=DEFAULT_LEVELS, max_size=None, search=DEFAULT_SEARCH, scale=None,
+         base_faces=None, sample_width=None, face_budget=COHERENT_FACE_BUDGET, threads=None):
+    """What synthesize() would do with these settings, before any work: {'sample_size' (the analysed
+    side), 'max_size', 'base_faces', 'finest_faces', 'scale', 'notes', 'seconds', 'memory_mb'} (the
+    time and memory forecast of surfsynth.estimate). sample_shape: the image's (height, width).
+    Raises the ValueError synthesize() would raise for these sizes."""
+    levels = check_levels(levels)
+    check_choice("search", search, SEARCH_MODES)
+    threads = None if threads is None else check_int("threads", threads, 1, MAX_THREADS)
+    if face_budget is not None:
+        face_budget = check_int("face_budget", face_budget, 1)
+    height, width = (check_int("sample_shape[0]", sample_shape[0], 1), check_int("sample_shape[1]", sample_shape[1], 1))
+    v, f = mesh_arrays(vertices, faces)
+    return _plan(v, f, (height, width), levels, max_size, search, scale, base_faces, sample_width, face_budget,
+                 threads)
+
+
+def synthesize(vertices, faces, image, levels=DEFAULT_LEVELS, base_faces=None, scale=None, seed=0, sampling="penalized",
                penalty_base=DEFAULT_PENALTY_BASE, penalty_levels=None, upsample="auto", threads=None, progress=None,
-               max_size=None, two_colourable="auto", search=DEFAULT_SEARCH, coherence_k=COHERENCE_K, passes=1,
-               coarse_passes=COARSE_PASSES,
-               random_candidates=1, penalise_continuations=False, coherence_bias=None, ring_proposals=True,
+               max_size=None, two_colourable="auto", search=DEFAULT_SEARCH, coherence_k=DEFAULT_COHERENCE_K, passes=DEFAULT_PASSES,
+               coarse_passes=DEFAULT_COARSE_PASSES,
+               random_candidates=DEFAULT_RANDOM_CANDIDATES, penalise_continuations=False, coherence_bias=None, ring_proposals=True,
                continuation="unfolded", face_budget=COHERENT_FACE_BUDGET, height_weight=None, sample_width=None,
                repair=True, features="auto", feature_angle=None, feature_edges=None, uv_target=None):
     """Synthesizes the texture of a sample image on a triangle mesh.
@@ -348,7 +411,9 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
         (None = all); penalty_base may also be one value per level. The default 1.12 keeps the
         sample's histogram (W1 about half of greedy's) without the pepper noise of the paper's 2. upsample: "auto" (paper where the base is 2-colourable, else centre),
         "paper" or "centre". threads: None = all cores (results never depend on it).
-    progress: progress(stage, done, total) called on this thread; returning False cancels the run
+    progress: progress(stage, done, total) called on this thread, stage a surfsynth.Stage (a str such as
+        "level 1/3: sampling" with .name, .level and .levels; .fraction(done, total) says how far the
+        run is); returning False cancels the run
         (raises surfsynth.Cancelled, nothing is returned).
     max_size: samples larger than this are downscaled (default 1024 for search="coherent", 128 for the
         exact searches; 0 keeps any size). two_colourable: "auto" or "off" (remeshing).
@@ -388,7 +453,7 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
         minute on two cores; a note says so); the bake still reads the full-resolution sample.
         None: no budget.
     """
-    from .surface import surface_hierarchy  # the surface side (remesh + butterfly)
+    from .surface import surface_hierarchy_of_arrays  # the surface side (remesh + butterfly)
 
     levels, seed, penalty_base, penalty_levels, threads = _check_options(
         levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress)
@@ -404,69 +469,16 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
     if not isinstance(image, Material):
         image = as_image(image)
     pixels_shape = _sample_shape(image)
-    max_size = check_int("max_size", default_max_size(search) if max_size is None else max_size, 0)
-    m = _core.prepared_sample_size(pixels_shape[0], pixels_shape[1], levels, max_size)
-    # The image would do but max_size cuts it below the minimum: name max_size, not the image.
-    if min(pixels_shape) >= _core.minimum_sample_size(levels) and 0 < max_size < _core.minimum_sample_size(levels):
-        raise ValueError(f"max_size {max_size} is below the smallest sample {_core.minimum_sample_size(levels)} px "
-                         f"that levels={levels} needs (raise max_size or use fewer levels)")
-    if m < _core.minimum_sample_size(levels):
-        raise ValueError(f"image of {pixels_shape[1]} x {pixels_shape[0]} pixels is too small for levels={levels}: "
-                         f"it needs at least {_core.minimum_sample_size(levels)} px")
-    v = np.asarray(vertices)
-    f = np.asarray(faces)
-    if v.ndim != 2 or v.shape[1:] != (3,) or v.shape[0] == 0:
-        raise ValueError(f"vertices must be a non-empty (V, 3) array, got shape {v.shape}")
-    if f.ndim != 2 or f.shape[1:] != (3,) or f.shape[0] == 0:
-        raise ValueError(f"faces must be a non-empty (F, 3) array of triangles, got shape {f.shape}")
-    if f.dtype.kind not in "ui":
-        raise TypeError(f"faces must hold integers, got dtype {f.dtype}")
-    if f.min() < 0 or f.max() >= len(v):
-        bad = int(np.argmax((f < 0).any(axis=1) | (f >= len(v)).any(axis=1)))
-        raise ValueError(f"faces: face {bad} refers to a vertex outside 0..{len(v) - 1}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError("vertices contain NaN or infinite coordinates")
-    if sample_width is not None:
-        if scale is not None or base_faces is not None:
-            raise ValueError("give one of sample_width, scale and base_faces")
-        scale = scale_for_sample_width(v, f, sample_width, pixels_shape)
-    if base_faces is None:
-        if scale is None:
-            scale = DEFAULT_SCALE
-        if isinstance(scale, bool) or not isinstance(scale, numbers.Real):
-            raise TypeError(f"scale must be a number, got {type(scale).__name__}")
-        if not math.isfinite(scale) or scale <= 0:
-            raise ValueError(f"scale must be a positive number (copies of the sample across the diagonal), got {scale}")
-        base_faces = max(8, int(round(base_faces_for_scale(v, f, float(scale), m, levels))))
-    else:
-        if scale is not None:
-            raise ValueError("give either base_faces or scale, not both")
-        base_faces = check_int("base_faces", base_faces, 4)
-    finest = base_faces * 4 ** (levels - 1)
-    size_notes = []
-    if face_budget is not None and search == "coherent" and scale is not None and finest > face_budget:
-        # One finest face per analysed sample pixel: a large photo at this scale would need more faces
-        # than the budget. Analyse it smaller; the bake still reads it at full resolution.
-        step = 1 << (levels - 1)
-        smaller = int(m * math.sqrt(face_budget / finest)) // step * step
-        smaller = max(smaller, _core.minimum_sample_size(levels))
-        if smaller < m:
-            size_notes.append(f"sample analysed at {smaller} px (not {m}): at scale {scale:g} a {m} px sample needs "
-                              f"{finest:,} finest faces, over the face budget of {face_budget:,}; the bake reads the "
-                              f"full-resolution sample (face_budget=None keeps {m} px)")
-            m, max_size = smaller, smaller
-            base_faces = max(8, int(round(base_faces_for_scale(v, f, float(scale), m, levels))))
-            finest = base_faces * 4 ** (levels - 1)
-    if finest > MAX_FINEST_FACES:
-        raise ValueError(f"these settings imply {finest:,} finest faces (base_faces {base_faces:,} x 4^{levels - 1}); "
-                         f"the limit is {MAX_FINEST_FACES:,}: lower scale or levels")
-
-    estimate = check_fits(base_faces, levels, m, threads or None, search)
-    stats = {"seconds_by_stage": {}, "notes": list(size_notes), "warnings": [], "base_faces_requested": base_faces,
+    v, f = mesh_arrays(vertices, faces)
+    planned = _plan(v, f, pixels_shape, levels, max_size, search, scale, base_faces, sample_width, face_budget,
+                    threads or None)
+    base_faces, max_size, scale = planned["base_faces"], planned["max_size"], planned["scale"]
+    estimate = check_fits(base_faces, levels, planned["sample_size"], threads or None, search)
+    stats = {"seconds_by_stage": {}, "notes": list(planned["notes"]), "warnings": [], "base_faces_requested": base_faces,
              "estimate": estimate, "scale": scale, "sample_width": sample_width}
     t = time.perf_counter()
-    _report(progress, "remesh", 0, 1)
-    hierarchy = surface_hierarchy(v, f, levels=levels, base_faces=base_faces, seed=seed, two_colourable=two_colourable,
+    report_progress(progress, "remesh", 0, 1)
+    hierarchy = surface_hierarchy_of_arrays(v, f, levels=levels, base_faces=base_faces, seed=seed, two_colourable=two_colourable,
                                   repair=repair, features=features, feature_angle=feature_angle,
                                   feature_edges=feature_edges)
     stats["seconds_by_stage"]["surface"] = time.perf_counter() - t
@@ -475,7 +487,7 @@ def synthesize(vertices, faces, image, levels=4, base_faces=None, scale=None, se
         stats["remesh"] = remesh.stats
         stats["notes"].extend(remesh.notes)
     stats["base_faces"] = hierarchy.face_counts[0]
-    _report(progress, "remesh", 1, 1)
+    report_progress(progress, "remesh", 1, 1)
     return synthesize_on_hierarchy(hierarchy, image, seed=seed, sampling=sampling, penalty_base=penalty_base,
                                    penalty_levels=penalty_levels, upsample=upsample, threads=threads or None,
                                    progress=progress, max_size=max_size, search=search, coherence_k=coherence_k,
