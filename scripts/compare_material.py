@@ -13,7 +13,7 @@ against its sample map: W1, NN7r, copy fraction. The normal map is scored on its
 tilt, which does not turn with a copy's rotation; x and y do, so the rotation bank cannot score
 them). Each score is also given over the map's floor: the same score between the sample map's own
 halves (what the statistic varies by within the sample), so maps of different contrast compare;
-the issue's bar is every map's ratio within 1.2x of base colour's. Scores are means over --seeds.
+the bar is every map's ratio within 1.2x of base colour's. Scores are means over --seeds.
 Default materials: ../shared/data/materials/* (a procedural material when absent).
 
 Writes OUT/table.md, OUT/results.json and OUT/<material>.png (sample maps over the baked maps at

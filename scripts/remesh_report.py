@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Measures the remesher against the issue-3 targets on the shared meshes and procedural surfaces.
+"""Measures the remesher against the targets of docs/design.md ("Remeshing calibration") on the meshes
+of a data folder and on procedural surfaces.
 
     remesh_report.py [--faces 2000 8000] [--modes off auto] [--json OUT.json] [--seed 0]
 
@@ -22,7 +23,7 @@ SHARED = ["stanford-bunny.obj", "camelhead.off", "spot_triangulated.obj", "bob_t
 
 
 def targets_met(row):
-    """Which issue-3 targets this run meets (None where a target does not apply)."""
+    """Which remeshing targets (docs/design.md) this run meets (None where a target does not apply)."""
     s, n = row, row["target"]
     met = {
         "topology": (s["genus_in"], s["boundary_loops_in"], s["components_in"]) ==

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Renders a remeshed base so that a person can judge it (issue 3, item 4).
+"""Renders a remeshed base so that a person can judge it (docs/design.md "Surface side: remeshing").
 
     show_remesh.py MESH OUT.png [--faces N] [--seed S] [--mode auto|off] [--features auto|off]
                    [--before] [--levels K]

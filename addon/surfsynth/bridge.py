@@ -83,7 +83,7 @@ def bake_available():
 
 
 # --- colour encodings ----------------------------------------------------------------------------------------
-# Samples are sRGB-encoded and synthesis copies their stored values (DESIGN.md "Output"). Blender's
+# Samples are sRGB-encoded and synthesis copies their stored values (docs/design.md "Baking"). Blender's
 # FLOAT_COLOR attributes hold scene-linear values, so the result is decoded once here; baked PNGs stay sRGB.
 
 def srgb_to_linear(c):

@@ -65,9 +65,9 @@ using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 // Search indexes for the wildcard queries (faces near a boundary miss some neighbourhood entries;
-// notes 7.3.6). An index that keeps only entries every query of a group has bounds the masked distances
-// of the whole group: the bound leaves out more, the exact distance stays each query's own. Masks are
-// chosen greedily among the patterns present, by how many faces they would serve.
+// docs/design.md "Exact fast search"). An index that keeps only entries every query of a group has bounds the
+// masked distances of the whole group: the bound leaves out more, the exact distance stays each query's own.
+// Masks are chosen greedily among the patterns present, by how many faces they would serve.
 struct PatternIndexes {
   std::vector<SearchIndex> indexes;
   std::vector<int8_t> of;  // face -> the index serving it, -1 when none (then: exhaustive scan)

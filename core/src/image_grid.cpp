@@ -74,7 +74,7 @@ std::array<std::array<int64_t, 2>, 3> lattice_corners(const LatticeFace& f) {
 }
 
 // Children of a lattice face in the doubled lattice, in slot order {centre, corner@v0, @v1, @v2}
-// (notes §6.1).
+// (§4.6; docs/design.md "Analysis side").
 std::array<LatticeFace, 4> lattice_children(const LatticeFace& f) {
   const int64_t I = 2 * f.i, J = 2 * f.j;
   if (f.t == 0) return {{{I, J, 1}, {I, J, 0}, {I + 1, J, 0}, {I, J + 1, 0}}};

@@ -8,7 +8,8 @@ namespace surfsynth {
 
 namespace {
 
-// Walk codes of one sector (notes §5.2): the first 4 are vertex ring 1, all 12 rings 1 and 2.
+// Walk codes of one sector (§5.1; docs/design.md "Neighbourhoods"): the first 4 are vertex ring 1, all 12
+// rings 1 and 2.
 constexpr std::string_view kSectorCodes[12] = {"",   "n",   "p",   "nn",  "np",   "pn",
                                                "nnp", "npn", "npp", "pnp", "nnpn", "nnpp"};
 

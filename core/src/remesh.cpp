@@ -188,7 +188,8 @@ bool misses_shape_floor(const MeshStats& s) {
   return s.min_angle_deg < 20 || s.angle_p1_deg < 32 || s.area_cv > 0.25 || s.valence6_fraction < 0.7;
 }
 
-// The same for mode "off" (plain isotropic): the targets with a margin.
+// The same for mode "off" (plain isotropic): the targets of docs/design.md "Remeshing calibration"
+// with a margin.
 bool good_enough_isotropic(const MeshStats& s, double count_error, double distance_rel) {
   return count_error <= 0.03 && distance_rel <= 0.015 && s.valence6_fraction >= 0.8 && s.min_angle_deg >= 32 &&
          s.area_cv <= 0.18;

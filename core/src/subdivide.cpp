@@ -46,7 +46,8 @@ int32_t boundary_start(const Level& L, int32_t h) {
   throw InternalError("boundary vertex has no boundary halfedge");
 }
 
-// Stencil weights s_j of an interior vertex of valence K (notes §4).
+// Stencil weights s_j of an interior vertex of valence K (§4.3; docs/design.md "Surface side:
+// butterfly subdivision").
 double stencil_weight(int K, int j) {
   if (K == 3) return j == 0 ? 5.0 / 12.0 : -1.0 / 12.0;
   if (K == 4) return j == 0 ? 3.0 / 8.0 : (j == 2 ? -1.0 / 8.0 : 0.0);

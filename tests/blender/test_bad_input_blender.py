@@ -1,4 +1,4 @@
-"""The Blender side of the bad-input matrix (issue 7; the Python API's is tests/python/test_bad_input.py):
+"""The Blender side of the bad-input matrix (the Python API's is tests/python/test_bad_input.py):
 bad meshes, samples and settings through the operator and through scripts/synthesize.py. Each row
 says what goes in and what comes out: FINISHED (and the check), or an ERROR report (RuntimeError for
 scripts) with a message fragment, the scene unchanged; for the CLI, exit code 2 and one line."""

@@ -1,4 +1,4 @@
-"""Safety of the operator (issue 7): a cancel in the middle of a run, undo after a run, running twice,
+"""Safety of the operator: a cancel in the middle of a run, undo after a run, running twice,
 modifiers, an object without UVs, an object from a linked library, an exception in the worker,
 where the core is loaded from, where files are written, and no network. Headless in both runtimes;
 the modal path (worker thread, ESC, undo in the window) is also checked by gui_modal.py."""

@@ -1,5 +1,5 @@
 #pragma once
-// Test meshes for the surface side (notes §3.5): tiny OBJ/OFF readers for ../shared/data and
+// Test meshes for the surface side (§4.2): tiny OBJ/OFF readers for ../shared/data and
 // procedural fixtures with known topology.
 #include <cmath>
 #include <array>
@@ -178,7 +178,8 @@ inline void split_edge(Mesh& mesh, int32_t a, int32_t b) {
   mesh.faces = out;
 }
 
-// Notes §3.1: a 6 x 6 lattice torus with the six edges under the closed apex chain (k, -2k) split.
+// docs/design.md "Surface side": a 6 x 6 lattice torus with the six edges under the closed apex chain
+// (k, -2k) split.
 // Valences {4: 6, 6: 30, 8: 6}, all even, and not 2-colourable.
 inline Mesh even_odd_torus() {
   Mesh m = torus(6, 6, 3.0, 1.0);

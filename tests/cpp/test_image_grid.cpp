@@ -1,4 +1,4 @@
-// The analysis lattice (§4.6, notes §6.1-6.2): sizes, nesting, colours, sample preparation.
+// The analysis lattice (§4.6; docs/design.md "Analysis side"): sizes, nesting, colours, sample preparation.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Validation at the edge (issue 3, item 1): every rejection names what and where.
+// Validation at the edge (docs/design.md "Mesh repair"): every rejection names what and where.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Ordered neighbourhoods (§5.1, Figure 6, notes §5) on the triangular lattice.
+// Ordered neighbourhoods (§5.1, Figure 6; docs/design.md "Neighbourhoods") on the triangular lattice.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -99,7 +99,7 @@ TEST(Neighbourhood, WalksOffTheMeshAreWildcardsAndNotEligible) {
 
 TEST(Neighbourhood, EligibleCountsMatchTheNotes) {
   const Hierarchy h = build_lattice_hierarchy(128, 4);
-  const int expected[4] = {216, 1040, 5336, 23912};  // notes §5.3, strict rule
+  const int expected[4] = {216, 1040, 5336, 23912};  // design.md "Neighbourhoods", strict rule
   for (int k = 0; k < 4; ++k) {
     const auto e = eligible_faces(h.levels[k], build_neighbourhoods(h.levels[k], neighbourhood_size(k)));
     EXPECT_EQ(std::count(e.begin(), e.end(), 1), expected[k]) << k;

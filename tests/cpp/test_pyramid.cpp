@@ -1,4 +1,4 @@
-// Convolution and pyramids (§4.5, §4.7, notes §6.3) on the analysis lattice.
+// Convolution and pyramids (§4.5, §4.7; docs/design.md "Pyramids") on the analysis lattice.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Remeshing (§4.2, notes §3): closest points, stats, the parity repair and the whole remesh on
+// Remeshing (§4.2; docs/design.md): closest points, stats, the parity repair and the whole remesh on
 // procedural fixtures and, when present, the shared meshes.
 #include <gtest/gtest.h>
 
@@ -284,8 +284,9 @@ TEST(Remesh, NarrowHoleStaysOpen) {
 }
 
 TEST(Remesh, PlainModeMeetsQualityTargets) {
-  // Issue 3 without the colouring: >= 78% interior valence 6, angles >= 30 degrees, area CV <= 0.2,
-  // on the procedural surfaces of scripts/remesh_report.py (closed, genus 1, two boundary loops).
+  // The targets without the colouring (docs/design.md "Remeshing calibration"): >= 78% interior valence 6,
+  // angles >= 30 degrees, area CV <= 0.2, on the procedural surfaces of scripts/remesh_report.py (closed,
+  // genus 1, two boundary loops).
   const std::vector<std::pair<std::string, fixtures::Mesh>> cases = {
       {"sphere", fixtures::octasphere(5)}, {"torus", fixtures::torus(120, 48)}, {"cylinder", fixtures::cylinder(120, 60)}};
   for (const auto& [name, m] : cases) {
@@ -301,7 +302,7 @@ TEST(Remesh, PlainModeMeetsQualityTargets) {
 }
 
 TEST(Remesh, TwoColourableModeMeetsQualityTargets) {
-  // Issue 3 with the colouring on genus 0: minimum angle >= 20, 1st percentile >= 32, area CV <= 0.25,
+  // The targets with the colouring on genus 0: minimum angle >= 20, 1st percentile >= 32, area CV <= 0.25,
   // >= 70% valence 6 and the rest 4 and 8.
   const std::vector<std::pair<std::string, fixtures::Mesh>> cases = {
       {"sphere", fixtures::octasphere(5)}, {"cylinder", fixtures::cylinder(120, 60)}};

@@ -1,5 +1,5 @@
-// The fast search returns exactly the exhaustive scan's choice (issue 6), on random and on clustered,
-// near-duplicate data where rounding and ties matter most.
+// The fast search returns exactly the exhaustive scan's choice (docs/design.md "Exact fast search"), on
+// random and on clustered, near-duplicate data where rounding and ties matter most.
 #include <gtest/gtest.h>
 
 #include <algorithm>

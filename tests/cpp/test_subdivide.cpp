@@ -1,4 +1,4 @@
-// Modified butterfly subdivision (§4.3, notes §4) and the surface hierarchy built on it.
+// Modified butterfly subdivision (§4.3; docs/design.md) and the surface hierarchy built on it.
 #include <gtest/gtest.h>
 
 #include <algorithm>

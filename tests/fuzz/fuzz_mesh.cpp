@@ -43,7 +43,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   options.two_colourable = (flags & 0x40) ? "off" : "auto";
   // attempts and iterations stay at their defaults, what every caller of the Python API gets.
   options.seed = in.u8() + ((flags & 0x80) ? 256 : 0);
-  // Known limitation, left to the remesher (reported in issue 7's note): on needle-shaped input, an
+  // Known limitation, left to the remesher (docs/design.md "Remeshing calibration"): on needle-shaped input, an
   // edge thousands of target edge lengths long, the first split pass of the isotropic stage runs for
   // tens of seconds before its face-count bound (checked once per pass) stops it. Such inputs are
   // skipped here so that the fuzzer keeps looking for other faults; regressions/mesh/needle-* keep one.

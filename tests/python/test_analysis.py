@@ -1,4 +1,4 @@
-"""The analysis pyramid through the Python binding (issue 2)."""
+"""The analysis pyramid through the Python binding (§4.1-4.7)."""
 import numpy as np
 import pytest
 

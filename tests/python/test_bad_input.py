@@ -1,4 +1,4 @@
-"""The bad-input matrix (issue 7): one table of inputs a user might feed the Python API, each with
+"""The bad-input matrix: one table of inputs a user might feed the Python API, each with
 the entry point(s) it goes through and the expected outcome, either "works" (and what is checked) or
 an exception type with a fragment of its message.
 

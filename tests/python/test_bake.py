@@ -1,4 +1,4 @@
-"""Native baking onto a UV map (issue 5, part 4), checked without Blender."""
+"""Native baking onto a UV map (docs/design.md "Baking"), checked without Blender."""
 import numpy as np
 import pytest
 

@@ -1,4 +1,4 @@
-"""The surface side through the binding: surfsynth.surface.remesh and surface_hierarchy (issue 3)."""
+"""The surface side through the binding: surfsynth.surface.remesh and surface_hierarchy (§4.2-4.3)."""
 import os
 import sys
 

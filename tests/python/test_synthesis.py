@@ -1,4 +1,4 @@
-"""Synthesis through the Python API (issue 4), on small flat planes so that it runs in seconds."""
+"""Synthesis through the Python API (§5), on small flat planes so that it runs in seconds."""
 import numpy as np
 import pytest
 

@@ -1,5 +1,5 @@
 #pragma once
-// Baking the synthesized surface into an image on the original mesh's UV map (DESIGN.md "Output"):
+// Baking the synthesized surface into an image on the original mesh's UV map (docs/design.md "Baking"):
 // every texel whose centre lies in a UV triangle of the target goes to the closest point of the
 // synthesized surface and takes its value there; `margin` more rings of texels beyond the UV islands
 // are filled by dilation so that filtering and mip-mapping show no seams at island borders.

@@ -1,5 +1,5 @@
 #pragma once
-// The one data type both sides of the method share (DESIGN.md "Vocabulary"): a hierarchy of
+// The one data type both sides of the method share (docs/design.md "Vocabulary"): a hierarchy of
 // triangulations in which every face of level k has four children at level k+1, one centre child and
 // three corner children, and a black/white colour. The analysis side (triangular grids made from the
 // sample, image_grid.hpp) and the synthesis side (remeshed, butterfly-subdivided surface) both build

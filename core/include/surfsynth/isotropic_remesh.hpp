@@ -1,6 +1,6 @@
 #pragma once
 // The steps of isotropic remeshing (Botsch and Kobbelt 2004, "A remeshing approach to
-// multiresolution modeling"; notes §3.4) on an OpenMesh mesh, used by remesh() (§4.2). Each step
+// multiresolution modeling"; docs/design.md) on an OpenMesh mesh, used by remesh() (§4.2). Each step
 // returns how many operations it performed. None changes the topology (components, genus, loops).
 #include <cstdint>
 #include <limits>

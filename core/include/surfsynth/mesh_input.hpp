@@ -1,5 +1,5 @@
 #pragma once
-// Validation of a caller's triangle mesh, done once at the edge (issue 3, item 1). Everything past
+// Validation of a caller's triangle mesh, done once at the edge (docs/design.md "Mesh repair"). Everything past
 // this point may assume a clean, consistently oriented, manifold triangulation.
 #include <string>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// Quality and topology figures of a triangle mesh (issue 3 "stats"; notes §3.4 "quality monitors").
+// Quality and topology figures of a triangle mesh (§4.2; the figures of docs/design.md "Remeshing calibration").
 #include <cstdint>
 #include <vector>
 

@@ -1,9 +1,9 @@
 #pragma once
-// Valence-parity repair (notes §3.1, §3.4, §9): makes every interior valence even and every boundary
-// loop's valence sum even, so that a genus-0 mesh (with or without boundary) becomes face
-// 2-colourable. Odd "nodes" (odd interior vertices; boundary loops with an odd valence sum, a loop
-// being one node) are paired by shortest paths in the apex graph, and each pair is joined by edge
-// moves along such a path. Each move toggles the parity of the two apexes of one edge: splitting or
+// Valence-parity repair (§4.2; docs/design.md "Surface side: remeshing" and "Remeshing calibration"): makes
+// every interior valence even and every boundary loop's valence sum even, so that a genus-0 mesh (with or
+// without boundary) becomes face 2-colourable. Odd "nodes" (odd interior vertices; boundary loops with an odd
+// valence sum, a loop being one node) are paired by shortest paths in the apex graph, and each pair is joined
+// by edge moves along such a path. Each move toggles the parity of the two apexes of one edge: splitting or
 // collapsing that edge, or a pair of flips next to it; the cheapest in valence energy is taken.
 #include <cstdint>
 

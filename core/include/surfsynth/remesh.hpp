@@ -1,16 +1,15 @@
 #pragma once
-// Remeshing the input surface into the base G0 of the surface hierarchy (§4.2, DESIGN.md "Synthesis
-// side" 1, notes §3, §9): isotropic remeshing to a chosen face count with the topology kept and the
-// vertices on the input. Mode "auto" remeshes 4^s times coarser (s = refine_steps, 1 from 1,000 and 2
-// from 6,000 target faces), repairs the valence parity there (parity_repair.hpp: genus-0 surfaces
-// become face 2-colourable), then refines s times by midpoint splits (which keep the parity and give
-// every new vertex valence 6) with projection, vertex-only smoothing, angle repair and area evening.
-// Several seeded runs; when the best one lost a thin part, further runs hold rim vertices (a slit's
-// floor, a lip, a tip) in place while smoothing after the repair. Collapses never move the surface by
-// more than a fifth of an edge. The three best-shaped runs within the face count are finished with a
-// vertex-only fit into thin features the uniform edge length missed, and the best as finished is
-// returned (one with a face of no area never is). Projections never land on the far side of a thin
-// sheet (project_facing). Vertex moves never break a colouring.
+// Remeshing the input surface into the base G0 of the surface hierarchy (§4.2; docs/design.md "Surface side:
+// remeshing" and "Remeshing calibration"): isotropic remeshing to a chosen face count with the topology kept
+// and the vertices on the input. Mode "auto" remeshes 4^s times coarser (s = refine_steps, 1 from 1,000 and 2
+// from 6,000 target faces), repairs the valence parity there (parity_repair.hpp: genus-0 surfaces become face
+// 2-colourable), then refines s times by midpoint splits (which keep the parity and give every new vertex
+// valence 6) with projection, vertex-only smoothing, angle repair and area evening. Several seeded runs; when
+// the best one lost a thin part, further runs hold rim vertices (a slit's floor, a lip, a tip) in place while
+// smoothing after the repair. Collapses never move the surface by more than a fifth of an edge. The three
+// best-shaped runs within the face count are finished with a vertex-only fit into thin features the uniform
+// edge length missed, and the best as finished is returned (one with a face of no area never is). Projections
+// never land on the far side of a thin sheet (project_facing). Vertex moves never break a colouring.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -28,7 +27,7 @@ struct RemeshOptions {
   uint64_t seed = 0;                    // drives the flip order and tie-breaks: same seed, same result
   int iterations = 12;                  // split / collapse / flip / relax rounds of the isotropic stage
   std::string two_colourable = "auto";  // "auto": aim for a 2-colourable base, report when not; "off": plain isotropic
-  double parity_weight = 2.0;           // flip-energy penalty on odd interior valences in "auto" (notes §9)
+  double parity_weight = 2.0;           // flip-energy penalty on odd interior valences in "auto" (design.md §12)
   int relax_iterations = 40;            // vertex-only smoothing rounds after the parity repair
   double relax_area_exponent = 1.0;     // their neighbour weights: vertex area^this (1 evens areas, 0 angles)
   int attempts = 6;                     // "auto": runs with derived seeds; the best-shaped one is kept
@@ -48,7 +47,7 @@ struct RemeshOptions {
 };
 
 // A base farther than this (times the input's bounding-box diagonal) from the input gets a note: the
-// issue's bound at 8,000 faces.
+// Hausdorff target at 8,000 faces (docs/design.md "Remeshing calibration").
 constexpr double kLostDetail = 0.02;
 
 struct RemeshStats {

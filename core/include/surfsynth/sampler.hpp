@@ -63,7 +63,8 @@ void distances(const Query& q, const float* a, float out[3]);
 Choice best_candidate(const CandidateSet& candidates, const Query& q, const std::vector<double>& factor);
 
 // Copies the candidate's Laplacian children into face i's children of L_S(k+1), matched through the
-// rotation (notes §6.6): centre to centre, synthesis sector s's corner from analysis sector s - rho.
+// rotation (§5.1; docs/design.md "Sampling"): centre to centre, synthesis sector s's corner from analysis
+// sector s - rho.
 void copy_children(const Level& level, int32_t face, const CandidateSet& candidates, const Choice& c,
                    FaceColours& laplacian_next);
 

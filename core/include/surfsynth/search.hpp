@@ -1,5 +1,6 @@
 #pragma once
-// Exact accelerated search for the penalised argmin of the sampler (issue 6): filter and refine.
+// Exact accelerated search for the penalised argmin of the sampler: filter and refine (docs/design.md
+// "Exact fast search").
 // Every candidate enters the index three times, once per block rotation, so that a query is compared
 // unrotated and each (candidate, rotation) point is pruned on its own. Points are projected on their
 // principal directions (PCA, the thesis's "eigenvector transform");

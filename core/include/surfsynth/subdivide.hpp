@@ -1,5 +1,5 @@
 #pragma once
-// Modified butterfly subdivision (§4.3; Zorin, Schröder and Sweldens 1996; notes §4): one interpolating
+// Modified butterfly subdivision (§4.3; Zorin, Schröder and Sweldens 1996; docs/design.md): one interpolating
 // 1-to-4 step that turns a level of the hierarchy into the next finer one.
 #include <cstdint>
 

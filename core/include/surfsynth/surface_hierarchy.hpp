@@ -1,5 +1,5 @@
 #pragma once
-// The synthesis side's hierarchy (DESIGN.md "Synthesis side"): validate the caller's mesh, remesh it
+// The synthesis side's hierarchy (docs/design.md "Surface side"): validate the caller's mesh, remesh it
 // into the base G0 (§4.2), then subdivide K-1 times with the modified butterfly (§4.3), keeping
 // parents, children and inherited colours.
 #include <cstdint>

@@ -45,7 +45,7 @@ struct SynthesisOptions {
   SamplingMode sampling = SamplingMode::Penalized;
   double penalty_base = 1.12;                     // distance scaled by base^(c - cmin); the paper's 2
                                                   // restores the histogram more strictly but turns
-                                                  // veins to pepper noise (issue 4 closing note)
+                                                  // veins to pepper noise (docs/design.md "Decisions")
   std::vector<double> penalty_bases;              // per level, overriding penalty_base where given
   std::vector<int> penalty_levels;                // levels the penalty applies to; empty = every level
   int threads = 0;                                // 0 = all cores; results never depend on it
@@ -88,7 +88,7 @@ struct LevelStats {
   int64_t coherence_sets = 0;     // coherent: k-coherence sets found (on first use)
   int64_t candidates = 0;       // eligible analysis faces, both grids
   int64_t wildcard_queries = 0; // faces whose neighbourhood left the surface
-  int64_t recomputed_queries = 0; // fast path: speculative searches redone at commit (notes 7.5)
+  int64_t recomputed_queries = 0; // fast path: speculative searches redone at commit (design.md, fast search)
   int64_t wildcard_patterns = 0;  // fast path: masked indexes built for wildcard queries
   int64_t wildcard_exhaustive = 0; // wildcard queries no masked index served: scanned exhaustively
   double seconds = 0;

@@ -1,6 +1,6 @@
 """surfsynth: isotropic texture synthesis on subdivision surfaces from one sample image.
 
-The method of Castellanos, Sirl-Moore and Williams (see DESIGN.md): both the sample and the surface
+The method of Castellanos, Sirl-Moore and Williams (see docs/design.md): both the sample and the surface
 become hierarchies of triangulations (four children per face) with Gaussian and Laplacian pyramids
 over them; synthesis runs coarse to fine. This package is a thin, validating layer over the native
 core ``surfsynth._core``.

@@ -1,12 +1,12 @@
 """Face count, memory and time that a request implies, known before any work starts.
 
-The model is calibrated on scripts/bench.py runs (2-core x86-64, granite, K = 4, issue 6 closing
-note): peak resident memory grew by about 1.6 KB per finest face (1.7 GB at 1.1M faces), and each
-candidate face of the sample costs about 1.2 KB for its vectors and search index plus 0.64 KB for
-each of the up to 4 masked indexes a mesh with boundaries gets. Sampling cost about 65 us per finest
-face on one thread with up to 48k candidates (128 px), growing as the 0.8 power of the candidate count
-beyond and as the 1.2 power of the face count beyond 262k; two threads gave 1.5x. Treat the figures as
-estimates: they guide the panel and refuse requests that cannot fit, they are not promises.
+The model is calibrated on scripts/bench.py runs (2-core x86-64, granite, K = 4; see docs/design.md, "Exact
+fast search"): peak resident memory grew by about 1.6 KB per finest face (1.7 GB at 1.1M faces), and each
+candidate face of the sample costs about 1.2 KB for its vectors and search index plus 0.64 KB for each of the
+up to 4 masked indexes a mesh with boundaries gets. Sampling cost about 65 us per finest face on one thread
+with up to 48k candidates (128 px), growing as the 0.8 power of the candidate count beyond and as the 1.2
+power of the face count beyond 262k; two threads gave 1.5x. Treat the figures as estimates: they guide the
+panel and refuse requests that cannot fit, they are not promises.
 
 search="coherent" has its own model (calibrated on scripts/bench.py --huge and the standard
 case): its cost per face does not depend on the sample, each candidate costs a little time and memory

@@ -1,5 +1,5 @@
 """Fidelity of a synthesized *image* to its sample, in pixels (the flat protocol of
-../shared/notes/fidelity-metrics.md). Pure numpy: it scores any image, surfsynth's bake or a
+docs/design.md, "The coherent search"). Pure numpy: it scores any image, surfsynth's bake or a
 2-D peer's output alike. All values are in 0..255 units.
 
 - w1_histogram: per-channel Wasserstein-1 between 256-bin histograms, mean over R, G, B.

@@ -1,4 +1,4 @@
-"""How faithful a synthesized texture is to its sample (issue 4's measures).
+"""How faithful a synthesized texture is to its sample (docs/design.md, "Decisions").
 
 - w1: per-channel Wasserstein-1 distance between the area-weighted histogram of the result and the
   sample's finest analysis level (the paper's first-order claim), averaged over channels.

@@ -17,7 +17,7 @@ from .material import DEFAULT_HEIGHT_WEIGHT, Material, appearance
 Cancelled = _core.Cancelled
 Cancelled.__doc__ = "Raised when the progress callback returned False; nothing half-made is returned."
 
-DEFAULT_PENALTY_BASE = _core.DEFAULT_PENALTY_BASE  # chosen by measurement, see the issue 4 note
+DEFAULT_PENALTY_BASE = _core.DEFAULT_PENALTY_BASE  # chosen by measurement: docs/design.md "Decisions"
 SAMPLING_MODES = ("penalized", "greedy")
 SEARCH_MODES = ("coherent", "fast", "exhaustive")
 DEFAULT_SEARCH = "coherent"
