@@ -2,10 +2,11 @@
 """Benchmark of the whole pipeline and of the fast exact search (not a test): prints one JSON object.
 
     /usr/bin/python3 scripts/bench.py [--large | --huge] [--search coherent|fast|exhaustive] [--threads N]
-                                      [--sample PATH] [--sample-size 128] [--queries 2000] [--levels 4]
+                                      [--data DIR | --sample PATH] [--sample-size 128] [--queries 2000] [--levels 4]
                                       [--compare-threads]
 
-Standard case: the granite sample at 128 x 128, K = 4, a sphere with 4,096 base faces (262,144 finest
+Standard case: the granite sample (DIR/textures/granite.png, DIR given by --data or $SURFSYNTH_DATA;
+smoothed noise without a data folder) at 128 x 128, K = 4, a sphere with 4,096 base faces (262,144 finest
 faces), the default search (coherent); --large: 16,384 base faces (1,048,576 finest); --huge: the same
 base with K = 5 (4,194,304 finest faces) from a 512 x 512 sample. Reports the seconds of each stage and in total,
 the peak resident memory, and, measured side by side in one run on the same fixed set of finest-level
@@ -29,21 +30,24 @@ sys.path.insert(0, str(HERE))
 import surfsynth  # noqa: E402
 from surfsynth import _core  # noqa: E402
 from surface_fixtures import sphere  # noqa: E402
+import data_dir  # noqa: E402
 
-DEFAULT_SAMPLE = HERE.parent.parent / "shared" / "data" / "textures" / "granite.png"
 
-
-def load_sample(path, size):
+def load_sample(path, size, data=None):
     from PIL import Image
 
-    if path is None and DEFAULT_SAMPLE.exists():
-        path = DEFAULT_SAMPLE
-    if path is None:  # a fresh machine without the shared data: smoothed noise stands in
+    if path is None:
+        textures = data_dir.folder(data, "textures")
+        if textures is not None:
+            path = textures / "granite.png"
+            if not path.is_file():
+                raise SystemExit(f"bench: {path} is not there; pass --sample PATH or another --data DIR")
+    if path is None:  # no data folder: smoothed noise stands in
         rng = np.random.default_rng(0)
         img = rng.random((size, size, 3)).astype(np.float32)
         for _ in range(2):
             img = (img + np.roll(img, 1, 0) + np.roll(img, 1, 1)) / 3
-        return img, "procedural noise (granite.png not found)"
+        return img, "procedural noise (no data folder)"
     img = np.asarray(Image.open(path).convert("RGB"))
     if img.shape[0] != size or img.shape[1] != size:
         img = np.asarray(Image.fromarray(img).resize((size, size), Image.LANCZOS))
@@ -57,7 +61,8 @@ def main(argv=None):
     size.add_argument("--huge", action="store_true", help="4,194,304 finest faces from a 512 px sample")
     ap.add_argument("--search", default=surfsynth.synthesis.DEFAULT_SEARCH, choices=surfsynth.synthesis.SEARCH_MODES)
     ap.add_argument("--threads", type=int, default=None, help="threads for the pipeline (default: all cores)")
-    ap.add_argument("--sample", default=None)
+    data_dir.add_argument(ap)
+    ap.add_argument("--sample", default=None, help="sample image (default: DIR/textures/granite.png)")
     ap.add_argument("--sample-size", type=int, default=None, help="sample side (default 128, --huge 512)")
     ap.add_argument("--levels", type=int, default=None, help="pyramid levels (default 4, --huge 5)")
     ap.add_argument("--queries", type=int, default=2000, help="finest-level queries compared (0: skip)")
@@ -68,7 +73,7 @@ def main(argv=None):
     if args.sample_size is None:
         args.sample_size = 512 if args.huge else 128
 
-    image, sample_name = load_sample(args.sample, args.sample_size)
+    image, sample_name = load_sample(args.sample, args.sample_size, args.data)
     # --huge: a 512 px sample spans one more octave, so five levels over the --large base.
     case_levels = 5 if args.huge else 4
     if args.levels is None:

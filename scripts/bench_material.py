@@ -3,10 +3,11 @@
 material (base colour + height matched) against its base colour alone, and bake_material (every
 map, normal map turned) against bake_texture (base colour) of the same result.
 
-    PYTHONPATH=build/python /usr/bin/python3 scripts/bench_material.py [--material DIR] [--size 1024]
+    PYTHONPATH=build/python /usr/bin/python3 scripts/bench_material.py [--data DIR | --material DIR] [--size 1024]
         [--repeats 3]
 
-Default material: ../shared/data/materials/rock058 (compare_material's procedural one when absent),
+Default material: DATA/materials/rock058, DATA given by --data DIR or $SURFSYNTH_DATA (compare_material's
+procedural one without a data folder),
 on scripts/surface_fixtures.uv_sphere at scale 3 with levels 4. Prints JSON: best-of-repeats seconds
 and their ratios.
 """
@@ -21,7 +22,8 @@ HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, os.environ.get("SURFSYNTH_PYTHONPATH", str(HERE.parent / "build" / "python")))
 sys.path.insert(0, str(HERE))
 import surfsynth  # noqa: E402
-from compare_material import SHARED_MATERIALS, procedural_material  # noqa: E402
+from compare_material import procedural_material  # noqa: E402
+import data_dir  # noqa: E402
 from surface_fixtures import uv_sphere  # noqa: E402
 
 
@@ -36,11 +38,19 @@ def best(repeats, call):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--material", default=str(SHARED_MATERIALS / "rock058"))
+    data_dir.add_argument(parser)
+    parser.add_argument("--material", default=None, help="a material folder (default: DATA/materials/rock058)")
     parser.add_argument("--size", type=int, default=1024)
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args(argv)
-    source = args.material if os.path.isdir(args.material) else procedural_material()
+    if args.material is None:
+        materials = data_dir.folder(args.data, "materials")
+        args.material = str(materials / "rock058") if materials is not None else None
+    if args.material is not None and not os.path.isdir(args.material):
+        raise SystemExit(f"bench_material: {args.material} is not a material folder")
+    if args.material is None:
+        print(data_dir.missing_note("a procedural material"), file=sys.stderr)
+    source = args.material or procedural_material()
     material = surfsynth.load_material(source)
     vertices, faces, uvs = uv_sphere(64, 32)
     options = dict(levels=4, scale=3.0, seed=1, max_size=256)

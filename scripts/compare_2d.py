@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
-"""surfsynth beside EmbarkStudios/texture-synthesis on the flat protocol of the fidelity note
-(../shared/notes/fidelity-metrics.md), scored in pixels with surfsynth.image_metrics.
+"""surfsynth beside EmbarkStudios/texture-synthesis on the flat protocol
+(docs/design.md, "The coherent search"), scored in pixels with surfsynth.image_metrics.
 
-    PYTHONPATH=build/python /usr/bin/python3 scripts/compare_2d.py [--samples DIR_OR_FILES...]
+    PYTHONPATH=build/python /usr/bin/python3 scripts/compare_2d.py [--data DIR | --samples DIR_OR_FILES...]
         [--out out/compare_2d] [--modes coherent,fast] [--no-embark]
 
 Each sample is centre-cropped to a square and Lanczos-resized to 128 x 128. surfsynth synthesizes
@@ -11,8 +11,8 @@ square; the UVs given as uv_target, as the add-on gives its bake's) once per sea
 it at 256 x 256; Embark 0.8.3 makes a 256 x 256 image from the same sample (installed with cargo
 when missing). The central 224 x 224 of each output is scored:
 W1, NN7r, copy fraction, pixel band-energy ratios; seconds are wall time (surfsynth: synthesis +
-bake). Default samples: granite, rust, gravel, marble, burlwood from ../shared/data/textures (a
-procedural sample when they are absent).
+bake). Default samples: granite, rust, gravel, marble, burlwood from DATA/textures, DATA given by --data DIR
+or $SURFSYNTH_DATA (a procedural sample when no data folder is given or it has none of them).
 
 Writes OUT/table.md, OUT/results.json, OUT/<sample>.png (sample | each surfsynth mode | Embark | the
 sample turned 37 degrees, a reference with no synthesis; 1:1),
@@ -39,10 +39,9 @@ import surfsynth  # noqa: E402
 from surfsynth import image_metrics  # noqa: E402
 from pictures import captioned, side_by_side, stacked  # noqa: E402
 from surface_fixtures import flat_square  # noqa: E402
+import data_dir  # noqa: E402
 
-SHARED_DATA = pathlib.Path(os.environ.get("SURFSYNTH_SHARED_DATA", HERE.parent.parent / "shared" / "data"))
-SHARED_TEXTURES = SHARED_DATA / "textures"
-DEFAULT_SAMPLES = ("granite", "rust", "gravel", "marble", "burlwood")  # the note's table
+DEFAULT_SAMPLES = ("granite", "rust", "gravel", "marble", "burlwood")  # the README's table
 SAMPLE_SIZE = 128
 OUTPUT_SIZE = 256
 EMBARK_VERSION = "0.8.3"
@@ -96,10 +95,14 @@ def find_samples(args):
         if not paths:
             raise SystemExit("compare_2d: --samples named no image files")
     else:
-        paths = [SHARED_TEXTURES / f"{name}.png" for name in DEFAULT_SAMPLES]
+        textures = data_dir.folder(args.data, "textures")
+        if textures is None:
+            log(data_dir.missing_note("using a procedural sample"))
+            return [("procedural", "procedural (compare_2d.procedural_sample)", procedural_sample())]
+        paths = [textures / f"{name}.png" for name in DEFAULT_SAMPLES]
         paths = [p for p in paths if p.is_file()]
         if not paths:
-            log(f"no shared textures in {SHARED_TEXTURES}: using a procedural sample")
+            log(f"none of {', '.join(DEFAULT_SAMPLES)} in {textures}: using a procedural sample")
             return [("procedural", "procedural (compare_2d.procedural_sample)", procedural_sample())]
     return [(p.stem, str(p), prepare_sample(p)) for p in paths]
 
@@ -231,6 +234,7 @@ def panel(image, title, run):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    data_dir.add_argument(ap)
     ap.add_argument("--samples", nargs="+", default=None, help="image files or directories of them")
     ap.add_argument("--out", default="out/compare_2d")
     ap.add_argument("--modes", default="coherent,fast", help="surfsynth search modes, comma-separated")

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Every map of a material against its own sample map, on the flat protocol of the fidelity note
-(../shared/notes/fidelity-metrics.md), for a few height weights.
+(docs/design.md, "The coherent search"), for a few height weights.
 
     PYTHONPATH=build/python /usr/bin/python3 scripts/compare_material.py [--materials DIR...]
         [--weights 0,0.5,1,2,4] [--out out/compare_material]
@@ -14,7 +14,8 @@ tilt, which does not turn with a copy's rotation; x and y do, so the rotation ba
 them). Each score is also given over the map's floor: the same score between the sample map's own
 halves (what the statistic varies by within the sample), so maps of different contrast compare;
 the bar is every map's ratio within 1.2x of base colour's. Scores are means over --seeds.
-Default materials: ../shared/data/materials/* (a procedural material when absent).
+Default materials: DATA/materials/*, DATA given by --data DIR or $SURFSYNTH_DATA (a procedural
+material when no data folder is given).
 
 Writes OUT/table.md, OUT/results.json and OUT/<material>.png (sample maps over the baked maps at
 the default weight, 1:1); prints the table.
@@ -39,8 +40,8 @@ from surfsynth.material import DEFAULT_HEIGHT_WEIGHT, _resample  # noqa: E402
 from pictures import captioned, side_by_side, stacked  # noqa: E402
 from surface_fixtures import flat_square  # noqa: E402
 
-SHARED_MATERIALS = pathlib.Path(os.environ.get("SURFSYNTH_SHARED_DATA", HERE.parent.parent / "shared" / "data")) \
-    / "materials"
+import data_dir  # noqa: E402
+
 SAMPLE_SIZE = 128
 OUTPUT_SIZE = 256
 
@@ -130,7 +131,8 @@ def picture(material, baked, title):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--materials", nargs="*", help="material folders (default: ../shared/data/materials/*)")
+    data_dir.add_argument(parser)
+    parser.add_argument("--materials", nargs="*", help="material folders (default: DATA/materials/*)")
     parser.add_argument("--weights", default="0,0.5,1,2,4", help="height weights to compare")
     parser.add_argument("--seeds", default="1", help="seeds to average over, e.g. 1,2,3")
     parser.add_argument("--out", default="out/compare_material")
@@ -141,10 +143,11 @@ def main(argv=None):
     seeds = [int(s) for s in args.seeds.split(",")]
     if args.materials:
         sources = [(pathlib.Path(m).name, m) for m in args.materials]
-    elif SHARED_MATERIALS.is_dir():
-        sources = [(p.name, str(p)) for p in sorted(SHARED_MATERIALS.iterdir()) if p.is_dir()]
+    elif (materials := data_dir.folder(args.data, "materials")) is not None and materials.is_dir():
+        sources = [(p.name, str(p)) for p in sorted(materials.iterdir()) if p.is_dir()]
     else:
-        log(f"{SHARED_MATERIALS} is absent: a procedural material")
+        log(data_dir.missing_note("a procedural material") if materials is None
+            else f"{materials} is absent: a procedural material")
         sources = [("procedural", procedural_material())]
     results, lines = {}, ["| material | weight | map | W1 | NN7r | copy | W1 / floor | NN7r / floor | "
                           "within 1.2x of base colour's |", "|---|---|---|---|---|---|---|---|---|"]

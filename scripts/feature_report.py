@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
-"""How well sharp edges survive: remesh and subdivide crease-rich procedural solids and the shared
-meshes, and measure the crease stand-off of the finest level.
+"""How well sharp edges survive: remesh and subdivide crease-rich procedural solids and the meshes of a
+data folder, and measure the crease stand-off of the finest level.
 
-    feature_report.py [--faces 2000 8000] [--levels 4] [--features auto off] [--meshes box ...]
+    feature_report.py [--data DIR] [--faces 2000 8000] [--levels 4] [--features auto off] [--meshes box ...]
                       [--seeds 0 1 2 3] [--json OUT.json]
+
+The scanned meshes (bunny, camelhead, spot, bob) are read from DIR/meshes, DIR given by --data or
+$SURFSYNTH_DATA; without a data folder they are skipped.
 
 Stand-off: points sampled along the input's feature edges (dihedral angle above 40 degrees) and, for
 the smooth parts, input vertices farther than two base edges from any feature edge; each one's
@@ -23,8 +26,8 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import surface_fixtures as fixtures  # noqa: E402
 from meshio_lite import read_mesh  # noqa: E402
+import data_dir  # noqa: E402
 
-DATA = os.environ.get("SURFSYNTH_SHARED_DATA", os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data"))
 PROCEDURAL = fixtures.CREASE
 SHARED = ["stanford-bunny.obj", "camelhead.off", "spot_triangulated.obj", "bob_tri.obj"]
 
@@ -108,6 +111,7 @@ def meets_shape_floors(row):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    data_dir.add_argument(ap)
     ap.add_argument("--faces", type=int, nargs="+", default=[2000, 8000])
     ap.add_argument("--levels", type=int, default=4)
     ap.add_argument("--features", nargs="+", default=["auto"], choices=["auto", "off", "edges"])
@@ -115,6 +119,7 @@ def main(argv=None):
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     ap.add_argument("--json")
     args = ap.parse_args(argv)
+    meshes = data_dir.folder(args.data, "meshes")
     ss = import_surfsynth()
     rows = []
     print(f"{'mesh':24s} {'faces':>6s} {'mode':>4s} {'seed':>4s} {'F':>6s} {'2col':>4s} {'feat in/out':>11s} {'corn':>7s} "
@@ -124,9 +129,12 @@ def main(argv=None):
         if name in PROCEDURAL:
             v, f = PROCEDURAL[name]()
         else:
-            path = os.path.join(DATA, "meshes", name)
-            if not os.path.exists(path):
-                print(f"{name}: not found under {DATA}, skipped")
+            if meshes is None:
+                print(f"{name}: {data_dir.missing_note('skipped')}")
+                continue
+            path = meshes / name
+            if not path.exists():
+                print(f"{name}: not found under {meshes}, skipped")
                 continue
             v, f = read_mesh(path)
         for faces, mode, seed in ((n, m, k) for n in args.faces for m in args.features for k in args.seeds):

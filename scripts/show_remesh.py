@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """Renders a remeshed base so that a person can judge it (docs/design.md "Surface side: remeshing").
 
-    show_remesh.py MESH OUT.png [--faces N] [--seed S] [--mode auto|off] [--features auto|off]
+    show_remesh.py MESH OUT.png [--data DIR] [--faces N] [--seed S] [--mode auto|off] [--features auto|off]
                    [--before] [--levels K]
 
-MESH is an OBJ or OFF file, or one of the procedural names sphere, torus, cylinder, box,
+MESH is an OBJ or OFF file (a bare file name that is not here is looked up in DIR/meshes, DIR given by
+--data or $SURFSYNTH_DATA), or one of the procedural names sphere, torus, cylinder, box,
 capped_cylinder, notched_box, bevelled_cube. Faces are painted by their 2-colouring (light / dark), or,
 without one, grey with the faces around odd vertices highlighted (valence 5 blue, 7 red). Vertices of
 valence other than 6 are dotted: 4 green, 8 magenta, 5 blue, 7 red, 10 and up black. Feature lines are
@@ -25,15 +26,22 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from meshio_lite import read_mesh  # noqa: E402
 from pictures import captioned, side_by_side, stacked  # noqa: E402
 from surface_fixtures import CREASE, PROCEDURAL  # noqa: E402
+import data_dir  # noqa: E402
 
 DOT = {3: (255, 200, 0), 4: (0, 170, 0), 5: (40, 80, 255), 7: (230, 30, 30), 8: (200, 0, 200)}
 
 
-def load(name):
+def load(name, data=None):
     if name in PROCEDURAL:
         return PROCEDURAL[name]()
     if name in CREASE:
         return CREASE[name]()
+    if not os.path.exists(name) and os.path.basename(name) == name:
+        meshes = data_dir.folder(data, "meshes")
+        if meshes is None:
+            raise SystemExit(f"show_remesh: {name} is not here and no data folder is given (--data DIR or "
+                             "$SURFSYNTH_DATA)")
+        name = str(meshes / name)
     return read_mesh(name)
 
 
@@ -111,6 +119,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("mesh")
     ap.add_argument("out")
+    data_dir.add_argument(ap)
     ap.add_argument("--faces", type=int, default=2000)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--mode", default="auto", choices=["auto", "off"])
@@ -122,7 +131,7 @@ def main(argv=None):
 
     import surfsynth.surface as surface
 
-    v, f = load(args.mesh)
+    v, f = load(args.mesh, args.data)
     v, f = np.asarray(v, float), np.asarray(f, np.int64)
     h = None
     if args.levels > 1:  # the hierarchy's own base: one remesh serves both
