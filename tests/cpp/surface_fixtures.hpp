@@ -1,7 +1,9 @@
 #pragma once
-// Test meshes for the surface side (notes §3.5): tiny OBJ/OFF readers for ../shared/data and
-// procedural fixtures with known topology.
+// Test meshes for the surface side: tiny OBJ/OFF readers for the meshes shipped in tests/data (see
+// tests/data/SOURCES.md) and for the optional, larger shared data set, and procedural fixtures with
+// known topology.
 #include <cmath>
+#include <cstdlib>
 #include <array>
 #include <fstream>
 #include <map>
@@ -18,7 +20,12 @@ struct Mesh {
   std::vector<Triangle> faces;
 };
 
-inline std::string data_dir() { return SURFSYNTH_SHARED_DATA; }
+// The shipped test data (always there) and the shared data set (tested as well when present, never needed).
+inline std::string test_data_dir() { return SURFSYNTH_TEST_DATA; }
+inline std::string shared_data_dir() {
+  const char* env = std::getenv("SURFSYNTH_SHARED_DATA");
+  return env && *env ? env : SURFSYNTH_SHARED_DATA;
+}
 
 // Reads OBJ ("v", "f" with optional /vt/vn, polygons fanned) or OFF. Returns an empty mesh on failure.
 inline Mesh read_mesh(const std::string& path) {

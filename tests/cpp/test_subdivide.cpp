@@ -298,10 +298,10 @@ TEST(SurfaceHierarchy, UncolouredAndBoundaryCasesPassChecks) {
   EXPECT_THROW(build_surface_hierarchy(c.positions, c.faces, 3, 2, 0, "auto"), InputError);
 }
 
-TEST(SurfaceHierarchy, SharedMeshSpot) {
-  const std::string path = fixtures::data_dir() + "/meshes/spot_triangulated.obj";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared data at " << path;
+TEST(SurfaceHierarchy, ShippedMeshSpot) {
+  const std::string path = fixtures::test_data_dir() + "/meshes/spot.obj";  // tests/data: always there
   const fixtures::Mesh m = fixtures::read_mesh(path);
+  ASSERT_EQ(m.faces.size(), 5856u) << path;
   const SurfaceHierarchy s = build_surface_hierarchy(m.positions, m.faces, 4, 1000, 0, "auto");
   const std::vector<std::string> problems = check_hierarchy(s.hierarchy);
   EXPECT_TRUE(problems.empty()) << (problems.empty() ? "" : problems.front());

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import surfsynth
-from conftest import shared_textures
+from conftest import data_textures
 
 
 def load(path):
@@ -28,9 +28,8 @@ def test_version_and_face_counts(rng):
 
 @pytest.mark.parametrize("upsample", ["paper", "centre"])
 def test_reconstruction_on_real_samples(upsample):
-    paths = shared_textures()
-    if not paths:
-        pytest.skip("no shared textures")
+    paths = data_textures()
+    assert len(paths) >= 4, "tests/data/textures is part of the repository"
     for path in paths:
         pyr = surfsynth.analysis_pyramid(load(path), levels=4, upsample=upsample)
         for g in pyr.grids:

@@ -15,8 +15,12 @@ import surface_fixtures as fixtures  # noqa: E402
 from feature_report import dihedral_edges, measure  # noqa: E402
 from meshio_lite import read_mesh  # noqa: E402
 
-DATA = os.path.join(os.environ.get("SURFSYNTH_SHARED_DATA", os.path.join(os.path.dirname(__file__), "..", "..", "..",
-                                                                          "shared", "data")), "meshes")
+from conftest import mesh_cases  # noqa: E402
+
+# Smooth meshes: holes and unreferenced vertices, closed genus 0, closed genus 1, an open surface; the shared
+# scans they stand in for (the Stanford bunny, camelhead) when the shared data is here.
+SMOOTH_MESHES = mesh_cases("holey_sphere.obj", "spot.obj", "bob.obj", "bumpy_disk.off",
+                           shared=["stanford-bunny.obj", "camelhead.off"])
 CREASE_MESHES = fixtures.CREASE
 
 
@@ -172,12 +176,12 @@ def test_texture_flows_across_a_crease():
     assert r.face_colors.shape == (len(r.faces), 3) and np.isfinite(r.face_colors).all()
 
 
-@pytest.mark.skipif(not os.path.isdir(DATA), reason="shared meshes not present")
-@pytest.mark.parametrize("name", ["stanford-bunny.obj", "spot_triangulated.obj", "bob_tri.obj", "camelhead.off"])
-def test_smooth_shared_meshes_have_no_feature_lines_at_2000_faces(name):
+@pytest.mark.parametrize("path", SMOOTH_MESHES, ids=lambda p: p.name)
+def test_smooth_meshes_have_no_feature_lines_at_2000_faces(path):
     """No false features: the scans' sharp-looking spots (ear rims, folds) are ragged or too short for
-    the base, so "auto" leaves the result exactly as "off" does."""
-    v, f = read_mesh(os.path.join(DATA, name))
+    the base, and the procedural meshes' hole rims and boundaries are no creases, so "auto" leaves the
+    result exactly as "off" does."""
+    v, f = read_mesh(str(path))
     auto = remesh(v, f, 2000)
     assert auto.stats["feature_edges_in"] == 0
     off = remesh(v, f, 2000, features="off")

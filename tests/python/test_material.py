@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import ROOT, SHARED_DATA
+from conftest import MATERIALS, ROOT, SHARED_DATA
 
 sys.path.insert(0, str(ROOT / "scripts"))
 from surface_fixtures import flat_square  # noqa: E402
@@ -16,7 +16,7 @@ import surfsynth  # noqa: E402
 from surfsynth import image_io  # noqa: E402
 from surfsynth.material import appearance  # noqa: E402
 
-MATERIALS = os.path.join(SHARED_DATA, "materials")
+SHARED_MATERIALS = SHARED_DATA / "materials"
 
 
 def textured(size=64, seed=3):
@@ -94,14 +94,17 @@ def test_mapping_keeps_bit_depth_resamples_and_takes_extra_maps():
     assert "wetness" in m.maps and m.maps["wetness"].shape == (64, 64, 1)
 
 
-@pytest.mark.skipif(not os.path.isdir(MATERIALS), reason="../shared/data/materials is absent")
-@pytest.mark.parametrize("folder,maps", [
-    ("rock058", {"base_color", "roughness", "normal", "height", "ao"}),
-    ("metal053c", {"base_color", "roughness", "metallic", "normal", "height"}),
-])
-def test_shared_materials_load(folder, maps):
-    m = surfsynth.load_material(os.path.join(MATERIALS, folder))
-    assert set(m.maps) == maps and m.size == (512, 512) and m.normal_convention == "gl"
+MATERIAL_SETS = [("rock058", {"base_color", "roughness", "normal", "height", "ao"}),  # ambientCG names
+                 ("metal053c", {"base_color", "roughness", "metallic", "normal", "height"})]  # Poly Haven names
+
+
+@pytest.mark.parametrize("root,side", [(MATERIALS, 128)] + ([(SHARED_MATERIALS, 512)] if SHARED_MATERIALS.is_dir() else []),
+                         ids=lambda x: str(x) if isinstance(x, int) else x.parent.name)
+@pytest.mark.parametrize("folder,maps", MATERIAL_SETS)
+def test_material_folders_load(root, side, folder, maps):
+    m = surfsynth.load_material(os.path.join(root, folder))
+    assert set(m.maps) == maps and m.size == (side, side) and m.normal_convention == "gl"
+    assert all(m.maps[k].shape[:2] == (side, side) for k in maps)
 
 
 def test_exr_maps_read_as_float(tmp_path):

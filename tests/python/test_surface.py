@@ -12,7 +12,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "scripts"
 from surface_fixtures import sphere as sphere_fixture  # noqa: E402
 from surface_fixtures import torus as torus_fixture  # noqa: E402
 
-DATA = os.path.join(os.environ.get("SURFSYNTH_SHARED_DATA", os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "data")), "meshes")
+from conftest import MESHES, mesh_cases  # noqa: E402
 STAT_KEYS = {"genus_in", "genus_out", "boundary_loops_in", "boundary_loops_out", "components_in", "components_out",
              "valence6_fraction", "min_angle_deg", "angle_p1_deg", "area_cv", "hausdorff_rel", "hausdorff_mean_rel",
              "two_colourable", "seconds", "valence_interior", "valence_boundary", "face_count", "hausdorff_at"}
@@ -203,13 +203,10 @@ def test_surface_hierarchy_rejects_bad_arguments():
         surface_hierarchy(v, f, levels=2, base_faces=100, two_colourable="yes")
 
 
-@pytest.mark.skipif(not os.path.isdir(DATA), reason="no shared data")
 @pytest.mark.parametrize("upsample", ["paper", "centre"])
 def test_laplacian_reconstruction_on_a_real_mesh(upsample):
-    v, f = read_mesh(os.path.join(DATA, "spot_triangulated.obj"))
+    v, f = read_mesh(str(MESHES / "spot.obj"))
     h = surface_hierarchy(v, f, levels=3, base_faces=500, seed=0)
-    if not hasattr(h, "laplacian_pyramid"):
-        pytest.skip("HierarchyView.laplacian_pyramid not available yet")
     assert h.coloured
     rng = np.random.default_rng(0)
     values = rng.random((h.face_counts[-1], 3)).astype(np.float32)
@@ -217,12 +214,16 @@ def test_laplacian_reconstruction_on_a_real_mesh(upsample):
     assert np.max(np.abs(p.reconstruct() - values)) < 1e-5
 
 
-@pytest.mark.skipif(not os.path.isdir(DATA), reason="no shared data")
 def test_remesh_real_meshes_keep_topology():
-    for name in ["camelhead.off", "bob_tri.obj"]:
-        v, f = read_mesh(os.path.join(DATA, name))
+    # An open surface (one boundary loop) and a closed genus-1 one; camelhead too when the shared data is here.
+    paths = mesh_cases("bumpy_disk.off", "bob.obj", shared=["camelhead.off"])
+    expected = {"bumpy_disk.off": (0, 1, 1), "bob.obj": (1, 0, 1), "camelhead.off": (0, 1, 1)}
+    for path in paths:
+        name = path.name
+        v, f = read_mesh(str(path))
         r = remesh(v, f, 1500)
         s = r.stats
+        assert (s["genus_in"], s["boundary_loops_in"], s["components_in"]) == expected[name], name
         assert (s["genus_out"], s["boundary_loops_out"], s["components_out"]) == \
             (s["genus_in"], s["boundary_loops_in"], s["components_in"]), name
         assert abs(len(r.faces) / 1500 - 1) <= 0.1, name
