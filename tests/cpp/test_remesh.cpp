@@ -1,10 +1,11 @@
 // Remeshing (§4.2, notes §3): closest points, stats, the parity repair and the whole remesh on
-// procedural fixtures and, when present, the shared meshes.
+// procedural fixtures, the meshes shipped in tests/data and, when present, the shared meshes.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <algorithm>
 #include <filesystem>
+#include <map>
 
 #include "surface_fixtures.hpp"
 #include "surfsynth/closest_point.hpp"
@@ -223,11 +224,106 @@ TEST(Remesh, DeterministicForASeed) {
   EXPECT_EQ(a.colours, b.colours);
 }
 
+// Checks a closed result from first principles (not through the remesher's own stats): indices in
+// range and every vertex used, no face repeating a vertex, every edge in exactly two faces with
+// opposite directions (closed, manifold, consistently oriented), every vertex's faces one fan
+// (vertex-manifold), Euler characteristic 2 - 2 genus, the same orientation as the input (signed
+// volume of the same sign), no degenerate face (smallest angle, area), every vertex within `near` of
+// the input surface and the reported topology equal to the counted one.
+void expect_valid_closed(const RemeshResult& r, const fixtures::Mesh& input, int genus, double min_angle_deg,
+                         double near) {
+  const auto& p = r.positions;
+  const auto& f = r.faces;
+  ASSERT_GE(f.size(), 4u);
+  std::vector<int> used(p.size(), 0);
+  std::map<std::pair<int32_t, int32_t>, int> directed;
+  for (const Triangle& t : f) {
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_GE(t[k], 0);
+      ASSERT_LT(size_t(t[k]), p.size());
+      used[t[k]] = 1;
+      ++directed[{t[k], t[(k + 1) % 3]}];
+    }
+    ASSERT_TRUE(t[0] != t[1] && t[1] != t[2] && t[2] != t[0]) << "a face repeats a vertex";
+  }
+  EXPECT_EQ(std::count(used.begin(), used.end(), 0), 0) << "unreferenced vertices";
+  for (const auto& [e, n] : directed) {
+    EXPECT_EQ(n, 1) << "edge " << e.first << "-" << e.second << " twice in one direction (orientation)";
+    EXPECT_EQ(directed.count({e.second, e.first}), 1u) << "edge " << e.first << "-" << e.second << " open";
+  }
+  // Vertex-manifold: walking the faces around each vertex by their edges visits all of them.
+  std::vector<std::vector<std::pair<int32_t, int32_t>>> fan(p.size());  // per vertex: (next, previous) corners
+  for (const Triangle& t : f)
+    for (int k = 0; k < 3; ++k) fan[t[k]].push_back({t[(k + 1) % 3], t[(k + 2) % 3]});
+  for (size_t v = 0; v < p.size(); ++v) {
+    if (fan[v].empty()) continue;
+    size_t steps = 0;
+    int32_t at = fan[v][0].first;
+    do {
+      const auto it = std::find_if(fan[v].begin(), fan[v].end(), [&](const auto& c) { return c.second == at; });
+      ASSERT_NE(it, fan[v].end()) << "vertex " << v << ": its fan is not closed";
+      at = it->first;
+      ++steps;
+    } while (at != fan[v][0].first && steps <= fan[v].size());
+    EXPECT_EQ(steps, fan[v].size()) << "vertex " << v << " is not manifold (several fans)";
+  }
+  const int64_t chi = int64_t(p.size()) - int64_t(directed.size() / 2) + int64_t(f.size());
+  EXPECT_EQ(chi, 2 - 2 * genus);
+  EXPECT_EQ(r.stats.output.topology.genus, genus);
+  EXPECT_EQ(r.stats.output.topology.components, 1);
+  EXPECT_EQ(r.stats.output.topology.boundary_loops, 0);
+  auto sub = [](const Vec3& a, const Vec3& b) { return Vec3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
+  auto cross = [](const Vec3& a, const Vec3& b) {
+    return Vec3{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  };
+  auto dot = [](const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  auto volume = [&](const std::vector<Vec3>& q, const std::vector<Triangle>& g) {
+    double sum = 0;
+    for (const Triangle& t : g) sum += dot(q[t[0]], cross(q[t[1]], q[t[2]])) / 6;
+    return sum;
+  };
+  const double v_in = volume(input.positions, input.faces), v_out = volume(p, f);
+  EXPECT_GT(v_in * v_out, 0) << "orientation flipped: volume " << v_in << " -> " << v_out;
+  Vec3 lo = input.positions[0], hi = lo;
+  for (const Vec3& q : input.positions)
+    for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], q[c]), hi[c] = std::max(hi[c], q[c]);
+  const double diag = std::sqrt(dot(sub(hi, lo), sub(hi, lo)));
+  for (const Triangle& t : f) {
+    const Vec3 n = cross(sub(p[t[1]], p[t[0]]), sub(p[t[2]], p[t[0]]));
+    EXPECT_GT(std::sqrt(dot(n, n)) / 2, 1e-4 * diag * diag) << "degenerate face";
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 a = sub(p[t[(k + 1) % 3]], p[t[k]]), b = sub(p[t[(k + 2) % 3]], p[t[k]]);
+      const double angle = std::atan2(std::sqrt(dot(cross(a, b), cross(a, b))), dot(a, b)) * 180 / M_PI;
+      EXPECT_GE(angle, min_angle_deg) << "corner of face " << t[0] << "," << t[1] << "," << t[2];
+    }
+  }
+  for (size_t v = 0; v < p.size(); ++v) {
+    double best = HUGE_VAL;
+    for (const Triangle& t : input.faces) {
+      const Vec3 c = closest_point_on_triangle(p[v], input.positions[t[0]], input.positions[t[1]], input.positions[t[2]]);
+      best = std::min(best, std::sqrt(dot(sub(c, p[v]), sub(c, p[v]))));
+    }
+    EXPECT_LE(best, near * diag) << "vertex " << v << " is off the input surface";
+  }
+}
+
 TEST(Remesh, TinyTargetsStayValid) {
-  for (int64_t target : {4, 8, 20}) {
-    const RemeshResult r = run(fixtures::octasphere(3), target, "auto");
-    EXPECT_EQ(r.stats.output.topology.genus, 0);
-    EXPECT_GE(r.faces.size(), 4u);
+  // Targets far below the input (512 faces): the result is still a sound closed surface on the input.
+  const fixtures::Mesh sphere = fixtures::octasphere(3);
+  for (const char* mode : {"auto", "off"}) {
+    for (int64_t target : {4, 8, 20, 60}) {
+      SCOPED_TRACE(std::string(mode) + " " + std::to_string(target));
+      const RemeshResult r = run(sphere, target, mode);
+      expect_valid_closed(r, sphere, 0, 15.0, 1e-3);
+      EXPECT_LE(double(r.faces.size()), std::max(4.0 * double(target), 32.0));
+      EXPECT_EQ(r.stats.two_colourable, !r.colours.empty());
+      if (std::string(mode) == "auto") EXPECT_TRUE(r.stats.two_colourable);
+    }
+  }
+  const fixtures::Mesh torus = fixtures::torus(30, 12);
+  for (int64_t target : {40, 100}) {
+    SCOPED_TRACE("torus " + std::to_string(target));
+    expect_valid_closed(run(torus, target, "off"), torus, 1, 15.0, 1e-3);
   }
 }
 
@@ -323,12 +419,19 @@ TEST(Remesh, TwoColourableModeMeetsQualityTargets) {
   }
 }
 
-TEST(Remesh, SharedMeshes) {
-  const std::string dir = fixtures::data_dir() + "/meshes/";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no shared data at " << dir;
+TEST(Remesh, DataMeshes) {
+  // Shipped (tests/data/SOURCES.md): closed genus 0 and 1, an open surface, holes with unreferenced
+  // vertices. The shared scans they stand in for are remeshed too when that data set is present.
+  std::vector<std::string> paths;
+  for (const char* name : {"spot.obj", "bob.obj", "bumpy_disk.off", "holey_sphere.obj"})
+    paths.push_back(fixtures::test_data_dir() + "/meshes/" + name);
   for (const char* name : {"spot_triangulated.obj", "camelhead.off", "bob_tri.obj", "stanford-bunny.obj"}) {
-    SCOPED_TRACE(name);
-    const fixtures::Mesh m = fixtures::read_mesh(dir + name);
+    const std::string path = fixtures::shared_data_dir() + "/meshes/" + name;
+    if (std::filesystem::exists(path)) paths.push_back(path);
+  }
+  for (const std::string& path : paths) {
+    SCOPED_TRACE(path);
+    const fixtures::Mesh m = fixtures::read_mesh(path);
     ASSERT_FALSE(m.faces.empty());
     const RemeshResult r = run(m, 2000, "auto");
     expect_sound(r, 2000);
@@ -337,12 +440,38 @@ TEST(Remesh, SharedMeshes) {
       EXPECT_TRUE(r.stats.two_colourable);
     }
   }
-  // The camel's thin fin (a sheet ~0.3% of the diagonal thick) used to erode away (5.4% Hausdorff).
-  const RemeshResult camel = run(fixtures::read_mesh(dir + "camelhead.off"), 8000, "off");
-  expect_sound(camel, 8000);
-  EXPECT_LE(camel.stats.hausdorff_rel, 0.02);
-  EXPECT_LE(camel.stats.hausdorff_mean_rel, 0.002);
-  EXPECT_GE(camel.stats.output.min_angle_deg, 30.0);
+}
+
+// A thin fin (a sheet ~0.3% of the bounding diagonal thick) used to erode away (5.4% Hausdorff on
+// camelhead's fin). The shipped finned_disk.off has such a fin, 0.27% of its diagonal thick at the foot;
+// camelhead is checked too when the shared data is present. The procedural fin's crest is sharp enough
+// to be a feature line, so it is remeshed both without features (the uniform remesher alone must keep
+// the sheet, as on camelhead) and with them (only faces off the lines have the 30-degree floor there).
+TEST(Remesh, ThinFinIsKept) {
+  auto expect_kept = [](const RemeshResult& r) {
+    expect_sound(r, 8000);
+    EXPECT_LE(r.stats.hausdorff_rel, 0.02);
+    EXPECT_LE(r.stats.hausdorff_mean_rel, 0.002);
+  };
+  const fixtures::Mesh fin = fixtures::read_mesh(fixtures::test_data_dir() + "/meshes/finned_disk.off");
+  ASSERT_EQ(fin.faces.size(), 8400u);
+  RemeshOptions o;
+  o.target_faces = 8000;
+  o.two_colourable = "off";
+  o.features = "off";
+  const RemeshResult plain = remesh(fin.positions, fin.faces, o);
+  expect_kept(plain);
+  EXPECT_GE(plain.stats.output.min_angle_deg, 30.0);
+  const RemeshResult featured = run(fin, 8000, "off");
+  expect_kept(featured);
+  EXPECT_GT(featured.stats.feature_edges_in, 0);
+  EXPECT_GE(featured.stats.smooth_min_angle_deg, 30.0);
+  const std::string camel_path = fixtures::shared_data_dir() + "/meshes/camelhead.off";
+  if (std::filesystem::exists(camel_path)) {
+    const RemeshResult camel = run(fixtures::read_mesh(camel_path), 8000, "off");
+    expect_kept(camel);
+    EXPECT_GE(camel.stats.output.min_angle_deg, 30.0);
+  }
 }
 
 TEST(ReferenceSurface, BoundaryCurvePlacesAndArcMidpoints) {
