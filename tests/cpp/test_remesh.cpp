@@ -1,10 +1,12 @@
 // Remeshing (§4.2, notes §3): closest points, stats, the parity repair and the whole remesh on
 // procedural fixtures, the meshes shipped in tests/data and, when present, the shared meshes.
+#include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <map>
 
 #include "surface_fixtures.hpp"
@@ -325,6 +327,44 @@ TEST(Remesh, TinyTargetsStayValid) {
     SCOPED_TRACE("torus " + std::to_string(target));
     expect_valid_closed(run(torus, target, "off"), torus, 1, 15.0, 1e-3);
   }
+}
+
+// The check above must be able to fail: each kind of broken result is caught, with its own message.
+TEST(Remesh, ValidityCheckCatchesBrokenResults) {
+  const fixtures::Mesh sphere = fixtures::octasphere(3);
+  const RemeshResult good = run(sphere, 60, "off");
+  auto failures = [&](const std::function<void(RemeshResult&)>& damage) {
+    RemeshResult r = good;
+    damage(r);
+    ::testing::TestPartResultArray results;
+    {
+      ::testing::ScopedFakeTestPartResultReporter reporter(
+          ::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &results);
+      expect_valid_closed(r, sphere, 0, 15.0, 1e-3);
+    }
+    std::string all;
+    for (int i = 0; i < results.size(); ++i) all += std::string(results.GetTestPartResult(i).message()) + "\n";
+    return all;
+  };
+  EXPECT_EQ(failures([](RemeshResult&) {}), "");
+  EXPECT_NE(failures([](RemeshResult& r) { std::swap(r.faces[0][1], r.faces[0][2]); }).find("(orientation)"),
+            std::string::npos);
+  EXPECT_NE(failures([](RemeshResult& r) {
+              for (Triangle& t : r.faces) std::swap(t[1], t[2]);
+            }).find("orientation flipped"),
+            std::string::npos);
+  EXPECT_NE(failures([](RemeshResult& r) { r.faces.pop_back(); }).find("open"), std::string::npos);
+  EXPECT_NE(failures([](RemeshResult& r) { r.positions.push_back({0, 0, 0}); }).find("unreferenced"),
+            std::string::npos);
+  EXPECT_NE(failures([](RemeshResult& r) {
+              for (double& x : r.positions[0]) x *= 1.05;
+            }).find("off the input surface"),
+            std::string::npos);
+  EXPECT_NE(failures([](RemeshResult& r) {  // a corner moved onto its opposite edge: a sliver
+              const Triangle t = r.faces[0];
+              for (int c = 0; c < 3; ++c) r.positions[t[0]][c] = 0.5 * (r.positions[t[1]][c] + r.positions[t[2]][c]);
+            }).find("corner of face"),
+            std::string::npos);
 }
 
 // A needle (one side 1e8 times the others) needs about 1e8 / high splits along it: the split pass
