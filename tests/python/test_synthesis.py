@@ -61,7 +61,25 @@ def test_per_level_penalty_bases(sample):
 def test_centre_mode_and_greedy_run(sample):
     r = surfsynth.synthesize_plane(sample, upsample="centre", sampling="greedy", **SMALL)
     assert r.stats["upsample_mode"] == "centre" and r.stats["sampling"] == "greedy"
-    assert np.isfinite(r.face_colors).all()
+    assert r.upsample == "centre" and r.analysis.upsample == "centre"  # the pyramid was built in centre mode
+    assert r.stats["penalty_by_level"] == [1.0] * SMALL["levels"]  # greedy: no repetition penalty anywhere
+    # Every face is a copy of a finest sample face (both lattice orientations, concatenated), so every value
+    # lies in the sample's range.
+    fine = np.concatenate([g.gaussian[-1] for g in r.analysis.grids])
+    assert r.source.shape == (len(r.faces),) and 0 <= r.source.min() and r.source.max() < len(fine)
+    assert np.array_equal(r.face_colors, fine[r.source])
+    assert (r.face_colors >= sample.min(axis=(0, 1))).all() and (r.face_colors <= sample.max(axis=(0, 1))).all()
+    # Reproducible, and each option changes the result: the paper's upsampling, and the penalized sampling,
+    # which keeps the sample's histogram closer (lower W1) and covers more of it than greedy copying.
+    again = surfsynth.synthesize_plane(sample, upsample="centre", sampling="greedy", **SMALL)
+    assert np.array_equal(r.face_colors, again.face_colors) and np.array_equal(r.source, again.source)
+    paper = surfsynth.synthesize_plane(sample, upsample="paper", sampling="greedy", **SMALL)
+    assert paper.stats["upsample_mode"] == "paper" and not np.array_equal(r.face_colors, paper.face_colors)
+    penalized = surfsynth.synthesize_plane(sample, upsample="centre", **SMALL)
+    assert penalized.stats["sampling"] != "greedy" and max(penalized.stats["penalty_by_level"]) > 1.0
+    assert not np.array_equal(r.face_colors, penalized.face_colors)
+    mg, mp = surfsynth.metrics.evaluate(r), surfsynth.metrics.evaluate(penalized)
+    assert mp["w1"] < mg["w1"] and mp["coverage"] > mg["coverage"]
 
 
 def test_penalty_preserves_first_order_statistics(sample):
