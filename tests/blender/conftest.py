@@ -20,7 +20,15 @@ CLI = os.path.join(ROOT, "scripts", "synthesize.py")
 KIND = os.environ.get("SURFSYNTH_ADDON_KIND", "legacy")
 ADDON_ZIP = os.environ.get("SURFSYNTH_ADDON_ZIP")
 MODULE = "surfsynth" if KIND == "legacy" else "bl_ext.user_default.surfsynth"
+# Meshes shipped with the repository (tests/data/SOURCES.md); the larger shared set is used as well when present.
+DATA_MESHES = os.path.join(ROOT, "tests", "data", "meshes")
 SHARED_MESHES = os.path.normpath(os.path.join(ROOT, "..", "shared", "data", "meshes"))
+
+
+def mesh_cases(shipped, shared=()):
+    """Paths of the shipped meshes named, then of those shared meshes named that are present."""
+    paths = [os.path.join(DATA_MESHES, name) for name in shipped]
+    return paths + [p for p in (os.path.join(SHARED_MESHES, name) for name in shared) if os.path.isfile(p)]
 
 # Small and fast: a 32-pixel sample, 2-3 levels, a few thousand finest faces per run.
 FAST = {"levels": 3, "scale": 1.5, "max_size": 32}

@@ -5,7 +5,7 @@ import os
 
 import pytest
 
-from conftest import SHARED_MESHES, open_tube, run_cli, save_sample_png, write_grey_png, write_obj
+from conftest import mesh_cases, open_tube, run_cli, save_sample_png, write_grey_png, write_obj
 
 FAST_ARGS = ["--levels", "2", "--scale", "2.2", "--max-size", "32", "--render-size", "96", "--render-samples", "4"]
 
@@ -50,11 +50,9 @@ def test_open_mesh_file_with_bake(sample_png, tmp_path):
     assert "surfsynth:" in done.stderr  # progress goes to stderr
 
 
-@pytest.mark.skipif(not os.path.isfile(os.path.join(SHARED_MESHES, "camelhead.off")),
-                    reason="../shared/data/meshes/camelhead.off is not here")
-def test_shared_off_mesh_with_a_boundary(sample_png, tmp_path):
+@pytest.mark.parametrize("mesh", mesh_cases(["bumpy_disk.off"], shared=["camelhead.off"]), ids=os.path.basename)
+def test_off_mesh_with_a_boundary(mesh, sample_png, tmp_path):
     out = tmp_path / "out"
-    mesh = os.path.join(SHARED_MESHES, "camelhead.off")
     done = run_cli(["--mesh", mesh, "--sample", sample_png, "--bake", "64", "--out", str(out), *FAST_ARGS])
     assert done.returncode == 0, done.stderr[-2000:]
     check_outputs(str(out), baked=True)

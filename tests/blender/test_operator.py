@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from mathutils.bvhtree import BVHTree
 
-from conftest import (FAST, SHARED_MESHES, active, make_sample_image, make_sample_pixels, mesh_fingerprint,
+from conftest import (FAST, active, make_sample_image, make_sample_pixels, mesh_cases, mesh_fingerprint,
                       open_tube, save_sample_png, write_grey_png)
 
 
@@ -416,12 +416,11 @@ def _read_off(path):
     return vertices, rest[:, 1:]
 
 
-@pytest.mark.skipif(not os.path.isdir(SHARED_MESHES), reason="../shared/data/meshes is not here")
-@pytest.mark.parametrize("name", ["camelhead.off", "bob_tri.obj"])  # a boundary loop; closed, genus 1
-def test_mesh_from_shared_data(addon, scene, name):
-    path = os.path.join(SHARED_MESHES, name)
-    if not os.path.isfile(path):
-        pytest.skip(f"{name} is not in ../shared/data/meshes")
+# A boundary loop; closed, genus 1 (shipped), and the shared meshes they stand in for when present.
+@pytest.mark.parametrize("path", mesh_cases(["bumpy_disk.off", "bob.obj"], shared=["camelhead.off", "bob_tri.obj"]),
+                         ids=os.path.basename)
+def test_mesh_from_data(addon, scene, path):
+    name = os.path.basename(path)
     if name.endswith(".off"):
         vertices, faces = _read_off(path)
         mesh = bpy.data.meshes.new(name)
