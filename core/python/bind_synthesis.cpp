@@ -16,11 +16,10 @@ ProgressCallback python_progress(py::object callback) {
   if (callback.is_none()) return {};
   return [callback](const ProgressStage& stage, int64_t done, int64_t total) {
     py::gil_scoped_acquire acquire;
-    // surfsynth.progress.Stage: the text as a str, with .name, .level and .levels
-    const py::object stage_type = py::module_::import("surfsynth.progress").attr("Stage");
+    // (name, level, levels, done, total): surfsynth.progress.native_progress makes a Stage of them
     const py::object level = stage.level < 0 ? py::object(py::none()) : py::object(py::int_(stage.level));
     const py::object levels = stage.level < 0 ? py::object(py::none()) : py::object(py::int_(stage.levels));
-    py::object keep_going = callback(stage_type(stage.name, level, levels), done, total);
+    py::object keep_going = callback(stage.name, level, levels, done, total);
     return keep_going.is_none() || keep_going.cast<bool>();
   };
 }

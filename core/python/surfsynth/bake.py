@@ -6,6 +6,7 @@ import numpy as np
 from . import _core
 from ._validate import check_choice, check_int
 from .limits import DEFAULT_BAKE_MARGIN, DEFAULT_BAKE_SIZE, DEFAULT_SEAM_BAND
+from .progress import native_progress
 
 
 class BakeResult:
@@ -54,7 +55,7 @@ def bake(source_vertices, source_faces, source_colors, target_vertices, target_f
         _array(target_vertices, "target_vertices", np.float64, (3,)),
         _array(target_faces, "target_faces", np.int32, (3,)),
         _array(target_uvs, "target_uvs", np.float32, (3, 2)),
-        size, margin, threads, progress)
+        size, margin, threads, native_progress(progress))
     return BakeResult(image, filled, stats)
 
 
@@ -119,7 +120,7 @@ def _bake_through_coordinates(result, sample, target_vertices, target_faces, tar
         _array(target_vertices, "target_vertices", np.float64, (3,)),
         _array(target_faces, "target_faces", np.int32, (3,)),
         _array(target_uvs, "target_uvs", np.float32, (3, 2)),
-        size, margin, float(seam_band), filter, map, threads, progress,
+        size, margin, float(seam_band), filter, map, threads, native_progress(progress),
         normal_channel=normal_channel, target_tangents=_corner_array(target_tangents, "target_tangents", 4),
         target_normals=_corner_array(target_normals, "target_normals", 3))
 

@@ -40,6 +40,14 @@ class Stage(str):
 PREFIX_SHARE = 0.08  # of a synthesis's progress: remeshing and analysis, before the levels
 
 
+def native_progress(progress):
+    """The callback the native core calls, (name, level, levels, done, total), as progress(Stage, done,
+    total); None stays None. (level and levels are None outside the levels.)"""
+    if progress is None:
+        return None
+    return lambda name, level, levels, done, total: progress(Stage(name, level, levels), done, total)
+
+
 def report(progress, stage, done, total):
     """Calls progress(Stage(stage), done, total) when given; raises Cancelled when it returns False."""
     if progress is not None and progress(stage if isinstance(stage, Stage) else Stage(stage), done, total) is False:

@@ -17,7 +17,7 @@ from .limits import (COHERENT_FACE_BUDGET, DEFAULT_COARSE_PASSES, DEFAULT_COHERE
                      DEFAULT_SCALE, DEFAULT_SEARCH, MAX_FINEST_FACES, MAX_SEED, MAX_THREADS, MIN_BASE_FACES,
                      MIN_SCALED_BASE_FACES, default_max_size)
 from .material import Material, appearance
-from .progress import report as report_progress
+from .progress import native_progress, report as report_progress
 
 Cancelled = _core.Cancelled
 Cancelled.__doc__ = "Raised when the progress callback returned False; nothing half-made is returned."
@@ -191,7 +191,7 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
     report_progress(progress, "analysis", 1, 1)
 
     native = _core.synthesize(hierarchy.native, analysis.native, seed, sampling, penalty_base, penalty_levels,
-                              threads, bool(_debug_identity), progress, search, coherence_k=coherence_k,
+                              threads, bool(_debug_identity), native_progress(progress), search, coherence_k=coherence_k,
                               passes=passes, coarse_passes=coarse_passes, random_candidates=random_candidates,
                               penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias,
                               ring_proposals=bool(ring_proposals), continuation=continuation,
