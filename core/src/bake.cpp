@@ -480,9 +480,12 @@ BakeResult bake(const std::vector<Vec3>& source_positions, const std::vector<Tri
                    });
 }
 
-BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vector<Triangle>& source_faces,
+namespace {
+
+// Everything bake_sample reads, checked before any work.
+void check_sample_bake(const std::vector<Vec3>& source_positions, const std::vector<Triangle>& source_faces,
                        const CornerCoordinates& coords, const ChannelImage& sample, const BakeTarget& target,
-                       const BakeOptions& options, Progress& progress) {
+                       const BakeOptions& options) {
   check_mesh(source_positions, source_faces, "the synthesized surface");
   if (coords.size() != source_faces.size())
     throw InputError("source_coords must have one (3, 2) entry per source face");
@@ -512,21 +515,86 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
       for (const auto& n : (*target.normals)[f])
         if (!std::isfinite(n[0]) || !std::isfinite(n[1]) || !std::isfinite(n[2]))
           throw InputError("target_normals of face " + std::to_string(f) + " are not finite");
+}
+
+// Where a surface point p of face f reads in the sample: through the face's corner coordinates
+// (continuous across an edge whose two faces continue one copy), or through the face's similarity
+// (undistorted, a small step at every edge).
+struct CopyReader {
+  const std::vector<Vec3>& positions;
+  const std::vector<Triangle>& faces;
+  const CornerCoordinates& coords;
+  const std::vector<SimilarityMap>& maps;
+  BakeOptions::Map map;
+
+  void position(int32_t f, const Vec3& p, double& x, double& y) const {
+    if (map == BakeOptions::Map::Similarity) return maps[f].apply(p, x, y);
+    const Triangle& t = faces[f];
+    const auto b = barycentric(p, positions[t[0]], positions[t[1]], positions[t[2]]);
+    x = b[0] * coords[f][0][0] + b[1] * coords[f][1][0] + b[2] * coords[f][2][0];
+    y = b[0] * coords[f][0][1] + b[1] * coords[f][1][1] + b[2] * coords[f][2][1];
+  }
+};
+
+// One scale for every face's copy (sample pixels per surface unit): the ratio of the copies' total
+// area to the surface's. Per-face fits would copy each triangle's area error into the texture.
+double pixels_per_unit(const Level& surface, const CornerCoordinates& coords) {
+  double sample_area = 0, surface_area = 0;
+  for (size_t f = 0; f < coords.size(); ++f) {
+    const auto& c = coords[f];
+    sample_area += 0.5 * std::abs((c[1][0] - c[0][0]) * (c[2][1] - c[0][1]) - (c[2][0] - c[0][0]) * (c[1][1] - c[0][1]));
+    surface_area += surface.areas[f];
+  }
+  return surface_area > 0 ? std::sqrt(sample_area / surface_area) : 0.0;
+}
+
+// Edges where the two faces' maps disagree (a cut between copies, or a step between neighbouring
+// faces of one copy) by more than a hundredth of a pixel at the edge's midpoint: blended.
+std::vector<std::array<uint8_t, 3>> find_cuts(const Level& surface, const CopyReader& reader) {
+  constexpr double kAgree = 1e-2;  // pixels
+  std::vector<std::array<uint8_t, 3>> cut(surface.faces.size(), {0, 0, 0});
+  tbb::parallel_for(int32_t(0), surface.face_count(), [&](int32_t f) {
+    for (int e = 0; e < 3; ++e) {
+      const int32_t t = surface.twins[f][e];
+      if (t == kNone) continue;
+      Vec3 mid;
+      const Vec3& a = surface.positions[surface.faces[f][e]];
+      const Vec3& b = surface.positions[surface.faces[f][(e + 1) % 3]];
+      for (int k = 0; k < 3; ++k) mid[k] = (a[k] + b[k]) / 2;
+      double x0, y0, x1, y1;
+      reader.position(f, mid, x0, y0);
+      reader.position(t / 3, mid, x1, y1);
+      cut[f][e] = std::hypot(x1 - x0, y1 - y0) > kAgree;
+    }
+  });
+  return cut;
+}
+
+// Each target face's texel u direction on the surface (for the whole-pixel test without normals).
+std::vector<Vec3> target_u_directions(const BakeTarget& target) {
+  const auto& tp = *target.positions;
+  const auto& tf = *target.faces;
+  std::vector<Vec3> target_u(tf.size());
+  for (size_t f = 0; f < tf.size(); ++f)
+    target_u[f] = normalised(uv_u_direction(tp[tf[f][0]], tp[tf[f][1]], tp[tf[f][2]], (*target.uvs)[f][0],
+                                            (*target.uvs)[f][1], (*target.uvs)[f][2]));
+  return target_u;
+}
+
+}  // namespace
+
+BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vector<Triangle>& source_faces,
+                       const CornerCoordinates& coords, const ChannelImage& sample, const BakeTarget& target,
+                       const BakeOptions& options, Progress& progress) {
+  check_sample_bake(source_positions, source_faces, coords, sample, target, options);
+  const int32_t nc = options.normal_channel;
+  const bool normals = nc >= 0;
 
   Level surface;  // the synthesized surface's adjacency, centroids and areas
   surface.positions = source_positions;
   surface.faces = source_faces;
   complete_level(surface);
-
-  // One scale for every face's copy (sample pixels per surface unit): the ratio of the copies' total
-  // area to the surface's. Per-face fits would copy each triangle's area error into the texture.
-  double sample_area = 0, surface_area = 0;
-  for (size_t f = 0; f < source_faces.size(); ++f) {
-    const auto& c = coords[f];
-    sample_area += 0.5 * std::abs((c[1][0] - c[0][0]) * (c[2][1] - c[0][1]) - (c[2][0] - c[0][0]) * (c[1][1] - c[0][1]));
-    surface_area += surface.areas[f];
-  }
-  const double scale = surface_area > 0 ? std::sqrt(sample_area / surface_area) : 0.0;
+  const double scale = pixels_per_unit(surface, coords);
   std::vector<SimilarityMap> maps(source_faces.size());
   tbb::parallel_for(int32_t(0), surface.face_count(),
                     [&](int32_t f) { maps[f] = fit_similarity(surface, f, coords[f], scale); });
@@ -537,33 +605,8 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
   }
   const TargetFrames target_frames(target);
   std::vector<TexelSite> sites;
-  // Where surface point p of face f reads: through the corners (continuous across an edge whose two
-  // faces continue one copy), or through the face's similarity (undistorted, a small step at every edge).
-  auto position = [&](int32_t f, const Vec3& p, double& x, double& y) {
-    if (options.map == BakeOptions::Map::Similarity) return maps[f].apply(p, x, y);
-    const Triangle& t = source_faces[f];
-    const auto b = barycentric(p, source_positions[t[0]], source_positions[t[1]], source_positions[t[2]]);
-    x = b[0] * coords[f][0][0] + b[1] * coords[f][1][0] + b[2] * coords[f][2][0];
-    y = b[0] * coords[f][0][1] + b[1] * coords[f][1][1] + b[2] * coords[f][2][1];
-  };
-  // Edges where the two faces' maps disagree (a cut between copies, or a step between neighbouring
-  // faces of one copy) by more than a hundredth of a pixel at the edge's midpoint: blended.
-  constexpr double kAgree = 1e-2;  // pixels
-  std::vector<std::array<uint8_t, 3>> cut(source_faces.size(), {0, 0, 0});
-  tbb::parallel_for(int32_t(0), surface.face_count(), [&](int32_t f) {
-    for (int e = 0; e < 3; ++e) {
-      const int32_t t = surface.twins[f][e];
-      if (t == kNone) continue;
-      Vec3 mid;
-      const Vec3& a = source_positions[source_faces[f][e]];
-      const Vec3& b = source_positions[source_faces[f][(e + 1) % 3]];
-      for (int k = 0; k < 3; ++k) mid[k] = (a[k] + b[k]) / 2;
-      double x0, y0, x1, y1;
-      position(f, mid, x0, y0);
-      position(t / 3, mid, x1, y1);
-      cut[f][e] = std::hypot(x1 - x0, y1 - y0) > kAgree;
-    }
-  });
+  const CopyReader reader{source_positions, source_faces, coords, maps, options.map};
+  const std::vector<std::array<uint8_t, 3>> cut = find_cuts(surface, reader);
 
   std::atomic<int64_t> blended{0};
   const int channels = sample.channels;
@@ -573,15 +616,7 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
   // u direction (from the tangent frame with normals, else from its target face's UVs).
   const bool whole_pixels = options.filter == BakeOptions::Filter::Auto;
   std::vector<int32_t> target_face;
-  std::vector<Vec3> target_u;
-  if (whole_pixels && !normals) {
-    const auto& tp = *target.positions;
-    const auto& tf = *target.faces;
-    target_u.resize(tf.size());
-    for (size_t f = 0; f < tf.size(); ++f)
-      target_u[f] = normalised(uv_u_direction(tp[tf[f][0]], tp[tf[f][1]], tp[tf[f][2]], (*target.uvs)[f][0],
-                                              (*target.uvs)[f][1], (*target.uvs)[f][2]));
-  }
+  const std::vector<Vec3> target_u = whole_pixels && !normals ? target_u_directions(target) : std::vector<Vec3>{};
   auto shade = [&](size_t texel_index, const ClosestHit& hit, float* texel) {
     const int32_t f = hit.primitive;
     // About one sample pixel per texel: copies that lay the texel grid on the pixel grid read whole
@@ -619,13 +654,13 @@ BakeResult bake_sample(const std::vector<Vec3>& source_positions, const std::vec
       const double w = 0.5 * (1.0 - from_edge / band);
       double x, y;
       const int32_t g = surface.twins[f][e] / 3;
-      position(g, hit.point, x, y);
+      reader.position(g, hit.point, x, y);
       read_through(g, x, y, w, acc);
       own -= w;
     }
     if (own < 1.0) blended.fetch_add(1, std::memory_order_relaxed);
     double x, y;
-    position(f, hit.point, x, y);
+    reader.position(f, hit.point, x, y);
     read_through(f, x, y, own, acc);
     // The normal keeps the length it was read with: filtered normal maps hold vectors shorter than
     // one (rock058's average 0.94), and normalising would tilt every texel's encoding away from the

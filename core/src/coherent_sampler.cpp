@@ -71,132 +71,181 @@ struct Visit {
   }
 };
 
-}  // namespace
+// One level's coherent choices: the candidates a face's neighbours propose, their scores on the current
+// state, and the commit of the best. evaluate() reads the state only, so visits run in parallel.
+class CoherentVisitor {
+ public:
+  CoherentVisitor(const CoherentLevel& level, const CoherentOptions& options, FaceColours& gaussian, Sources& sources,
+                  FaceColours& laplacian_next, CountPenalty& penalty, CoherentStats& stats)
+      : level_(level), options_(options), surface_(*level.surface), lattice_(*level.lattice),
+        sn_(*level.surface_neighbourhoods), ln_(*level.lattice_neighbourhoods), eligible_(*level.eligible),
+        sets_(*level.sets), lattice_faces_(lattice_.face_count()), per_grid_(eligible_.per_grid()),
+        stride_((sn_.size * 3 + 7) / 8 * 8), has_children_(level.laplacian_next[0] != nullptr),
+        factor_(penalty.factor()), start_scale_(1.0 + options.coherence_bias),
+        proposal_codes_(options.ring_proposals ? kRingOneCodes : 1), bounds_(sample_bounds(lattice_)),
+        gaussian_(gaussian), sources_(sources), laplacian_next_(laplacian_next), penalty_(penalty), stats_(stats) {}
 
-void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& order, const CoherentOptions& options,
-                     FaceColours& gaussian, Sources& sources, FaceColours& laplacian_next, CountPenalty& penalty,
-                     Random& random, Progress& progress, const ProgressStage& stage, CoherentStats& stats) {
-  const Level& surface = *level.surface;
-  const Level& lattice = *level.lattice;
-  const Neighbourhoods& sn = *level.surface_neighbourhoods;
-  const Neighbourhoods& ln = *level.lattice_neighbourhoods;
-  const EligibleFaces& eligible = *level.eligible;
-  const CoherenceSets& sets = *level.sets;
-  const int32_t lattice_faces = lattice.face_count();
-  const int32_t per_grid = eligible.per_grid();
-  const int stride = (sn.size * 3 + 7) / 8 * 8;
-  const bool has_children = level.laplacian_next[0] != nullptr;
-  const std::vector<double>& factor = penalty.factor();
-  const int32_t nf = int32_t(order.size());
-  const int64_t total = int64_t(nf) * options.passes;
-  const int randoms = options.random_candidates + 1;  // the last one only when nothing was proposed
-  const double start_scale = 1.0 + options.coherence_bias;
-  const int proposal_codes = options.ring_proposals ? kRingOneCodes : 1;
-  auto candidate_of = [&](int32_t id) { return eligible.candidate(id / lattice_faces, id % lattice_faces); };
-  const SampleBounds bounds = sample_bounds(lattice);
+  // Random candidates drawn per visit: the last one only when nothing was proposed (or aligned).
+  int randoms() const { return options_.random_candidates + 1; }
 
-  // The choice of face i on the current state; random[r] are its pre-drawn random candidates.
-  auto evaluate = [&](int32_t i, const std::pair<int32_t, int8_t>* random_candidates, Visit& v) {
-    gather_query(sn, i, gaussian, stride, v.query);
+  // The choice of face i on the current state; random_candidates are its pre-drawn random candidates.
+  void evaluate(int32_t i, const std::pair<int32_t, int8_t>* random_candidates, Visit& v) const {
+    gather_query(sn_, i, gaussian_, stride_, v.query);
     v.clear();
-    if (options.geometric) {
-      const FaceFrame here = face_frame(surface, i);
-      if (sources.id[i] != kNone) v.add(candidate_of(sources.id[i]), sources.rotation[i], true, &sources.copy[i]);
-      const int p = sn.block();
-      for (int s = 0; s < 3; ++s)
-        for (int c = 0; c < proposal_codes; ++c) {
-          const int32_t n = sn.of(i)[s * p + c];
-          if (n == kNone || sources.id[n] == kNone) continue;
-          const CopyFrame copy = continue_copy(face_frame(surface, n), sources.copy[n], here, level.scale);
-          const Snap snap = snap_copy(*level.locator, surface, i, here, lattice, copy);
-          if (snap.face == kNone) continue;
-          const int32_t m = eligible.candidate(sources.id[n] / lattice_faces, snap.face);
-          if (m == kNone) continue;
-          v.add(m, snap.rotation, true, &copy);
-          const CoherenceSets::Set set = sets.of(m, v.scratch);
-          for (int r = 0; r < sets.k(); ++r)
-            if (set.members[r] != kNone) v.add(set.members[r], (snap.rotation + set.rotations[r]) % 3, false);
-        }
+    if (options_.geometric) propose_geometric(i, v);
+    else propose_walked(i, v);
+    const double axis_angle = level_.axis_angles ? double((*level_.axis_angles)[i]) : NAN;
+    const bool align = !std::isnan(axis_angle);
+    StartTurns turns(surface_, i, align ? face_frame(surface_, i) : FaceFrame{}, lattice_, axis_angle);
+    // Aligned, the last random start is always proposed (with its most aligned rotation), and the
+    // list's last entry is always scored: a visit whose starts are all turned too far still has one.
+    for (int r = 0; r < randoms() - 1 || (r == randoms() - 1 && (v.list.empty() || align)); ++r) {
+      const int32_t m = random_candidates[r].first;
+      const int rotation = random_candidates[r].second;
+      v.add(m, align ? turns.most_aligned(eligible_.faces[m % per_grid_], m / per_grid_, rotation) : rotation, false);
     }
-    const bool frames = !sources.copy.empty();
-    const FaceFrame here = frames ? face_frame(surface, i) : FaceFrame{};
-    if (!options.geometric && sources.id[i] != kNone)
-      v.add(candidate_of(sources.id[i]), sources.rotation[i], true, frames ? &sources.copy[i] : nullptr);
-    for (int s = 0; s < 3 && !options.geometric; ++s)
-      for (int c = 0; c < proposal_codes; ++c) {
-        const Proposal p = coherent_proposal(surface, lattice, sources, i, kSectorEdge[s], sector_code(c));
+    choose(v, align, turns);
+  }
+
+  // Commits visit v's choice for face i; returns whether the pick raised cmin (every penalty changed).
+  bool commit(int32_t i, const Visit& v) {
+    SURFSYNTH_CHECK(v.chosen != nullptr, "a coherent visit found no candidate");
+    const int grid = v.best.candidate / per_grid_;
+    const int32_t f = eligible_.faces[v.best.candidate % per_grid_];
+    gaussian_[i] = (*level_.gaussian[grid])[f];
+    sources_.id[i] = grid * lattice_faces_ + f;
+    sources_.rotation[i] = int8_t(v.best.rotation);
+    if (!sources_.copy.empty()) {
+      if (v.chosen->framed && copy_over_sample(v.chosen->copy, bounds_)) {
+        sources_.copy[i] = v.chosen->copy;
+      } else {
+        sources_.copy[i] = aligned_fresh_copy(surface_, i, face_frame(surface_, i), lattice_, f, grid, v.best.rotation,
+                                              level_.axis_angles ? (*level_.axis_angles)[i] : NAN);
+      }
+    }
+    if (has_children_) {
+      const FaceColours& details = *level_.laplacian_next[grid];
+      const auto& theirs = lattice_.children[f];
+      copy_children(surface_, i, {details[theirs[0]], details[theirs[1]], details[theirs[2]], details[theirs[3]]},
+                    v.best.rotation, laplacian_next_);
+    }
+    stats_.evaluations += int64_t(v.list.size());
+    stats_.continued += v.continues;
+    return penalty_.picked(v.best.candidate);
+  }
+
+ private:
+  int32_t candidate_of(int32_t id) const { return eligible_.candidate(id / lattice_faces_, id % lattice_faces_); }
+
+  // Adds (m, rotation)'s k-coherence set, each member turned by the rotation.
+  void add_set(int32_t m, int rotation, Visit& v) const {
+    const CoherenceSets::Set set = sets_.of(m, v.scratch);
+    for (int r = 0; r < sets_.k(); ++r)
+      if (set.members[r] != kNone) v.add(set.members[r], (rotation + set.rotations[r]) % 3, false);
+  }
+
+  // continuation = "geometric": each neighbour's copy extended to face i, snapped to the lattice.
+  void propose_geometric(int32_t i, Visit& v) const {
+    const FaceFrame here = face_frame(surface_, i);
+    if (sources_.id[i] != kNone) v.add(candidate_of(sources_.id[i]), sources_.rotation[i], true, &sources_.copy[i]);
+    const int p = sn_.block();
+    for (int s = 0; s < 3; ++s)
+      for (int c = 0; c < proposal_codes_; ++c) {
+        const int32_t n = sn_.of(i)[s * p + c];
+        if (n == kNone || sources_.id[n] == kNone) continue;
+        const CopyFrame copy = continue_copy(face_frame(surface_, n), sources_.copy[n], here, level_.scale);
+        const Snap snap = snap_copy(*level_.locator, surface_, i, here, lattice_, copy);
+        if (snap.face == kNone) continue;
+        const int32_t m = eligible_.candidate(sources_.id[n] / lattice_faces_, snap.face);
+        if (m == kNone) continue;
+        v.add(m, snap.rotation, true, &copy);
+        add_set(m, snap.rotation, v);
+      }
+  }
+
+  // The other continuations: the analysis face the halfedge walk reaches through each neighbour's source.
+  void propose_walked(int32_t i, Visit& v) const {
+    const bool frames = !sources_.copy.empty();
+    const FaceFrame here = frames ? face_frame(surface_, i) : FaceFrame{};
+    if (sources_.id[i] != kNone)
+      v.add(candidate_of(sources_.id[i]), sources_.rotation[i], true, frames ? &sources_.copy[i] : nullptr);
+    for (int s = 0; s < 3; ++s)
+      for (int c = 0; c < proposal_codes_; ++c) {
+        const Proposal p = coherent_proposal(surface_, lattice_, sources_, i, kSectorEdge[s], sector_code(c));
         if (p.id == kNone) continue;
         const int32_t m = candidate_of(p.id);
         if (m == kNone) continue;
         if (const Candidate* seen = v.find(m, p.rotation); seen && seen->expanded) continue;  // proposed already
         if (frames) {
-          const int32_t n = walk(surface, i, kSectorEdge[s], sector_code(c));
-          const CopyFrame copy = continue_copy(face_frame(surface, n), sources.copy[n], here, level.scale);
+          const int32_t n = walk(surface_, i, kSectorEdge[s], sector_code(c));
+          const CopyFrame copy = continue_copy(face_frame(surface_, n), sources_.copy[n], here, level_.scale);
           v.add(m, p.rotation, true, &copy);
         } else {
           v.add(m, p.rotation, true);
         }
         if (Candidate* added = v.find(m, p.rotation)) added->expanded = true;  // (a full list drops it)
-        const CoherenceSets::Set set = sets.of(m, v.scratch);
-        for (int r = 0; r < sets.k(); ++r)
-          if (set.members[r] != kNone) v.add(set.members[r], (p.rotation + set.rotations[r]) % 3, false);
+        add_set(m, p.rotation, v);
       }
-    const double axis_angle = level.axis_angles ? double((*level.axis_angles)[i]) : NAN;
-    const bool align = !std::isnan(axis_angle);
-    StartTurns turns(surface, i, align ? face_frame(surface, i) : FaceFrame{}, lattice, axis_angle);
-    // The turn that aligns a patch start (m, rotation).
-    auto start_turn = [&](int32_t m, int rotation) { return turns.of(eligible.faces[m % per_grid], m / per_grid, rotation); };
-    // Aligned, the last random start is always proposed (with its most aligned rotation), and the
-    // list's last entry is always scored: a visit whose starts are all turned too far still has one.
-    for (int r = 0; r < randoms - 1 || (r == randoms - 1 && (v.list.empty() || align)); ++r) {
-      const int32_t m = random_candidates[r].first;
-      const int rotation = random_candidates[r].second;
-      v.add(m, align ? turns.most_aligned(eligible.faces[m % per_grid], m / per_grid, rotation) : rotation, false);
-    }
+  }
+
+  // Scores the list and keeps the best: continuations at their distance, patch starts at the penalised,
+  // biased one; aligned, starts turned more than kAlignedStartTurn are skipped.
+  void choose(Visit& v, bool align, StartTurns& turns) const {
     v.best = Choice{};
     v.best.score = std::numeric_limits<double>::infinity();
     v.continues = false;
     v.chosen = nullptr;
     for (const Candidate& c : v.list) {
-      if (align && !c.continues && start_turn(c.m, c.rotation) > kAlignedStartTurn && &c != &v.list.back()) continue;
+      if (align && !c.continues && &c != &v.list.back() &&
+          turns.of(eligible_.faces[c.m % per_grid_], c.m / per_grid_, c.rotation) > kAlignedStartTurn)
+        continue;
       const double scale =
-          c.continues ? (options.penalise_continuations ? factor[c.m] : 1.0) : factor[c.m] * start_scale;
+          c.continues ? (options_.penalise_continuations ? factor_[c.m] : 1.0) : factor_[c.m] * start_scale_;
       // Sums above best / scale cannot win; the float limit is rounded up so that ties are still seen.
       const float limit =
           std::isfinite(v.best.score) ? std::nextafter(float(v.best.score / scale), INFINITY) : INFINITY;
       const float d =
-          distance_in_place(v.query.rotated[c.rotation].data(), v.query.weight[c.rotation].data(), ln,
-                            eligible.faces[c.m % per_grid], *level.gaussian[c.m / per_grid], limit);
+          distance_in_place(v.query.rotated[c.rotation].data(), v.query.weight[c.rotation].data(), ln_,
+                            eligible_.faces[c.m % per_grid_], *level_.gaussian[c.m / per_grid_], limit);
       const Choice choice{double(d) * scale, c.m, c.rotation};
       if (choice < v.best) v.best = choice, v.continues = c.continues, v.chosen = &c;
     }
-  };
+  }
 
-  auto commit = [&](int32_t i, const Visit& v) {
-    SURFSYNTH_CHECK(v.chosen != nullptr, "a coherent visit found no candidate");
-    const int grid = v.best.candidate / per_grid;
-    const int32_t f = eligible.faces[v.best.candidate % per_grid];
-    gaussian[i] = (*level.gaussian[grid])[f];
-    sources.id[i] = grid * lattice_faces + f;
-    sources.rotation[i] = int8_t(v.best.rotation);
-    if (!sources.copy.empty()) {
-      if (v.chosen->framed && copy_over_sample(v.chosen->copy, bounds)) {
-        sources.copy[i] = v.chosen->copy;
-      } else {
-        sources.copy[i] = aligned_fresh_copy(surface, i, face_frame(surface, i), lattice, f, grid, v.best.rotation,
-                                             level.axis_angles ? (*level.axis_angles)[i] : NAN);
-      }
-    }
-    if (has_children) {
-      const FaceColours& details = *level.laplacian_next[grid];
-      const auto& theirs = lattice.children[f];
-      copy_children(surface, i, {details[theirs[0]], details[theirs[1]], details[theirs[2]], details[theirs[3]]},
-                    v.best.rotation, laplacian_next);
-    }
-    stats.evaluations += int64_t(v.list.size());
-    stats.continued += v.continues;
-    return penalty.picked(v.best.candidate);
-  };
+  const CoherentLevel& level_;
+  const CoherentOptions& options_;
+  const Level& surface_;
+  const Level& lattice_;
+  const Neighbourhoods& sn_;
+  const Neighbourhoods& ln_;
+  const EligibleFaces& eligible_;
+  const CoherenceSets& sets_;
+  const int32_t lattice_faces_;
+  const int32_t per_grid_;
+  const int stride_;
+  const bool has_children_;
+  const std::vector<double>& factor_;
+  const double start_scale_;
+  const int proposal_codes_;
+  const SampleBounds bounds_;
+  FaceColours& gaussian_;
+  Sources& sources_;
+  FaceColours& laplacian_next_;
+  CountPenalty& penalty_;
+  CoherentStats& stats_;
+};
+
+}  // namespace
+
+void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& order, const CoherentOptions& options,
+                     FaceColours& gaussian, Sources& sources, FaceColours& laplacian_next, CountPenalty& penalty,
+                     Random& random, Progress& progress, const ProgressStage& stage, CoherentStats& stats) {
+  CoherentVisitor visitor(level, options, gaussian, sources, laplacian_next, penalty, stats);
+  const Neighbourhoods& sn = *level.surface_neighbourhoods;
+  const EligibleFaces& eligible = *level.eligible;
+  const int32_t nf = int32_t(order.size());
+  const int64_t total = int64_t(nf) * options.passes;
+  const int randoms = visitor.randoms();
 
   // Speculate and validate (as the exact fast search does): the visits of a window are evaluated in
   // parallel on the state at its start, then committed in order. A visit whose neighbourhood an earlier
@@ -220,7 +269,8 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
         for (int r = 0; r < randoms; ++r)
           drawn[size_t(u) * randoms + r] = {int32_t(random.below(uint64_t(eligible.count()))), int8_t(random.below(3))};
       tbb::parallel_for(tbb::blocked_range<int32_t>(0, end - t, 4), [&](const tbb::blocked_range<int32_t>& r) {
-        for (int32_t u = r.begin(); u < r.end(); ++u) evaluate(order[t + u], &drawn[size_t(u) * randoms], visits[u]);
+        for (int32_t u = r.begin(); u < r.end(); ++u)
+          visitor.evaluate(order[t + u], &drawn[size_t(u) * randoms], visits[u]);
       });
       const int32_t first = t;
       for (; t < end; ++t) {
@@ -231,13 +281,13 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
         for (int q = 0; valid && q < sn.size; ++q) valid = nb[q] == kNone || touched[nb[q]] != w;
         for (size_t c = 0; valid && c < v->list.size(); ++c) valid = picked_in[v->list[c].m] != w;
         if (!valid) {
-          evaluate(i, &drawn[size_t(t - first) * randoms], again);
+          visitor.evaluate(i, &drawn[size_t(t - first) * randoms], again);
           v = &again;
           ++stats.recomputed;
         }
         touched[i] = w;
         picked_in[v->best.candidate] = w;
-        const bool all_changed = commit(i, *v);
+        const bool all_changed = visitor.commit(i, *v);
         progress.report(stage, int64_t(pass) * nf + t + 1, total);
         if (all_changed) {
           ++t;

@@ -51,66 +51,48 @@ std::vector<int32_t> weld(const std::vector<Vec3>& vertices, const std::vector<u
   return rep;
 }
 
-}  // namespace
-
-RepairedMesh repair_mesh(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces) {
-  check_references(vertices, faces);
-  const size_t nv = vertices.size(), nf = faces.size();
-  RepairedMesh out;
-  MeshRepairs& r = out.repairs;
-
-  std::vector<uint8_t> used(nv, 0);
-  for (const Triangle& t : faces)
-    for (int32_t v : t) used[v] = 1;
-  Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
-  for (size_t v = 0; v < nv; ++v)
-    if (used[v])
-      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], vertices[v][k]), hi[k] = std::max(hi[k], vertices[v][k]);
-  const std::vector<int32_t> rep = weld(vertices, used, kWeldTolerance * length(sub(hi, lo)));
-  for (size_t v = 0; v < nv; ++v) r.welded_vertices += used[v] && rep[v] != int32_t(v);
-  out.welded_into = rep;
-
-  // Faces on the welded vertices: those that lost a corner or their area, and repeats, are dropped.
-  std::vector<Triangle> kept;
-  std::vector<int32_t> kept_input;
-  {
-    std::vector<std::pair<std::array<int32_t, 3>, int32_t>> keys;
-    for (size_t f = 0; f < nf; ++f) {
-      const Triangle t{rep[faces[f][0]], rep[faces[f][1]], rep[faces[f][2]]};
-      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
-        ++r.collapsed_faces;
-        continue;
-      }
-      if (degenerate_triangle(vertices[t[0]], vertices[t[1]], vertices[t[2]])) {
-        ++r.degenerate_faces;
-        continue;
-      }
-      std::array<int32_t, 3> sorted = t;
-      std::sort(sorted.begin(), sorted.end());
-      keys.push_back({sorted, int32_t(kept.size())});
-      kept.push_back(t);
-      kept_input.push_back(int32_t(f));
+// The faces on the welded vertices: those that lost a corner or their area, and repeats, are dropped
+// (counted in r). kept_input: each kept face's index in the caller's faces.
+void keep_good_faces(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,
+                     const std::vector<int32_t>& rep, MeshRepairs& r, std::vector<Triangle>& kept,
+                     std::vector<int32_t>& kept_input) {
+  const size_t nf = faces.size();
+  std::vector<std::pair<std::array<int32_t, 3>, int32_t>> keys;
+  for (size_t f = 0; f < nf; ++f) {
+    const Triangle t{rep[faces[f][0]], rep[faces[f][1]], rep[faces[f][2]]};
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+      ++r.collapsed_faces;
+      continue;
     }
-    std::sort(keys.begin(), keys.end());
-    std::vector<uint8_t> repeat(kept.size(), 0);
-    for (size_t i = 1; i < keys.size(); ++i)
-      if (keys[i].first == keys[i - 1].first) repeat[keys[i].second] = 1;  // the later face of a pair
-    size_t w = 0;
-    for (size_t f = 0; f < kept.size(); ++f) {
-      if (repeat[f]) {
-        ++r.duplicate_faces;
-        continue;
-      }
-      kept[w] = kept[f], kept_input[w] = kept_input[f], ++w;
+    if (degenerate_triangle(vertices[t[0]], vertices[t[1]], vertices[t[2]])) {
+      ++r.degenerate_faces;
+      continue;
     }
-    kept.resize(w), kept_input.resize(w);
+    std::array<int32_t, 3> sorted = t;
+    std::sort(sorted.begin(), sorted.end());
+    keys.push_back({sorted, int32_t(kept.size())});
+    kept.push_back(t);
+    kept_input.push_back(int32_t(f));
   }
-  if (kept.empty())
-    throw InputError("nothing is left of the mesh after repair: every face has no area or repeats another (" +
-                     std::to_string(nf) + " faces)");
+  std::sort(keys.begin(), keys.end());
+  std::vector<uint8_t> repeat(kept.size(), 0);
+  for (size_t i = 1; i < keys.size(); ++i)
+    if (keys[i].first == keys[i - 1].first) repeat[keys[i].second] = 1;  // the later face of a pair
+  size_t w = 0;
+  for (size_t f = 0; f < kept.size(); ++f) {
+    if (repeat[f]) {
+      ++r.duplicate_faces;
+      continue;
+    }
+    kept[w] = kept[f], kept_input[w] = kept_input[f], ++w;
+  }
+  kept.resize(w), kept_input.resize(w);
+}
 
-  // Edges on more than two faces: halfedges pair up with an opposite one in face order (a consistent
-  // sheet keeps its pairs); the rest become boundaries, which the fans below then split apart.
+// Edges on more than two faces: halfedges pair up with an opposite one in face order (a consistent
+// sheet keeps its pairs); the rest become boundaries, which the fans then split apart. Returns each
+// halfedge's twin (3 f + e), or -1.
+std::vector<int32_t> pair_halfedges(const std::vector<Triangle>& kept, MeshRepairs& r) {
   const size_t mf = kept.size();
   std::vector<std::pair<uint64_t, int32_t>> halves(3 * mf);
   for (size_t f = 0; f < mf; ++f)
@@ -141,6 +123,62 @@ RepairedMesh repair_mesh(const std::vector<Vec3>& vertices, const std::vector<Tr
     }
     i = j;
   }
+  return twin;
+}
+
+// One line per kind of repair, in the order they were made.
+std::vector<std::string> repair_notes(const MeshRepairs& r, int64_t unreferenced) {
+  std::vector<std::string> notes;
+  if (r.welded_vertices)
+    notes.push_back("welded " + count_of(r.welded_vertices, "vertex", "vertices") +
+                        " onto another within 1e-6 of the bounding-box diagonal (split seams, duplicate points)");
+  if (r.collapsed_faces)
+    notes.push_back("dropped " + count_of(r.collapsed_faces, "face", "faces") +
+                        " whose corners are the same vertex (repeated index, or welded together)");
+  if (r.degenerate_faces)
+    notes.push_back("dropped " + count_of(r.degenerate_faces, "face", "faces") + " of no area (slivers)");
+  if (r.duplicate_faces)
+    notes.push_back("dropped " + count_of(r.duplicate_faces, "face", "faces") +
+                        " on the same three vertices as an earlier face (duplicates)");
+  if (r.nonmanifold_edges)
+    notes.push_back("split " + count_of(r.nonmanifold_edges, "non-manifold edge", "non-manifold edges") +
+                        " (more than two faces each) into manifold sheets");
+  if (r.split_vertices)
+    notes.push_back("split vertices where separate fans of faces met (non-manifold vertices, bow-ties, the "
+                        "ends of split edges): " + count_of(r.split_vertices, "copy", "copies") + " added");
+  if (unreferenced)
+    notes.push_back("ignored " + count_of(unreferenced, "unreferenced vertex", "unreferenced vertices"));
+  return notes;
+}
+
+}  // namespace
+
+RepairedMesh repair_mesh(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces) {
+  check_references(vertices, faces);
+  const size_t nv = vertices.size(), nf = faces.size();
+  RepairedMesh out;
+  MeshRepairs& r = out.repairs;
+
+  std::vector<uint8_t> used(nv, 0);
+  for (const Triangle& t : faces)
+    for (int32_t v : t) used[v] = 1;
+  Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  for (size_t v = 0; v < nv; ++v)
+    if (used[v])
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], vertices[v][k]), hi[k] = std::max(hi[k], vertices[v][k]);
+  const std::vector<int32_t> rep = weld(vertices, used, kWeldTolerance * length(sub(hi, lo)));
+  for (size_t v = 0; v < nv; ++v) r.welded_vertices += used[v] && rep[v] != int32_t(v);
+  out.welded_into = rep;
+
+  std::vector<Triangle> kept;
+  std::vector<int32_t> kept_input;
+  keep_good_faces(vertices, faces, rep, r, kept, kept_input);
+  if (kept.empty())
+    throw InputError("nothing is left of the mesh after repair: every face has no area or repeats another (" +
+                     std::to_string(nf) + " faces)");
+
+  const size_t mf = kept.size();
+  const std::vector<int32_t> twin = pair_halfedges(kept, r);
 
   // Fans: corners of one vertex joined across paired edges. A vertex with several fans (a bow-tie,
   // two sheets touching at a point, the ends of a split edge) gets a copy per fan after the first.
@@ -171,26 +209,7 @@ RepairedMesh repair_mesh(const std::vector<Vec3>& vertices, const std::vector<Tr
   for (size_t c = 0; c < 3 * mf; ++c) out.faces[c / 3][c % 3] = vertex_of_root[corners.find(int32_t(c))];
   out.input_face = std::move(kept_input);
 
-  const int64_t unreferenced = std::count(used.begin(), used.end(), 0);
-  if (r.welded_vertices)
-    out.notes.push_back("welded " + count_of(r.welded_vertices, "vertex", "vertices") +
-                        " onto another within 1e-6 of the bounding-box diagonal (split seams, duplicate points)");
-  if (r.collapsed_faces)
-    out.notes.push_back("dropped " + count_of(r.collapsed_faces, "face", "faces") +
-                        " whose corners are the same vertex (repeated index, or welded together)");
-  if (r.degenerate_faces)
-    out.notes.push_back("dropped " + count_of(r.degenerate_faces, "face", "faces") + " of no area (slivers)");
-  if (r.duplicate_faces)
-    out.notes.push_back("dropped " + count_of(r.duplicate_faces, "face", "faces") +
-                        " on the same three vertices as an earlier face (duplicates)");
-  if (r.nonmanifold_edges)
-    out.notes.push_back("split " + count_of(r.nonmanifold_edges, "non-manifold edge", "non-manifold edges") +
-                        " (more than two faces each) into manifold sheets");
-  if (r.split_vertices)
-    out.notes.push_back("split vertices where separate fans of faces met (non-manifold vertices, bow-ties, the "
-                        "ends of split edges): " + count_of(r.split_vertices, "copy", "copies") + " added");
-  if (unreferenced)
-    out.notes.push_back("ignored " + count_of(unreferenced, "unreferenced vertex", "unreferenced vertices"));
+  out.notes = repair_notes(r, std::count(used.begin(), used.end(), 0));
   return out;
 }
 
