@@ -4,6 +4,7 @@ from __future__ import annotations
 import math
 import numbers
 import time
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -102,7 +103,11 @@ def _check_penalty_bases(penalty_base, levels):
     return [_check_base(b) for b in items]
 
 
-def _check_options(levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress):
+def _check_options(levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress, search,
+                   coherence_k, passes, coarse_passes, random_candidates, coherence_bias, continuation, uv_target,
+                   image, height_weight):
+    """Every synthesis option checked once, before any work; returns them converted, with the sample as
+    (material or None, its Appearance or None, pixels)."""
     levels = check_levels(levels)
     seed = check_int("seed", seed, 0, MAX_SEED)
     check_choice("sampling", sampling, SAMPLING_MODES)
@@ -112,7 +117,19 @@ def _check_options(levels, seed, sampling, penalty_base, penalty_levels, upsampl
     threads = 0 if threads is None else check_int("threads", threads, 1, MAX_THREADS)
     if progress is not None and not callable(progress):
         raise TypeError("progress must be None or a callable progress(stage, done, total) -> bool")
-    return levels, seed, penalty_base, penalty_levels, threads
+    check_choice("search", search, SEARCH_MODES)
+    coherence_bias = DEFAULT_COHERENCE_BIAS if coherence_bias is None else coherence_bias
+    coherence_k, passes, random_candidates, coherence_bias = _check_coherent_options(
+        coherence_k, passes, random_candidates, coherence_bias)
+    material, space = _material_and_appearance(image, height_weight)
+    return SimpleNamespace(
+        levels=levels, seed=seed, sampling=sampling, penalty_base=penalty_base, penalty_levels=penalty_levels,
+        upsample=upsample, threads=threads, progress=progress, search=search, coherence_k=coherence_k,
+        passes=passes, coarse_passes=check_int("coarse_passes", coarse_passes, 1, 16),
+        random_candidates=random_candidates, coherence_bias=coherence_bias,
+        continuation=check_choice("continuation", continuation, CONTINUATIONS),
+        uv_target=_checked_uv_target(uv_target), material=material, space=space,
+        pixels=material.base_color if material else _sample(image).array)
 
 
 def _check_coherent_options(coherence_k, passes, random_candidates, coherence_bias):
@@ -153,17 +170,23 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
     plane). The sample gets as many levels as the hierarchy has. See synthesize() for the options."""
     if not isinstance(hierarchy, HierarchyView):
         raise TypeError("hierarchy must be a surfsynth.HierarchyView")
-    levels, seed, penalty_base, penalty_levels, threads = _check_options(
-        hierarchy.levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress)
-    check_choice("search", search, SEARCH_MODES)
-    coherence_k, passes, random_candidates, coherence_bias = _check_coherent_options(
-        coherence_k, passes, random_candidates, coherence_bias)
-    coarse_passes = check_int("coarse_passes", coarse_passes, 1, 16)
-    check_choice("continuation", continuation, CONTINUATIONS)
-    uv_target = _checked_uv_target(uv_target)
-    max_size = default_max_size(search) if max_size is None else max_size
-    material, space = _material_and_appearance(image, height_weight)
-    pixels = material.base_color if material else as_image(image)
+    o = _check_options(hierarchy.levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress,
+                       search, coherence_k, passes, coarse_passes, random_candidates, coherence_bias, continuation,
+                       uv_target, image, height_weight)
+    max_size = check_int("max_size", default_max_size(o.search) if max_size is None else max_size, 0)
+    return _synthesize_checked(hierarchy, o, max_size, penalise_continuations, ring_proposals, _debug_identity,
+                               _stats)
+
+
+def _synthesize_checked(hierarchy, o, max_size, penalise_continuations=False, ring_proposals=True,
+                        _debug_identity=False, _stats=None):
+    """synthesize_on_hierarchy() on options _check_options() has checked."""
+    levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress = (
+        o.levels, o.seed, o.sampling, o.penalty_base, o.penalty_levels, o.upsample, o.threads, o.progress)
+    search, coherence_k, passes, coarse_passes, random_candidates, coherence_bias, continuation, uv_target = (
+        o.search, o.coherence_k, o.passes, o.coarse_passes, o.random_candidates, o.coherence_bias, o.continuation,
+        o.uv_target)
+    material, space, pixels = o.material, o.space, o.pixels
     matched = space.project(material) if space else pixels
     stats = dict(_stats or {})
     seconds = stats.setdefault("seconds_by_stage", {})
@@ -185,7 +208,7 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
                          "lattice's angles")
     t = time.perf_counter()
     report_progress(progress, "analysis", 0, 1)
-    analysis = AnalysisPyramid(_core.analysis_pyramid(matched, levels, check_int("max_size", max_size, 0), upsample))
+    analysis = AnalysisPyramid(_core.analysis_pyramid(matched, levels, max_size, upsample))
     seconds["analysis"] = time.perf_counter() - t
     notes.extend(analysis.notes)
     report_progress(progress, "analysis", 1, 1)
@@ -253,9 +276,21 @@ def _material_and_appearance(image, height_weight):
     return image, appearance(image, float(weight))
 
 
+class _Pixels:
+    """A sample image as_image() has already converted: not converted again."""
+
+    def __init__(self, array):
+        self.array = array
+
+
+def _sample(image):
+    """The sample converted once: a Material as it is, anything else as_image()'d into _Pixels."""
+    return image if isinstance(image, (Material, _Pixels)) else _Pixels(as_image(image))
+
+
 def _sample_shape(image):
-    """(height, width) of an image or a material's base colour, the image checked."""
-    return (image.base_color if isinstance(image, Material) else as_image(image)).shape[:2]
+    """(height, width) of a _sample() result."""
+    return (image.base_color if isinstance(image, Material) else image.array).shape[:2]
 
 
 def synthesize_plane(image, size=None, levels=DEFAULT_LEVELS, max_size=None, **options):
@@ -264,10 +299,9 @@ def synthesize_plane(image, size=None, levels=DEFAULT_LEVELS, max_size=None, **o
     levels = check_levels(levels)
     if max_size is None:
         max_size = default_max_size(options.get("search", DEFAULT_SEARCH))
-    if not isinstance(image, Material):
-        image = as_image(image)
+    image = _sample(image)
     height, width = _sample_shape(image)
-    m = _core.prepared_sample_size(height, width, levels, max_size)
+    m = _core.prepared_sample_size(height, width, levels, check_int("max_size", max_size, 0))
     size = 2 * m if size is None else check_int("size", size, 1 << (levels - 1), 1 << 14)
     plane = HierarchyView(_core.lattice_hierarchy(size, levels))
     result = synthesize_on_hierarchy(plane, image, max_size=max_size, **options)
@@ -455,20 +489,13 @@ def synthesize(vertices, faces, image, levels=DEFAULT_LEVELS, base_faces=None, s
     """
     from .surface import surface_hierarchy_of_arrays  # the surface side (remesh + butterfly)
 
-    levels, seed, penalty_base, penalty_levels, threads = _check_options(
-        levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress)
-    check_choice("search", search, SEARCH_MODES)
-    coherence_bias = DEFAULT_COHERENCE_BIAS if coherence_bias is None else coherence_bias
-    _check_coherent_options(coherence_k, passes, random_candidates, coherence_bias)
-    check_int("coarse_passes", coarse_passes, 1, 16)
-    check_choice("continuation", continuation, CONTINUATIONS)
-    uv_target = _checked_uv_target(uv_target)
+    o = _check_options(levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress, search,
+                       coherence_k, passes, coarse_passes, random_candidates, coherence_bias, continuation,
+                       uv_target, image, height_weight)
+    levels, seed, threads = o.levels, o.seed, o.threads
     if face_budget is not None:
         face_budget = check_int("face_budget", face_budget, 1)
-    _material_and_appearance(image, height_weight)  # checks height_weight before any work
-    if not isinstance(image, Material):
-        image = as_image(image)
-    pixels_shape = _sample_shape(image)
+    pixels_shape = o.pixels.shape[:2]
     v, f = mesh_arrays(vertices, faces)
     planned = _plan(v, f, pixels_shape, levels, max_size, search, scale, base_faces, sample_width, face_budget,
                     threads or None)
@@ -488,10 +515,4 @@ def synthesize(vertices, faces, image, levels=DEFAULT_LEVELS, base_faces=None, s
         stats["notes"].extend(remesh.notes)
     stats["base_faces"] = hierarchy.face_counts[0]
     report_progress(progress, "remesh", 1, 1)
-    return synthesize_on_hierarchy(hierarchy, image, seed=seed, sampling=sampling, penalty_base=penalty_base,
-                                   penalty_levels=penalty_levels, upsample=upsample, threads=threads or None,
-                                   progress=progress, max_size=max_size, search=search, coherence_k=coherence_k,
-                                   passes=passes, coarse_passes=coarse_passes, random_candidates=random_candidates,
-                                   penalise_continuations=penalise_continuations, coherence_bias=coherence_bias,
-                                   ring_proposals=ring_proposals, continuation=continuation,
-                                   height_weight=height_weight, uv_target=uv_target, _stats=stats)
+    return _synthesize_checked(hierarchy, o, max_size, penalise_continuations, ring_proposals, _stats=stats)
