@@ -109,77 +109,94 @@ std::vector<int32_t> feature_corners(const std::vector<Vec3>& positions, const s
   return corners;
 }
 
-// mode "auto": the interior edges sharper than the feature angle whose lines are long enough for the
-// base, sharp against their flanks and not too ragged; returned as edge keys.
-std::unordered_set<uint64_t> detect_creases(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces,
-                                            const Level& level, const FeatureOptions& options,
-                                            double min_line_length) {
+FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces,
+                                const FeatureOptions& options, const std::vector<Edge>& given,
+                                double min_line_length) {
+  if (options.mode != "auto" && options.mode != "edges" && options.mode != "off")
+    throw InputError("features must be \"auto\", \"edges\" or \"off\", got \"" + options.mode + "\"");
+  if (!(options.angle_deg > 0 && options.angle_deg < 180))
+    throw InputError("feature_angle must be in (0, 180) degrees, got " + std::to_string(options.angle_deg));
+  FeatureLines lines;
+  if (options.mode == "off") return lines;
+  Level level;
+  level.positions = positions;
+  level.faces = faces;
+  complete_level(level);
   std::unordered_set<uint64_t> chosen;
-  // Dihedral angle (between the normals) per halfedge, -1 on the boundary.
-  const int32_t nf = level.face_count();
-  std::vector<Vec3> normal(nf);
-  for (int32_t f = 0; f < nf; ++f) normal[f] = face_normal(positions, faces[f]);
-  std::vector<double> angle(size_t(3) * nf, -1.0);
-  for (int32_t h = 0; h < 3 * nf; ++h) {
-    const int32_t t = level.twins[h / 3][h % 3];
-    if (t != kNone) angle[h] = std::acos(std::clamp(dot(normal[h / 3], normal[t / 3]), -1.0, 1.0)) * 180.0 / M_PI;
+  std::unordered_set<uint64_t> interior;
+  if (options.mode == "auto") {
+    // Dihedral angle (between the normals) per halfedge, -1 on the boundary.
+    const int32_t nf = level.face_count();
+    std::vector<Vec3> normal(nf);
+    for (int32_t f = 0; f < nf; ++f) normal[f] = face_normal(positions, faces[f]);
+    std::vector<double> angle(size_t(3) * nf, -1.0);
+    for (int32_t h = 0; h < 3 * nf; ++h) {
+      const int32_t t = level.twins[h / 3][h % 3];
+      if (t != kNone) angle[h] = std::acos(std::clamp(dot(normal[h / 3], normal[t / 3]), -1.0, 1.0)) * 180.0 / M_PI;
+    }
+    auto sharp = [&](int32_t h) { return angle[h] > options.angle_deg; };
+    std::vector<Edge> detected;
+    std::vector<double> contrast;  // per detected edge: its angle over the mean angle of its flanks
+    for (int32_t h = 0; h < 3 * nf; ++h) {
+      const int32_t t = level.twins[h / 3][h % 3];
+      if (t == kNone || t < h || !sharp(h)) continue;
+      // The flanks: the other edges of both faces that are not sharp themselves.
+      double flank = 0;
+      int flanks = 0;
+      for (const int32_t g : {h, t})
+        for (int k = 1; k < 3; ++k) {
+          const int32_t o = 3 * (g / 3) + (g % 3 + k) % 3;
+          if (angle[o] >= 0 && !sharp(o)) flank += angle[o], ++flanks;
+        }
+      detected.push_back({faces[h / 3][h % 3], faces[h / 3][(h % 3 + 1) % 3]});
+      contrast.push_back(flanks > 0 && flank > 0 ? angle[h] * flanks / flank : std::numeric_limits<double>::infinity());
+    }
+    // Lines too short for the base are dropped (connected sets of detected edges).
+    DisjointSets sets(positions.size());
+    for (const Edge& e : detected) sets.unite(e[0], e[1]);
+    auto find = [&](int32_t v) { return sets.find(v); };
+    std::vector<double> line_length(positions.size(), 0.0);
+    std::vector<int32_t> line_corners(positions.size(), 0);
+    for (const Edge& e : detected) line_length[find(e[0])] += length(sub(positions[e[0]], positions[e[1]]));
+    for (int32_t c : feature_corners(positions, level.boundary_vertices, detected)) ++line_corners[find(c)];
+    // The line's median contrast: a modelled crease is far sharper than its flanks along most of its
+    // length (only near its corners do other creases' faces bend the flanks), a scan's crest or a
+    // low-poly model's facets about as sharp as theirs.
+    std::vector<std::vector<double>> line_contrast(positions.size());
+    for (size_t i = 0; i < detected.size(); ++i) line_contrast[find(detected[i][0])].push_back(contrast[i]);
+    std::vector<double> median(positions.size(), 0.0);
+    for (size_t r = 0; r < positions.size(); ++r) {
+      auto& c = line_contrast[r];
+      if (c.empty()) continue;
+      std::nth_element(c.begin(), c.begin() + c.size() / 2, c.end());
+      median[r] = c[c.size() / 2];
+    }
+    // A line that turns or branches sharply more often than every few base edges is a scan's ragged
+    // crest, not a crease a base that coarse can follow.
+    const double corner_spacing = kMinCornerSpacing * min_line_length / kMinLineEdges;
+    for (const Edge& e : detected) {
+      const int32_t r = find(e[0]);
+      if (median[r] >= kCreaseContrast && line_length[r] >= min_line_length &&
+          line_length[r] >= corner_spacing * line_corners[r])
+        chosen.insert(edge_key(e[0], e[1]));
+    }
   }
-  auto sharp = [&](int32_t h) { return angle[h] > options.angle_deg; };
-  std::vector<Edge> detected;
-  std::vector<double> contrast;  // per detected edge: its angle over the mean angle of its flanks
-  for (int32_t h = 0; h < 3 * nf; ++h) {
-    const int32_t t = level.twins[h / 3][h % 3];
-    if (t == kNone || t < h || !sharp(h)) continue;
-    // The flanks: the other edges of both faces that are not sharp themselves.
-    double flank = 0;
-    int flanks = 0;
-    for (const int32_t g : {h, t})
-      for (int k = 1; k < 3; ++k) {
-        const int32_t o = 3 * (g / 3) + (g % 3 + k) % 3;
-        if (angle[o] >= 0 && !sharp(o)) flank += angle[o], ++flanks;
-      }
-    detected.push_back({faces[h / 3][h % 3], faces[h / 3][(h % 3 + 1) % 3]});
-    contrast.push_back(flanks > 0 && flank > 0 ? angle[h] * flanks / flank : std::numeric_limits<double>::infinity());
-  }
-  // Lines too short for the base are dropped (connected sets of detected edges).
-  DisjointSets sets(positions.size());
-  for (const Edge& e : detected) sets.unite(e[0], e[1]);
-  auto find = [&](int32_t v) { return sets.find(v); };
-  std::vector<double> line_length(positions.size(), 0.0);
-  std::vector<int32_t> line_corners(positions.size(), 0);
-  for (const Edge& e : detected) line_length[find(e[0])] += length(sub(positions[e[0]], positions[e[1]]));
-  for (int32_t c : feature_corners(positions, level.boundary_vertices, detected)) ++line_corners[find(c)];
-  // The line's median contrast: a modelled crease is far sharper than its flanks along most of its
-  // length (only near its corners do other creases' faces bend the flanks), a scan's crest or a
-  // low-poly model's facets about as sharp as theirs.
-  std::vector<std::vector<double>> line_contrast(positions.size());
-  for (size_t i = 0; i < detected.size(); ++i) line_contrast[find(detected[i][0])].push_back(contrast[i]);
-  std::vector<double> median(positions.size(), 0.0);
-  for (size_t r = 0; r < positions.size(); ++r) {
-    auto& c = line_contrast[r];
-    if (c.empty()) continue;
-    std::nth_element(c.begin(), c.begin() + c.size() / 2, c.end());
-    median[r] = c[c.size() / 2];
-  }
-  // A line that turns or branches sharply more often than every few base edges is a scan's ragged
-  // crest, not a crease a base that coarse can follow.
-  const double corner_spacing = kMinCornerSpacing * min_line_length / kMinLineEdges;
-  for (const Edge& e : detected) {
-    const int32_t r = find(e[0]);
-    if (median[r] >= kCreaseContrast && line_length[r] >= min_line_length &&
-        line_length[r] >= corner_spacing * line_corners[r])
-      chosen.insert(edge_key(e[0], e[1]));
-  }
-  return chosen;
-}
-
-// Two detected lines leaving a corner almost together (the lips of a slit meeting at its end) would
-// pin a face of that tiny angle there: the shorter one goes (lines the caller gave, `user`, stay).
-// Updates `chosen` and `lines` (through collect) until nothing more is dropped.
-template <class Collect>
-void drop_pinching_lines(const std::vector<Vec3>& positions, const std::unordered_set<uint64_t>& user,
-                         double min_line_length, std::unordered_set<uint64_t>& chosen, FeatureLines& lines,
-                         Collect&& collect) {
+  for (int32_t f = 0; f < level.face_count(); ++f)
+    for (int e = 0; e < 3; ++e)
+      if (level.twins[f][e] != kNone) interior.insert(edge_key(faces[f][e], faces[f][(e + 1) % 3]));
+  for (const Edge& e : given)
+    if (interior.count(edge_key(e[0], e[1]))) chosen.insert(edge_key(e[0], e[1]));
+  std::unordered_set<uint64_t> user;
+  for (const Edge& e : given) user.insert(edge_key(e[0], e[1]));
+  auto collect = [&] {
+    lines.edges.clear();
+    for (const uint64_t k : chosen) lines.edges.push_back({int32_t(k >> 32), int32_t(k & 0xffffffffu)});
+    std::sort(lines.edges.begin(), lines.edges.end());
+    lines.corners = feature_corners(positions, level.boundary_vertices, lines.edges);
+  };
+  collect();
+  // Two detected lines leaving a corner almost together (the lips of a slit meeting at its end) would
+  // pin a face of that tiny angle there: the shorter one goes (lines the caller gave stay).
   const double cos_together = std::cos(kMinJunctionAngle * M_PI / 180.0);
   for (int round = 0; round < 8 && !lines.corners.empty(); ++round) {
     const std::vector<Chain> chains = feature_chains(positions.size(), lines);
@@ -240,39 +257,6 @@ void drop_pinching_lines(const std::vector<Vec3>& positions, const std::unordere
     }
     collect();
   }
-}
-
-FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces,
-                                const FeatureOptions& options, const std::vector<Edge>& given,
-                                double min_line_length) {
-  if (options.mode != "auto" && options.mode != "edges" && options.mode != "off")
-    throw InputError("features must be \"auto\", \"edges\" or \"off\", got \"" + options.mode + "\"");
-  if (!(options.angle_deg > 0 && options.angle_deg < 180))
-    throw InputError("feature_angle must be in (0, 180) degrees, got " + std::to_string(options.angle_deg));
-  FeatureLines lines;
-  if (options.mode == "off") return lines;
-  Level level;
-  level.positions = positions;
-  level.faces = faces;
-  complete_level(level);
-  std::unordered_set<uint64_t> chosen;
-  if (options.mode == "auto") chosen = detect_creases(positions, faces, level, options, min_line_length);
-  std::unordered_set<uint64_t> interior;
-  for (int32_t f = 0; f < level.face_count(); ++f)
-    for (int e = 0; e < 3; ++e)
-      if (level.twins[f][e] != kNone) interior.insert(edge_key(faces[f][e], faces[f][(e + 1) % 3]));
-  for (const Edge& e : given)
-    if (interior.count(edge_key(e[0], e[1]))) chosen.insert(edge_key(e[0], e[1]));
-  std::unordered_set<uint64_t> user;
-  for (const Edge& e : given) user.insert(edge_key(e[0], e[1]));
-  auto collect = [&] {
-    lines.edges.clear();
-    for (const uint64_t k : chosen) lines.edges.push_back({int32_t(k >> 32), int32_t(k & 0xffffffffu)});
-    std::sort(lines.edges.begin(), lines.edges.end());
-    lines.corners = feature_corners(positions, level.boundary_vertices, lines.edges);
-  };
-  collect();
-  drop_pinching_lines(positions, user, min_line_length, chosen, lines, collect);
   return lines;
 }
 
