@@ -29,8 +29,13 @@ PARALLEL_EFFICIENCY = 0.5
 # search="coherent"
 COHERENT_BYTES_PER_FINEST_FACE = 350.0   # --huge: 1.72 GB at 4.46M finest faces
 COHERENT_BYTES_PER_CANDIDATE = 400.0
-COHERENT_SECONDS_PER_FACE = 4.0e-5    # one thread, remeshing to colours (on 2: standard 6.7 s, estimated
-                                      # 6.5 s; --huge 77 s, estimated 104 s)
+# Remeshing and subdivision cost per base face (its attempts run one at a time, so no parallel share);
+# the pyramids and sampling per finest face on one thread. Measured on 2 cores: the standard benchmark
+# (4,096 base, 262k finest) surface 2.7 s + synthesis 4.2 s, estimated 3.3 + 4.7 s; the demo's Suzanne
+# (1,456 base, 93k finest) 1.7 + 1.8 s, estimated 1.2 + 1.7 s; --huge (16,384 base, 4.2M finest) 77 s
+# in all, estimated 87 s.
+COHERENT_SECONDS_PER_BASE_FACE = 8.0e-4
+COHERENT_SECONDS_PER_FACE = 2.8e-5
 COHERENT_SECONDS_PER_CANDIDATE = 2.0e-6
 COHERENT_PARALLEL_EFFICIENCY = 0.6
 
@@ -65,7 +70,8 @@ def estimate(base_faces, levels=4, sample_size=128, threads=None, search="fast")
     if search == "coherent":
         memory = BASE_MB + (finest * COHERENT_BYTES_PER_FINEST_FACE + candidates * COHERENT_BYTES_PER_CANDIDATE) / 2**20
         speed = 1 + COHERENT_PARALLEL_EFFICIENCY * (cores - 1)
-        seconds = (finest * COHERENT_SECONDS_PER_FACE + candidates * COHERENT_SECONDS_PER_CANDIDATE) / speed
+        seconds = base_faces * COHERENT_SECONDS_PER_BASE_FACE + (
+            finest * COHERENT_SECONDS_PER_FACE + candidates * COHERENT_SECONDS_PER_CANDIDATE) / speed
         return {"finest_faces": finest, "memory_mb": round(memory, 1), "seconds": round(seconds, 1),
                 "available_mb": available_memory_mb()}
     memory = BASE_MB + finest * BYTES_PER_FINEST_FACE / 2**20 + candidates * BYTES_PER_CANDIDATE / 2**20
