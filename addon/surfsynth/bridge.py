@@ -52,10 +52,12 @@ def core_defaults():
         "search_modes": tuple(core.synthesis.SEARCH_MODES),
         "max_size": limits.default_max_size(limits.DEFAULT_SEARCH),
         "height_weight": limits.DEFAULT_HEIGHT_WEIGHT,
+        "max_height_weight": limits.MAX_HEIGHT_WEIGHT,
         "features": synthesize["features"],
         "feature_angle": limits.DEFAULT_FEATURE_ANGLE,
         "bake_size": limits.DEFAULT_BAKE_SIZE,
         "bake_margin": limits.DEFAULT_BAKE_MARGIN,
+        "max_bake_size": limits.MAX_BAKE_SIZE,
         "bake_mode": bake["mode"],
         "bake_modes": tuple(core.BAKE_MODES),
     }

@@ -69,7 +69,7 @@ class SURFSYNTH_PG_settings(bpy.types.PropertyGroup):
                ("DX", "DirectX", "Green points down (Unreal, ambientCG's NormalDX)")],
         description="The convention of a normal map whose name does not tell (e.g. *_Normal)")
     height_weight: FloatProperty(
-        name="Height Weight", default=DEFAULTS["height_weight"], min=0.0, max=100.0, soft_max=4.0,
+        name="Height Weight", default=DEFAULTS["height_weight"], min=0.0, max=DEFAULTS["max_height_weight"], soft_max=4.0,
         description="How much the material's height map guides the matching, besides its base colour (0 = "
                     "colour only; 1 = as much as an average colour channel)")
     sample_width: FloatProperty(
@@ -118,7 +118,7 @@ class SURFSYNTH_PG_settings(bpy.types.PropertyGroup):
     bake_mode: EnumProperty(
         name="Bake Mode", items=_items(DEFAULTS["bake_modes"], BAKE_MODE_DESCRIPTIONS), default=DEFAULTS["bake_mode"],
         description="What the baked image shows")
-    bake_size: IntProperty(name="Resolution", default=DEFAULTS["bake_size"], min=16, max=16384,
+    bake_size: IntProperty(name="Resolution", default=DEFAULTS["bake_size"], min=16, max=DEFAULTS["max_bake_size"],
                            soft_max=8192, subtype='PIXEL', description="Width and height of the baked image")
     bake_margin: IntProperty(name="Margin", default=DEFAULTS["bake_margin"], min=0, max=256, subtype='PIXEL',
                              description="Texels filled beyond the UV islands so that their borders show no seams")

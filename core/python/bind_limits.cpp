@@ -17,6 +17,12 @@ void bind_limits(py::module_& m) {
   l.attr("MAX_FINEST_FACES") = limits::kMaxFinestFaces;
   l.attr("MAX_SEED") = limits::kMaxSeed;
   l.attr("MAX_THREADS") = limits::kMaxThreads;
+  l.attr("MAX_BAKE_SIZE") = limits::kMaxBakeSize;
+  l.attr("MAX_BAKE_MARGIN") = limits::kMaxBakeMargin;
+  l.attr("MAX_COHERENCE_K") = limits::kMaxCoherenceK;
+  l.attr("MAX_PASSES") = limits::kMaxPasses;
+  l.attr("MAX_RANDOM_CANDIDATES") = limits::kMaxRandomCandidates;
+  l.attr("MAX_COHERENCE_BIAS") = limits::kMaxCoherenceBias;
   l.attr("DEFAULT_SCALE") = limits::kDefaultScale;
   l.attr("EXACT_MAX_SAMPLE_SIZE") = limits::kExactMaxSampleSize;
   l.attr("COHERENT_MAX_SAMPLE_SIZE") = limits::kCoherentMaxSampleSize;

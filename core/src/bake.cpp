@@ -11,6 +11,7 @@
 #include "surfsynth/closest_point.hpp"
 #include "surfsynth/copy_frames.hpp"
 #include "surfsynth/errors.hpp"
+#include "surfsynth/limits.hpp"
 #include "surfsynth/texel_axes.hpp"
 #include "surfsynth/vec3.hpp"
 
@@ -38,8 +39,12 @@ void check_target(const std::vector<Vec3>& positions, const std::vector<Triangle
                   const BakeOptions& options) {
   check_mesh(positions, faces, "the target mesh");
   if (uvs.size() != faces.size()) throw InputError("target_uvs must have one (3, 2) entry per target face");
-  if (options.size < 1 || options.size > 16384) throw InputError("bake size must be 1..16384, got " + std::to_string(options.size));
-  if (options.margin < 0 || options.margin > 1024) throw InputError("bake margin must be 0..1024, got " + std::to_string(options.margin));
+  if (options.size < 1 || options.size > limits::kMaxBakeSize)
+    throw InputError("bake size must be 1.." + std::to_string(limits::kMaxBakeSize) + ", got " +
+                     std::to_string(options.size));
+  if (options.margin < 0 || options.margin > limits::kMaxBakeMargin)
+    throw InputError("bake margin must be 0.." + std::to_string(limits::kMaxBakeMargin) + ", got " +
+                     std::to_string(options.margin));
   if (!(options.seam_band >= 0.0 && options.seam_band <= 0.5))
     throw InputError("seam band must be between 0 and 0.5, got " + std::to_string(options.seam_band));
   for (size_t f = 0; f < uvs.size(); ++f)

@@ -8,6 +8,7 @@
 
 #include "surfsynth/copy_frames.hpp"
 #include "surfsynth/errors.hpp"
+#include "surfsynth/limits.hpp"
 #include "surfsynth/level_sampler.hpp"
 #include "surfsynth/random.hpp"
 
@@ -53,15 +54,18 @@ std::vector<double> checked_bases(const SynthesisOptions& options, const Hierarc
   for (double b : bases)
     if (!(b >= 1.0) || !std::isfinite(b))
       throw InputError("penalty_base must be a finite number >= 1, got " + std::to_string(b));
-  if (options.coherence_k < 1 || options.coherence_k > 64)
-    throw InputError("coherence_k must be 1..64, got " + std::to_string(options.coherence_k));
-  if (!(options.coherence_bias >= 0.0 && options.coherence_bias <= 100.0))
-    throw InputError("coherence_bias must be between 0 and 100, got " + std::to_string(options.coherence_bias));
-  if (options.passes < 1 || options.passes > 16) throw InputError("passes must be 1..16, got " + std::to_string(options.passes));
-  if (options.coarse_passes < 1 || options.coarse_passes > 16)
-    throw InputError("coarse_passes must be 1..16, got " + std::to_string(options.coarse_passes));
-  if (options.random_candidates < 0 || options.random_candidates > 64)
-    throw InputError("random_candidates must be 0..64, got " + std::to_string(options.random_candidates));
+  auto check_range = [](const char* name, int value, int lo, int hi) {
+    if (value < lo || value > hi)
+      throw InputError(std::string(name) + " must be " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " +
+                       std::to_string(value));
+  };
+  check_range("coherence_k", options.coherence_k, 1, limits::kMaxCoherenceK);
+  check_range("passes", options.passes, 1, limits::kMaxPasses);
+  check_range("coarse_passes", options.coarse_passes, 1, limits::kMaxPasses);
+  check_range("random_candidates", options.random_candidates, 0, limits::kMaxRandomCandidates);
+  if (!(options.coherence_bias >= 0.0 && options.coherence_bias <= limits::kMaxCoherenceBias))
+    throw InputError("coherence_bias must be between 0 and " + std::to_string(int(limits::kMaxCoherenceBias)) +
+                     ", got " + std::to_string(options.coherence_bias));
   if (options.debug_identity && surface.face_counts() != lattice.face_counts())
     throw InputError("debug_identity needs the analysis lattice as the surface");
   return bases;

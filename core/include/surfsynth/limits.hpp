@@ -43,4 +43,16 @@ inline constexpr int64_t kCoherentFaceBudget = int64_t(1) << 21;
 // Threads a caller may ask for (0 or none: all cores).
 inline constexpr int kMaxThreads = 1024;
 
+// Bakes: a 16K image of 4 float channels is 4 GB, the most a desktop holds beside Blender; a margin
+// wider than 1024 texels fills more than the islands it pads.
+inline constexpr int kMaxBakeSize = 16384;
+inline constexpr int kMaxBakeMargin = 1024;
+
+// The coherent search's knobs. Past these nothing was gained in measurements and the cost grows:
+// a visit holds at most 256 candidates (its hash), which 6 proposals x (1 + k) and the random ones fill.
+inline constexpr int kMaxCoherenceK = 64;
+inline constexpr int kMaxPasses = 16;          // passes per level, finest or coarser
+inline constexpr int kMaxRandomCandidates = 64;
+inline constexpr double kMaxCoherenceBias = 100.0;
+
 }  // namespace surfsynth::limits

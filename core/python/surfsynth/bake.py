@@ -5,7 +5,8 @@ import numpy as np
 
 from . import _core
 from ._validate import check_choice, check_int
-from .limits import DEFAULT_BAKE_MARGIN, DEFAULT_BAKE_SIZE, DEFAULT_SEAM_BAND
+from .limits import (DEFAULT_BAKE_MARGIN, DEFAULT_BAKE_SIZE, DEFAULT_SEAM_BAND, MAX_BAKE_MARGIN, MAX_BAKE_SIZE,
+                     MAX_THREADS)
 from .progress import native_progress
 
 
@@ -32,9 +33,9 @@ def _array(value, name, dtype, shape_tail):
 
 
 def _check_bake_arguments(size, margin, threads, progress):
-    size = check_int("size", size, 1, 16384)
-    margin = check_int("margin", margin, 0, 1024)
-    threads = 0 if threads is None else check_int("threads", threads, 1, 1024)
+    size = check_int("size", size, 1, MAX_BAKE_SIZE)
+    margin = check_int("margin", margin, 0, MAX_BAKE_MARGIN)
+    threads = 0 if threads is None else check_int("threads", threads, 1, MAX_THREADS)
     if progress is not None and not callable(progress):
         raise TypeError("progress must be None or a callable progress(stage, done, total) -> bool")
     return size, margin, threads

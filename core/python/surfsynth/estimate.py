@@ -17,6 +17,7 @@ import math
 import os
 
 from ._validate import check_int, check_levels
+from .limits import MAX_THREADS
 
 
 BASE_MB = 100.0
@@ -63,7 +64,7 @@ def estimate(base_faces, levels=4, sample_size=128, threads=None, search="fast")
     base_faces = check_int("base_faces", base_faces, 1)
     levels = check_levels(levels)
     sample_size = check_int("sample_size", sample_size, 1)
-    threads = None if threads is None else check_int("threads", threads, 1, 1024)
+    threads = None if threads is None else check_int("threads", threads, 1, MAX_THREADS)
     finest = base_faces * 4 ** (levels - 1)
     cores = threads or os.cpu_count() or 1
     candidates = candidate_count(sample_size)

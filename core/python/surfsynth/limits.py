@@ -19,6 +19,12 @@ MAX_REMESH_FACES = _native.MAX_REMESH_FACES      # remesh(target_faces=...)
 MAX_FINEST_FACES = _native.MAX_FINEST_FACES      # finest faces of a hierarchy or a synthesis
 MAX_SEED = _native.MAX_SEED                      # seeds are 0..2^64-1
 MAX_THREADS = _native.MAX_THREADS
+MAX_BAKE_SIZE = _native.MAX_BAKE_SIZE            # bake size: 1..MAX_BAKE_SIZE texels a side
+MAX_BAKE_MARGIN = _native.MAX_BAKE_MARGIN
+MAX_COHERENCE_K = _native.MAX_COHERENCE_K        # coherence_k: 1..MAX_COHERENCE_K
+MAX_PASSES = _native.MAX_PASSES                  # passes and coarse_passes: 1..MAX_PASSES
+MAX_RANDOM_CANDIDATES = _native.MAX_RANDOM_CANDIDATES
+MAX_COHERENCE_BIAS = _native.MAX_COHERENCE_BIAS
 DEFAULT_SCALE = _native.DEFAULT_SCALE            # copies of the sample across the bounding-box diagonal
 DEFAULT_SEARCH = _native.DEFAULT_SEARCH
 EXACT_MAX_SAMPLE_SIZE = _native.EXACT_MAX_SAMPLE_SIZE        # sample side kept by "fast" and "exhaustive"
@@ -41,6 +47,7 @@ DEFAULT_SEAM_BAND = _native.DEFAULT_SEAM_BAND
 # scores within 1.2x of base colour over its floor; at 1 the rock's height NN7r and at 2 its roughness
 # W1 fall outside, and base colour itself is the same at 1-2.
 DEFAULT_HEIGHT_WEIGHT = 1.5
+MAX_HEIGHT_WEIGHT = 100.0  # height alone decides long before this
 
 
 def default_max_size(search):

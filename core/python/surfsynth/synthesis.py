@@ -15,7 +15,8 @@ from .estimate import check_fits, estimate
 from .hierarchy import HierarchyView
 from .limits import (COHERENT_FACE_BUDGET, DEFAULT_COARSE_PASSES, DEFAULT_COHERENCE_BIAS, DEFAULT_COHERENCE_K,
                      DEFAULT_HEIGHT_WEIGHT, DEFAULT_LEVELS, DEFAULT_PASSES, DEFAULT_PENALTY_BASE, DEFAULT_RANDOM_CANDIDATES,
-                     DEFAULT_SCALE, DEFAULT_SEARCH, MAX_FINEST_FACES, MAX_SEED, MAX_THREADS, MIN_BASE_FACES,
+                     DEFAULT_SCALE, DEFAULT_SEARCH, MAX_COHERENCE_BIAS, MAX_COHERENCE_K, MAX_FINEST_FACES, MAX_HEIGHT_WEIGHT,
+                     MAX_PASSES, MAX_RANDOM_CANDIDATES, MAX_SEED, MAX_THREADS, MIN_BASE_FACES,
                      MIN_SCALED_BASE_FACES, default_max_size)
 from .material import Material, appearance
 from .progress import native_progress, report as report_progress
@@ -125,7 +126,7 @@ def _check_options(levels, seed, sampling, penalty_base, penalty_levels, upsampl
     return SimpleNamespace(
         levels=levels, seed=seed, sampling=sampling, penalty_base=penalty_base, penalty_levels=penalty_levels,
         upsample=upsample, threads=threads, progress=progress, search=search, coherence_k=coherence_k,
-        passes=passes, coarse_passes=check_int("coarse_passes", coarse_passes, 1, 16),
+        passes=passes, coarse_passes=check_int("coarse_passes", coarse_passes, 1, MAX_PASSES),
         random_candidates=random_candidates, coherence_bias=coherence_bias,
         continuation=check_choice("continuation", continuation, CONTINUATIONS),
         uv_target=_checked_uv_target(uv_target), material=material, space=space,
@@ -134,10 +135,10 @@ def _check_options(levels, seed, sampling, penalty_base, penalty_levels, upsampl
 
 def _check_coherent_options(coherence_k, passes, random_candidates, coherence_bias):
     if isinstance(coherence_bias, bool) or not isinstance(coherence_bias, numbers.Real) or not (
-            0 <= coherence_bias <= 100):
-        raise ValueError(f"coherence_bias must be a number between 0 and 100, got {coherence_bias!r}")
-    return (check_int("coherence_k", coherence_k, 1, 64), check_int("passes", passes, 1, 16),
-            check_int("random_candidates", random_candidates, 0, 64), float(coherence_bias))
+            0 <= coherence_bias <= MAX_COHERENCE_BIAS):
+        raise ValueError(f"coherence_bias must be a number between 0 and {MAX_COHERENCE_BIAS:g}, got {coherence_bias!r}")
+    return (check_int("coherence_k", coherence_k, 1, MAX_COHERENCE_K), check_int("passes", passes, 1, MAX_PASSES),
+            check_int("random_candidates", random_candidates, 0, MAX_RANDOM_CANDIDATES), float(coherence_bias))
 
 
 def _checked_uv_target(uv_target):
@@ -271,8 +272,8 @@ def _material_and_appearance(image, height_weight):
             raise ValueError("height_weight needs a material sample (surfsynth.load_material)")
         return None, None
     weight = DEFAULT_HEIGHT_WEIGHT if height_weight is None else height_weight
-    if isinstance(weight, bool) or not isinstance(weight, numbers.Real) or not 0 <= weight <= 100:
-        raise ValueError(f"height_weight must be a number between 0 and 100, got {height_weight!r}")
+    if isinstance(weight, bool) or not isinstance(weight, numbers.Real) or not 0 <= weight <= MAX_HEIGHT_WEIGHT:
+        raise ValueError(f"height_weight must be a number between 0 and {MAX_HEIGHT_WEIGHT:g}, got {height_weight!r}")
     return image, appearance(image, float(weight))
 
 
