@@ -19,12 +19,12 @@ void bind_analysis(py::module_& m) {
         return rows_to_array<float>(a.grids.at(grid).gaussian.at(k), 3);
       })
       .def("laplacian", [](const AnalysisPyramid& a, int grid, int k) -> py::object {
-        const FaceColours& l = a.grids.at(grid).laplacian.at(k);
+        const FaceValues& l = a.grids.at(grid).laplacian.at(k);
         if (l.empty()) return py::none();
         return rows_to_array<float>(l, 3);
       })
       .def("reconstruct", [](const AnalysisPyramid& a, int grid) {
-        FaceColours out;
+        FaceValues out;
         {
           py::gil_scoped_release release;
           out = reconstruct(*a.operators, a.grids.at(grid), a.upsample);

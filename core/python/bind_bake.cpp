@@ -69,7 +69,7 @@ void bind_bake(py::module_& m) {
            py::object progress_callback) {
           const auto source_positions = rows_from<Vec3>(sv, 3, "source_vertices");
           const auto source_faces = rows_from<Triangle>(sf, 3, "source_faces");
-          const FaceColours source_colours = colours_from_array(sc, "source_colors");
+          const FaceValues source_colours = values_from_array(sc, "source_colors");
           const auto target_positions = rows_from<Vec3>(tv, 3, "target_vertices");
           const auto target_faces = rows_from<Triangle>(tf, 3, "target_faces");
           const auto uvs = corner_uvs(tuv, "target_uvs");

@@ -7,10 +7,10 @@
 
 namespace surfsynth::python {
 
-FaceColours colours_from_array(const InArray<float>& a, const std::string& what) {
+FaceValues values_from_array(const InArray<float>& a, const std::string& what) {
   if (a.ndim() != 2 || a.shape(1) != 3)
     throw InputError(what + " must be an (F, 3) array, got shape " + std::string(py::str(py::make_tuple(a.request().shape))));
-  FaceColours out(a.shape(0));
+  FaceValues out(a.shape(0));
   if (!out.empty()) std::memcpy(out.data(), a.data(), out.size() * sizeof(Rgb));
   for (size_t f = 0; f < out.size(); ++f)
     for (float v : out[f])
@@ -33,9 +33,9 @@ const Level& level_at(const Hierarchy& h, int k) {
   return h.levels[k];
 }
 
-py::list colours_list(const std::vector<FaceColours>& levels) {
+py::list colours_list(const std::vector<FaceValues>& levels) {
   py::list out;
-  for (const FaceColours& v : levels) {
+  for (const FaceValues& v : levels) {
     if (v.empty()) out.append(py::none());
     else out.append(rows_to_array<float>(v, 3));
   }
@@ -110,7 +110,7 @@ void bind_hierarchy(py::module_& m) {
       .def_property_readonly("laplacian", [](const PyramidHandle& p) { return colours_list(p.pyramid.laplacian); })
       .def_property_readonly("upsample", [](const PyramidHandle& p) { return std::string(to_string(p.mode)); })
       .def("reconstruct", [](const PyramidHandle& p) {
-        FaceColours out;
+        FaceValues out;
         {
           py::gil_scoped_release release;
           out = reconstruct(*p.operators, p.pyramid, p.mode);
@@ -122,7 +122,7 @@ void bind_hierarchy(py::module_& m) {
         [](std::shared_ptr<Hierarchy> h, const InArray<float>& finest, const std::string& upsample) {
           auto handle = std::make_shared<PyramidHandle>();
           handle->mode = parse_upsample_mode(upsample);
-          FaceColours values = colours_from_array(finest, "finest_values");
+          FaceValues values = values_from_array(finest, "finest_values");
           py::gil_scoped_release release;
           handle->operators = std::make_shared<PyramidOperators>(h);
           handle->pyramid = build_pyramid(*handle->operators, values, handle->mode);

@@ -54,7 +54,7 @@ void bind_synthesis(py::module_& m) {
           if (k < 0 || k >= surface->level_count() || k >= lattice.level_count())
             throw InputError("level " + std::to_string(k) + " out of range");
           const Level& level = surface->levels[k];
-          const FaceColours values = colours_from_array(values_in, "values");
+          const FaceValues values = values_from_array(values_in, "values");
           if (values.size() != level.faces.size()) throw InputError("values must have one row per face of level k");
           std::vector<int32_t> faces(faces_in.data(), faces_in.data() + faces_in.size());
           for (int32_t f : faces)
@@ -143,7 +143,7 @@ void bind_synthesis(py::module_& m) {
             levels.append(d);
           }
           out["levels"] = levels;
-          out["seconds_project"] = result.seconds_project;
+          out["seconds_expand"] = result.seconds_expand;
           out["seconds_sampling"] = result.seconds_sampling;
           return out;
         },

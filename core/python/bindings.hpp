@@ -50,8 +50,8 @@ std::vector<Row> rows_from(const InArray<T>& a, py::ssize_t cols, const std::str
 // (F, 3, 2) float32 per-corner UVs (or sample coordinates), with a ValueError naming `what`.
 std::vector<std::array<std::array<float, 2>, 3>> corner_uvs(const InArray<float>& a, const std::string& what);
 
-// (F, 3) float32 -> FaceColours, with a ValueError naming `what` on a wrong shape.
-FaceColours colours_from_array(const InArray<float>& a, const std::string& what);
+// (F, 3) float32 -> FaceValues, with a ValueError naming `what` on a wrong shape.
+FaceValues values_from_array(const InArray<float>& a, const std::string& what);
 
 // Wraps a Python progress(stage, done, total) -> bool callable (None: no reporting). The core calls it
 // on the calling thread, so it takes the GIL back for the call.

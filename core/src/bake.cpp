@@ -471,7 +471,7 @@ BakeOptions::Filter parse_bake_filter(const std::string& name) {
 }
 
 BakeResult bake(const std::vector<Vec3>& source_positions, const std::vector<Triangle>& source_faces,
-                const FaceColours& source_colours, const std::vector<Vec3>& target_positions,
+                const FaceValues& source_colours, const std::vector<Vec3>& target_positions,
                 const std::vector<Triangle>& target_faces, const Uvs& target_uvs, const BakeOptions& options,
                 Progress& progress) {
   check_mesh(source_positions, source_faces, "the synthesized surface");

@@ -26,7 +26,7 @@ EligibleFaces eligible_candidates(const Level& lattice, const Neighbourhoods& n)
   return out;
 }
 
-void gather_rotated(const Neighbourhoods& n, int32_t face, const FaceColours& values, int rho, float* out) {
+void gather_rotated(const Neighbourhoods& n, int32_t face, const FaceValues& values, int rho, float* out) {
   const int p = n.block();
   const int32_t* nb = n.of(face);
   for (int t = 0; t < 3; ++t)
@@ -42,7 +42,7 @@ void gather_rotated(const Neighbourhoods& n, int32_t face, const FaceColours& va
 }
 
 float distance_in_place(const float* x, const float* weight, const Neighbourhoods& n, int32_t face,
-                        const FaceColours& values, float limit) {
+                        const FaceValues& values, float limit) {
   const int32_t* nb = n.of(face);
   float acc = 0;
   for (int e = 0; e < n.size; e += 6) {  // 12 or 36 entries
@@ -139,7 +139,7 @@ struct Hit {
 struct CoherenceSets::Index {
   const Neighbourhoods* n = nullptr;
   const EligibleFaces* eligible = nullptr;
-  std::array<const FaceColours*, 2> gaussian{};
+  std::array<const FaceValues*, 2> gaussian{};
   CoherenceSetOptions options;
   int dims = 0, p = 0;
   std::vector<float> basis, centre;
@@ -149,7 +149,7 @@ struct CoherenceSets::Index {
   mutable std::unique_ptr<std::atomic<uint8_t>[]> state;  // 0 not found, 1 being found, 2 found
 
   int32_t face_of(int32_t m) const { return eligible->faces[m % eligible->per_grid()]; }
-  const FaceColours& values_of(int32_t m) const { return *gaussian[m / eligible->per_grid()]; }
+  const FaceValues& values_of(int32_t m) const { return *gaussian[m / eligible->per_grid()]; }
   void project(const float* v, float* y) const {
     for (int k = 0; k < p; ++k) {
       float acc = 0;
@@ -161,7 +161,7 @@ struct CoherenceSets::Index {
 };
 
 CoherenceSets::CoherenceSets(const Neighbourhoods& n, const EligibleFaces& eligible,
-                             const std::array<const FaceColours*, 2>& gaussian, const CoherenceSetOptions& options)
+                             const std::array<const FaceValues*, 2>& gaussian, const CoherenceSetOptions& options)
     : k_(options.k), index_(std::make_unique<Index>()) {
   if (options.k < 1 || options.k > 64) throw InputError("coherence k must be 1..64, got " + std::to_string(options.k));
   Index& ix = *index_;

@@ -75,8 +75,8 @@ struct Visit {
 // state, and the commit of the best. evaluate() reads the state only, so visits run in parallel.
 class CoherentVisitor {
  public:
-  CoherentVisitor(const CoherentLevel& level, const CoherentOptions& options, FaceColours& gaussian, Sources& sources,
-                  FaceColours& laplacian_next, CountPenalty& penalty, CoherentStats& stats)
+  CoherentVisitor(const CoherentLevel& level, const CoherentOptions& options, FaceValues& gaussian, Sources& sources,
+                  FaceValues& laplacian_next, CountPenalty& penalty, CoherentStats& stats)
       : level_(level), options_(options), surface_(*level.surface), lattice_(*level.lattice),
         sn_(*level.surface_neighbourhoods), ln_(*level.lattice_neighbourhoods), eligible_(*level.eligible),
         sets_(*level.sets), lattice_faces_(lattice_.face_count()), per_grid_(eligible_.per_grid()),
@@ -124,7 +124,7 @@ class CoherentVisitor {
       }
     }
     if (has_children_) {
-      const FaceColours& details = *level_.laplacian_next[grid];
+      const FaceValues& details = *level_.laplacian_next[grid];
       const auto& theirs = lattice_.children[f];
       copy_children(surface_, i, {details[theirs[0]], details[theirs[1]], details[theirs[2]], details[theirs[3]]},
                     v.best.rotation, laplacian_next_);
@@ -228,9 +228,9 @@ class CoherentVisitor {
   const double start_scale_;
   const int proposal_codes_;
   const SampleBounds bounds_;
-  FaceColours& gaussian_;
+  FaceValues& gaussian_;
   Sources& sources_;
-  FaceColours& laplacian_next_;
+  FaceValues& laplacian_next_;
   CountPenalty& penalty_;
   CoherentStats& stats_;
 };
@@ -238,7 +238,7 @@ class CoherentVisitor {
 }  // namespace
 
 void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& order, const CoherentOptions& options,
-                     FaceColours& gaussian, Sources& sources, FaceColours& laplacian_next, CountPenalty& penalty,
+                     FaceValues& gaussian, Sources& sources, FaceValues& laplacian_next, CountPenalty& penalty,
                      Random& random, Progress& progress, const ProgressStage& stage, CoherentStats& stats) {
   CoherentVisitor visitor(level, options, gaussian, sources, laplacian_next, penalty, stats);
   const Neighbourhoods& sn = *level.surface_neighbourhoods;
@@ -331,7 +331,7 @@ class CoherentLevelSampler final : public LevelSampler {
     const EligibleFaces eligible = eligible_candidates(grid_level, lattice_n);
     if (eligible.count() == 0) throw InputError("the sample has no candidate faces at level " + std::to_string(k));
     const auto& grids = job.analysis.grids;
-    const std::array<const FaceColours*, 2> values{&grids[0].gaussian[k], &grids[1].gaussian[k]};
+    const std::array<const FaceValues*, 2> values{&grids[0].gaussian[k], &grids[1].gaussian[k]};
     const CoherenceSets sets(lattice_n, eligible, values, set_options_);
     LevelStats stats;
     stats.seconds_index = std::chrono::duration<double>(Clock::now() - t_index).count();
@@ -352,7 +352,7 @@ class CoherentLevelSampler final : public LevelSampler {
     if (!axis_angles.empty()) input.axis_angles = &axis_angles;
     CountPenalty penalty = level_penalty(job, eligible.count());
     const std::vector<int32_t> order = job.random.permutation(level.face_count());
-    FaceColours next(job.finest() ? 0 : job.surface.levels[k + 1].faces.size(), Rgb{0, 0, 0});
+    FaceValues next(job.finest() ? 0 : job.surface.levels[k + 1].faces.size(), Rgb{0, 0, 0});
     CoherentStats counters;
     CoherentOptions level_options = options_;
     level_options.passes = job.finest() ? finest_passes_ : coarse_passes_;

@@ -123,14 +123,14 @@ Kernel build_kernel_rows(const Level& level, const KernelShape& shape, int32_t b
   return kernel;
 }
 
-Rgb convolve_face(const Kernel& kernel, const FaceColours& values, int32_t face) {
+Rgb convolve_face(const Kernel& kernel, const FaceValues& values, int32_t face) {
   Rgb out{0, 0, 0};
   weighted_mean(kernel, face, [](int32_t) { return true; }, [&](int32_t j) -> const Rgb& { return values[j]; }, out);
   return out;
 }
 
-FaceColours convolve(const Kernel& kernel, const FaceColours& values) {
-  FaceColours out(values.size());
+FaceValues convolve(const Kernel& kernel, const FaceValues& values) {
+  FaceValues out(values.size());
   tbb::parallel_for(kernel.first_row, kernel.first_row + kernel.face_count(),
                     [&](int32_t f) { out[f] = convolve_face(kernel, values, f); });
   return out;

@@ -134,7 +134,7 @@ PatternIndexes index_wildcard_patterns(const Neighbourhoods& n, const CandidateS
 template <class Commit>
 void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, const SearchIndex& index,
                        const PatternIndexes& patterns, const std::vector<int32_t>& order, int32_t begin,
-                       const FaceColours& gaussian, const std::vector<double>& factor, Commit&& commit,
+                       const FaceValues& gaussian, const std::vector<double>& factor, Commit&& commit,
                        LevelStats& stats, SearchStats& search_stats) {
   enum Kind : uint8_t { kComplete, kMasked, kExhaustive };  // how a visit's query is searched
   // One candidate per face suffices: a list fails only when its candidate was picked earlier in the

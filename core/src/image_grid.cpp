@@ -284,7 +284,7 @@ AnalysisGrids build_analysis_grids(const SampleImage& square, int levels) {
   const Level& finest = grids.hierarchy.levels.back();
   for (int g = 0; g < 2; ++g) {
     const SampleImage& img = g == 0 ? square : rotated;
-    FaceColours& values = grids.finest_values[g];
+    FaceValues& values = grids.finest_values[g];
     values.resize(finest.faces.size());
     tbb::parallel_for(int32_t(0), finest.face_count(), [&](int32_t f) {
       // Plane point (X, Y) is pixel (X - 1/2, m - Y - 1/2) in pixel-centre coordinates.

@@ -30,7 +30,7 @@ void PyramidOperators::release_kernel(int k) { kernels.at(k) = Kernel{}; }
 
 namespace {
 
-void check_values(const PyramidOperators& ops, int k, const FaceColours& values, const char* what) {
+void check_values(const PyramidOperators& ops, int k, const FaceValues& values, const char* what) {
   SURFSYNTH_CHECK(k >= 0 && k < ops.hierarchy->level_count(), "level out of range");
   if (values.size() != ops.hierarchy->levels[k].faces.size())
     throw InputError(std::string(what) + " has " + std::to_string(values.size()) + " values, level " +
@@ -47,21 +47,21 @@ bool inherits(const Hierarchy& h, int k, int32_t j, UpsampleMode mode) {
 
 }  // namespace
 
-FaceColours reduce(const PyramidOperators& ops, int k, const FaceColours& gaussian_k) {
+FaceValues reduce(const PyramidOperators& ops, int k, const FaceValues& gaussian_k) {
   SURFSYNTH_CHECK(k >= 1, "reduce needs a level above 0");
   SURFSYNTH_CHECK(!ops.kernels[k].offsets.empty(), "kernel not built");
   check_values(ops, k, gaussian_k, "gaussian level");
   const Level& coarse = ops.hierarchy->levels[k - 1];
-  FaceColours out(coarse.faces.size());
+  FaceValues out(coarse.faces.size());
   tbb::parallel_for(int32_t(0), coarse.face_count(), [&](int32_t p) {
     out[p] = convolve_face(ops.kernels[k], gaussian_k, coarse.children[p][kCentre]);
   });
   return out;
 }
 
-FaceColours project(const PyramidOperators& ops, int k, const FaceColours& coarse,
+FaceValues expand(const PyramidOperators& ops, int k, const FaceValues& coarse,
                     UpsampleMode mode) {
-  SURFSYNTH_CHECK(k >= 1, "project needs a level above 0");
+  SURFSYNTH_CHECK(k >= 1, "expand needs a level above 0");
   check_values(ops, k - 1, coarse, "coarse level");
   const Hierarchy& h = *ops.hierarchy;
   if (mode == UpsampleMode::Paper && !(h.levels[k].coloured()))
@@ -69,7 +69,7 @@ FaceColours project(const PyramidOperators& ops, int k, const FaceColours& coars
   const Level& level = h.levels[k];
   std::vector<uint8_t> s(level.faces.size());
   tbb::parallel_for(int32_t(0), level.face_count(), [&](int32_t j) { s[j] = inherits(h, k, j, mode); });
-  FaceColours out(level.faces.size());
+  FaceValues out(level.faces.size());
   auto rows = [&](const Kernel& kernel) {
     tbb::parallel_for(kernel.first_row, kernel.first_row + kernel.face_count(), [&](int32_t i) {
       // Every support holds an inheriting face (an edge neighbour or i itself); keep a safe fallback.
@@ -90,7 +90,7 @@ FaceColours project(const PyramidOperators& ops, int k, const FaceColours& coars
   return out;
 }
 
-Pyramid build_pyramid(const PyramidOperators& ops, const FaceColours& finest, UpsampleMode mode) {
+Pyramid build_pyramid(const PyramidOperators& ops, const FaceValues& finest, UpsampleMode mode) {
   const int levels = ops.hierarchy->level_count();
   check_values(ops, levels - 1, finest, "finest values");
   Pyramid p;
@@ -99,8 +99,8 @@ Pyramid build_pyramid(const PyramidOperators& ops, const FaceColours& finest, Up
   p.gaussian[levels - 1] = finest;
   for (int k = levels - 1; k >= 1; --k) p.gaussian[k - 1] = reduce(ops, k, p.gaussian[k]);
   for (int k = 1; k < levels; ++k) {
-    const FaceColours predicted = project(ops, k, p.gaussian[k - 1], mode);
-    FaceColours& lap = p.laplacian[k];
+    const FaceValues predicted = expand(ops, k, p.gaussian[k - 1], mode);
+    FaceValues& lap = p.laplacian[k];
     lap.resize(predicted.size());
     for (size_t f = 0; f < lap.size(); ++f)
       for (int c = 0; c < 3; ++c) lap[f][c] = p.gaussian[k][f][c] - predicted[f][c];
@@ -108,17 +108,17 @@ Pyramid build_pyramid(const PyramidOperators& ops, const FaceColours& finest, Up
   return p;
 }
 
-FaceColours inverse_step(const PyramidOperators& ops, int k, const FaceColours& laplacian_k,
-                         const FaceColours& gaussian_k_minus_1, UpsampleMode mode) {
+FaceValues inverse_step(const PyramidOperators& ops, int k, const FaceValues& laplacian_k,
+                         const FaceValues& gaussian_k_minus_1, UpsampleMode mode) {
   check_values(ops, k, laplacian_k, "laplacian level");
-  FaceColours out = project(ops, k, gaussian_k_minus_1, mode);
+  FaceValues out = expand(ops, k, gaussian_k_minus_1, mode);
   for (size_t f = 0; f < out.size(); ++f)
     for (int c = 0; c < 3; ++c) out[f][c] += laplacian_k[f][c];
   return out;
 }
 
-FaceColours reconstruct(const PyramidOperators& ops, const Pyramid& pyramid, UpsampleMode mode) {
-  FaceColours g = pyramid.gaussian.at(0);
+FaceValues reconstruct(const PyramidOperators& ops, const Pyramid& pyramid, UpsampleMode mode) {
+  FaceValues g = pyramid.gaussian.at(0);
   for (int k = 1; k < ops.hierarchy->level_count(); ++k) g = inverse_step(ops, k, pyramid.laplacian.at(k), g, mode);
   return g;
 }

@@ -18,8 +18,8 @@ int padded_stride(int size) { return (size * 3 + 7) / 8 * 8; }
 
 }  // namespace
 
-CandidateSet gather_candidates(int k, const Level& level, const std::array<const FaceColours*, 2>& gaussian,
-                               const std::array<const FaceColours*, 2>& laplacian_next,
+CandidateSet gather_candidates(int k, const Level& level, const std::array<const FaceValues*, 2>& gaussian,
+                               const std::array<const FaceValues*, 2>& laplacian_next,
                                bool include_ineligible) {
   CandidateSet set;
   set.size = neighbourhood_size(k);
@@ -39,7 +39,7 @@ CandidateSet gather_candidates(int k, const Level& level, const std::array<const
   tbb::parallel_for(int32_t(0), 2 * per_grid, [&](int32_t m) {
     const int g = m / per_grid;
     const int32_t f = faces[m % per_grid];
-    const FaceColours& values = *gaussian[g];
+    const FaceValues& values = *gaussian[g];
     set.ids[m] = g * nf + f;
     set.values[m] = values[f];
     float* v = set.vectors.data() + static_cast<size_t>(m) * set.stride;
@@ -53,7 +53,7 @@ CandidateSet gather_candidates(int k, const Level& level, const std::array<const
   return set;
 }
 
-void gather_query(const Neighbourhoods& n, int32_t face, const FaceColours& values, int stride, Query& q) {
+void gather_query(const Neighbourhoods& n, int32_t face, const FaceValues& values, int stride, Query& q) {
   const int p = n.block();
   q.stride = stride;
   q.complete = true;
@@ -123,14 +123,14 @@ Choice best_candidate(const CandidateSet& candidates, const Query& q, const std:
 }
 
 void copy_children(const Level& level, int32_t face, const std::array<Rgb, 4>& theirs, int rotation,
-                   FaceColours& laplacian_next) {
+                   FaceValues& laplacian_next) {
   const auto& mine = level.children[face];
   laplacian_next[mine[kCentre]] = theirs[kCentre];
   for (int v = 0; v < 3; ++v) laplacian_next[mine[1 + v]] = theirs[1 + (v + rotation) % 3];
 }
 
 void copy_children(const Level& level, int32_t face, const CandidateSet& candidates, const Choice& c,
-                   FaceColours& laplacian_next) {
+                   FaceValues& laplacian_next) {
   copy_children(level, face, candidates.children[c.candidate], c.rotation, laplacian_next);
 }
 

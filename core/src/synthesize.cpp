@@ -74,7 +74,7 @@ std::vector<double> checked_bases(const SynthesisOptions& options, const Hierarc
 // G_S(0) before its sampling: each face a random analysis face's value, over both grids (the
 // identity synthesis: face i takes face i of grid 0).
 void random_start(const AnalysisPyramid& analysis, const Hierarchy& surface, bool identity, Random& random,
-                  FaceColours& gaussian, Sources& sources) {
+                  FaceValues& gaussian, Sources& sources) {
   const int32_t analysis_f0 = analysis.hierarchy().levels[0].face_count();
   const size_t nf = surface.levels[0].faces.size();
   gaussian.resize(nf);
@@ -109,17 +109,17 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   arena.execute([&] {
     Random random(options.seed);
-    FaceColours gaussian;    // G_S(k)
+    FaceValues gaussian;    // G_S(k)
     Sources sources;         // what each face of level k copies
-    FaceColours laplacian;   // L_S(k), written by the picks of level k-1
+    FaceValues laplacian;   // L_S(k), written by the picks of level k-1
     random_start(analysis, surface, options.debug_identity, random, gaussian, sources);
     const double copy_scale = surfsynth::copy_scale(surface.levels.back(), lattice.levels.back());
     for (int k = 0; k < levels; ++k) {
       const auto t0 = Clock::now();
       if (k > 0) {
-        progress.report({"project", k, levels}, 0, 1, true);
+        progress.report({"expand", k, levels}, 0, 1, true);
         gaussian = inverse_step(surface_ops, k, laplacian, gaussian, mode);  // streams the kernel when not held
-        result.seconds_project += since(t0);
+        result.seconds_expand += since(t0);
       }
       const auto t1 = Clock::now();
       LevelJob job{surface, lattice, analysis, options, k, bases[k], copy_scale, gaussian, sources, laplacian,

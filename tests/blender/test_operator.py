@@ -401,7 +401,7 @@ def test_sample_from_a_file_path_adds_no_image(addon, scene, tmp_path):
 def test_progress_fraction_grows_with_the_levels(addon):
     fraction = addon.operators.phase_fraction
     stage = addon.bridge.Stage
-    steps = [(stage("remesh"), 0, 1), (stage("analysis"), 1, 1), (stage("project", 0, 3), 0, 1),
+    steps = [(stage("remesh"), 0, 1), (stage("analysis"), 1, 1), (stage("expand", 0, 3), 0, 1),
              (stage("sampling", 0, 3), 5, 10), (stage("sampling", 1, 3), 10, 10), (stage("sampling", 2, 3), 1, 10),
              (stage("sampling", 2, 3), 10, 10)]
     values = [fraction(*s) for s in steps]
@@ -417,7 +417,7 @@ def test_progress_reaches_the_add_on_as_structured_stages(addon):
                           progress=lambda s, d, t: seen.append((s.name, s.level, s.levels)) or True)
     assert ("analysis", None, None) in seen
     assert {(n, k) for n, k, _ in seen if k is not None} >= {("sampling", 0), ("sampling", 1), ("sampling", 2),
-                                                            ("project", 1), ("project", 2)}
+                                                            ("expand", 1), ("expand", 2)}
     assert {levels for _, k, levels in seen if k is not None} == {3}
 
 

@@ -17,10 +17,10 @@ std::shared_ptr<const Hierarchy> lattice(int32_t m, int levels) {
   return std::make_shared<const Hierarchy>(build_lattice_hierarchy(m, levels));
 }
 
-FaceColours random_values(size_t n, uint32_t seed) {
+FaceValues random_values(size_t n, uint32_t seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(0, 1);
-  FaceColours v(n);
+  FaceValues v(n);
   for (Rgb& x : v) x = {u(rng), u(rng), u(rng)};
   return v;
 }
@@ -62,7 +62,7 @@ TEST(Convolution, InteriorSupportHas25FacesAndWeightsNormalise) {
   }
   // Normalised weights sum to one: convolving a constant gives the constant.
   EXPECT_GT(interior_checked, 100);
-  FaceColours ones(level.faces.size(), Rgb{1, 1, 1});
+  FaceValues ones(level.faces.size(), Rgb{1, 1, 1});
   for (const Rgb& v : convolve(kernel, ones)) EXPECT_NEAR(v[0], 1.0f, 1e-6);
 }
 
@@ -70,7 +70,7 @@ TEST(Pyramid, ConstantStaysConstantAndLaplacianIsZero) {
   const auto h = lattice(64, 4);
   const PyramidOperators ops(h);
   for (UpsampleMode mode : {UpsampleMode::Paper, UpsampleMode::Centre}) {
-    const FaceColours finest(h->levels.back().faces.size(), Rgb{0.3f, 0.6f, 0.9f});
+    const FaceValues finest(h->levels.back().faces.size(), Rgb{0.3f, 0.6f, 0.9f});
     const Pyramid p = build_pyramid(ops, finest, mode);
     for (int k = 0; k < h->level_count(); ++k) {
       for (const Rgb& v : p.gaussian[k]) EXPECT_NEAR(v[1], 0.6f, 1e-6);
@@ -84,10 +84,10 @@ TEST(Pyramid, ConstantStaysConstantAndLaplacianIsZero) {
 TEST(Pyramid, ReconstructionIsExactInBothModes) {
   const auto h = lattice(64, 4);
   const PyramidOperators ops(h);
-  const FaceColours finest = random_values(h->levels.back().faces.size(), 7);
+  const FaceValues finest = random_values(h->levels.back().faces.size(), 7);
   for (UpsampleMode mode : {UpsampleMode::Paper, UpsampleMode::Centre}) {
     const Pyramid p = build_pyramid(ops, finest, mode);
-    const FaceColours back = reconstruct(ops, p, mode);
+    const FaceValues back = reconstruct(ops, p, mode);
     double err = 0;
     for (size_t f = 0; f < back.size(); ++f)
       for (int c = 0; c < 3; ++c) err = std::max(err, double(std::abs(back[f][c] - finest[f][c])));
@@ -96,14 +96,14 @@ TEST(Pyramid, ReconstructionIsExactInBothModes) {
 }
 
 TEST(Pyramid, CentreModeUpsamplesIntoCentreChildrenOnly) {
-  // With a delta at one coarse face, project() in centre mode is a normalised Gaussian interpolation:
+  // With a delta at one coarse face, expand() in centre mode is a normalised Gaussian interpolation:
   // values stay within [0, 1] and peak at the face's centre child.
   const auto h = lattice(32, 2);
   const PyramidOperators ops(h);
-  FaceColours coarse(h->levels[0].faces.size(), Rgb{0, 0, 0});
+  FaceValues coarse(h->levels[0].faces.size(), Rgb{0, 0, 0});
   const int32_t f = h->levels[0].face_count() / 2;
   coarse[f] = {1, 1, 1};
-  const FaceColours fine = project(ops, 1, coarse, UpsampleMode::Centre);
+  const FaceValues fine = expand(ops, 1, coarse, UpsampleMode::Centre);
   const int32_t centre = h->levels[0].children[f][kCentre];
   for (const Rgb& v : fine) {
     EXPECT_GE(v[0], 0.0f);
@@ -115,9 +115,9 @@ TEST(Pyramid, PaperModeNeedsColours) {
   Hierarchy copy = build_lattice_hierarchy(32, 2);
   for (Level& l : copy.levels) l.colours.clear();
   const PyramidOperators ops(std::make_shared<const Hierarchy>(copy));
-  const FaceColours coarse(copy.levels[0].faces.size(), Rgb{1, 1, 1});
-  EXPECT_THROW(project(ops, 1, coarse, UpsampleMode::Paper), std::invalid_argument);
-  EXPECT_NO_THROW(project(ops, 1, coarse, UpsampleMode::Centre));
+  const FaceValues coarse(copy.levels[0].faces.size(), Rgb{1, 1, 1});
+  EXPECT_THROW(expand(ops, 1, coarse, UpsampleMode::Paper), std::invalid_argument);
+  EXPECT_NO_THROW(expand(ops, 1, coarse, UpsampleMode::Centre));
 }
 
 TEST(Pyramid, ProjectWithoutAHeldKernelBuildsTheSameRowsBlockByBlock) {
@@ -127,10 +127,10 @@ TEST(Pyramid, ProjectWithoutAHeldKernelBuildsTheSameRowsBlockByBlock) {
   const PyramidOperators streamed(h, false);
   const int k = h->level_count() - 1;
   ASSERT_GT(h->levels[k].face_count(), 1 << 16);
-  const FaceColours coarse = random_values(h->levels[k - 1].faces.size(), 3);
+  const FaceValues coarse = random_values(h->levels[k - 1].faces.size(), 3);
   for (UpsampleMode mode : {UpsampleMode::Paper, UpsampleMode::Centre}) {
-    const FaceColours a = project(held, k, coarse, mode);
-    const FaceColours b = project(streamed, k, coarse, mode);
+    const FaceValues a = expand(held, k, coarse, mode);
+    const FaceValues b = expand(streamed, k, coarse, mode);
     ASSERT_EQ(a.size(), b.size());
     EXPECT_TRUE(a == b) << to_string(mode);
   }

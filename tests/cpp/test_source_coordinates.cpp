@@ -159,7 +159,7 @@ TEST(CoherenceSets, MembersOfAPeriodicSampleAreExactRepeats) {
   const int32_t m = 64;
   Hierarchy h = build_lattice_hierarchy(m, 1);
   const Level& level = h.levels[0];
-  FaceColours values(level.faces.size());
+  FaceValues values(level.faces.size());
   for (int32_t f = 0; f < level.face_count(); ++f) {
     const double y = level.centroids[f][1];
     const float v = float(0.5 + 0.5 * std::sin(2 * M_PI * y / 8.0));

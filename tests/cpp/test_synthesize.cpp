@@ -82,7 +82,7 @@ TEST(Synthesis, IdentitySamplerGivesTheLatticeBack) {
   SynthesisOptions options;
   options.debug_identity = true;
   const SynthesisResult r = run(analysis.operators->hierarchy, analysis, options);
-  const FaceColours& finest = analysis.grids[0].gaussian[kLevels - 1];
+  const FaceValues& finest = analysis.grids[0].gaussian[kLevels - 1];
   ASSERT_EQ(r.colours.size(), finest.size());
   double worst = 0;
   for (size_t i = 0; i < finest.size(); ++i)

@@ -33,7 +33,7 @@ def test_stats_are_reported(sample):
     s = r.stats
     assert s["finest_faces"] == len(r.faces) and s["upsample_mode"] == "paper"
     assert s["seconds_total"] > 0 and len(s["candidates"]) == 3 and min(s["candidates"]) > 0
-    assert set(s["seconds_by_stage"]) >= {"analysis", "project", "sampling"}
+    assert set(s["seconds_by_stage"]) >= {"analysis", "expand", "sampling"}
 
 
 def test_constant_sample_gives_constant_result():
@@ -115,7 +115,7 @@ def test_progress_stages_are_structured(sample):
     surfsynth.synthesize_plane(sample, progress=lambda s, d, t: seen.append((s, d, t)) or True, **SMALL)
     assert all(isinstance(s, surfsynth.Stage) for s, _, _ in seen)
     levels = {(s.name, s.level) for s, _, _ in seen if s.level is not None}
-    assert {("sampling", 0), ("sampling", 1), ("sampling", 2), ("project", 1), ("project", 2)} <= levels
+    assert {("sampling", 0), ("sampling", 1), ("sampling", 2), ("expand", 1), ("expand", 2)} <= levels
     assert all(s.levels == 3 for s, _, _ in seen if s.level is not None)
     assert all(s.levels is None for s, _, _ in seen if s.level is None)
     fractions = [s.fraction(d, t) for s, d, t in seen]

@@ -83,7 +83,7 @@ struct ChannelImage {
 // source: the synthesized surface (positions, faces, one colour per face).
 // Throws InputError on mismatched sizes, non-finite values or an empty source.
 BakeResult bake(const std::vector<Vec3>& source_positions, const std::vector<Triangle>& source_faces,
-                const FaceColours& source_colours, const std::vector<Vec3>& target_positions,
+                const FaceValues& source_colours, const std::vector<Vec3>& target_positions,
                 const std::vector<Triangle>& target_faces,
                 const std::vector<std::array<std::array<float, 2>, 3>>& target_uvs, const BakeOptions& options,
                 Progress& progress);

@@ -34,14 +34,14 @@ EligibleFaces eligible_candidates(const Level& lattice, const Neighbourhoods& n)
 
 // Candidate m's neighbourhood values rotated by rho (blocks rho, rho + 1, rho + 2), 9p floats (3 per
 // face), in the layout of Query::rotated.
-void gather_rotated(const Neighbourhoods& n, int32_t face, const FaceColours& values, int rho, float* out);
+void gather_rotated(const Neighbourhoods& n, int32_t face, const FaceValues& values, int rho, float* out);
 
 // Squared distance of x (9p values in that layout; `weight` 1 per entry kept, 0 per wildcard, or
 // nullptr for all kept) to analysis face `face`'s neighbourhood, read in place from `values`. Stops
 // early, returning a value above `limit`, once the sum exceeds it (a candidate that cannot win is not
 // finished).
 float distance_in_place(const float* x, const float* weight, const Neighbourhoods& n, int32_t face,
-                        const FaceColours& values, float limit = std::numeric_limits<float>::infinity());
+                        const FaceValues& values, float limit = std::numeric_limits<float>::infinity());
 
 struct CoherenceSetOptions {
   int k = 4;              // members per candidate
@@ -56,7 +56,7 @@ struct CoherenceSetOptions {
 // from several threads; a set is a function of its candidate only, so results never depend on them.
 class CoherenceSets {
  public:
-  CoherenceSets(const Neighbourhoods& n, const EligibleFaces& eligible, const std::array<const FaceColours*, 2>& gaussian,
+  CoherenceSets(const Neighbourhoods& n, const EligibleFaces& eligible, const std::array<const FaceValues*, 2>& gaussian,
                 const CoherenceSetOptions& options);
   ~CoherenceSets();
   CoherenceSets(const CoherenceSets&) = delete;

@@ -49,8 +49,8 @@ struct CoherentLevel {
   const Neighbourhoods* lattice_neighbourhoods = nullptr;
   const EligibleFaces* eligible = nullptr;
   const CoherenceSets* sets = nullptr;
-  std::array<const FaceColours*, 2> gaussian{};        // G_A(k) of each grid
-  std::array<const FaceColours*, 2> laplacian_next{};  // L_A(k+1) of each grid; nullptr at the finest
+  std::array<const FaceValues*, 2> gaussian{};        // G_A(k) of each grid
+  std::array<const FaceValues*, 2> laplacian_next{};  // L_A(k+1) of each grid; nullptr at the finest
   const LatticeLocator* locator = nullptr;             // geometric continuation: the lattice level's faces
   double scale = 1;                                    // and sample-plane units per surface unit
   // Texel-aligned copies: per face of the level, the angle of the target's texel u axis in its tangent
@@ -70,7 +70,7 @@ struct CoherentStats {
 // laplacian_next (L_S(k+1), empty at the finest level) receives the picks' children. penalty counts
 // candidates as eligible.candidate numbers them.
 void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& order, const CoherentOptions& options,
-                     FaceColours& gaussian, Sources& sources, FaceColours& laplacian_next, CountPenalty& penalty,
+                     FaceValues& gaussian, Sources& sources, FaceValues& laplacian_next, CountPenalty& penalty,
                      Random& random, Progress& progress, const std::string& stage, CoherentStats& stats);
 
 // The level sampler of search = Coherent, with the options it reads converted once.

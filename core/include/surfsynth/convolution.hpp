@@ -43,7 +43,7 @@ double max_adjacent_centroid_distance(const Level& level);
 Kernel build_kernel(const Level& level, double support_sigmas = 3.0);
 
 // The normalised weighted sum over face's support of value_of(j), for the j that take(j) accepts:
-// eq. 6 when every face is taken, eq. 7-8 when only the faces that inherited a value are (project).
+// eq. 6 when every face is taken, eq. 7-8 when only the faces that inherited a value are (expand).
 // Returns false, leaving out alone, when no face of the support was taken.
 template <class Take, class ValueOf>
 bool weighted_mean(const Kernel& kernel, int32_t face, Take take, ValueOf value_of, Rgb& out) {
@@ -64,9 +64,9 @@ bool weighted_mean(const Kernel& kernel, int32_t face, Take take, ValueOf value_
 }
 
 // v'_i = sum_j W_ij v_j / sum_j W_ij (eq. 6) for one face.
-Rgb convolve_face(const Kernel& kernel, const FaceColours& values, int32_t face);
+Rgb convolve_face(const Kernel& kernel, const FaceValues& values, int32_t face);
 
 // Eq. 6 for every face, in parallel.
-FaceColours convolve(const Kernel& kernel, const FaceColours& values);
+FaceValues convolve(const Kernel& kernel, const FaceValues& values);
 
 }  // namespace surfsynth

@@ -36,7 +36,7 @@ class ExactLevel {
   LevelStats stats;
 
  private:
-  FaceColours next_laplacian_;
+  FaceValues next_laplacian_;
 };
 
 std::unique_ptr<LevelSampler> make_exhaustive_sampler();

@@ -15,7 +15,7 @@ using Vec3 = std::array<double, 3>;
 using Triangle = std::array<int32_t, 3>;
 using Rgb = std::array<float, 3>;
 // One RGB value per face of a level, #F entries (contiguous, so it maps to an (F, 3) float32 array).
-using FaceColours = std::vector<Rgb>;
+using FaceValues = std::vector<Rgb>;
 
 inline constexpr int32_t kNone = -1;
 

@@ -59,7 +59,7 @@ int32_t minimum_sample_size(int levels);
 // values of the sample rotated by 90 * g degrees at the finest level.
 struct AnalysisGrids {
   Hierarchy hierarchy;
-  std::array<FaceColours, 2> finest_values;  // each #F of the finest level
+  std::array<FaceValues, 2> finest_values;  // each #F of the finest level
 };
 
 // Builds the lattice hierarchy: level 0 = every coarse lattice triangle wholly inside [0, m]^2 (its

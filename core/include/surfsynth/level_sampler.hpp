@@ -30,9 +30,9 @@ struct LevelJob {
   int k = 0;
   double penalty_base = 1;             // this level's base of the count penalty
   double copy_scale = 1;               // sample-plane units per surface unit (copy_frames.hpp)
-  FaceColours& gaussian;               // G_S(k): in, the inverse step's values; out, the picks'
+  FaceValues& gaussian;               // G_S(k): in, the inverse step's values; out, the picks'
   Sources& sources;                    // in: level k-1's picks (at k = 0 the random start's); out: level k's
-  FaceColours& laplacian_next;         // out: L_S(k+1), the picks' children's details (empty at the finest)
+  FaceValues& laplacian_next;         // out: L_S(k+1), the picks' children's details (empty at the finest)
   Random& random;
   Progress& progress;
   ProgressStage stage;                 // for progress: "sampling" at level k of K

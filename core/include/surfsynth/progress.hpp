@@ -9,7 +9,7 @@
 
 namespace surfsynth {
 
-// What is being done: a stage's name ("project", "sampling", "bake: closest points", ...) and, inside
+// What is being done: a stage's name ("expand", "sampling", "bake: closest points", ...) and, inside
 // the coarse-to-fine loop, the pyramid level k of K. Callers read the parts; text() is for people.
 struct ProgressStage {
   ProgressStage(std::string stage_name, int stage_level = -1, int level_count = 0)  // implicit: a name alone

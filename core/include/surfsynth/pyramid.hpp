@@ -1,7 +1,7 @@
 #pragma once
 // Gaussian and Laplacian pyramids over any hierarchy (§4.1, §4.4, §4.7), written once for both sides.
-// Levels are indexed by resolution: G(k-1) = reduce(G(k)), L(k) = G(k) - project(G(k-1)) for k >= 1,
-// and the inverse step G(k) = L(k) + project(G(k-1)) rebuilds the finest level exactly.
+// Levels are indexed by resolution: G(k-1) = reduce(G(k)), L(k) = G(k) - expand(G(k-1)) for k >= 1,
+// and the inverse step G(k) = L(k) + expand(G(k-1)) rebuilds the finest level exactly.
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,28 +35,28 @@ struct PyramidOperators {
 };
 
 // G(k-1) from G(k): convolve at level k, then each parent takes its centre child's value.
-FaceColours reduce(const PyramidOperators& ops, int k, const FaceColours& gaussian_k);
+FaceValues reduce(const PyramidOperators& ops, int k, const FaceValues& gaussian_k);
 
 // Level-k values from level k-1 values: upsample (S(j) per mode), then the normalised convolution of
 // eq. 7-8, dividing by the weights of the faces that inherited a value. Uses ops.kernels[k] when it is
 // built, else builds its rows a block at a time (same values, a block's memory). Throws InputError
 // when the paper mode is asked of an uncoloured hierarchy.
-FaceColours project(const PyramidOperators& ops, int k, const FaceColours& coarse,
+FaceValues expand(const PyramidOperators& ops, int k, const FaceValues& coarse,
                     UpsampleMode mode);
 
 struct Pyramid {
-  std::vector<FaceColours> gaussian;   // gaussian[k], k = 0 coarsest
-  std::vector<FaceColours> laplacian;  // laplacian[k] for k >= 1; laplacian[0] is empty
+  std::vector<FaceValues> gaussian;   // gaussian[k], k = 0 coarsest
+  std::vector<FaceValues> laplacian;  // laplacian[k] for k >= 1; laplacian[0] is empty
 };
 
 // Both pyramids of the finest-level values (#F of the finest level).
-Pyramid build_pyramid(const PyramidOperators& ops, const FaceColours& finest, UpsampleMode mode);
+Pyramid build_pyramid(const PyramidOperators& ops, const FaceValues& finest, UpsampleMode mode);
 
-// One inverse Laplacian step (eq. 9): G(k) = L(k) + project(G(k-1)).
-FaceColours inverse_step(const PyramidOperators& ops, int k, const FaceColours& laplacian_k,
-                         const FaceColours& gaussian_k_minus_1, UpsampleMode mode);
+// One inverse Laplacian step (eq. 9): G(k) = L(k) + expand(G(k-1)).
+FaceValues inverse_step(const PyramidOperators& ops, int k, const FaceValues& laplacian_k,
+                         const FaceValues& gaussian_k_minus_1, UpsampleMode mode);
 
 // The finest level rebuilt from gaussian[0] and the Laplacian levels.
-FaceColours reconstruct(const PyramidOperators& ops, const Pyramid& pyramid, UpsampleMode mode);
+FaceValues reconstruct(const PyramidOperators& ops, const Pyramid& pyramid, UpsampleMode mode);
 
 }  // namespace surfsynth

@@ -29,8 +29,8 @@ struct CandidateSet {
 // Gathers the candidates of lattice level k (shared by both grids). gaussian[g] and laplacian_next[g]
 // are grid g's G(k) and L(k+1) (nullptr at the finest level). Only eligible faces are candidates,
 // unless include_ineligible (tests: then candidate j of grid 0 is face j).
-CandidateSet gather_candidates(int k, const Level& level, const std::array<const FaceColours*, 2>& gaussian,
-                               const std::array<const FaceColours*, 2>& laplacian_next,
+CandidateSet gather_candidates(int k, const Level& level, const std::array<const FaceValues*, 2>& gaussian,
+                               const std::array<const FaceValues*, 2>& laplacian_next,
                                bool include_ineligible = false);
 
 // One synthesis neighbourhood, rotated three ways, ready to be compared with candidate vectors.
@@ -42,7 +42,7 @@ struct Query {
 };
 
 // Fills q from the current values of face i's neighbourhood.
-void gather_query(const Neighbourhoods& n, int32_t face, const FaceColours& values, int stride, Query& q);
+void gather_query(const Neighbourhoods& n, int32_t face, const FaceValues& values, int stride, Query& q);
 
 struct Choice {
   double score = 0;      // penalised squared distance
@@ -66,11 +66,11 @@ Choice best_candidate(const CandidateSet& candidates, const Query& q, const std:
 // rotation (§5.1; docs/design.md "Sampling"): centre to centre, synthesis sector s's corner from analysis
 // sector s - rho.
 void copy_children(const Level& level, int32_t face, const CandidateSet& candidates, const Choice& c,
-                   FaceColours& laplacian_next);
+                   FaceValues& laplacian_next);
 
 // The same from the analysis face's children's details `theirs` {centre, @v0, @v1, @v2} copied with
 // `rotation`: the corner at my vertex v takes the corner at its vertex v + rotation.
 void copy_children(const Level& level, int32_t face, const std::array<Rgb, 4>& theirs, int rotation,
-                   FaceColours& laplacian_next);
+                   FaceValues& laplacian_next);
 
 }  // namespace surfsynth

@@ -3,7 +3,7 @@
 //
 //   G_S(0) <- random values of G_A(0); one random-order pass of sampling
 //   for k = 1 .. K-1:
-//     G_S(k) <- L_S(k) + project(G_S(k-1))          one inverse Laplacian step (eq. 9)
+//     G_S(k) <- L_S(k) + expand(G_S(k-1))          one inverse Laplacian step (eq. 9)
 //     one random-order pass of sampling at level k    (each pick also writes L_S(k+1))
 //   (the paper's procedure; search = Coherent runs coarse_passes passes on every level but the finest)
 //   return G_S(K-1), one RGB value per face of the finest surface level
@@ -95,13 +95,13 @@ struct LevelStats {
 };
 
 struct SynthesisResult {
-  FaceColours colours;            // #F of the finest level
+  FaceValues colours;            // #F of the finest level
   std::vector<int32_t> source;    // #F: chosen candidate id (grid * F_A + face) at the finest level
   std::vector<int8_t> rotation;   // #F: the winning rotation (source_coordinates.hpp: Sources)
   CornerCoordinates source_corners;  // #F: each corner's position in the input sample (pixels)
   double coherence = 0;           // share of finest interior edges whose faces continue one copy
   std::vector<LevelStats> levels;
-  double seconds_project = 0;
+  double seconds_expand = 0;
   double seconds_sampling = 0;
 };
 

@@ -7,7 +7,7 @@ from . import _core
 
 
 class Stage(str):
-    """What is being done, as structured values: ``name`` ("remesh", "analysis", "project", "sampling",
+    """What is being done, as structured values: ``name`` ("remesh", "analysis", "expand", "sampling",
     "bake: closest points", "bake: rasterise", ...), ``level`` (the pyramid level k during the
     coarse-to-fine loop, else None) and ``levels`` (K, else None). As a str it reads as people do:
     "level 1/3: sampling", or the name alone."""

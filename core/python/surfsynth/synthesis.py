@@ -220,7 +220,7 @@ def _synthesize_checked(hierarchy, o, max_size, penalise_continuations=False, ri
                               penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias,
                               ring_proposals=bool(ring_proposals), continuation=continuation,
                               texel_axes=texel_axes)
-    seconds["project"] = native["seconds_project"]
+    seconds["expand"] = native["seconds_expand"]
     seconds["sampling"] = native["seconds_sampling"]
     stats.update(
         upsample_mode=upsample,
