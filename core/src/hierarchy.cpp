@@ -6,6 +6,7 @@
 #include <queue>
 
 #include "surfsynth/errors.hpp"
+#include "surfsynth/vec3.hpp"
 
 namespace surfsynth {
 
@@ -20,7 +21,19 @@ bool Hierarchy::coloured() const {
          std::all_of(levels.begin(), levels.end(), [](const Level& l) { return l.coloured(); });
 }
 
-static Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+std::vector<HalfedgeKey> sorted_halfedges(const std::vector<Triangle>& faces) {
+  const size_t nf = faces.size();
+  std::vector<HalfedgeKey> halves(3 * nf);
+  for (size_t f = 0; f < nf; ++f)
+    for (int e = 0; e < 3; ++e) {
+      const uint32_t a = static_cast<uint32_t>(faces[f][e]), b = static_cast<uint32_t>(faces[f][(e + 1) % 3]);
+      halves[3 * f + e] = {(uint64_t(std::min(a, b)) << 32) | std::max(a, b), int32_t(3 * f + e)};
+    }
+  std::sort(halves.begin(), halves.end(), [](const HalfedgeKey& x, const HalfedgeKey& y) {
+    return x.key != y.key ? x.key < y.key : x.id < y.id;
+  });
+  return halves;
+}
 
 void complete_level(Level& level) {
   const int32_t nf = level.face_count();
@@ -31,21 +44,8 @@ void complete_level(Level& level) {
         throw InputError("face " + std::to_string(f) + " refers to vertex " + std::to_string(v) +
                          ", outside 0.." + std::to_string(nv - 1));
 
-  // Twins: sort the 3F halfedges by their undirected edge and pair them up.
-  struct Half {
-    uint64_t key;
-    int32_t id;  // 3 * face + local edge
-  };
-  std::vector<Half> halves(static_cast<size_t>(nf) * 3);
-  for (int32_t f = 0; f < nf; ++f)
-    for (int e = 0; e < 3; ++e) {
-      const uint32_t a = static_cast<uint32_t>(level.faces[f][e]);
-      const uint32_t b = static_cast<uint32_t>(level.faces[f][(e + 1) % 3]);
-      halves[3 * f + e] = {(uint64_t(std::min(a, b)) << 32) | std::max(a, b), 3 * f + e};
-    }
-  std::sort(halves.begin(), halves.end(), [](const Half& x, const Half& y) {
-    return x.key != y.key ? x.key < y.key : x.id < y.id;
-  });
+  // Twins: pair up the halfedges of each undirected edge.
+  const std::vector<HalfedgeKey> halves = sorted_halfedges(level.faces);
   level.twins.assign(nf, {kNone, kNone, kNone});
   level.boundary_vertices.assign(nv, 0);
   for (size_t i = 0; i < halves.size();) {
@@ -79,9 +79,7 @@ void complete_level(Level& level) {
     const Vec3& p1 = level.positions[level.faces[f][1]];
     const Vec3& p2 = level.positions[level.faces[f][2]];
     for (int c = 0; c < 3; ++c) level.centroids[f][c] = (p0[c] + p1[c] + p2[c]) / 3.0;
-    const Vec3 u = sub(p1, p0), w = sub(p2, p0);
-    const Vec3 n = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-    level.areas[f] = 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    level.areas[f] = triangle_area(p0, p1, p2);
   }
 }
 

@@ -5,20 +5,14 @@
 #include <limits>
 
 #include "surfsynth/feature_marks.hpp"
+#include "surfsynth/mesh_predicates.hpp"
 
 namespace surfsynth {
 namespace {
 
-using Point = SurfaceMesh::Point;
 using VH = OpenMesh::VertexHandle;
 using HH = OpenMesh::HalfedgeHandle;
 using EH = OpenMesh::EdgeHandle;
-
-inline Vec3 to_vec(const Point& p) { return {p[0], p[1], p[2]}; }
-inline Point to_point(const Vec3& p) { return Point(p[0], p[1], p[2]); }
-
-// Unnormalised normal (twice the area) of triangle (a, b, c).
-inline Point tri_normal(const Point& a, const Point& b, const Point& c) { return OpenMesh::cross(b - a, c - a); }
 
 std::vector<int32_t> seeded_order(size_t n, uint64_t seed) {
   std::vector<int32_t> order(n);
@@ -40,10 +34,10 @@ bool move_flips_face(const SurfaceMesh& mesh, VH v, const Point& target, VH igno
     const VH c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h));
     if (b == ignore || c == ignore) continue;  // this face disappears in the collapse
     const Point& pv = mesh.point(v);
-    const Point n0 = tri_normal(pv, mesh.point(b), mesh.point(c));
-    const Point n1 = tri_normal(target, mesh.point(b), mesh.point(c));
+    const Point n0 = triangle_normal(pv, mesh.point(b), mesh.point(c));
+    const Point n1 = triangle_normal(target, mesh.point(b), mesh.point(c));
     const double l0 = n0.norm(), l1 = n1.norm();
-    if (l1 <= 1e-12 * l0 || OpenMesh::dot(n0, n1) < 0.5 * l0 * l1) return true;  // > 60 degrees
+    if (l1 <= 1e-12 * l0 || cos_below(n0, l0, n1, l1, kRemeshMinCos)) return true;
   }
   return false;
 }
@@ -53,7 +47,7 @@ Point vertex_normal(const SurfaceMesh& mesh, VH v) {
   Point n(0, 0, 0);
   for (auto h : mesh.voh_range(v)) {
     if (mesh.is_boundary(h)) continue;
-    n += tri_normal(mesh.point(v), mesh.point(mesh.to_vertex_handle(h)),
+    n += triangle_normal(mesh.point(v), mesh.point(mesh.to_vertex_handle(h)),
                     mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h))));
   }
   const double l = n.norm();
@@ -66,14 +60,14 @@ bool on_rim(const SurfaceMesh& mesh, VH v) {
   int n = 0;
   for (auto h : mesh.voh_range(v)) {
     if (mesh.is_boundary(h) || n == 16) continue;
-    const Point t = tri_normal(mesh.point(v), mesh.point(mesh.to_vertex_handle(h)),
+    const Point t = triangle_normal(mesh.point(v), mesh.point(mesh.to_vertex_handle(h)),
                                mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h))));
     const double l = t.norm();
     if (l > 0) normals[n++] = t / l;
   }
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j)
-      if (OpenMesh::dot(normals[i], normals[j]) < -0.5) return true;
+      if (OpenMesh::dot(normals[i], normals[j]) < kRimMaxCos) return true;
   return false;
 }
 
@@ -86,7 +80,7 @@ std::vector<double> vertex_areas(const SurfaceMesh& mesh, std::vector<Point>* no
     auto h = mesh.halfedge_handle(f);
     const VH a = mesh.from_vertex_handle(h), b = mesh.to_vertex_handle(h),
              c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h));
-    const Point n = tri_normal(mesh.point(a), mesh.point(b), mesh.point(c));
+    const Point n = triangle_normal(mesh.point(a), mesh.point(b), mesh.point(c));
     const double ar = 0.5 * n.norm();
     for (VH v : {a, b, c}) {
       area[v.idx()] += ar / 3.0;
@@ -147,7 +141,7 @@ ReferenceSurface::ReferenceSurface(const std::vector<Vec3>& positions, const std
     : surface(positions, faces), features(positions, lines) {
   face_normals_.reserve(faces.size());
   for (const Triangle& t : faces) {
-    const Point n = tri_normal(to_point(positions[t[0]]), to_point(positions[t[1]]), to_point(positions[t[2]]));
+    const Point n = triangle_normal(to_point(positions[t[0]]), to_point(positions[t[1]]), to_point(positions[t[2]]));
     const double l = n.norm();
     face_normals_.push_back(l > 0 ? to_vec(n / l) : Vec3{0, 0, 0});
   }
@@ -338,7 +332,7 @@ int64_t collapse_short_edges(SurfaceMesh& mesh, double low, double high, const R
         if (!ok || move_flips_face(mesh, from, mesh.point(to), to)) continue;
         // Ends facing opposite ways sit on the two sides of a sheet thinner than `low` (a fin, a
         // flattened tip): merging them would erode the sheet by an edge per round.
-        if (OpenMesh::dot(vertex_normal(mesh, from), vertex_normal(mesh, to)) < -0.5) continue;
+        if (OpenMesh::dot(vertex_normal(mesh, from), vertex_normal(mesh, to)) < kRimMaxCos) continue;
         if (bounded && collapse_deviation(mesh, from, to) > max_deviation) continue;
         if (curve && mesh.is_boundary(e)) {
           // The boundary edge that replaces (prev, from) and (from, to) spans both arcs.
@@ -380,17 +374,10 @@ namespace {
 // Would flipping interior edge e keep both new faces well oriented (normals within 60 degrees of
 // each other and of the old pair)?
 bool flip_keeps_shape(const SurfaceMesh& mesh, EH e) {
-  const HH h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
-  const VH a = mesh.from_vertex_handle(h0), b = mesh.to_vertex_handle(h0);
-  const VH c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h0));
-  const VH d = mesh.to_vertex_handle(mesh.next_halfedge_handle(h1));
-  const Point &pa = mesh.point(a), &pb = mesh.point(b), &pc = mesh.point(c), &pd = mesh.point(d);
-  const Point n_old = tri_normal(pa, pb, pc) + tri_normal(pb, pa, pd);
-  const Point n1 = tri_normal(pa, pd, pc), n2 = tri_normal(pd, pb, pc);
-  const double l1 = n1.norm(), l2 = n2.norm(), lo = n_old.norm();
-  if (l1 <= 0 || l2 <= 0 || lo <= 0) return false;
-  if (OpenMesh::dot(n1, n2) < 0.5 * l1 * l2) return false;
-  return OpenMesh::dot(n1, n_old) >= 0.5 * l1 * lo && OpenMesh::dot(n2, n_old) >= 0.5 * l2 * lo;
+  const FlipNormals f = flip_normals(mesh, e);
+  if (f.l1 <= 0 || f.l2 <= 0 || f.lo <= 0) return false;
+  return !cos_below(f.n1, f.l1, f.n2, f.l2, kRemeshMinCos) && !cos_below(f.n1, f.l1, f.old, f.lo, kRemeshMinCos) &&
+         !cos_below(f.n2, f.l2, f.old, f.lo, kRemeshMinCos);
 }
 
 // Sum of the two angles opposite interior edge e, minus pi: positive when e is not Delaunay.
@@ -399,8 +386,7 @@ double delaunay_excess(const SurfaceMesh& mesh, EH e) {
   for (int s = 0; s < 2; ++s) {
     const HH h = mesh.halfedge_handle(e, s);
     const Point& p = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
-    const Point u = mesh.point(mesh.from_vertex_handle(h)) - p, w = mesh.point(mesh.to_vertex_handle(h)) - p;
-    sum += std::atan2(OpenMesh::cross(u, w).norm(), OpenMesh::dot(u, w));
+    sum += angle_between(mesh.point(mesh.from_vertex_handle(h)) - p, mesh.point(mesh.to_vertex_handle(h)) - p);
   }
   return sum - M_PI;
 }
@@ -419,7 +405,7 @@ int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed
       if (mesh.is_boundary(h)) continue;
       const Point u = mesh.point(mesh.to_vertex_handle(h)) - mesh.point(v);
       const Point w = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h))) - mesh.point(v);
-      angle += std::atan2(OpenMesh::cross(u, w).norm(), OpenMesh::dot(u, w));
+      angle += angle_between(u, w);
     }
     boundary_target[v.idx()] = int8_t(std::clamp(int(std::lround(angle / (M_PI / 3))) + 1, 2, 8));
   }
@@ -643,13 +629,9 @@ double star_min_angle(const SurfaceMesh& mesh, VH v, const Point& p) {
     if (mesh.is_boundary(h)) continue;
     const Point& b = mesh.point(mesh.to_vertex_handle(h));
     const Point& c = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
-    const Point n_old = tri_normal(mesh.point(v), b, c), n_new = tri_normal(p, b, c);
-    if (OpenMesh::dot(n_old, n_new) <= 0.2 * n_old.norm() * n_new.norm()) return -1.0;
-    const Point* q[3] = {&p, &b, &c};
-    for (int i = 0; i < 3; ++i) {
-      const Point u = *q[(i + 1) % 3] - *q[i], w = *q[(i + 2) % 3] - *q[i];
-      worst = std::min(worst, std::atan2(OpenMesh::cross(u, w).norm(), OpenMesh::dot(u, w)));
-    }
+    const Point n_old = triangle_normal(mesh.point(v), b, c), n_new = triangle_normal(p, b, c);
+    if (!cos_above(n_old, n_old.norm(), n_new, n_new.norm(), kAngleRepairMinCos)) return -1.0;
+    worst = std::min(worst, smallest_corner_angle(p, b, c));
   }
   return worst;
 }
@@ -780,7 +762,7 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
           double a = 0;
           for (auto f : mesh.vf_range(u)) {
             auto h = mesh.halfedge_handle(f);
-            a += tri_normal(mesh.point(mesh.from_vertex_handle(h)), mesh.point(mesh.to_vertex_handle(h)),
+            a += triangle_normal(mesh.point(mesh.from_vertex_handle(h)), mesh.point(mesh.to_vertex_handle(h)),
                             mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)))).norm();
           }
           plain += mesh.point(u), n += 1;
@@ -816,13 +798,12 @@ double star_shape_energy(const SurfaceMesh& mesh, VH v, const Point& p, double m
     if (mesh.is_boundary(h)) continue;
     const Point& b = mesh.point(mesh.to_vertex_handle(h));
     const Point& c = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
-    const Point n_old = tri_normal(mesh.point(v), b, c), n_new = tri_normal(p, b, c);
-    if (OpenMesh::dot(n_old, n_new) <= 0.2 * n_old.norm() * n_new.norm())
+    const Point n_old = triangle_normal(mesh.point(v), b, c), n_new = triangle_normal(p, b, c);
+    if (!cos_above(n_old, n_old.norm(), n_new, n_new.norm(), kAngleRepairMinCos))
       return std::numeric_limits<double>::infinity();
     const Point* q[3] = {&p, &b, &c};
     for (int i = 0; i < 3; ++i) {
-      const Point u = *q[(i + 1) % 3] - *q[i], w = *q[(i + 2) % 3] - *q[i];
-      const double angle = std::atan2(OpenMesh::cross(u, w).norm(), OpenMesh::dot(u, w));
+      const double angle = angle_between(*q[(i + 1) % 3] - *q[i], *q[(i + 2) % 3] - *q[i]);
       if (angle < kShapeAngle) energy += (kShapeAngle - angle) * (kShapeAngle - angle);
     }
     const double area = std::log(std::max(0.5 * n_new.norm() / mean_area, 1e-12));
@@ -937,20 +918,6 @@ int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& referenc
   return pulled;
 }
 
-namespace {
-
-double smallest_angle(const Point& a, const Point& b, const Point& c) {
-  const Point* q[3] = {&a, &b, &c};
-  double worst = M_PI;
-  for (int i = 0; i < 3; ++i) {
-    const Point u = *q[(i + 1) % 3] - *q[i], w = *q[(i + 2) % 3] - *q[i];
-    worst = std::min(worst, std::atan2(OpenMesh::cross(u, w).norm(), OpenMesh::dot(u, w)));
-  }
-  return worst;
-}
-
-}  // namespace
-
 int64_t remove_slivers(SurfaceMesh& mesh, double below_deg, int sweeps) {
   const double below = below_deg * M_PI / 180.0;
   int64_t fixed = 0, collapsed = 0;
@@ -961,7 +928,7 @@ int64_t remove_slivers(SurfaceMesh& mesh, double below_deg, int sweeps) {
       HH h = mesh.halfedge_handle(f);
       const Point &a = mesh.point(mesh.from_vertex_handle(h)), &b = mesh.point(mesh.to_vertex_handle(h)),
                   &c = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
-      const double worst = smallest_angle(a, b, c);
+      const double worst = smallest_corner_angle(a, b, c);
       if (worst >= below) continue;
       // The longest edge is opposite the widest angle: flipping it splits that angle, which is what
       // a sliver between three nearly collinear (often boundary) vertices needs.
@@ -987,12 +954,12 @@ int64_t remove_slivers(SurfaceMesh& mesh, double below_deg, int sweeps) {
       const VH s = mesh.to_vertex_handle(mesh.next_halfedge_handle(o));
       if (mesh.valence(p) <= 3 || mesh.valence(q) <= 3) continue;
       const Point &pp = mesh.point(p), &pq = mesh.point(q), &pr = mesh.point(r), &ps = mesh.point(s);
-      const double before = std::min(worst, smallest_angle(pq, pp, ps));
-      const double after = std::min(smallest_angle(pp, ps, pr), smallest_angle(ps, pq, pr));
+      const double before = std::min(worst, smallest_corner_angle(pq, pp, ps));
+      const double after = std::min(smallest_corner_angle(pp, ps, pr), smallest_corner_angle(ps, pq, pr));
       if (after <= before + 1e-9) continue;
       // The new faces (p, s, r) and (s, q, r) must face the way the old pair did.
-      const Point n_old = tri_normal(pp, pq, pr) + tri_normal(pq, pp, ps);
-      if (OpenMesh::dot(tri_normal(pp, ps, pr), n_old) <= 0 || OpenMesh::dot(tri_normal(ps, pq, pr), n_old) <= 0) continue;
+      const Point n_old = triangle_normal(pp, pq, pr) + triangle_normal(pq, pp, ps);
+      if (OpenMesh::dot(triangle_normal(pp, ps, pr), n_old) <= 0 || OpenMesh::dot(triangle_normal(ps, pq, pr), n_old) <= 0) continue;
       mesh.flip(e);
       ++now;
     }

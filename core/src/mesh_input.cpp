@@ -7,26 +7,18 @@
 
 #include "surfsynth/disjoint_sets.hpp"
 #include "surfsynth/errors.hpp"
+#include "surfsynth/vec3.hpp"
 
 namespace surfsynth {
 namespace {
 
 std::string face_str(size_t f) { return "face " + std::to_string(f); }
 
-struct HalfedgeKey {
-  uint64_t key;  // undirected edge (min, max)
-  int32_t id;    // 3 * face + local edge
-};
-
 }  // namespace
 
 bool degenerate_triangle(const Vec3& p, const Vec3& q, const Vec3& r) {
-  const double u[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
-  const double w[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
-  const double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-  const double n2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
-  const double uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-  const double ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+  const Vec3 u = sub(q, p), w = sub(r, p), n = cross(u, w);
+  const double n2 = dot(n, n), uu = dot(u, u), ww = dot(w, w);
   // |u x w| = |u||w| sin(angle); written as !(>) so that NaN counts as degenerate.
   return !(n2 > 1e-24 * uu * ww);
 }
@@ -86,14 +78,7 @@ InputMesh validate_mesh(const std::vector<Vec3>& vertices, const std::vector<Tri
   }
 
   // Edges: pair up halfedges by undirected edge.
-  std::vector<HalfedgeKey> halves(3 * nf);
-  for (size_t f = 0; f < nf; ++f)
-    for (int e = 0; e < 3; ++e) {
-      const uint32_t a = faces[f][e], b = faces[f][(e + 1) % 3];
-      halves[3 * f + e] = {(uint64_t(std::min(a, b)) << 32) | std::max(a, b), int32_t(3 * f + e)};
-    }
-  std::sort(halves.begin(), halves.end(),
-            [](const HalfedgeKey& x, const HalfedgeKey& y) { return x.key != y.key ? x.key < y.key : x.id < y.id; });
+  const std::vector<HalfedgeKey> halves = sorted_halfedges(faces);
   std::vector<int32_t> twin(3 * nf, -1);
   {
     int32_t worst = -1;

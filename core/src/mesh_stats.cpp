@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "surfsynth/closest_point.hpp"
+#include "surfsynth/vec3.hpp"
 
 namespace surfsynth {
 namespace {
@@ -55,13 +56,7 @@ Topology topology_of(const Level& level) {
   return t;
 }
 
-double angle_at(const Vec3& p, const Vec3& q, const Vec3& r) {
-  const double u[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
-  const double w[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
-  const double c[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-  const double s = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-  return std::atan2(s, u[0] * w[0] + u[1] * w[1] + u[2] * w[2]) * 180.0 / M_PI;
-}
+double angle_at(const Vec3& p, const Vec3& q, const Vec3& r) { return angle_between(sub(q, p), sub(r, p)) * 180.0 / M_PI; }
 
 }  // namespace
 
@@ -150,9 +145,7 @@ OneSided one_sided(const std::vector<Vec3>& ap, const std::vector<Triangle>& af,
       if (d > mx) mx = d, face_max_at[f] = x;
       sum += d;
     }
-    const double u[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]}, v[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
-    const double c[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-    face_area[f] = 0.5 * std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    face_area[f] = triangle_area(p, q, r);
     face_max[f] = mx;
     face_sum[f] = sum / 10.0;
   });

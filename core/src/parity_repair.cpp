@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "surfsynth/errors.hpp"
+#include "surfsynth/mesh_predicates.hpp"
 
 namespace surfsynth {
 namespace {
@@ -27,9 +28,7 @@ class ApexGraph {
   ApexGraph(SurfaceMesh& mesh, const ReferenceSurface* reference, uint64_t seed)
       : mesh_(mesh), reference_(reference), seed_(seed) {
     label_loops();
-    double total = 0;
-    for (auto e : mesh_.edges()) total += mesh_.calc_edge_length(e);
-    mean_length_ = mesh_.n_edges() ? total / double(mesh_.n_edges()) : 1.0;
+    mean_length_ = mesh_.n_edges() ? mean_edge_length(mesh_) : 1.0;
   }
 
   int32_t loop_count() const { return int32_t(loop_vertices_.size()); }
@@ -366,18 +365,13 @@ class ApexGraph {
   // An interior edge whose flip keeps both new faces well oriented and not too thin.
   bool flip_ok(EH e) const {
     if (mesh_.is_boundary(e) || is_feature(mesh_, e) || !mesh_.is_flip_ok(e)) return false;
-    const HH h0 = mesh_.halfedge_handle(e, 0), h1 = mesh_.halfedge_handle(e, 1);
+    const HH h0 = mesh_.halfedge_handle(e, 0);
     const VH a = mesh_.from_vertex_handle(h0), b = mesh_.to_vertex_handle(h0);
-    const VH c = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h0));
-    const VH d = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h1));
     if (mesh_.valence(a) <= 3 || mesh_.valence(b) <= 3) return false;
-    const auto &pa = mesh_.point(a), &pb = mesh_.point(b), &pc = mesh_.point(c), &pd = mesh_.point(d);
-    const auto n_old = OpenMesh::cross(pb - pa, pc - pa) + OpenMesh::cross(pa - pb, pd - pb);
-    const auto n1 = OpenMesh::cross(pd - pa, pc - pa), n2 = OpenMesh::cross(pb - pd, pc - pd);
-    const double l1 = n1.norm(), l2 = n2.norm(), lo = n_old.norm();
-    if (l1 <= 0 || l2 <= 0 || lo <= 0) return false;
-    return OpenMesh::dot(n1, n2) > 0.3 * l1 * l2 && OpenMesh::dot(n1, n_old) > 0.3 * l1 * lo &&
-           OpenMesh::dot(n2, n_old) > 0.3 * l2 * lo;
+    const FlipNormals f = flip_normals(mesh_, e);
+    if (f.l1 <= 0 || f.l2 <= 0 || f.lo <= 0) return false;
+    return cos_above(f.n1, f.l1, f.n2, f.l2, kRepairMinCos) && cos_above(f.n1, f.l1, f.old, f.lo, kRepairMinCos) &&
+           cos_above(f.n2, f.l2, f.old, f.lo, kRepairMinCos);
   }
 
   // Would moving v to `target` flip a face around v (faces with `ignore` excepted)?
@@ -386,9 +380,9 @@ class ApexGraph {
       if (mesh_.is_boundary(h)) continue;
       const VH b = mesh_.to_vertex_handle(h), c = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h));
       if (b == ignore || c == ignore) continue;
-      const auto n0 = OpenMesh::cross(mesh_.point(b) - mesh_.point(v), mesh_.point(c) - mesh_.point(v));
-      const auto n1 = OpenMesh::cross(mesh_.point(b) - target, mesh_.point(c) - target);
-      if (OpenMesh::dot(n0, n1) <= 0.3 * n0.norm() * n1.norm()) return true;
+      const Point n0 = triangle_normal(mesh_.point(v), mesh_.point(b), mesh_.point(c));
+      const Point n1 = triangle_normal(target, mesh_.point(b), mesh_.point(c));
+      if (!cos_above(n0, n0.norm(), n1, n1.norm(), kRepairMinCos)) return true;
     }
     return false;
   }

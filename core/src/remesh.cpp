@@ -13,6 +13,7 @@
 #include "surfsynth/errors.hpp"
 #include "surfsynth/feature_marks.hpp"
 #include "surfsynth/isotropic_remesh.hpp"
+#include "surfsynth/mesh_predicates.hpp"
 #include "surfsynth/parity_repair.hpp"
 
 namespace surfsynth {
@@ -20,12 +21,7 @@ namespace {
 
 double surface_area(const std::vector<Vec3>& p, const std::vector<Triangle>& faces) {
   double a = 0;
-  for (const Triangle& t : faces) {
-    const Vec3 &x = p[t[0]], &y = p[t[1]], &z = p[t[2]];
-    const double u[3] = {y[0] - x[0], y[1] - x[1], y[2] - x[2]}, v[3] = {z[0] - x[0], z[1] - x[1], z[2] - x[2]};
-    const double c[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-    a += 0.5 * std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-  }
+  for (const Triangle& t : faces) a += triangle_area(p[t[0]], p[t[1]], p[t[2]]);
   return a;
 }
 
@@ -85,14 +81,6 @@ std::vector<std::array<int32_t, 3>> refine_midpoint(std::vector<Vec3>& positions
   return boundary_mids;
 }
 
-double mean_boundary_edge(const SurfaceMesh& mesh) {
-  double sum = 0;
-  int64_t n = 0;
-  for (auto e : mesh.edges())
-    if (mesh.is_boundary(e)) sum += mesh.calc_edge_length(e), ++n;
-  return n ? sum / double(n) : 0.0;
-}
-
 // Refines `steps` times by midpoint splits, each followed by projection and vertex-only smoothing
 // (which, with `hold_rims`, leaves rim vertices in place: see tangential_relaxation).
 void refine_on_reference(std::vector<Vec3>& positions, std::vector<Triangle>& faces, FeatureLines& lines,
@@ -105,7 +93,7 @@ void refine_on_reference(std::vector<Vec3>& positions, std::vector<Triangle>& fa
       if (!reference.boundary.empty()) positions[m] = reference.arc_midpoint(positions[a], positions[b]);
     SurfaceMesh mesh = to_surface_mesh(positions, faces);
     mark_features(mesh, lines);
-    lock_boundary_corners(mesh, 40.0, 2.0 * mean_boundary_edge(mesh));
+    lock_boundary_corners(mesh, 40.0, 2.0 * mean_boundary_edge_length(mesh));
     project_to_reference(mesh, reference);
     for (int it = 0; it < relax_iterations; ++it)
       tangential_relaxation(mesh, reference, 1.0, area_exponent, hold_rims);
@@ -317,9 +305,7 @@ void finish_run(RemeshResult& run, const std::vector<Vec3>& input_points, const 
   if (o.fit_iterations <= 0) return;
   SurfaceMesh mesh = to_surface_mesh(run.positions, run.faces);
   mark_features(mesh, run.features);
-  double total = 0;
-  for (auto e : mesh.edges()) total += mesh.calc_edge_length(e);
-  const double mean_edge = total / double(std::max<size_t>(1, mesh.n_edges()));
+  const double mean_edge = mean_edge_length(mesh);
   lock_boundary_corners(mesh, 40.0, 2.0 * mean_edge);
   // The plain isotropic mode keeps its 30-degree target; after a repair 22 is the useful floor.
   // A base refined twice from its repaired mesh misses more (horn tips): three times the rounds.

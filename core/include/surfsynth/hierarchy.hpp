@@ -60,6 +60,15 @@ struct Hierarchy {
   bool coloured() const;
 };
 
+// A halfedge of a face list by its undirected edge.
+struct HalfedgeKey {
+  uint64_t key;  // (min vertex << 32) | max vertex
+  int32_t id;    // 3 * face + local edge
+};
+
+// The 3F halfedges of `faces` sorted by key, then id: the halves of one edge are neighbours.
+std::vector<HalfedgeKey> sorted_halfedges(const std::vector<Triangle>& faces);
+
 // Computes twins, centroids, areas and boundary flags of a level from its positions and faces.
 // Throws InputError if an edge is shared by more than two faces or used twice in the same direction.
 void complete_level(Level& level);

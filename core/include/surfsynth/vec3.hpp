@@ -1,5 +1,6 @@
 #pragma once
-// The few vector operations the core needs on Vec3 (std::array<double, 3>), written once.
+// The few vector operations the core needs on Vec3 (std::array<double, 3>), written once, and the
+// triangle measures built from them (mesh_predicates.hpp has the same on the OpenMesh point type).
 #include <cmath>
 
 #include "surfsynth/hierarchy.hpp"
@@ -21,5 +22,11 @@ inline Vec3 normalised(const Vec3& a, const Vec3& fallback = {0, 0, 0}) {
   const double l = length(a);
   return l > 0 ? scaled(a, 1.0 / l) : fallback;
 }
+
+// (b - a) x (c - a): the normal of triangle (a, b, c), of length twice its area.
+inline Vec3 triangle_normal(const Vec3& a, const Vec3& b, const Vec3& c) { return cross(sub(b, a), sub(c, a)); }
+inline double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) { return 0.5 * length(triangle_normal(a, b, c)); }
+// The angle between u and w in radians (atan2, so exact near 0 and pi).
+inline double angle_between(const Vec3& u, const Vec3& w) { return std::atan2(length(cross(u, w)), dot(u, w)); }
 
 }  // namespace surfsynth
