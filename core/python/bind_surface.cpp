@@ -131,18 +131,16 @@ py::dict result_dict(const RemeshResult& r) {
   return d;
 }
 
-// The remesher's knobs by name, for experiments and reports (scripts/remesh_report.py --tuning).
+// The remesher's knobs by name (kTuningKnobs), for experiments and reports (scripts/remesh_report.py
+// --tuning); each is range-checked as it is set.
 void apply_tuning(RemeshOptions& o, const py::dict& tuning) {
   for (const auto& [key, value] : tuning) {
     const std::string k = py::str(key);
-    if (k == "iterations") o.iterations = value.cast<int>();
-    else if (k == "attempts") o.attempts = value.cast<int>();
-    else if (k == "refine_steps") o.refine_steps = value.cast<int>();
-    else if (k == "relax_iterations") o.relax_iterations = value.cast<int>();
-    else if (k == "fit_iterations") o.fit_iterations = value.cast<int>();
-    else if (k == "parity_weight") o.parity_weight = value.cast<double>();
-    else if (k == "feature_attempts") o.feature_attempts = value.cast<int>();
-    else throw InputError("unknown remesh tuning key \"" + k + "\"");
+    const TuningKnob* knob = find_tuning_knob(k);
+    if (!knob) throw InputError("unknown remesh tuning key \"" + k + "\" (known: " + tuning_knob_names() + ")");
+    if (knob->integer) o.*knob->integer = value.cast<int>();
+    else o.*knob->real = value.cast<double>();
+    check_tuning_knob(*knob, o);
   }
 }
 

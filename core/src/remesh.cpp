@@ -19,6 +19,79 @@
 namespace surfsynth {
 namespace {
 
+// Modes of RemeshOptions::two_colourable.
+enum class ColouringMode {
+  kTwoColourable,  // "auto": repair the parity, colour when the surface allows
+  kPlain,          // "off": plain isotropic remeshing
+};
+
+ColouringMode colouring_mode(const std::string& name) {
+  if (name == "auto") return ColouringMode::kTwoColourable;
+  if (name == "off") return ColouringMode::kPlain;
+  throw InputError("two_colourable must be \"auto\" or \"off\", got \"" + name + "\"");
+}
+
+// Tuning of the runs (docs/design.md, remeshing calibration).
+// Mode "off" has no repair to vary, so a fixed count (`attempts` tunes "auto").
+constexpr int kPlainAttempts = 6;
+// The face count is met "within a few percent"; a run further off than this loses and earns more runs.
+constexpr double kCountSlack = 0.08;
+// Input farther than this x diagonal from a run is a thin part lost: kLostDetail's 2% with a margin.
+constexpr double kThinLoss = 0.015;
+// The corrected goal stays within a factor 4 of the target, so one odd run cannot throw the next far off.
+constexpr double kGoalLow = 0.25, kGoalHigh = 4.0;
+// Run k > 0 uses mix_seed(seed + this * k): any constant works, mix_seed spreads them.
+constexpr uint64_t kAttemptSeedStride = 7777;
+// An off face count or an odd dual cycle earns as many runs again.
+constexpr int kColourRunFactor = 2;
+// With feature lines, up to 4 x attempts while the finished best misses a floor (24 runs reached the
+// floors on the bevelled cube, see AttemptPolicy).
+constexpr int kShapeRunFactor = 4;
+// Rounds on a repaired mesh that is to be refined are cheap (a quarter of the faces or fewer): 4 x as many.
+constexpr int kCoarseRelaxFactor = 4;
+// At most this many input vertices are measured against a run: bounds the cost, still finds a lost tip.
+constexpr size_t kDistanceSamples = 20000;
+// Boundary corners (turning by more than kCornerTurnAngle, as on feature lines) stay locked through
+// every stage. The window their turn is measured over: in target edges on the input (whose own edges
+// can be any length), in the mesh's own edges once remeshed.
+constexpr double kInputCornerWindow = 0.5;
+constexpr double kMeshCornerWindow = 2.0;
+// even_areas' defaults (its header says why 33 degrees), spelled out where rims are held.
+constexpr int kEvenAreaRounds = 20;
+constexpr double kEvenAreaFloorDeg = 33.0;
+
+// Shape floors: smallest and 1st-percentile angle (degrees), largest area CV, least valence-6 share.
+// A floor that does not apply is set so that every mesh meets it.
+struct ShapeFloors {
+  double min_angle, angle_p1, area_cv, valence6;
+};
+constexpr double kAny = std::numeric_limits<double>::infinity();
+// A 2-colourable base's floors (70% valence 6, the rest 4 and 8), and the plain mode's, which has no
+// parity to keep and so higher ones.
+constexpr ShapeFloors kColouredFloors{20, 32, 0.25, 0.7};
+constexpr ShapeFloors kPlainFloors{30, -kAny, 0.2, 0.78};
+// A run that meets these, within kColouredCountGood / kPlainCountGood of the face count and with no
+// thin part lost, ends the search (the floors with a margin).
+constexpr ShapeFloors kColouredGood{22, 34, 0.22, -kAny};
+constexpr ShapeFloors kPlainGood{32, -kAny, 0.18, 0.8};
+constexpr double kColouredCountGood = 0.05, kPlainCountGood = 0.03;
+// attempt_score's weights, in degrees of 1st-percentile angle: a colouring earns 100, a missed
+// floor costs 25, a face count past kCountSlack 10 per 1%, a lost thin part 4 per 1% of the diagonal;
+// the shape terms are capped where the floors are met with room.
+constexpr double kColouredBonus = 100.0, kFloorPenalty = 25.0, kCountPenalty = 1000.0, kThinPenalty = 400.0;
+constexpr double kP1Cap = 40.0, kMinAngleWeight = 0.5, kMinAngleCap = 30.0, kAreaCvWeight = 40.0,
+                 kValence6Weight = 60.0;
+
+int floors_missed(const MeshStats& s, const ShapeFloors& f) {
+  return (s.min_angle_deg < f.min_angle) + (s.angle_p1_deg < f.angle_p1) + (s.area_cv > f.area_cv) +
+         (s.valence6_fraction < f.valence6);
+}
+
+bool meets_floors(const MeshStats& s, const ShapeFloors& f) {
+  return s.min_angle_deg >= f.min_angle && s.angle_p1_deg >= f.angle_p1 && s.area_cv <= f.area_cv &&
+         s.valence6_fraction >= f.valence6;
+}
+
 double surface_area(const std::vector<Vec3>& p, const std::vector<Triangle>& faces) {
   double a = 0;
   for (const Triangle& t : faces) a += triangle_area(p[t[0]], p[t[1]], p[t[2]]);
@@ -93,24 +166,26 @@ void refine_on_reference(std::vector<Vec3>& positions, std::vector<Triangle>& fa
       if (!reference.boundary.empty()) positions[m] = reference.arc_midpoint(positions[a], positions[b]);
     SurfaceMesh mesh = to_surface_mesh(positions, faces);
     mark_features(mesh, lines);
-    lock_boundary_corners(mesh, 40.0, 2.0 * mean_boundary_edge_length(mesh));
+    lock_boundary_corners(mesh, kCornerTurnAngle, kMeshCornerWindow * mean_boundary_edge_length(mesh));
     project_to_reference(mesh, reference);
     for (int it = 0; it < relax_iterations; ++it)
       tangential_relaxation(mesh, reference, 1.0, area_exponent, hold_rims);
     improve_angles(mesh, reference);
-    even_areas(mesh, reference, 20, 33.0, hold_rims);
+    even_areas(mesh, reference, kEvenAreaRounds, kEvenAreaFloorDeg, hold_rims);
     from_surface_mesh(mesh, positions, faces);
   }
 }
+
+// One refinement step from 1,000 faces (a 250-face coarse mesh), two from 6,000 (375 coarse faces).
+constexpr int64_t kOneStepFaces = 1000, kTwoStepFaces = 6000;
 
 int refine_steps_for(const RemeshOptions& o) {
   if (o.refine_steps >= 0) return o.refine_steps;
   // The repair costs defects per odd vertex; repairing a coarser mesh and refining it leaves
   // 4x fewer defects per refinement, as long as the coarse mesh still holds the shape.
   int steps = 0;
-  // One step from 1,000 faces (a 250-face coarse mesh), two from 6,000 (375 coarse faces).
-  if (o.target_faces >= 1000) steps = 1;
-  if (o.target_faces >= 6000) steps = 2;
+  if (o.target_faces >= kOneStepFaces) steps = 1;
+  if (o.target_faces >= kTwoStepFaces) steps = 2;
   return steps;
 }
 
@@ -124,20 +199,17 @@ bool has_other_valences(const MeshStats& s) {
 // Ranks the runs of remesh(): a face count off by more than 8% loses, then a colouring wins, then
 // the shape (1st-percentile and minimum angle, area spread, regular valences).
 double attempt_score(const MeshStats& s, bool parity, bool coloured, double count_error, double distance_rel) {
-  double q = coloured ? 100.0 : 0.0;
-  if (count_error > 0.08) q -= 1000.0 * count_error;
+  double q = coloured ? kColouredBonus : 0.0;
+  if (count_error > kCountSlack) q -= kCountPenalty * count_error;
   // A thin part lost (input farther than 1.5% of the diagonal from the result) costs like 4 degrees
   // of 1st-percentile angle per 1%: repairing a finer mesh keeps it.
-  q -= 400.0 * std::max(0.0, distance_rel - 0.015) + (distance_rel > 0.02 ? 25.0 : 0.0);
-  // A run that meets every shape floor of a 2-colourable base (min angle 20, 1st percentile 32, area
-  // CV 0.25, 70% valence 6 and the rest 4 and 8) beats one that misses any.
-  if (coloured)
-    q -= 25.0 * ((s.min_angle_deg < 20) + (s.angle_p1_deg < 32) + (s.area_cv > 0.25) + (s.valence6_fraction < 0.7) +
-                 has_other_valences(s));
-  // Likewise the floors of the plain mode (min angle 30, area CV 0.2, 78% valence 6).
-  if (!parity) q -= 25.0 * ((s.min_angle_deg < 30) + (s.area_cv > 0.2) + (s.valence6_fraction < 0.78));
-  return q + std::min(s.angle_p1_deg, 40.0) + 0.5 * std::min(s.min_angle_deg, 30.0) - 40.0 * s.area_cv +
-         60.0 * s.valence6_fraction;
+  q -= kThinPenalty * std::max(0.0, distance_rel - kThinLoss) + (distance_rel > kLostDetail ? kFloorPenalty : 0.0);
+  // A run that meets every shape floor of a 2-colourable base (and has only valences 4, 6 and 8)
+  // beats one that misses any; likewise in the plain mode.
+  if (coloured) q -= kFloorPenalty * (floors_missed(s, kColouredFloors) + has_other_valences(s));
+  if (!parity) q -= kFloorPenalty * floors_missed(s, kPlainFloors);
+  return q + std::min(s.angle_p1_deg, kP1Cap) + kMinAngleWeight * std::min(s.min_angle_deg, kMinAngleCap) -
+         kAreaCvWeight * s.area_cv + kValence6Weight * s.valence6_fraction;
 }
 
 // Largest distance from (up to 20,000 of) the input vertices to the candidate, over `diagonal`:
@@ -145,7 +217,7 @@ double attempt_score(const MeshStats& s, bool parity, bool coloured, double coun
 double input_distance(const std::vector<Vec3>& input_points, const RemeshResult& candidate, double diagonal) {
   if (diagonal <= 0) return 0;
   const ClosestPointTree tree(candidate.positions, candidate.faces);
-  const size_t stride = std::max<size_t>(1, input_points.size() / 20000);
+  const size_t stride = std::max<size_t>(1, input_points.size() / kDistanceSamples);
   double worst = 0;
   int32_t hint = kNone;
   for (size_t i = 0; i < input_points.size(); i += stride) {
@@ -165,54 +237,50 @@ int64_t first_degenerate(const RemeshResult& r) {
   return -1;
 }
 
-// A run that needs no further tries.
+// A run that needs no further tries: a colouring, the face count and the floors with a margin.
 bool good_enough(const MeshStats& s, bool coloured, double count_error, double distance_rel) {
-  return coloured && count_error <= 0.05 && distance_rel <= 0.015 && s.angle_p1_deg >= 34 && s.min_angle_deg >= 22 &&
-         s.area_cv <= 0.22 && !has_other_valences(s);
+  return coloured && count_error <= kColouredCountGood && distance_rel <= kThinLoss && meets_floors(s, kColouredGood) &&
+         !has_other_valences(s);
 }
 
 // The shape floors a 2-colourable base must meet (away from feature lines, where they are measured).
-bool misses_shape_floor(const MeshStats& s) {
-  return s.min_angle_deg < 20 || s.angle_p1_deg < 32 || s.area_cv > 0.25 || s.valence6_fraction < 0.7;
+bool misses_shape_floor(const MeshStats& s) { return floors_missed(s, kColouredFloors) > 0; }
+
+// The same for mode "off" (plain isotropic).
+bool good_enough_isotropic(const MeshStats& s, double count_error, double distance_rel) {
+  return count_error <= kPlainCountGood && distance_rel <= kThinLoss && meets_floors(s, kPlainGood);
 }
 
-// The same for mode "off" (plain isotropic): the targets with a margin.
-bool good_enough_isotropic(const MeshStats& s, double count_error, double distance_rel) {
-  return count_error <= 0.03 && distance_rel <= 0.015 && s.valence6_fraction >= 0.8 && s.min_angle_deg >= 32 &&
-         s.area_cv <= 0.18;
-}
+constexpr int64_t kMaxTargetFaces = 50'000'000;
 
 void check_options(const RemeshOptions& o) {
   if (o.target_faces < 4) throw InputError("target_faces must be at least 4, got " + std::to_string(o.target_faces));
-  if (o.target_faces > 50'000'000)
-    throw InputError("target_faces must be at most 50000000, got " + std::to_string(o.target_faces));
-  if (o.two_colourable != "auto" && o.two_colourable != "off")
-    throw InputError("two_colourable must be \"auto\" or \"off\", got \"" + o.two_colourable + "\"");
-  if (o.iterations < 1 || o.iterations > 1000)
-    throw InputError("iterations must be in 1..1000, got " + std::to_string(o.iterations));
-  if (o.relax_iterations < 0 || o.relax_iterations > 10000)
-    throw InputError("relax_iterations must be in 0..10000, got " + std::to_string(o.relax_iterations));
-  if (o.fit_iterations < 0 || o.fit_iterations > 1000)
-    throw InputError("fit_iterations must be in 0..1000, got " + std::to_string(o.fit_iterations));
-  if (o.feature_attempts < 0 || o.feature_attempts > 32)
-    throw InputError("feature_attempts must be in 0..32, got " + std::to_string(o.feature_attempts));
-  if (o.attempts < 1 || o.attempts > 32)
-    throw InputError("attempts must be in 1..32, got " + std::to_string(o.attempts));
-  if (o.refine_steps < -1 || o.refine_steps > 4)
-    throw InputError("refine_steps must be in -1..4, got " + std::to_string(o.refine_steps));
-  if (!(o.parity_weight >= 0 && o.parity_weight < 1e6))
-    throw InputError("parity_weight must be in [0, 1e6)");
+  if (o.target_faces > kMaxTargetFaces)
+    throw InputError("target_faces must be at most " + std::to_string(kMaxTargetFaces) + ", got " +
+                     std::to_string(o.target_faces));
+  colouring_mode(o.two_colourable);
+  for (const TuningKnob& knob : kTuningKnobs) check_tuning_knob(knob, o);
 }
 
 // The edge length of equilateral triangles that cover `area` with `faces` faces.
 double uniform_edge_length(double area, double faces) { return std::sqrt(4.0 * area / (std::sqrt(3.0) * faces)); }
 
-// The isotropic stage: edge length steered so that the face count lands on `goal`.
+// The isotropic stage (Botsch and Kobbelt's split above 4/3 and collapse below 4/5 of the edge length).
+constexpr double kSplitAbove = 4.0 / 3.0, kCollapseBelow = 4.0 / 5.0;
+constexpr double kCollapseDeviation = 0.2;  // a collapse moves the surface by at most this x the low bound
+constexpr double kGrowthFactor = 64.0, kGrowthSlack = 1e5;  // more faces than 64 goal + 1e5: no convergence
+constexpr uint64_t kFlipSeedStride = 1000003;  // round k's flip order: mix_seed(seed * this + k)
+constexpr int kFlipPasses = 4;
+constexpr double kLengthStepLow = 0.8, kLengthStepHigh = 1.25;  // the length's correction per round
+constexpr int kSettleRounds = 2;   // the last rounds keep the length, so that the count settles
+constexpr int kFinalRelaxRounds = 3;
+
+// Edge length steered so that the face count lands on `goal`.
 void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, double area, double goal,
                      bool parity, uint64_t seed, const RemeshOptions& o) {
   double length = uniform_edge_length(area, goal);
   // Never let a mesh the operators cannot tame grow without bound: fail with a clear message.
-  const int64_t max_faces = int64_t(64.0 * goal + 1e5);
+  const int64_t max_faces = int64_t(kGrowthFactor * goal + kGrowthSlack);
   auto check_growth = [&] {
     if (int64_t(mesh.n_faces()) > max_faces)
       throw InputError("remeshing did not converge on this mesh (" + std::to_string(mesh.n_faces()) +
@@ -220,18 +288,18 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
                        "): check for overlapping or duplicated boundaries, or needle-thin parts");
   };
   for (int it = 0; it < o.iterations; ++it) {
-    split_long_edges(mesh, 4.0 / 3.0 * length, &reference, max_faces);
+    split_long_edges(mesh, kSplitAbove * length, &reference, max_faces);
     check_growth();
     // A collapse may move the surface by a fifth of the shortest edge it keeps. Unbounded, the first
     // pass from a dense input shaved off spot's horn tips and the floor of camelhead's mouth (a slit
     // 0.4% of the diagonal wide and 6% deep); at 8,000 faces in "auto", spot went 2.4 -> 1.0% Hausdorff
     // and the bunny 1.9 -> 1.2% (seed 0).
-    const double low = 4.0 / 5.0 * length;
-    collapse_short_edges(mesh, low, 4.0 / 3.0 * length, &reference, 0.2 * low);
+    const double low = kCollapseBelow * length;
+    collapse_short_edges(mesh, low, kSplitAbove * length, &reference, kCollapseDeviation * low);
     mesh.garbage_collection();
     // The lookahead flips leave valence 4/8 pairs that the parity repair handles badly (measured:
     // failed repairs on the sphere), so the parity mode uses plain flips.
-    equalize_valences(mesh, parity ? o.parity_weight : 0.0, mix_seed(seed * 1000003 + it), 4,
+    equalize_valences(mesh, parity ? o.parity_weight : 0.0, mix_seed(seed * kFlipSeedStride + it), kFlipPasses,
                       o.valence_lookahead && !parity);
     // Sliver flips ignore parity; in "auto" on a closed surface they cost more in the repair than
     // they gain (measured on the sphere), while along boundaries they are needed.
@@ -239,10 +307,11 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
     // line's turning angle (4 degrees on a 48-segment circle) that no vertex move repairs.
     if (!parity || reference.has_boundary() || !reference.features.empty()) remove_slivers(mesh);
     tangential_relaxation(mesh, reference, 1.0, 1.0, true);
-    if (it + 2 < o.iterations) length *= std::clamp(std::sqrt(double(mesh.n_faces()) / goal), 0.8, 1.25);
+    if (it + kSettleRounds < o.iterations)
+      length *= std::clamp(std::sqrt(double(mesh.n_faces()) / goal), kLengthStepLow, kLengthStepHigh);
     check_growth();
   }
-  for (int it = 0; it < 3; ++it) tangential_relaxation(mesh, reference, 1.0, 1.0, true);
+  for (int it = 0; it < kFinalRelaxRounds; ++it) tangential_relaxation(mesh, reference, 1.0, 1.0, true);
   if (!parity || reference.has_boundary() || !reference.features.empty()) remove_slivers(mesh);
 }
 
@@ -298,6 +367,15 @@ void keep_best(std::vector<Scored>& kept, Scored&& next, size_t most) {
   if (kept.size() > most) kept.pop_back();
 }
 
+// The finishing pass's settings (the floors as in the comments below).
+constexpr int kTwiceRefinedFitFactor = 3;
+constexpr double kFitThreshold = 0.3;  // input points farther than this x mean edge from the mesh pull it
+constexpr double kFitFloorColoured = 22.0, kFitFloorPlain = 30.0;
+constexpr double kSliverBelowDeg = 30.0;
+constexpr double kAngleRepairBelowDeg = 35.0;  // improve_angles' defaults
+constexpr int kAngleRepairSweeps = 8;
+constexpr double kAngleSearchColouredDeg = 25.0, kAngleSearchPlainDeg = 35.0;
+
 // The finishing pass: pulls the run into thin parts the uniform edge length skipped, then repairs
 // angles and areas. Vertex moves only, so any colouring stays valid.
 void finish_run(RemeshResult& run, const std::vector<Vec3>& input_points, const ReferenceSurface& reference,
@@ -306,18 +384,20 @@ void finish_run(RemeshResult& run, const std::vector<Vec3>& input_points, const 
   SurfaceMesh mesh = to_surface_mesh(run.positions, run.faces);
   mark_features(mesh, run.features);
   const double mean_edge = mean_edge_length(mesh);
-  lock_boundary_corners(mesh, 40.0, 2.0 * mean_edge);
+  lock_boundary_corners(mesh, kCornerTurnAngle, kMeshCornerWindow * mean_edge);
   // The plain isotropic mode keeps its 30-degree target; after a repair 22 is the useful floor.
   // A base refined twice from its repaired mesh misses more (horn tips): three times the rounds.
-  const int rounds = o.fit_iterations * (parity && run.stats.refine_steps >= 2 ? 3 : 1);
-  fit_missed_features(mesh, input_points, reference, 0.3 * mean_edge, rounds, parity ? 22.0 : 30.0);
+  const int rounds = o.fit_iterations * (parity && run.stats.refine_steps >= 2 ? kTwiceRefinedFitFactor : 1);
+  fit_missed_features(mesh, input_points, reference, kFitThreshold * mean_edge, rounds,
+                      parity ? kFitFloorColoured : kFitFloorPlain);
   // Without a colouring to keep, flips may still fix the odd thin face (a boundary ear).
-  if (run.colours.empty()) remove_slivers(mesh, 30.0);
+  if (run.colours.empty()) remove_slivers(mesh, kSliverBelowDeg);
   // The plain mode has area slack to spend on its 30-degree floor.
-  improve_angles(mesh, reference, 35.0, 8, parity ? 25.0 : 35.0);
+  improve_angles(mesh, reference, kAngleRepairBelowDeg, kAngleRepairSweeps,
+                 parity ? kAngleSearchColouredDeg : kAngleSearchPlainDeg);
   // The angle repair's moves uneven the areas; a 2-colourable base has less slack there. The plain
   // mode keeps its higher angles instead.
-  if (parity) even_areas(mesh, reference, 20, 33.0, run.stats.held_rims);
+  if (parity) even_areas(mesh, reference, kEvenAreaRounds, kEvenAreaFloorDeg, run.stats.held_rims);
   shape_near_lines(mesh, reference);
   RemeshResult fitted;
   from_surface_mesh(mesh, fitted.positions, fitted.faces);
@@ -339,175 +419,223 @@ int64_t corners_kept(const std::vector<Vec3>& input_positions, const FeatureLine
   return kept;
 }
 
-// remesh() with the caller's feature edges already in the input's vertex numbers.
-RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o, const std::vector<Edge>& given) {
-  const auto start = std::chrono::steady_clock::now();
-  check_options(o);
-  SURFSYNTH_CHECK(!input.faces.empty(), "remesh of an empty mesh");
-  const bool parity = o.two_colourable == "auto";
-  FeatureOptions feature_options;
-  feature_options.mode = o.features;
-  feature_options.angle_deg = o.feature_angle;
-  const double area = surface_area(input.positions, input.faces);
-  const FeatureLines lines = find_feature_lines(input.positions, input.faces, feature_options, given,
-                                                kMinLineEdges * uniform_edge_length(area, double(o.target_faces)));
-  const ReferenceSurface reference(input.positions, input.faces, lines);
-  const double target = double(o.target_faces);
-  const double diagonal = bbox_diagonal(input.positions);
+// What stays the same over the runs of one remesh().
+struct RemeshContext {
+  const InputMesh& input;
+  const RemeshOptions& options;
+  const FeatureLines& lines;
+  const ReferenceSurface& reference;
+  bool parity = false;  // mode "auto" (ColouringMode::kTwoColourable)
+  double area = 0, target = 0, diagonal = 0;
+  int32_t genus = 0;    // of the input, for notes
+};
 
-  RemeshResult result;
-  result.notes = input.notes;
-  result.stats.input = mesh_topology(input.positions, input.faces);
-  // Several seeded runs (`attempts`, 6 in mode "off"): the repair adds (or removes) faces, so the
-  // next run aims the isotropic stage at the target minus what the repair changed last time. The
-  // three best-scored runs (face count, colouring, shape, lost thin parts) are finished and the best as
-  // finished is returned; one that meets the targets with a margin ends the search.
-  // With refinement, odd attempts try one refinement step fewer (a finer repaired mesh keeps thin
-  // features and small holes better); the score decides.
-  const int most_steps = parity ? refine_steps_for(o) : 0;
-  double goals[8];
-  for (double& g : goals) g = target;
-  std::vector<std::string> attempt_notes;
-  std::vector<Scored> kept;
-  double best_error = std::numeric_limits<double>::infinity();
-  double best_score = -std::numeric_limits<double>::infinity();
-  bool best_good = false;
-  const int attempts = parity ? o.attempts : 6;
-  // A best run still off the face count by more than 8% earns up to as many runs again.
-  // A best run that lost a thin part (input farther than 1.5% of the diagonal from it) earns more
-  // runs whose smoothing after the repair holds rim vertices (a slit's floor, a lip, a tip) where they
-  // are; the score still decides, so such a run only replaces one it beats.
-  double best_distance = 0;
-  int feature_runs = 0;
-  auto wants_feature_run = [&] { return parity && feature_runs < o.feature_attempts && best_distance > 0.015; };
-  // On higher genus a repaired mesh with all valences even can still have an odd non-contractible dual
-  // cycle; whether it has depends on the run, so a run that found none earns up to as many runs again.
-  bool coloured_once = false, odd_cycle_seen = false;
-  auto wants_colour_run = [&] { return parity && !coloured_once && odd_cycle_seen; };
-  // Feature lines pin vertices and so spread the runs' shapes more: while the best run, finished (the
-  // finishing mends most of what a run misses beside the lines: shape_near_lines), misses a shape
-  // floor of a 2-colourable base away from the lines, more runs follow, up to four times as many in
-  // all (measured on the bevelled cube at 2,000 faces, seed 2: area CV 0.31 after 12 runs, 0.25 after
-  // 24). The finished check runs once per best run, and only once the plain runs are spent.
-  auto finished = [&](Scored& k) -> const std::pair<RemeshResult, Assessed>& {
+// One run to make.
+struct AttemptPlan {
+  int index = 0;           // 0, 1, ...: the seed and the refinement choice derive from it
+  int steps = 0;           // midpoint refinements after the repair
+  bool hold_rims = false;  // smoothing after the repair holds rim vertices (a thin part was lost)
+  double goal = 0;         // faces aimed at, corrected for what the repair changed before
+};
+
+// A run with its assessment and what the policy learns from it.
+struct Candidate {
+  RemeshResult run;
+  Assessed assessed;
+  double iso_faces = 0;       // faces of the isotropic stage times 4^steps
+  double repaired_faces = 0;  // faces after the repair and the refinement
+  bool coloured = false;      // the repaired mesh was 2-colourable
+  bool odd_cycle = false;     // all valences even, yet not colourable (an odd non-contractible dual cycle)
+};
+
+// The kept runs, best first, and their finished versions (made once, when first asked for).
+class RunPool {
+ public:
+  explicit RunPool(const RemeshContext& c) : c_(c) {}
+  void keep(RemeshResult&& run, double score) { keep_best(kept_, Scored{std::move(run), score, {}}, kFinishedRuns); }
+  bool empty() const { return kept_.empty(); }
+  Scored& best() { return kept_.front(); }
+  std::vector<Scored>& all() { return kept_; }
+  const std::pair<RemeshResult, Assessed>& finished(Scored& k) const {
     if (!k.finished) {
       RemeshResult run = k.run;
-      finish_run(run, input.positions, reference, parity, o);
-      Assessed a = assess_run(run, input.positions, parity, target, diagonal);
+      finish_run(run, c_.input.positions, c_.reference, c_.parity, c_.options);
+      Assessed a = assess_run(run, c_.input.positions, c_.parity, c_.target, c_.diagonal);
       k.finished.emplace(std::move(run), std::move(a));
     }
     return *k.finished;
-  };
-  bool best_misses_floor = false;
-  double floor_checked_score = std::numeric_limits<double>::quiet_NaN();
-  bool finished_misses_floor = true;
-  auto wants_shape_run = [&] {
-    if (!parity || lines.empty() || !best_misses_floor || kept.empty()) return false;
-    if (!(kept.front().score == floor_checked_score)) {
-      floor_checked_score = kept.front().score;
-      const auto& [run, a] = finished(kept.front());
-      finished_misses_floor = run.colours.empty() || misses_shape_floor(a.shape);
-    }
-    return finished_misses_floor;
-  };
-  for (int attempt = 0;
-       attempt < attempts ||
-       (attempt < 2 * attempts && (best_error > 0.08 || wants_colour_run())) ||
-       (attempt >= attempts && attempt < 4 * attempts && wants_shape_run()) ||
-                        wants_feature_run();
-       ++attempt) {
-    const bool hold_rims = attempt >= attempts && wants_feature_run();
-    feature_runs += hold_rims;
-    const int steps = most_steps > 0 && (attempt & 1) && o.refine_steps < 0 ? most_steps - 1 : most_steps;
-    const double scale = std::pow(4.0, steps);  // faces of the result per face of the repaired mesh
-    double& goal = goals[steps];
-    std::vector<std::string> notes;
-    SurfaceMesh mesh = to_surface_mesh(input.positions, input.faces);
-    mark_features(mesh, lines);
-    const double coarse_length = uniform_edge_length(area, goal / scale);
-    lock_boundary_corners(mesh, 40.0, 0.5 * coarse_length);
-    const uint64_t seed = attempt == 0 ? o.seed : mix_seed(o.seed + 7777 * uint64_t(attempt));
-    isotropic_stage(mesh, reference, area, goal / scale, parity, seed, o);
-    RemeshResult candidate;
-    from_surface_mesh(mesh, candidate.positions, candidate.faces);
-    candidate.features = marked_features(mesh);
-    const double iso_faces_count = double(candidate.faces.size()) * scale;
-    double repaired_faces_count = iso_faces_count;
-    if (parity) {
-      std::vector<Vec3> iso_positions = candidate.positions;
-      std::vector<Triangle> iso_faces = candidate.faces;
-      FeatureLines iso_features = candidate.features;
-      const ParityRepairReport rep = repair_parity(mesh, reference, seed);
-      candidate.stats.odd_nodes_before_repair = rep.odd_nodes_before;
-      candidate.stats.repair_splits = rep.splits;
-      candidate.stats.repair_collapses = rep.collapses + rep.unsplits;
-      candidate.stats.repair_double_flips = rep.double_flips;
-      // Areas are evened out here, on the coarse mesh, where a round is cheap and a round's reach
-      // (one ring) is a larger part of the surface; refinement keeps the area ratios.
-      const int coarse_rounds = o.relax_iterations * (steps > 0 ? 4 : 1);
-      for (int it = 0; it < coarse_rounds; ++it)
-        tangential_relaxation(mesh, reference, 1.0, o.relax_area_exponent, hold_rims);
-      improve_angles(mesh, reference);
-      Level level;
-      from_surface_mesh(mesh, level.positions, level.faces);
-      FeatureLines level_features = marked_features(mesh);
-      refine_on_reference(level.positions, level.faces, level_features, steps, reference, o.relax_iterations,
-                          o.relax_area_exponent, hold_rims);
-      complete_level(level);
-      repaired_faces_count = double(level.faces.size());
-      const bool coloured = rep.odd_nodes_after == 0 && colour_by_bfs(level);
-      coloured_once |= coloured;
-      odd_cycle_seen |= rep.odd_nodes_after == 0 && !coloured;
-      if (coloured) {
-        candidate.positions = std::move(level.positions);
-        candidate.faces = std::move(level.faces);
-        candidate.colours = std::move(level.colours);
-        candidate.features = std::move(level_features);
-      } else {
-        // Keep the better-shaped isotropic mesh (refined like the repaired one would have been);
-        // the colouring-free ("centre") mode works on it.
-        notes.push_back(rep.odd_nodes_after == 0
-                            ? "not 2-colourable: all valences are even but a non-contractible dual cycle is odd "
-                              "(genus " + std::to_string(result.stats.input.genus) +
-                                  "); returned the isotropic mesh without colours"
-                            : "not 2-colourable: the parity repair left " + std::to_string(rep.odd_nodes_after) +
-                                  " odd nodes; returned the isotropic mesh without colours");
-        refine_on_reference(iso_positions, iso_faces, iso_features, steps, reference, o.relax_iterations, 1.0);
-        candidate.positions = std::move(iso_positions);
-        candidate.faces = std::move(iso_faces);
-        candidate.features = std::move(iso_features);
-      }
-    }
-    // A run with a face of no area is never kept (another seed usually has none).
-    const Assessed a = assess_run(candidate, input.positions, parity, target, diagonal);
-    if (a.score > best_score) {
-      best_score = a.score;
-      best_error = a.count_error;
-      best_distance = a.distance;
-      best_misses_floor = candidate.colours.empty() || misses_shape_floor(a.shape);
-      best_good = parity ? good_enough(a.shape, !candidate.colours.empty(), a.count_error, a.distance)
-                         : good_enough_isotropic(a.shape, a.count_error, a.distance);
-    }
-    // The best few runs by this score are finished below and scored again as finished.
-    candidate.stats.refine_steps = steps;
-    candidate.stats.held_rims = hold_rims;
-    candidate.notes = std::move(notes);
-    keep_best(kept, Scored{std::move(candidate), a.score}, kFinishedRuns);
-    result.stats.attempts = attempt + 1;
-    if (best_good) break;
-    // Aim the isotropic stage so that isotropic faces + repair change = target, correcting for
-    // how far the isotropic stage itself missed its goal.
-    const double repair_change = repaired_faces_count - iso_faces_count;
-    const double iso_miss = iso_faces_count / goal;
-    goal = std::clamp((target - repair_change) / iso_miss, 0.25 * target, 4.0 * target);
   }
-  // The finishing pass moves each run differently (how much the fit recovers, what the angle repair
-  // costs): the kept runs are finished and the best as finished is returned.
+
+ private:
+  const RemeshContext& c_;
+  std::vector<Scored> kept_;
+};
+
+// The repair of a run in mode "auto": repairs the parity of the isotropic `mesh`, smooths and refines
+// it, and keeps it when 2-colourable; else keeps the isotropic mesh, refined alike, with a note.
+void repair_and_refine(const RemeshContext& c, const AttemptPlan& p, uint64_t seed, SurfaceMesh& mesh, Candidate& k) {
+  const RemeshOptions& o = c.options;
+  RemeshResult& run = k.run;
+  std::vector<Vec3> iso_positions = run.positions;
+  std::vector<Triangle> iso_faces = run.faces;
+  FeatureLines iso_features = run.features;
+  const ParityRepairReport rep = repair_parity(mesh, c.reference, seed);
+  run.stats.odd_nodes_before_repair = rep.odd_nodes_before;
+  run.stats.repair_splits = rep.splits;
+  run.stats.repair_collapses = rep.collapses + rep.unsplits;
+  run.stats.repair_double_flips = rep.double_flips;
+  // Areas are evened out here, on the coarse mesh, where a round is cheap and a round's reach
+  // (one ring) is a larger part of the surface; refinement keeps the area ratios.
+  const int coarse_rounds = o.relax_iterations * (p.steps > 0 ? kCoarseRelaxFactor : 1);
+  for (int it = 0; it < coarse_rounds; ++it)
+    tangential_relaxation(mesh, c.reference, 1.0, o.relax_area_exponent, p.hold_rims);
+  improve_angles(mesh, c.reference);
+  Level level;
+  from_surface_mesh(mesh, level.positions, level.faces);
+  FeatureLines level_features = marked_features(mesh);
+  refine_on_reference(level.positions, level.faces, level_features, p.steps, c.reference, o.relax_iterations,
+                      o.relax_area_exponent, p.hold_rims);
+  complete_level(level);
+  k.repaired_faces = double(level.faces.size());
+  k.coloured = rep.odd_nodes_after == 0 && colour_by_bfs(level);
+  k.odd_cycle = rep.odd_nodes_after == 0 && !k.coloured;
+  if (k.coloured) {
+    run.positions = std::move(level.positions);
+    run.faces = std::move(level.faces);
+    run.colours = std::move(level.colours);
+    run.features = std::move(level_features);
+    return;
+  }
+  // Keep the better-shaped isotropic mesh (refined like the repaired one would have been); the
+  // colouring-free ("centre") mode works on it.
+  run.notes.push_back(rep.odd_nodes_after == 0
+                          ? "not 2-colourable: all valences are even but a non-contractible dual cycle is odd "
+                            "(genus " + std::to_string(c.genus) + "); returned the isotropic mesh without colours"
+                          : "not 2-colourable: the parity repair left " + std::to_string(rep.odd_nodes_after) +
+                                " odd nodes; returned the isotropic mesh without colours");
+  refine_on_reference(iso_positions, iso_faces, iso_features, p.steps, c.reference, o.relax_iterations, 1.0);
+  run.positions = std::move(iso_positions);
+  run.faces = std::move(iso_faces);
+  run.features = std::move(iso_features);
+}
+
+// One run: the isotropic stage at the goal over 4^steps, in mode "auto" the repair and refinement,
+// and the assessment (a run with a face of no area scores lowest, so it is never kept).
+Candidate run_attempt(const RemeshContext& c, const AttemptPlan& p) {
+  const RemeshOptions& o = c.options;
+  const double scale = std::pow(4.0, p.steps);  // faces of the result per face of the repaired mesh
+  SurfaceMesh mesh = to_surface_mesh(c.input.positions, c.input.faces);
+  mark_features(mesh, c.lines);
+  const double coarse_length = uniform_edge_length(c.area, p.goal / scale);
+  lock_boundary_corners(mesh, kCornerTurnAngle, kInputCornerWindow * coarse_length);
+  const uint64_t seed = p.index == 0 ? o.seed : mix_seed(o.seed + kAttemptSeedStride * uint64_t(p.index));
+  isotropic_stage(mesh, c.reference, c.area, p.goal / scale, c.parity, seed, o);
+  Candidate k;
+  from_surface_mesh(mesh, k.run.positions, k.run.faces);
+  k.run.features = marked_features(mesh);
+  k.iso_faces = double(k.run.faces.size()) * scale;
+  k.repaired_faces = k.iso_faces;
+  if (c.parity) repair_and_refine(c, p, seed, mesh, k);
+  k.assessed = assess_run(k.run, c.input.positions, c.parity, c.target, c.diagonal);
+  k.run.stats.refine_steps = p.steps;
+  k.run.stats.held_rims = p.hold_rims;
+  return k;
+}
+
+// Decides the runs of remesh(): `attempts` seeded runs (kPlainAttempts in mode "off"), the next one
+// aimed at the target minus what the repair changed last time; with refinement, odd runs refine once
+// less (a finer repaired mesh keeps thin features and small holes better; the score decides). More
+// runs follow while the best one
+// - misses the face count by more than kCountSlack, or no run was colourable but one had an odd dual
+//   cycle (whether one has depends on the run): up to kColourRunFactor x attempts in all;
+// - lost a thin part: up to feature_attempts runs holding rim vertices (a slit's floor, a lip, a tip)
+//   while smoothing after the repair; the score decides, so one only replaces a run it beats;
+// - with feature lines, misses a floor of a 2-colourable base away from them even when finished (the
+//   finishing mends most of what a run misses beside the lines: shape_near_lines): up to
+//   kShapeRunFactor x attempts in all (the bevelled cube at 2,000 faces, seed 2: area CV 0.31 after 12
+//   runs, 0.25 after 24); the finished check runs once per best run, once the plain runs are spent.
+// A run that meets the targets with a margin ends the search.
+class AttemptPolicy {
+ public:
+  explicit AttemptPolicy(const RemeshContext& c)
+      : c_(c),
+        attempts_(c.parity ? c.options.attempts : kPlainAttempts),
+        most_steps_(c.parity ? refine_steps_for(c.options) : 0) {
+    goals_.fill(c.target);
+  }
+
+  // The next run, or none when the search is over.
+  std::optional<AttemptPlan> next(RunPool& pool) {
+    const int a = next_index_;
+    if (done_ || !(a < attempts_ || (a < kColourRunFactor * attempts_ && (best_error_ > kCountSlack || wants_colour_run())) ||
+                   (a >= attempts_ && a < kShapeRunFactor * attempts_ && wants_shape_run(pool)) || wants_feature_run()))
+      return std::nullopt;
+    AttemptPlan p;
+    p.index = a;
+    p.hold_rims = a >= attempts_ && wants_feature_run();
+    feature_runs_ += p.hold_rims;
+    p.steps = most_steps_ > 0 && (a & 1) && c_.options.refine_steps < 0 ? most_steps_ - 1 : most_steps_;
+    p.goal = goals_[p.steps];
+    ++next_index_;
+    return p;
+  }
+
+  // Learns from run `p`'s outcome `k`.
+  void record(const AttemptPlan& p, const Candidate& k) {
+    coloured_once_ |= k.coloured;
+    odd_cycle_seen_ |= k.odd_cycle;
+    const Assessed& a = k.assessed;
+    if (a.score > best_score_) {
+      best_score_ = a.score;
+      best_error_ = a.count_error;
+      best_distance_ = a.distance;
+      const bool coloured = !k.run.colours.empty();
+      best_misses_floor_ = !coloured || misses_shape_floor(a.shape);
+      done_ = c_.parity ? good_enough(a.shape, coloured, a.count_error, a.distance)
+                        : good_enough_isotropic(a.shape, a.count_error, a.distance);
+    }
+    // Aim the isotropic stage so that isotropic faces + repair change = target, correcting for how far
+    // the isotropic stage itself missed its goal.
+    const double repair_change = k.repaired_faces - k.iso_faces;
+    const double iso_miss = k.iso_faces / p.goal;
+    goals_[p.steps] = std::clamp((c_.target - repair_change) / iso_miss, kGoalLow * c_.target, kGoalHigh * c_.target);
+  }
+
+ private:
+  bool wants_feature_run() const {
+    return c_.parity && feature_runs_ < c_.options.feature_attempts && best_distance_ > kThinLoss;
+  }
+  bool wants_colour_run() const { return c_.parity && !coloured_once_ && odd_cycle_seen_; }
+  bool wants_shape_run(RunPool& pool) {
+    if (!c_.parity || c_.lines.empty() || !best_misses_floor_ || pool.empty()) return false;
+    if (!(pool.best().score == floor_checked_score_)) {
+      floor_checked_score_ = pool.best().score;
+      const auto& [run, a] = pool.finished(pool.best());
+      finished_misses_floor_ = run.colours.empty() || misses_shape_floor(a.shape);
+    }
+    return finished_misses_floor_;
+  }
+
+  const RemeshContext& c_;
+  const int attempts_, most_steps_;
+  std::array<double, kMaxRefineSteps + 1> goals_{};  // per refinement count: faces the next run aims at
+  int next_index_ = 0, feature_runs_ = 0;
+  double best_score_ = -std::numeric_limits<double>::infinity();
+  double best_error_ = std::numeric_limits<double>::infinity(), best_distance_ = 0;
+  bool done_ = false, coloured_once_ = false, odd_cycle_seen_ = false, best_misses_floor_ = false;
+  double floor_checked_score_ = std::numeric_limits<double>::quiet_NaN();
+  bool finished_misses_floor_ = true;
+};
+
+// The finishing step: the kept runs are finished (each moves differently: how much the fit recovers,
+// what the angle repair costs) and the best as finished goes into `result`. Returns its notes.
+std::vector<std::string> take_best_finished(RunPool& pool, RemeshResult& result) {
+  std::vector<std::string> notes;
   double best_finished = -std::numeric_limits<double>::infinity();
-  for (Scored& k : kept) {
-    finished(k);  // the best run may have been finished already for the floor check
+  for (Scored& k : pool.all()) {
+    pool.finished(k);  // the best run may have been finished already for the floor check
     auto& [run, a] = *k.finished;
-    if (&k != &kept.front() && !(a.score > best_finished)) continue;
+    if (&k != &pool.best() && !(a.score > best_finished)) continue;
     best_finished = a.score;
     result.stats.smooth_min_angle_deg = a.shape.min_angle_deg;
     result.stats.smooth_angle_p1_deg = a.shape.angle_p1_deg;
@@ -523,11 +651,11 @@ RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o
     result.stats.repair_double_flips = run.stats.repair_double_flips;
     result.stats.refine_steps = run.stats.refine_steps;
     result.stats.held_rims = run.stats.held_rims;
-    attempt_notes = std::move(run.notes);
+    notes = std::move(run.notes);
   }
   // A folded or self-overlapping input can bring two parts of the result onto each other; a face of no
-  // area would break the subdivision's invariants downstream (fuzzing finding C): the same test as the
-  // input's validation, so the result meets what the input had to.
+  // area would break the subdivision's invariants downstream: the same test as the input's
+  // validation, so the result meets what the input had to.
   if (const int64_t f = first_degenerate(result); f >= 0) {
     const Vec3& a = result.positions[result.faces[f][0]];
     throw InputError("remeshing produced a face of no area near (" + std::to_string(a[0]) + ", " +
@@ -535,12 +663,16 @@ RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o
                      "): the input folds or overlaps itself there (remove the overlap, or try another seed or "
                      "base_faces)");
   }
-  result.notes.insert(result.notes.end(), attempt_notes.begin(), attempt_notes.end());
+  return notes;
+}
+
+// The result's feature and topology statistics, and notes on corners or topology not kept.
+void describe_features_and_topology(const RemeshContext& c, RemeshResult& result) {
   result.stats.two_colourable = !result.colours.empty();
-  result.stats.feature_edges_in = int64_t(lines.edges.size());
-  result.stats.corners_in = int64_t(lines.corners.size());
+  result.stats.feature_edges_in = int64_t(c.lines.edges.size());
+  result.stats.corners_in = int64_t(c.lines.corners.size());
   result.stats.feature_edges_out = int64_t(result.features.edges.size());
-  result.stats.corners_out = corners_kept(input.positions, lines, result);
+  result.stats.corners_out = corners_kept(c.input.positions, c.lines, result);
   if (!result.features.empty()) {
     const MeshStats at = mesh_stats(result.positions, faces_by_features(result, true));
     result.stats.feature_min_angle_deg = at.min_angle_deg;
@@ -556,31 +688,72 @@ RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o
                            std::to_string(ti.genus) + "/" + std::to_string(ti.boundary_loops) + " -> " +
                            std::to_string(to.components) + "/" + std::to_string(to.genus) + "/" +
                            std::to_string(to.boundary_loops));
-  if (o.measure_distance) {
-    const SurfaceDistance d = surface_distance(input.positions, input.faces, result.positions, result.faces);
-    result.stats.hausdorff_rel = diagonal > 0 ? d.max / diagonal : 0.0;
-    result.stats.hausdorff_mean_rel = diagonal > 0 ? d.mean / diagonal : 0.0;
-    result.stats.hausdorff_at = d.max_at;
-    // A part thinner than the base's edges (a slit, a horn tip) or a sharp corner is smoothed over; say
-    // where, so that the user can decide (more base faces keep it; so does the plain mode, which
-    // repairs nothing).
-    if (result.stats.hausdorff_rel > kLostDetail) {
-      const Vec3& p = d.max_at;
-      char text[320];
-      std::snprintf(text, sizeof text,
-                    "lost detail: the base is %.1f%% of the bounding-box diagonal away from the input near "
-                    "(%.4g, %.4g, %.4g) (a part thinner than its edges, or a sharp corner); more base faces keep it%s",
-                    100.0 * result.stats.hausdorff_rel, p[0], p[1], p[2],
-                    parity ? " (so does two_colourable=\"off\", at the price of the colouring)" : "");
-      result.notes.push_back(text);
-    }
-  } else {
+}
+
+// The two-sided Hausdorff figures, and a note where the base lost detail.
+void measure_hausdorff(const RemeshContext& c, RemeshResult& result) {
+  if (!c.options.measure_distance) {
     result.stats.hausdorff_rel = result.stats.hausdorff_mean_rel = -1;
+    return;
   }
+  const double diagonal = c.diagonal;
+  const SurfaceDistance d = surface_distance(c.input.positions, c.input.faces, result.positions, result.faces);
+  result.stats.hausdorff_rel = diagonal > 0 ? d.max / diagonal : 0.0;
+  result.stats.hausdorff_mean_rel = diagonal > 0 ? d.mean / diagonal : 0.0;
+  result.stats.hausdorff_at = d.max_at;
+  // A part thinner than the base's edges (a slit, a horn tip) or a sharp corner is smoothed over; say
+  // where, so that the user can decide (more base faces keep it; so does the plain mode, which
+  // repairs nothing).
+  if (result.stats.hausdorff_rel > kLostDetail) {
+    const Vec3& p = d.max_at;
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "lost detail: the base is %.1f%% of the bounding-box diagonal away from the input near "
+                  "(%.4g, %.4g, %.4g) (a part thinner than its edges, or a sharp corner); more base faces keep it%s",
+                  100.0 * result.stats.hausdorff_rel, p[0], p[1], p[2],
+                  c.parity ? " (so does two_colourable=\"off\", at the price of the colouring)" : "");
+    result.notes.push_back(text);
+  }
+}
+
+// remesh() with the caller's feature edges already in the input's vertex numbers.
+RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o, const std::vector<Edge>& given) {
+  const auto start = std::chrono::steady_clock::now();
+  check_options(o);
+  SURFSYNTH_CHECK(!input.faces.empty(), "remesh of an empty mesh");
+  FeatureOptions feature_options;
+  feature_options.mode = o.features;
+  feature_options.angle_deg = o.feature_angle;
+  const double area = surface_area(input.positions, input.faces);
+  const FeatureLines lines = find_feature_lines(input.positions, input.faces, feature_options, given,
+                                                kMinLineEdges * uniform_edge_length(area, double(o.target_faces)));
+  const ReferenceSurface reference(input.positions, input.faces, lines);
+  RemeshResult result;
+  result.notes = input.notes;
+  result.stats.input = mesh_topology(input.positions, input.faces);
+  RemeshContext c{input, o, lines, reference};
+  c.parity = colouring_mode(o.two_colourable) == ColouringMode::kTwoColourable;
+  c.area = area;
+  c.target = double(o.target_faces);
+  c.diagonal = bbox_diagonal(input.positions);
+  c.genus = result.stats.input.genus;
+
+  AttemptPolicy policy(c);
+  RunPool pool(c);
+  while (const std::optional<AttemptPlan> plan = policy.next(pool)) {
+    Candidate k = run_attempt(c, *plan);
+    policy.record(*plan, k);
+    // The best few runs by this score are finished and scored again as finished.
+    pool.keep(std::move(k.run), k.assessed.score);
+    result.stats.attempts = plan->index + 1;
+  }
+  const std::vector<std::string> attempt_notes = take_best_finished(pool, result);
+  result.notes.insert(result.notes.end(), attempt_notes.begin(), attempt_notes.end());
+  describe_features_and_topology(c, result);
+  measure_hausdorff(c, result);
   result.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
-
 
 // Checks the caller's feature edges against their own arrays: indices in range, an edge of some face.
 void check_feature_edges(const std::vector<Edge>& edges, size_t vertex_count, const std::vector<Triangle>& faces) {
@@ -619,7 +792,40 @@ std::vector<Edge> edges_in_input(const std::vector<Edge>& edges, const InputMesh
   return out;
 }
 
+// A number as the tables write it (1000000, not 1e+06).
+std::string plain_number(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.15g", x);
+  return text;
+}
+
 }  // namespace
+
+const TuningKnob* find_tuning_knob(const std::string& name) {
+  for (const TuningKnob& knob : kTuningKnobs)
+    if (name == knob.name) return &knob;
+  return nullptr;
+}
+
+std::string tuning_knob_names() {
+  std::string names;
+  for (const TuningKnob& knob : kTuningKnobs) names += (names.empty() ? "" : ", ") + std::string(knob.name);
+  return names;
+}
+
+void check_tuning_knob(const TuningKnob& knob, const RemeshOptions& o) {
+  if (knob.integer) {
+    const int v = o.*knob.integer;
+    if (v < knob.lowest || v > knob.highest)
+      throw InputError(std::string(knob.name) + " must be in " + plain_number(knob.lowest) + ".." +
+                       plain_number(knob.highest) + ", got " + std::to_string(v));
+  } else {
+    const double v = o.*knob.real;
+    if (!(v >= knob.lowest && v < knob.highest))
+      throw InputError(std::string(knob.name) + " must be in [" + plain_number(knob.lowest) + ", " +
+                       plain_number(knob.highest) + "), got " + plain_number(v));
+  }
+}
 
 RemeshResult remesh(const InputMesh& input, const RemeshOptions& options) {
   check_feature_edges(options.feature_edges, input.positions.size(), input.faces);

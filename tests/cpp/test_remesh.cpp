@@ -188,6 +188,27 @@ TEST(Remesh, RejectsBadOptions) {
   EXPECT_THROW(remesh(m.positions, m.faces, o), InputError);
 }
 
+TEST(Remesh, TuningKnobsAreRangeCheckedByName) {
+  for (const TuningKnob& knob : kTuningKnobs) {
+    EXPECT_EQ(find_tuning_knob(knob.name), &knob);
+    RemeshOptions o;
+    check_tuning_knob(knob, o);  // the defaults are in range
+    const double outside[2] = {knob.lowest - 1, knob.integer ? knob.highest + 1 : knob.highest};
+    for (double v : outside) {
+      if (knob.integer) o.*knob.integer = int(v);
+      else o.*knob.real = v;
+      try {
+        check_tuning_knob(knob, o);
+        ADD_FAILURE() << knob.name << " = " << v << " was accepted";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(std::string(knob.name) + " must be in "), std::string::npos) << e.what();
+      }
+    }
+  }
+  EXPECT_EQ(find_tuning_knob("refine"), nullptr);
+  EXPECT_NE(tuning_knob_names().find("parity_weight"), std::string::npos);
+}
+
 TEST(Remesh, ProceduralGenusZeroCasesBecomeTwoColourable) {
   const std::vector<std::pair<std::string, fixtures::Mesh>> cases = {
       {"sphere", fixtures::octasphere(4)}, {"cylinder", fixtures::cylinder(48, 30)}, {"disk", fixtures::lattice(30, 30)}};

@@ -154,8 +154,10 @@ def test_remesh_tuning_sets_knobs_and_rejects_unknown_ones():
     assert r.stats["refine_steps"] == 1
     with pytest.raises(ValueError, match="tuning key"):
         remesh(v, f, 200, tuning={"refine": 1})
-    with pytest.raises(ValueError, match="refine_steps"):
+    with pytest.raises(ValueError, match=r"refine_steps must be in -1\.\.4, got 9"):
         remesh(v, f, 200, tuning={"refine_steps": 9})
+    with pytest.raises(ValueError, match=r"parity_weight must be in \[0, 1000000\)"):
+        remesh(v, f, 200, tuning={"parity_weight": -1.0})
 
 
 def test_remesh_rejects_bad_arrays_with_value_errors():

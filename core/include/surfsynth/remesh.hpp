@@ -11,6 +11,7 @@
 // vertex-only fit into thin features the uniform edge length missed, and the best as finished is
 // returned (one with a face of no area never is). Projections never land on the far side of a thin
 // sheet (project_facing). Vertex moves never break a colouring.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -46,6 +47,32 @@ struct RemeshOptions {
   std::vector<Edge> feature_edges;      // edges marked sharp by the caller: vertex pairs of the mesh given
                                         // to remesh() (of the caller's arrays; of input for an InputMesh)
 };
+
+// The knobs of RemeshOptions that the Python binding's `tuning` dict may set, with their ranges:
+// remesh() checks them, and the binding sets and checks them, from this one table.
+struct TuningKnob {
+  const char* name;
+  int RemeshOptions::*integer;  // the field when it is an int, else null
+  double RemeshOptions::*real;  // the field when it is a double, else null
+  double lowest, highest;       // allowed: lowest <= value <= highest (a double: value < highest)
+};
+inline constexpr int kMaxRefineSteps = 4;  // 4^4 = 256 result faces per repaired face
+inline constexpr std::array<TuningKnob, 7> kTuningKnobs{{
+    {"iterations", &RemeshOptions::iterations, nullptr, 1, 1000},
+    {"relax_iterations", &RemeshOptions::relax_iterations, nullptr, 0, 10000},
+    {"fit_iterations", &RemeshOptions::fit_iterations, nullptr, 0, 1000},
+    {"feature_attempts", &RemeshOptions::feature_attempts, nullptr, 0, 32},
+    {"attempts", &RemeshOptions::attempts, nullptr, 1, 32},
+    {"refine_steps", &RemeshOptions::refine_steps, nullptr, -1, kMaxRefineSteps},
+    {"parity_weight", nullptr, &RemeshOptions::parity_weight, 0, 1e6},
+}};
+
+// The knob called `name`, or null.
+const TuningKnob* find_tuning_knob(const std::string& name);
+// The knobs' names, comma-separated (for messages).
+std::string tuning_knob_names();
+// Throws InputError naming the knob, its range and o's value when that is outside the range.
+void check_tuning_knob(const TuningKnob& knob, const RemeshOptions& o);
 
 // A base farther than this (times the input's bounding-box diagonal) from the input gets a note: the
 // issue's bound at 8,000 faces.
