@@ -148,6 +148,11 @@ void apply_tuning(RemeshOptions& o, const py::dict& tuning) {
 
 void bind_surface(py::module_& m) {
   m.attr("DEFAULT_FEATURE_ANGLE") = RemeshOptions{}.feature_angle;
+  // The remesh tuning knobs: name -> (type, lowest, highest), from the table the checks use.
+  py::dict knobs;
+  for (const TuningKnob& knob : kTuningKnobs)
+    knobs[knob.name] = py::make_tuple(knob.integer ? "int" : "float", knob.lowest, knob.highest);
+  m.attr("REMESH_TUNING") = knobs;
   m.def(
       "closest_points",
       [](const InArray<double>& vertices, const InArray<int64_t>& elements, const InArray<double>& queries) {

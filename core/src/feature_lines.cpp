@@ -109,6 +109,143 @@ std::vector<int32_t> feature_corners(const std::vector<Vec3>& positions, const s
   return corners;
 }
 
+namespace {
+
+// Rounds of drop_crowded_lines at most (each drops a chain or ends the pruning).
+constexpr int kPruneRounds = 8;
+
+// Mode "auto"'s feature edges (edge keys): sharper than `angle_deg`, in lines long enough for the base,
+// far sharper than their flanks and not ragged.
+std::unordered_set<uint64_t> detect_feature_edges(const Level& level, double angle_deg, double min_line_length) {
+  const std::vector<Vec3>& positions = level.positions;
+  const std::vector<Triangle>& faces = level.faces;
+  std::unordered_set<uint64_t> chosen;
+  // Dihedral angle (between the normals) per halfedge, -1 on the boundary.
+  const int32_t nf = level.face_count();
+  std::vector<Vec3> normal(nf);
+  for (int32_t f = 0; f < nf; ++f) normal[f] = face_normal(positions, faces[f]);
+  std::vector<double> angle(size_t(3) * nf, -1.0);
+  for (int32_t h = 0; h < 3 * nf; ++h) {
+    const int32_t t = level.twins[h / 3][h % 3];
+    if (t != kNone) angle[h] = std::acos(std::clamp(dot(normal[h / 3], normal[t / 3]), -1.0, 1.0)) * 180.0 / M_PI;
+  }
+  auto sharp = [&](int32_t h) { return angle[h] > angle_deg; };
+  std::vector<Edge> detected;
+  std::vector<double> contrast;  // per detected edge: its angle over the mean angle of its flanks
+  for (int32_t h = 0; h < 3 * nf; ++h) {
+    const int32_t t = level.twins[h / 3][h % 3];
+    if (t == kNone || t < h || !sharp(h)) continue;
+    // The flanks: the other edges of both faces that are not sharp themselves.
+    double flank = 0;
+    int flanks = 0;
+    for (const int32_t g : {h, t})
+      for (int k = 1; k < 3; ++k) {
+        const int32_t o = 3 * (g / 3) + (g % 3 + k) % 3;
+        if (angle[o] >= 0 && !sharp(o)) flank += angle[o], ++flanks;
+      }
+    detected.push_back({faces[h / 3][h % 3], faces[h / 3][(h % 3 + 1) % 3]});
+    contrast.push_back(flanks > 0 && flank > 0 ? angle[h] * flanks / flank : std::numeric_limits<double>::infinity());
+  }
+  // Lines too short for the base are dropped (connected sets of detected edges).
+  DisjointSets sets(positions.size());
+  for (const Edge& e : detected) sets.unite(e[0], e[1]);
+  auto find = [&](int32_t v) { return sets.find(v); };
+  std::vector<double> line_length(positions.size(), 0.0);
+  std::vector<int32_t> line_corners(positions.size(), 0);
+  for (const Edge& e : detected) line_length[find(e[0])] += length(sub(positions[e[0]], positions[e[1]]));
+  for (int32_t c : feature_corners(positions, level.boundary_vertices, detected)) ++line_corners[find(c)];
+  // The line's median contrast: a modelled crease is far sharper than its flanks along most of its
+  // length (only near its corners do other creases' faces bend the flanks), a scan's crest or a
+  // low-poly model's facets about as sharp as theirs.
+  std::vector<std::vector<double>> line_contrast(positions.size());
+  for (size_t i = 0; i < detected.size(); ++i) line_contrast[find(detected[i][0])].push_back(contrast[i]);
+  std::vector<double> median(positions.size(), 0.0);
+  for (size_t r = 0; r < positions.size(); ++r) {
+    auto& c = line_contrast[r];
+    if (c.empty()) continue;
+    std::nth_element(c.begin(), c.begin() + c.size() / 2, c.end());
+    median[r] = c[c.size() / 2];
+  }
+  // A line that turns or branches sharply more often than every few base edges is a scan's ragged
+  // crest, not a crease a base that coarse can follow.
+  const double corner_spacing = kMinCornerSpacing * min_line_length / kMinLineEdges;
+  for (const Edge& e : detected) {
+    const int32_t r = find(e[0]);
+    if (median[r] >= kCreaseContrast && line_length[r] >= min_line_length &&
+        line_length[r] >= corner_spacing * line_corners[r])
+      chosen.insert(edge_key(e[0], e[1]));
+  }
+  return chosen;
+}
+
+// One round of the pruning: drops chains between two corners too short for the base and the shorter
+// of two detected lines leaving a corner almost together (kMinJunctionAngle), then what is left of a
+// detected line too short. Lines the caller gave (`user`) stay. False when nothing was dropped.
+bool drop_crowded_lines(const std::vector<Vec3>& positions, const FeatureLines& lines,
+                        const std::unordered_set<uint64_t>& user, double min_line_length,
+                        std::unordered_set<uint64_t>& chosen) {
+  const double cos_together = std::cos(kMinJunctionAngle * M_PI / 180.0);
+  const std::vector<Chain> chains = feature_chains(positions.size(), lines);
+  std::vector<std::vector<std::pair<size_t, bool>>> leaving(positions.size());  // (chain, from its start)
+  for (size_t i = 0; i < chains.size(); ++i) {
+    if (chains[i].closed) continue;
+    leaving[chains[i].vertices.front()].push_back({i, true});
+    leaving[chains[i].vertices.back()].push_back({i, false});
+  }
+  std::vector<uint8_t> drop(chains.size(), 0);
+  auto given_chain = [&](const Chain& ch) {
+    for (size_t k = 1; k < ch.vertices.size(); ++k)
+      if (user.count(edge_key(ch.vertices[k - 1], ch.vertices[k]))) return true;
+    return false;
+  };
+  // A chain between two corners shorter than kMinChainEdges base edges would pin two vertices that
+  // close together, and the faces around them thin (Suzanne's eye rims at 9,500 faces: 7.7 degrees).
+  const double base_edge = min_line_length / kMinLineEdges;
+  for (size_t i = 0; i < chains.size(); ++i)
+    if (!chains[i].closed && chain_length(positions, chains[i]) < kMinChainEdges * base_edge &&
+        !given_chain(chains[i]))
+      drop[i] = 1;
+  for (int32_t c : lines.corners)
+    for (size_t x = 0; x < leaving[c].size(); ++x)
+      for (size_t y = x + 1; y < leaving[c].size(); ++y) {
+        const auto [i, si] = leaving[c][x];
+        const auto [j, sj] = leaving[c][y];
+        if (i == j || drop[i] || drop[j]) continue;
+        const double reach = 0.5 * base_edge;
+        if (dot(leaving_direction(positions, chains[i], si, reach), leaving_direction(positions, chains[j], sj, reach)) <
+            cos_together)
+          continue;
+        const size_t shorter = chain_length(positions, chains[i]) < chain_length(positions, chains[j]) ? i : j;
+        if (!given_chain(chains[shorter])) drop[shorter] = 1;
+      }
+  bool dropped = false;
+  for (size_t i = 0; i < chains.size(); ++i) {
+    if (!drop[i]) continue;
+    dropped = true;
+    for (size_t k = 1; k < chains[i].vertices.size(); ++k) chosen.erase(edge_key(chains[i].vertices[k - 1], chains[i].vertices[k]));
+  }
+  if (!dropped) return false;
+  // What is left of a detected line must still be long enough for the base (a needle's four edges
+  // leave its tip together: one is left, alone too short to keep).
+  DisjointSets sets(positions.size());
+  for (const uint64_t k : chosen) sets.unite(int32_t(k >> 32), int32_t(k & 0xffffffffu));
+  auto find = [&](int32_t v) { return sets.find(v); };
+  std::vector<double> left(positions.size(), 0.0);
+  std::vector<uint8_t> given_line(positions.size(), 0);
+  for (const uint64_t k : chosen) {
+    const int32_t a = int32_t(k >> 32), b = int32_t(k & 0xffffffffu);
+    left[find(a)] += length(sub(positions[a], positions[b]));
+    given_line[find(a)] |= user.count(k) > 0;
+  }
+  for (auto it = chosen.begin(); it != chosen.end();) {
+    const int32_t r = find(int32_t(*it >> 32));
+    it = !given_line[r] && left[r] < min_line_length ? chosen.erase(it) : std::next(it);
+  }
+  return true;
+}
+
+}  // namespace
+
 FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces,
                                 const FeatureOptions& options, const std::vector<Edge>& given,
                                 double min_line_length) {
@@ -122,65 +259,10 @@ FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::v
   level.positions = positions;
   level.faces = faces;
   complete_level(level);
-  std::unordered_set<uint64_t> chosen;
   std::unordered_set<uint64_t> interior;
-  if (options.mode == "auto") {
-    // Dihedral angle (between the normals) per halfedge, -1 on the boundary.
-    const int32_t nf = level.face_count();
-    std::vector<Vec3> normal(nf);
-    for (int32_t f = 0; f < nf; ++f) normal[f] = face_normal(positions, faces[f]);
-    std::vector<double> angle(size_t(3) * nf, -1.0);
-    for (int32_t h = 0; h < 3 * nf; ++h) {
-      const int32_t t = level.twins[h / 3][h % 3];
-      if (t != kNone) angle[h] = std::acos(std::clamp(dot(normal[h / 3], normal[t / 3]), -1.0, 1.0)) * 180.0 / M_PI;
-    }
-    auto sharp = [&](int32_t h) { return angle[h] > options.angle_deg; };
-    std::vector<Edge> detected;
-    std::vector<double> contrast;  // per detected edge: its angle over the mean angle of its flanks
-    for (int32_t h = 0; h < 3 * nf; ++h) {
-      const int32_t t = level.twins[h / 3][h % 3];
-      if (t == kNone || t < h || !sharp(h)) continue;
-      // The flanks: the other edges of both faces that are not sharp themselves.
-      double flank = 0;
-      int flanks = 0;
-      for (const int32_t g : {h, t})
-        for (int k = 1; k < 3; ++k) {
-          const int32_t o = 3 * (g / 3) + (g % 3 + k) % 3;
-          if (angle[o] >= 0 && !sharp(o)) flank += angle[o], ++flanks;
-        }
-      detected.push_back({faces[h / 3][h % 3], faces[h / 3][(h % 3 + 1) % 3]});
-      contrast.push_back(flanks > 0 && flank > 0 ? angle[h] * flanks / flank : std::numeric_limits<double>::infinity());
-    }
-    // Lines too short for the base are dropped (connected sets of detected edges).
-    DisjointSets sets(positions.size());
-    for (const Edge& e : detected) sets.unite(e[0], e[1]);
-    auto find = [&](int32_t v) { return sets.find(v); };
-    std::vector<double> line_length(positions.size(), 0.0);
-    std::vector<int32_t> line_corners(positions.size(), 0);
-    for (const Edge& e : detected) line_length[find(e[0])] += length(sub(positions[e[0]], positions[e[1]]));
-    for (int32_t c : feature_corners(positions, level.boundary_vertices, detected)) ++line_corners[find(c)];
-    // The line's median contrast: a modelled crease is far sharper than its flanks along most of its
-    // length (only near its corners do other creases' faces bend the flanks), a scan's crest or a
-    // low-poly model's facets about as sharp as theirs.
-    std::vector<std::vector<double>> line_contrast(positions.size());
-    for (size_t i = 0; i < detected.size(); ++i) line_contrast[find(detected[i][0])].push_back(contrast[i]);
-    std::vector<double> median(positions.size(), 0.0);
-    for (size_t r = 0; r < positions.size(); ++r) {
-      auto& c = line_contrast[r];
-      if (c.empty()) continue;
-      std::nth_element(c.begin(), c.begin() + c.size() / 2, c.end());
-      median[r] = c[c.size() / 2];
-    }
-    // A line that turns or branches sharply more often than every few base edges is a scan's ragged
-    // crest, not a crease a base that coarse can follow.
-    const double corner_spacing = kMinCornerSpacing * min_line_length / kMinLineEdges;
-    for (const Edge& e : detected) {
-      const int32_t r = find(e[0]);
-      if (median[r] >= kCreaseContrast && line_length[r] >= min_line_length &&
-          line_length[r] >= corner_spacing * line_corners[r])
-        chosen.insert(edge_key(e[0], e[1]));
-    }
-  }
+  std::unordered_set<uint64_t> chosen =
+      options.mode == "auto" ? detect_feature_edges(level, options.angle_deg, min_line_length)
+                             : std::unordered_set<uint64_t>{};
   for (int32_t f = 0; f < level.face_count(); ++f)
     for (int e = 0; e < 3; ++e)
       if (level.twins[f][e] != kNone) interior.insert(edge_key(faces[f][e], faces[f][(e + 1) % 3]));
@@ -196,65 +278,10 @@ FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::v
   };
   collect();
   // Two detected lines leaving a corner almost together (the lips of a slit meeting at its end) would
-  // pin a face of that tiny angle there: the shorter one goes (lines the caller gave stay).
-  const double cos_together = std::cos(kMinJunctionAngle * M_PI / 180.0);
-  for (int round = 0; round < 8 && !lines.corners.empty(); ++round) {
-    const std::vector<Chain> chains = feature_chains(positions.size(), lines);
-    std::vector<std::vector<std::pair<size_t, bool>>> leaving(positions.size());  // (chain, from its start)
-    for (size_t i = 0; i < chains.size(); ++i) {
-      if (chains[i].closed) continue;
-      leaving[chains[i].vertices.front()].push_back({i, true});
-      leaving[chains[i].vertices.back()].push_back({i, false});
-    }
-    std::vector<uint8_t> drop(chains.size(), 0);
-    auto given_chain = [&](const Chain& ch) {
-      for (size_t k = 1; k < ch.vertices.size(); ++k)
-        if (user.count(edge_key(ch.vertices[k - 1], ch.vertices[k]))) return true;
-      return false;
-    };
-    // A chain between two corners shorter than kMinChainEdges base edges would pin two vertices that
-    // close together, and the faces around them thin (Suzanne's eye rims at 9,500 faces: 7.7 degrees).
-    const double base_edge = min_line_length / kMinLineEdges;
-    for (size_t i = 0; i < chains.size(); ++i)
-      if (!chains[i].closed && chain_length(positions, chains[i]) < kMinChainEdges * base_edge &&
-          !given_chain(chains[i]))
-        drop[i] = 1;
-    for (int32_t c : lines.corners)
-      for (size_t x = 0; x < leaving[c].size(); ++x)
-        for (size_t y = x + 1; y < leaving[c].size(); ++y) {
-          const auto [i, si] = leaving[c][x];
-          const auto [j, sj] = leaving[c][y];
-          if (i == j || drop[i] || drop[j]) continue;
-          const double reach = 0.5 * base_edge;
-          if (dot(leaving_direction(positions, chains[i], si, reach), leaving_direction(positions, chains[j], sj, reach)) <
-              cos_together)
-            continue;
-          const size_t shorter = chain_length(positions, chains[i]) < chain_length(positions, chains[j]) ? i : j;
-          if (!given_chain(chains[shorter])) drop[shorter] = 1;
-        }
-    bool dropped = false;
-    for (size_t i = 0; i < chains.size(); ++i) {
-      if (!drop[i]) continue;
-      dropped = true;
-      for (size_t k = 1; k < chains[i].vertices.size(); ++k) chosen.erase(edge_key(chains[i].vertices[k - 1], chains[i].vertices[k]));
-    }
-    if (!dropped) break;
-    // What is left of a detected line must still be long enough for the base (a needle's four edges
-    // leave its tip together: one is left, alone too short to keep).
-    DisjointSets sets(positions.size());
-    for (const uint64_t k : chosen) sets.unite(int32_t(k >> 32), int32_t(k & 0xffffffffu));
-    auto find = [&](int32_t v) { return sets.find(v); };
-    std::vector<double> left(positions.size(), 0.0);
-    std::vector<uint8_t> given_line(positions.size(), 0);
-    for (const uint64_t k : chosen) {
-      const int32_t a = int32_t(k >> 32), b = int32_t(k & 0xffffffffu);
-      left[find(a)] += length(sub(positions[a], positions[b]));
-      given_line[find(a)] |= user.count(k) > 0;
-    }
-    for (auto it = chosen.begin(); it != chosen.end();) {
-      const int32_t r = find(int32_t(*it >> 32));
-      it = !given_line[r] && left[r] < min_line_length ? chosen.erase(it) : std::next(it);
-    }
+  // pin a face of that tiny angle there: the shorter one goes (lines the caller gave stay). Each round
+  // can leave new corners; the rounds are bounded.
+  for (int round = 0; round < kPruneRounds && !lines.corners.empty(); ++round) {
+    if (!drop_crowded_lines(positions, lines, user, min_line_length, chosen)) break;
     collect();
   }
   return lines;

@@ -59,6 +59,9 @@ constexpr double kMeshCornerWindow = 2.0;
 // even_areas' defaults (its header says why 33 degrees), spelled out where rims are held.
 constexpr int kEvenAreaRounds = 20;
 constexpr double kEvenAreaFloorDeg = 33.0;
+// Relaxation moves the whole way to its neighbours' weighted mean; in the isotropic stage the weights
+// are their areas (exponent 1), which evens the areas out.
+constexpr double kRelaxStep = 1.0, kAreaWeights = 1.0;
 
 // Shape floors: smallest and 1st-percentile angle (degrees), largest area CV, least valence-6 share.
 // A floor that does not apply is set so that every mesh meets it.
@@ -169,7 +172,7 @@ void refine_on_reference(std::vector<Vec3>& positions, std::vector<Triangle>& fa
     lock_boundary_corners(mesh, kCornerTurnAngle, kMeshCornerWindow * mean_boundary_edge_length(mesh));
     project_to_reference(mesh, reference);
     for (int it = 0; it < relax_iterations; ++it)
-      tangential_relaxation(mesh, reference, 1.0, area_exponent, hold_rims);
+      tangential_relaxation(mesh, reference, kRelaxStep, area_exponent, hold_rims);
     improve_angles(mesh, reference);
     even_areas(mesh, reference, kEvenAreaRounds, kEvenAreaFloorDeg, hold_rims);
     from_surface_mesh(mesh, positions, faces);
@@ -251,10 +254,13 @@ bool good_enough_isotropic(const MeshStats& s, double count_error, double distan
   return count_error <= kPlainCountGood && distance_rel <= kThinLoss && meets_floors(s, kPlainGood);
 }
 
-constexpr int64_t kMaxTargetFaces = 50'000'000;
+// A tetrahedron is the smallest closed mesh; the largest count bounds memory and time.
+constexpr int64_t kMinTargetFaces = 4, kMaxTargetFaces = 50'000'000;
 
 void check_options(const RemeshOptions& o) {
-  if (o.target_faces < 4) throw InputError("target_faces must be at least 4, got " + std::to_string(o.target_faces));
+  if (o.target_faces < kMinTargetFaces)
+    throw InputError("target_faces must be at least " + std::to_string(kMinTargetFaces) + ", got " +
+                     std::to_string(o.target_faces));
   if (o.target_faces > kMaxTargetFaces)
     throw InputError("target_faces must be at most " + std::to_string(kMaxTargetFaces) + ", got " +
                      std::to_string(o.target_faces));
@@ -306,12 +312,12 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
     // So are they along feature lines: three vertices of a curved line make a face thinner than the
     // line's turning angle (4 degrees on a 48-segment circle) that no vertex move repairs.
     if (!parity || reference.has_boundary() || !reference.features.empty()) remove_slivers(mesh);
-    tangential_relaxation(mesh, reference, 1.0, 1.0, true);
+    tangential_relaxation(mesh, reference, kRelaxStep, kAreaWeights, true);
     if (it + kSettleRounds < o.iterations)
       length *= std::clamp(std::sqrt(double(mesh.n_faces()) / goal), kLengthStepLow, kLengthStepHigh);
     check_growth();
   }
-  for (int it = 0; it < kFinalRelaxRounds; ++it) tangential_relaxation(mesh, reference, 1.0, 1.0, true);
+  for (int it = 0; it < kFinalRelaxRounds; ++it) tangential_relaxation(mesh, reference, kRelaxStep, kAreaWeights, true);
   if (!parity || reference.has_boundary() || !reference.features.empty()) remove_slivers(mesh);
 }
 
@@ -488,7 +494,7 @@ void repair_and_refine(const RemeshContext& c, const AttemptPlan& p, uint64_t se
   // (one ring) is a larger part of the surface; refinement keeps the area ratios.
   const int coarse_rounds = o.relax_iterations * (p.steps > 0 ? kCoarseRelaxFactor : 1);
   for (int it = 0; it < coarse_rounds; ++it)
-    tangential_relaxation(mesh, c.reference, 1.0, o.relax_area_exponent, p.hold_rims);
+    tangential_relaxation(mesh, c.reference, kRelaxStep, o.relax_area_exponent, p.hold_rims);
   improve_angles(mesh, c.reference);
   Level level;
   from_surface_mesh(mesh, level.positions, level.faces);
@@ -513,7 +519,7 @@ void repair_and_refine(const RemeshContext& c, const AttemptPlan& p, uint64_t se
                             "(genus " + std::to_string(c.genus) + "); returned the isotropic mesh without colours"
                           : "not 2-colourable: the parity repair left " + std::to_string(rep.odd_nodes_after) +
                                 " odd nodes; returned the isotropic mesh without colours");
-  refine_on_reference(iso_positions, iso_faces, iso_features, p.steps, c.reference, o.relax_iterations, 1.0);
+  refine_on_reference(iso_positions, iso_faces, iso_features, p.steps, c.reference, o.relax_iterations, kAreaWeights);
   run.positions = std::move(iso_positions);
   run.faces = std::move(iso_faces);
   run.features = std::move(iso_features);
