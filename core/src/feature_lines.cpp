@@ -212,9 +212,8 @@ bool drop_crowded_lines(const std::vector<Vec3>& positions, const FeatureLines& 
         const auto [j, sj] = leaving[c][y];
         if (i == j || drop[i] || drop[j]) continue;
         const double reach = 0.5 * base_edge;
-        if (dot(leaving_direction(positions, chains[i], si, reach), leaving_direction(positions, chains[j], sj, reach)) <
-            cos_together)
-          continue;
+        const Vec3 di = leaving_direction(positions, chains[i], si, reach);
+        if (dot(di, leaving_direction(positions, chains[j], sj, reach)) < cos_together) continue;
         const size_t shorter = chain_length(positions, chains[i]) < chain_length(positions, chains[j]) ? i : j;
         if (!given_chain(chains[shorter])) drop[shorter] = 1;
       }
@@ -222,7 +221,8 @@ bool drop_crowded_lines(const std::vector<Vec3>& positions, const FeatureLines& 
   for (size_t i = 0; i < chains.size(); ++i) {
     if (!drop[i]) continue;
     dropped = true;
-    for (size_t k = 1; k < chains[i].vertices.size(); ++k) chosen.erase(edge_key(chains[i].vertices[k - 1], chains[i].vertices[k]));
+    for (size_t k = 1; k < chains[i].vertices.size(); ++k)
+      chosen.erase(edge_key(chains[i].vertices[k - 1], chains[i].vertices[k]));
   }
   if (!dropped) return false;
   // What is left of a detected line must still be long enough for the base (a needle's four edges

@@ -31,26 +31,16 @@ ColouringMode colouring_mode(const std::string& name) {
   throw InputError("two_colourable must be \"auto\" or \"off\", got \"" + name + "\"");
 }
 
-// Tuning of the runs (docs/design.md, remeshing calibration).
-// Mode "off" has no repair to vary, so a fixed count (`attempts` tunes "auto").
-constexpr int kPlainAttempts = 6;
-// The face count is met "within a few percent"; a run further off than this loses and earns more runs.
-constexpr double kCountSlack = 0.08;
-// Input farther than this x diagonal from a run is a thin part lost: kLostDetail's 2% with a margin.
-constexpr double kThinLoss = 0.015;
-// The corrected goal stays within a factor 4 of the target, so one odd run cannot throw the next far off.
-constexpr double kGoalLow = 0.25, kGoalHigh = 4.0;
-// Run k > 0 uses mix_seed(seed + this * k): any constant works, mix_seed spreads them.
-constexpr uint64_t kAttemptSeedStride = 7777;
-// An off face count or an odd dual cycle earns as many runs again.
-constexpr int kColourRunFactor = 2;
-// With feature lines, up to 4 x attempts while the finished best misses a floor (24 runs reached the
-// floors on the bevelled cube, see AttemptPolicy).
-constexpr int kShapeRunFactor = 4;
-// Rounds on a repaired mesh that is to be refined are cheap (a quarter of the faces or fewer): 4 x as many.
-constexpr int kCoarseRelaxFactor = 4;
-// At most this many input vertices are measured against a run: bounds the cost, still finds a lost tip.
-constexpr size_t kDistanceSamples = 20000;
+// Tuning of the runs (docs/design.md, remeshing calibration), each with why it has its value.
+constexpr int kPlainAttempts = 6;           // mode "off" has no repair to vary: a fixed count of runs
+constexpr double kCountSlack = 0.08;        // the count is met within a few percent: further off loses
+constexpr double kThinLoss = 0.015;         // input this far (x diagonal) from a run: a thin part lost
+constexpr double kGoalLow = 0.25, kGoalHigh = 4.0;  // x target: one odd run cannot throw the next far off
+constexpr uint64_t kAttemptSeedStride = 7777;  // run k > 0: mix_seed(seed + this * k), which spreads any
+constexpr int kColourRunFactor = 2;         // an off count or an odd dual cycle earns as many runs again
+constexpr int kShapeRunFactor = 4;          // 24 runs reached the floors on the bevelled cube (AttemptPolicy)
+constexpr int kCoarseRelaxFactor = 4;       // rounds on a mesh yet to be refined are cheap: 4 x as many
+constexpr size_t kDistanceSamples = 20000;  // input vertices measured per run: bounded cost, finds a lost tip
 // Boundary corners (turning by more than kCornerTurnAngle, as on feature lines) stay locked through
 // every stage. The window their turn is measured over: in target edges on the input (whose own edges
 // can be any length), in the mesh's own edges once remeshed.
@@ -573,9 +563,12 @@ class AttemptPolicy {
   // The next run, or none when the search is over.
   std::optional<AttemptPlan> next(RunPool& pool) {
     const int a = next_index_;
-    if (done_ || !(a < attempts_ || (a < kColourRunFactor * attempts_ && (best_error_ > kCountSlack || wants_colour_run())) ||
-                   (a >= attempts_ && a < kShapeRunFactor * attempts_ && wants_shape_run(pool)) || wants_feature_run()))
-      return std::nullopt;
+    if (done_) return std::nullopt;
+    const bool more = a < attempts_ ||
+                      (a < kColourRunFactor * attempts_ && (best_error_ > kCountSlack || wants_colour_run())) ||
+                      (a >= attempts_ && a < kShapeRunFactor * attempts_ && wants_shape_run(pool)) ||
+                      wants_feature_run();
+    if (!more) return std::nullopt;
     AttemptPlan p;
     p.index = a;
     p.hold_rims = a >= attempts_ && wants_feature_run();

@@ -25,7 +25,9 @@ inline Vec3 normalised(const Vec3& a, const Vec3& fallback = {0, 0, 0}) {
 
 // (b - a) x (c - a): the normal of triangle (a, b, c), of length twice its area.
 inline Vec3 triangle_normal(const Vec3& a, const Vec3& b, const Vec3& c) { return cross(sub(b, a), sub(c, a)); }
-inline double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) { return 0.5 * length(triangle_normal(a, b, c)); }
+inline double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return 0.5 * length(triangle_normal(a, b, c));
+}
 // The angle between u and w in radians (atan2, so exact near 0 and pi).
 inline double angle_between(const Vec3& u, const Vec3& w) { return std::atan2(length(cross(u, w)), dot(u, w)); }
 
