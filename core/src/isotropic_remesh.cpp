@@ -37,7 +37,7 @@ bool move_flips_face(const SurfaceMesh& mesh, VH v, const Point& target, VH igno
     const Point n0 = triangle_normal(pv, mesh.point(b), mesh.point(c));
     const Point n1 = triangle_normal(target, mesh.point(b), mesh.point(c));
     const double l0 = n0.norm(), l1 = n1.norm();
-    if (l1 <= 1e-12 * l0 || cos_below(n0, l0, n1, l1, kRemeshMinCos)) return true;
+    if (l1 <= kFlattenedAreaRatio * l0 || cos_below(n0, l0, n1, l1, kRemeshMinCos)) return true;
   }
   return false;
 }

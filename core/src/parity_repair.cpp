@@ -318,9 +318,9 @@ class ApexGraph {
       // The midpoint of an edge touching a feature line is off the line.
       if (on_feature(mesh_, from) || on_feature(mesh_, to)) return false;
       if (!mesh_.is_collapse_ok(h)) continue;
-      const SurfaceMesh::Point mid = (mesh_.point(from) + mesh_.point(to)) * 0.5;
-      const Vec3 q = reference_->surface.closest({mid[0], mid[1], mid[2]}).point;
-      const SurfaceMesh::Point target(q[0], q[1], q[2]);
+      const Point mid = (mesh_.point(from) + mesh_.point(to)) * 0.5;
+      const Vec3 q = reference_->surface.closest(to_vec(mid)).point;
+      const Point target = to_point(q);
       if (moves_flip(from, target, to) || moves_flip(to, target, from)) return false;
       collapse_keeping_features(mesh_, h);
       mesh_.set_point(to, target);
@@ -375,7 +375,7 @@ class ApexGraph {
   }
 
   // Would moving v to `target` flip a face around v (faces with `ignore` excepted)?
-  bool moves_flip(VH v, const SurfaceMesh::Point& target, VH ignore) const {
+  bool moves_flip(VH v, const Point& target, VH ignore) const {
     for (auto h : mesh_.voh_range(v)) {
       if (mesh_.is_boundary(h)) continue;
       const VH b = mesh_.to_vertex_handle(h), c = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h));
@@ -393,22 +393,20 @@ class ApexGraph {
     const VH a = mesh_.from_vertex_handle(h), b = mesh_.to_vertex_handle(h);
     const bool boundary = mesh_.is_boundary(e);
     const int32_t loop = boundary ? loop_of_[a.idx()] : -1;
-    SurfaceMesh::Point mid = (mesh_.point(a) + mesh_.point(b)) * 0.5;
+    Point mid = (mesh_.point(a) + mesh_.point(b)) * 0.5;
     SURFSYNTH_CHECK(reference_ != nullptr, "apex graph without a reference surface cannot split");
     Vec3 q;
     if (is_feature(mesh_, e) && !reference_->features.empty()) {
-      q = reference_->features.midpoint({mesh_.point(a)[0], mesh_.point(a)[1], mesh_.point(a)[2]},
-                                        {mesh_.point(b)[0], mesh_.point(b)[1], mesh_.point(b)[2]});
+      q = reference_->features.midpoint(to_vec(mesh_.point(a)), to_vec(mesh_.point(b)));
     } else if (boundary && !reference_->boundary.empty()) {
       // Halfway along the input boundary curve, in the loop's direction (that of the face's edge).
       const bool forward = !mesh_.is_boundary(h);
       const VH p0 = forward ? a : b, p1 = forward ? b : a;
-      q = reference_->arc_midpoint({mesh_.point(p0)[0], mesh_.point(p0)[1], mesh_.point(p0)[2]},
-                                   {mesh_.point(p1)[0], mesh_.point(p1)[1], mesh_.point(p1)[2]});
+      q = reference_->arc_midpoint(to_vec(mesh_.point(p0)), to_vec(mesh_.point(p1)));
     } else {
-      q = reference_->surface.closest({mid[0], mid[1], mid[2]}).point;
+      q = reference_->surface.closest(to_vec(mid)).point;
     }
-    const VH v = split_keeping_features(mesh_, e, SurfaceMesh::Point(q[0], q[1], q[2]));
+    const VH v = split_keeping_features(mesh_, e, to_point(q));
     loop_of_.push_back(loop);
     SURFSYNTH_CHECK(size_t(v.idx()) + 1 == loop_of_.size(), "vertex numbering changed during repair");
     if (loop >= 0) loop_vertices_[loop].push_back(v.idx());

@@ -24,6 +24,8 @@ constexpr double kRemeshMinCos = 0.5;
 constexpr double kRepairMinCos = 0.3;
 // The angle repairs rank their moves by the angles they make; this only rules out near-flips (78.5 degrees).
 constexpr double kAngleRepairMinCos = 0.2;
+// A move that leaves a face less than this of its area flattens it (whatever its normal then says).
+constexpr double kFlattenedAreaRatio = 1e-12;
 // Two faces at a vertex whose normals are more than 120 degrees apart make it a rim (a sheet's edge).
 constexpr double kRimMaxCos = -0.5;
 
