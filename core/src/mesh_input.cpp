@@ -47,9 +47,10 @@ void check_references(const std::vector<Vec3>& vertices, const std::vector<Trian
                            ") has a NaN or infinite coordinate");
 }
 
-InputMesh validate_mesh(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces) {
-  check_references(vertices, faces);
-  const int64_t nv = static_cast<int64_t>(vertices.size());
+namespace {
+
+// Each face has three distinct vertices, an area, and vertices no other face has all three of.
+void check_faces(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces) {
   const size_t nf = faces.size();
   for (size_t f = 0; f < nf; ++f) {
     const Triangle& t = faces[f];
@@ -60,82 +61,91 @@ InputMesh validate_mesh(const std::vector<Vec3>& vertices, const std::vector<Tri
   for (size_t f = 0; f < nf; ++f)
     if (degenerate_triangle(vertices[faces[f][0]], vertices[faces[f][1]], vertices[faces[f][2]]))
       throw InputError(face_str(f) + " has zero area (degenerate triangle)");
-  {
-    std::vector<std::pair<std::array<int32_t, 3>, int32_t>> sorted(nf);
-    for (size_t f = 0; f < nf; ++f) {
-      std::array<int32_t, 3> t = faces[f];
-      std::sort(t.begin(), t.end());
-      sorted[f] = {t, static_cast<int32_t>(f)};
-    }
-    std::sort(sorted.begin(), sorted.end());
-    int32_t first = -1, other = -1;
-    for (size_t i = 1; i < nf; ++i)
-      if (sorted[i].first == sorted[i - 1].first && (first < 0 || sorted[i].second < first))
-        first = sorted[i].second, other = sorted[i - 1].second;
-    if (first >= 0)
-      throw InputError(face_str(first) + " uses the same three vertices as face " + std::to_string(other) +
-                       " (duplicate face)");
+  std::vector<std::pair<std::array<int32_t, 3>, int32_t>> sorted(nf);
+  for (size_t f = 0; f < nf; ++f) {
+    std::array<int32_t, 3> t = faces[f];
+    std::sort(t.begin(), t.end());
+    sorted[f] = {t, static_cast<int32_t>(f)};
   }
+  std::sort(sorted.begin(), sorted.end());
+  int32_t first = -1, other = -1;
+  for (size_t i = 1; i < nf; ++i)
+    if (sorted[i].first == sorted[i - 1].first && (first < 0 || sorted[i].second < first))
+      first = sorted[i].second, other = sorted[i - 1].second;
+  if (first >= 0)
+    throw InputError(face_str(first) + " uses the same three vertices as face " + std::to_string(other) +
+                     " (duplicate face)");
+}
 
+// The twin of every halfedge (3 * face + local edge), -1 on the boundary; throws on an edge of three
+// or more faces.
+std::vector<int32_t> manifold_twins(const std::vector<Triangle>& faces) {
+  const size_t nf = faces.size();
   // Edges: pair up halfedges by undirected edge.
   const std::vector<HalfedgeKey> halves = sorted_halfedges(faces);
   std::vector<int32_t> twin(3 * nf, -1);
-  {
-    int32_t worst = -1;
-    uint64_t worst_key = 0;
-    size_t worst_count = 0;
-    for (size_t i = 0; i < halves.size();) {
-      size_t j = i;
-      while (j < halves.size() && halves[j].key == halves[i].key) ++j;
-      if (j - i > 2) {
-        const int32_t third = halves[i + 2].id / 3;  // the face that made the edge non-manifold
-        if (worst < 0 || third < worst) worst = third, worst_key = halves[i].key, worst_count = j - i;
-      } else if (j - i == 2) {
-        twin[halves[i].id] = halves[i + 1].id;
-        twin[halves[i + 1].id] = halves[i].id;
-      }
-      i = j;
+  int32_t worst = -1;
+  uint64_t worst_key = 0;
+  size_t worst_count = 0;
+  for (size_t i = 0; i < halves.size();) {
+    size_t j = i;
+    while (j < halves.size() && halves[j].key == halves[i].key) ++j;
+    if (j - i > 2) {
+      const int32_t third = halves[i + 2].id / 3;  // the face that made the edge non-manifold
+      if (worst < 0 || third < worst) worst = third, worst_key = halves[i].key, worst_count = j - i;
+    } else if (j - i == 2) {
+      twin[halves[i].id] = halves[i + 1].id;
+      twin[halves[i + 1].id] = halves[i].id;
     }
-    if (worst >= 0)
-      throw InputError(face_str(worst) + " is the third face on edge (" + std::to_string(worst_key >> 32) +
-                       ", " + std::to_string(worst_key & 0xffffffffu) + "), which " +
-                       std::to_string(worst_count) + " faces share (non-manifold edge)");
+    i = j;
   }
+  if (worst >= 0)
+    throw InputError(face_str(worst) + " is the third face on edge (" + std::to_string(worst_key >> 32) +
+                     ", " + std::to_string(worst_key & 0xffffffffu) + "), which " +
+                     std::to_string(worst_count) + " faces share (non-manifold edge)");
+  return twin;
+}
 
+// Throws when the faces around a vertex form more than one fan.
+void check_vertex_fans(const std::vector<Triangle>& faces, const std::vector<int32_t>& twin, int64_t nv) {
+  const size_t nf = faces.size();
   // Non-manifold vertices: unite the corners of a vertex across shared edges; one fan = one set.
-  {
-    DisjointSets corners(3 * nf);
-    for (size_t h = 0; h < 3 * nf; ++h) {
-      const int32_t t = twin[h];
-      if (t < 0 || t < int32_t(h)) continue;
-      const int32_t f = int32_t(h) / 3, e = int32_t(h) % 3, g = t / 3, l = t % 3;
-      // Both corners of the edge in f and in g, matched by vertex id.
-      for (int a = 0; a < 2; ++a) {
-        const int32_t v = faces[f][(e + a) % 3];
-        const int32_t cf = 3 * f + (e + a) % 3;
-        const int32_t cg = faces[g][l] == v ? 3 * g + l : 3 * g + (l + 1) % 3;
-        corners.unite(cf, cg);
-      }
+  DisjointSets corners(3 * nf);
+  for (size_t h = 0; h < 3 * nf; ++h) {
+    const int32_t t = twin[h];
+    if (t < 0 || t < int32_t(h)) continue;
+    const int32_t f = int32_t(h) / 3, e = int32_t(h) % 3, g = t / 3, l = t % 3;
+    // Both corners of the edge in f and in g, matched by vertex id.
+    for (int a = 0; a < 2; ++a) {
+      const int32_t v = faces[f][(e + a) % 3];
+      const int32_t cf = 3 * f + (e + a) % 3;
+      const int32_t cg = faces[g][l] == v ? 3 * g + l : 3 * g + (l + 1) % 3;
+      corners.unite(cf, cg);
     }
-    // A set's root is its smallest corner id, so scanning corners in order meets each fan's root
-    // first: every root seen is one fan of its vertex.
-    std::vector<int32_t> fans(nv, 0);
-    int32_t worst_face = -1, worst_vertex = -1;
-    for (size_t c = 0; c < 3 * nf; ++c) {
-      if (corners.find(int32_t(c)) != int32_t(c)) continue;
-      const int32_t v = faces[c / 3][c % 3];
-      if (++fans[v] == 2 && worst_face < 0) worst_face = int32_t(c / 3), worst_vertex = v;
-    }
-    if (worst_vertex >= 0)
-      throw InputError(face_str(worst_face) + " touches vertex " + std::to_string(worst_vertex) +
-                       " in a separate fan: the faces around that vertex form " +
-                       std::to_string(fans[worst_vertex]) + " fans (non-manifold vertex)");
   }
+  // A set's root is its smallest corner id, so scanning corners in order meets each fan's root
+  // first: every root seen is one fan of its vertex.
+  std::vector<int32_t> fans(nv, 0);
+  int32_t worst_face = -1, worst_vertex = -1;
+  for (size_t c = 0; c < 3 * nf; ++c) {
+    if (corners.find(int32_t(c)) != int32_t(c)) continue;
+    const int32_t v = faces[c / 3][c % 3];
+    if (++fans[v] == 2 && worst_face < 0) worst_face = int32_t(c / 3), worst_vertex = v;
+  }
+  if (worst_vertex >= 0)
+    throw InputError(face_str(worst_face) + " touches vertex " + std::to_string(worst_vertex) +
+                     " in a separate fan: the faces around that vertex form " +
+                     std::to_string(fans[worst_vertex]) + " fans (non-manifold vertex)");
+}
 
+// Per face 1 when it must be flipped to agree with its component's first face; throws when a
+// component cannot be oriented. `flipped` and `components_repaired` count what was flipped.
+std::vector<int8_t> orientation_flips(const std::vector<Triangle>& faces, const std::vector<int32_t>& twin,
+                                      size_t& flipped, size_t& components_repaired) {
+  const size_t nf = faces.size();
   // Orientation: BFS per component from its lowest-index face; flip faces that disagree.
-  std::vector<Triangle> out_faces = faces;
   std::vector<int8_t> flip(nf, -1);
-  size_t flipped = 0, components_repaired = 0;
+  flipped = 0, components_repaired = 0;
   for (size_t root = 0; root < nf; ++root) {
     if (flip[root] >= 0) continue;
     flip[root] = 0;
@@ -165,6 +175,21 @@ InputMesh validate_mesh(const std::vector<Vec3>& vertices, const std::vector<Tri
     }
     if (flipped_here) ++components_repaired, flipped += flipped_here;
   }
+  return flip;
+}
+
+}  // namespace
+
+InputMesh validate_mesh(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces) {
+  check_references(vertices, faces);
+  const int64_t nv = static_cast<int64_t>(vertices.size());
+  const size_t nf = faces.size();
+  check_faces(vertices, faces);
+  const std::vector<int32_t> twin = manifold_twins(faces);
+  check_vertex_fans(faces, twin, nv);
+  size_t flipped = 0, components_repaired = 0;
+  const std::vector<int8_t> flip = orientation_flips(faces, twin, flipped, components_repaired);
+  std::vector<Triangle> out_faces = faces;
   InputMesh out;
   for (size_t f = 0; f < nf; ++f)
     if (flip[f] == 1) std::swap(out_faces[f][1], out_faces[f][2]);
