@@ -51,6 +51,36 @@ std::vector<int32_t> weld(const std::vector<Vec3>& vertices, const std::vector<u
   return rep;
 }
 
+// The twin of every halfedge of `faces` (3 * face + local edge, -1 unpaired). On an edge of more than
+// two faces (counted in `nonmanifold_edges`) halfedges pair up with an opposite one in face order (a
+// consistent sheet keeps its pairs); the rest become boundaries, which the fans then split apart.
+std::vector<int32_t> paired_halfedges(const std::vector<Triangle>& faces, int64_t& nonmanifold_edges) {
+  const std::vector<HalfedgeKey> halves = sorted_halfedges(faces);
+  std::vector<int32_t> twin(halves.size(), -1);
+  auto from = [&](int32_t h) { return faces[h / 3][h % 3]; };
+  for (size_t i = 0; i < halves.size();) {
+    size_t j = i;
+    while (j < halves.size() && halves[j].key == halves[i].key) ++j;
+    if (j - i == 2) {
+      twin[halves[i].id] = halves[i + 1].id, twin[halves[i + 1].id] = halves[i].id;
+    } else if (j - i > 2) {
+      ++nonmanifold_edges;
+      for (size_t a = i; a < j; ++a) {
+        if (twin[halves[a].id] >= 0) continue;
+        for (size_t b = a + 1; b < j; ++b) {
+          const int32_t ha = halves[a].id, hb = halves[b].id;
+          if (twin[hb] < 0 && from(ha) != from(hb)) {
+            twin[ha] = hb, twin[hb] = ha;
+            break;
+          }
+        }
+      }
+    }
+    i = j;
+  }
+  return twin;
+}
+
 }  // namespace
 
 RepairedMesh repair_mesh(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces) {
@@ -109,38 +139,8 @@ RepairedMesh repair_mesh(const std::vector<Vec3>& vertices, const std::vector<Tr
     throw InputError("nothing is left of the mesh after repair: every face has no area or repeats another (" +
                      std::to_string(nf) + " faces)");
 
-  // Edges on more than two faces: halfedges pair up with an opposite one in face order (a consistent
-  // sheet keeps its pairs); the rest become boundaries, which the fans below then split apart.
   const size_t mf = kept.size();
-  std::vector<std::pair<uint64_t, int32_t>> halves(3 * mf);
-  for (size_t f = 0; f < mf; ++f)
-    for (int e = 0; e < 3; ++e) {
-      const uint32_t a = kept[f][e], b = kept[f][(e + 1) % 3];
-      halves[3 * f + e] = {(uint64_t(std::min(a, b)) << 32) | std::max(a, b), int32_t(3 * f + e)};
-    }
-  std::sort(halves.begin(), halves.end());
-  std::vector<int32_t> twin(3 * mf, -1);
-  auto from = [&](int32_t h) { return kept[h / 3][h % 3]; };
-  for (size_t i = 0; i < halves.size();) {
-    size_t j = i;
-    while (j < halves.size() && halves[j].first == halves[i].first) ++j;
-    if (j - i == 2) {
-      twin[halves[i].second] = halves[i + 1].second, twin[halves[i + 1].second] = halves[i].second;
-    } else if (j - i > 2) {
-      ++r.nonmanifold_edges;
-      for (size_t a = i; a < j; ++a) {
-        if (twin[halves[a].second] >= 0) continue;
-        for (size_t b = a + 1; b < j; ++b) {
-          const int32_t ha = halves[a].second, hb = halves[b].second;
-          if (twin[hb] < 0 && from(ha) != from(hb)) {
-            twin[ha] = hb, twin[hb] = ha;
-            break;
-          }
-        }
-      }
-    }
-    i = j;
-  }
+  const std::vector<int32_t> twin = paired_halfedges(kept, r.nonmanifold_edges);
 
   // Fans: corners of one vertex joined across paired edges. A vertex with several fans (a bow-tie,
   // two sheets touching at a point, the ends of a split edge) gets a copy per fan after the first.
