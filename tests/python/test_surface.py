@@ -152,10 +152,10 @@ def test_remesh_tuning_sets_knobs_and_rejects_unknown_ones():
     assert r.stats["refine_steps"] == 0 and r.stats["attempts"] == 1
     r = remesh(v, f, 2000, tuning={"refine_steps": 1, "attempts": 1})
     assert r.stats["refine_steps"] == 1
-    from surfsynth import _core
-    assert set(_core.REMESH_TUNING) == {"iterations", "attempts", "refine_steps", "relax_iterations",
-                                        "fit_iterations", "parity_weight", "feature_attempts"}
-    assert _core.REMESH_TUNING["refine_steps"] == ("int", -1.0, 4.0)
+    from surfsynth.surface import REMESH_TUNING
+    assert set(REMESH_TUNING) == {"iterations", "attempts", "refine_steps", "relax_iterations",
+                                  "fit_iterations", "parity_weight", "feature_attempts"}
+    assert REMESH_TUNING["refine_steps"] == ("int", -1.0, 4.0)
     with pytest.raises(ValueError, match="tuning key"):
         remesh(v, f, 200, tuning={"refine": 1})
     with pytest.raises(ValueError, match=r"refine_steps must be in -1\.\.4, got 9"):

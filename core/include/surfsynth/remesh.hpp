@@ -114,8 +114,8 @@ struct RemeshResult {
   std::vector<std::string> notes;    // input repairs and what the remesher could not do
 };
 
-// Remeshes a validated mesh. Throws InputError for bad options (target_faces < 4, unknown mode,
-// iterations outside 1..1000, relax_iterations outside 0..10000). Deterministic for a given seed.
+// Remeshes a validated mesh. Throws InputError for bad options (target_faces outside 4..50,000,000,
+// an unknown mode, a knob of kTuningKnobs outside its range). Deterministic for a given seed.
 RemeshResult remesh(const InputMesh& input, const RemeshOptions& options);
 
 // Repairs (options.repair: repair_and_validate) or strictly validates (validate_mesh), and remeshes.

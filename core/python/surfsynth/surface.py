@@ -11,6 +11,7 @@ from .hierarchy import HierarchyView
 TWO_COLOURABLE_MODES = ("auto", "off")
 FEATURE_MODES = ("auto", "edges", "off")
 DEFAULT_FEATURE_ANGLE = _core.DEFAULT_FEATURE_ANGLE  # degrees, the core's default
+REMESH_TUNING = _core.REMESH_TUNING  # tuning knob -> (type, lowest, highest), the core's table
 
 
 class RemeshResult:
@@ -132,7 +133,8 @@ def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=
     two_colourable, face_count and seconds. ``notes`` says what was repaired and what could not be
     done, e.g. "lost detail: ..." with the place when the result is more than 2% of the diagonal away.
     ``tuning`` (for experiments) overrides remesher knobs by name: iterations, attempts, refine_steps,
-    relax_iterations, fit_iterations, parity_weight, feature_attempts.
+    relax_iterations, fit_iterations, parity_weight, feature_attempts (types and ranges in
+    ``REMESH_TUNING``).
     repair (default True): messy input is repaired where the repair is unambiguous, each repair noted
     and counted in stats["repairs"]: coincident vertices welded (within 1e-6 of the bounding-box
     diagonal), faces without area or repeating another dropped, non-manifold edges and vertices split
