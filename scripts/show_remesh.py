@@ -142,8 +142,8 @@ def main(argv=None):
         r = surface.remesh(v, f, args.faces, seed=args.seed, two_colourable=args.mode, features=args.features)
     verts, faces = r.vertices, r.faces.astype(np.int64)
     val, boundary = valences(faces, len(verts))
-    if r.colors is not None:
-        face_rgb = np.where(r.colors[:, None] == 0, [[235, 235, 225]], [[120, 150, 205]]).astype(float)
+    if r.parity is not None:
+        face_rgb = np.where(r.parity[:, None] == 0, [[235, 235, 225]], [[120, 150, 205]]).astype(float)
     else:
         face_rgb = np.full((len(faces), 3), 215.0)
         odd = (~boundary) & (val % 2 == 1)

@@ -49,7 +49,7 @@ void bind_hierarchy(py::module_& m) {
       "Triangulations per level, four children per face (centre, corners at v0, v1, v2).")
       .def_property_readonly("face_counts", &Hierarchy::face_counts)
       .def_property_readonly("level_count", &Hierarchy::level_count)
-      .def_property_readonly("coloured", &Hierarchy::coloured)
+      .def_property_readonly("has_parity", &Hierarchy::has_parity)
       .def("vertices", [](const Hierarchy& h, int k) { return rows_to_array<double>(level_at(h, k).positions, 3); })
       .def("faces", [](const Hierarchy& h, int k) { return rows_to_array<int32_t>(level_at(h, k).faces, 3); })
       .def("centroids", [](const Hierarchy& h, int k) { return rows_to_array<double>(level_at(h, k).centroids, 3); })
@@ -61,10 +61,10 @@ void bind_hierarchy(py::module_& m) {
         if (l.children.empty()) return py::none();
         return rows_to_array<int32_t>(l.children, 4);
       })
-      .def("colours", [](const Hierarchy& h, int k) -> py::object {
+      .def("parity", [](const Hierarchy& h, int k) -> py::object {
         const Level& l = level_at(h, k);
-        if (!l.coloured()) return py::none();
-        return vector_to_array(l.colours);
+        if (!l.has_parity()) return py::none();
+        return vector_to_array(l.parity);
       })
       .def("boundary_vertices", [](const Hierarchy& h, int k) { return vector_to_array(level_at(h, k).boundary_vertices); })
       .def("creases", [](const Hierarchy& h, int k) -> py::object {

@@ -122,7 +122,7 @@ py::dict result_dict(const RemeshResult& r) {
   py::dict d;
   d["vertices"] = rows_to_array<double>(r.positions, 3);
   d["faces"] = rows_to_array<int32_t>(r.faces, 3);
-  d["colors"] = r.colours.empty() ? py::object(py::none()) : py::object(vector_to_array(r.colours));
+  d["parity"] = r.parity.empty() ? py::object(py::none()) : py::object(vector_to_array(r.parity));
   d["stats"] = stats_dict(r.stats);
   d["feature_edges"] = rows_to_array<int32_t>(r.features.edges, 2);
   d["corners"] = vector_to_array(r.features.corners);
@@ -132,18 +132,16 @@ py::dict result_dict(const RemeshResult& r) {
   return d;
 }
 
-// The remesher's knobs by name, for experiments and reports (scripts/remesh_report.py --tuning).
+// The remesher's knobs by name (kTuningKnobs), for experiments and reports (scripts/remesh_report.py
+// --tuning); each is range-checked as it is set.
 void apply_tuning(RemeshOptions& o, const py::dict& tuning) {
   for (const auto& [key, value] : tuning) {
     const std::string k = py::str(key);
-    if (k == "iterations") o.iterations = value.cast<int>();
-    else if (k == "attempts") o.attempts = value.cast<int>();
-    else if (k == "refine_steps") o.refine_steps = value.cast<int>();
-    else if (k == "relax_iterations") o.relax_iterations = value.cast<int>();
-    else if (k == "fit_iterations") o.fit_iterations = value.cast<int>();
-    else if (k == "parity_weight") o.parity_weight = value.cast<double>();
-    else if (k == "feature_attempts") o.feature_attempts = value.cast<int>();
-    else throw InputError("unknown remesh tuning key \"" + k + "\"");
+    const TuningKnob* knob = find_tuning_knob(k);
+    if (!knob) throw InputError("unknown remesh tuning key \"" + k + "\" (known: " + tuning_knob_names() + ")");
+    if (knob->integer) o.*knob->integer = value.cast<int>();
+    else o.*knob->real = value.cast<double>();
+    check_tuning_knob(*knob, o);
   }
 }
 
@@ -158,6 +156,11 @@ void bind_surface(py::module_& m) {
       },
       py::arg("vertices"), py::arg("faces"),
       "(bounding-box diagonal of the used vertices, total area); InputError for bad references.");
+  // The remesh tuning knobs: name -> (type, lowest, highest), from the table the checks use.
+  py::dict knobs;
+  for (const TuningKnob& knob : kTuningKnobs)
+    knobs[knob.name] = py::make_tuple(knob.integer ? "int" : "float", knob.lowest, knob.highest);
+  m.attr("REMESH_TUNING") = knobs;
   m.def(
       "closest_points",
       [](const InArray<double>& vertices, const InArray<int64_t>& elements, const InArray<double>& queries) {
@@ -255,7 +258,7 @@ void bind_surface(py::module_& m) {
       "fit_iterations, parity_weight, feature_attempts) for experiments; unknown keys\n"
       "raise ValueError.\n"
       "features: \"auto\" (dihedral angle above feature_angle, plus feature_edges), \"edges\", \"off\".\n"
-      "Returns a dict: vertices, faces, colors (None or (F,) uint8 0/1), feature_edges (E, 2), corners,\n"
+      "Returns a dict: vertices, faces, parity (None or (F,) uint8 0/1: the 2-colouring), feature_edges (E, 2), corners,\n"
       "stats, notes.");
   m.def(
       "build_surface_hierarchy",

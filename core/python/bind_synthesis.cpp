@@ -114,7 +114,7 @@ void bind_synthesis(py::module_& m) {
             result = synthesize(ops, *analysis, options, progress);
           }
           py::dict out;
-          out["face_colors"] = rows_to_array<float>(result.colours, 3);
+          out["face_colors"] = rows_to_array<float>(result.values, 3);
           out["source"] = vector_to_array(result.source);
           out["rotation"] = vector_to_array(result.rotation);
           py::array_t<float> corners({py::ssize_t(result.source_corners.size()), py::ssize_t(3), py::ssize_t(2)});

@@ -6,6 +6,7 @@
 #include <queue>
 
 #include "surfsynth/errors.hpp"
+#include "surfsynth/vec3.hpp"
 
 namespace surfsynth {
 
@@ -15,12 +16,24 @@ std::vector<int64_t> Hierarchy::face_counts() const {
   return counts;
 }
 
-bool Hierarchy::coloured() const {
+bool Hierarchy::has_parity() const {
   return !levels.empty() &&
-         std::all_of(levels.begin(), levels.end(), [](const Level& l) { return l.coloured(); });
+         std::all_of(levels.begin(), levels.end(), [](const Level& l) { return l.has_parity(); });
 }
 
-static Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+std::vector<HalfedgeKey> sorted_halfedges(const std::vector<Triangle>& faces) {
+  const size_t nf = faces.size();
+  std::vector<HalfedgeKey> halves(3 * nf);
+  for (size_t f = 0; f < nf; ++f)
+    for (int e = 0; e < 3; ++e) {
+      const uint32_t a = static_cast<uint32_t>(faces[f][e]), b = static_cast<uint32_t>(faces[f][(e + 1) % 3]);
+      halves[3 * f + e] = {(uint64_t(std::min(a, b)) << 32) | std::max(a, b), int32_t(3 * f + e)};
+    }
+  std::sort(halves.begin(), halves.end(), [](const HalfedgeKey& x, const HalfedgeKey& y) {
+    return x.key != y.key ? x.key < y.key : x.id < y.id;
+  });
+  return halves;
+}
 
 void complete_level(Level& level) {
   const int32_t nf = level.face_count();
@@ -31,21 +44,8 @@ void complete_level(Level& level) {
         throw InputError("face " + std::to_string(f) + " refers to vertex " + std::to_string(v) +
                          ", outside 0.." + std::to_string(nv - 1));
 
-  // Twins: sort the 3F halfedges by their undirected edge and pair them up.
-  struct Half {
-    uint64_t key;
-    int32_t id;  // 3 * face + local edge
-  };
-  std::vector<Half> halves(static_cast<size_t>(nf) * 3);
-  for (int32_t f = 0; f < nf; ++f)
-    for (int e = 0; e < 3; ++e) {
-      const uint32_t a = static_cast<uint32_t>(level.faces[f][e]);
-      const uint32_t b = static_cast<uint32_t>(level.faces[f][(e + 1) % 3]);
-      halves[3 * f + e] = {(uint64_t(std::min(a, b)) << 32) | std::max(a, b), 3 * f + e};
-    }
-  std::sort(halves.begin(), halves.end(), [](const Half& x, const Half& y) {
-    return x.key != y.key ? x.key < y.key : x.id < y.id;
-  });
+  // Twins: pair up the halfedges of each undirected edge.
+  const std::vector<HalfedgeKey> halves = sorted_halfedges(level.faces);
   level.twins.assign(nf, {kNone, kNone, kNone});
   level.boundary_vertices.assign(nv, 0);
   for (size_t i = 0; i < halves.size();) {
@@ -79,24 +79,22 @@ void complete_level(Level& level) {
     const Vec3& p1 = level.positions[level.faces[f][1]];
     const Vec3& p2 = level.positions[level.faces[f][2]];
     for (int c = 0; c < 3; ++c) level.centroids[f][c] = (p0[c] + p1[c] + p2[c]) / 3.0;
-    const Vec3 u = sub(p1, p0), w = sub(p2, p0);
-    const Vec3 n = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-    level.areas[f] = 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    level.areas[f] = triangle_area(p0, p1, p2);
   }
 }
 
-void inherit_colours(const Level& parent, Level& child) {
-  SURFSYNTH_CHECK(parent.colours.size() == parent.faces.size(), "parent level has no colours");
+void inherit_parity(const Level& parent, Level& child) {
+  SURFSYNTH_CHECK(parent.parity.size() == parent.faces.size(), "parent level has no parity");
   SURFSYNTH_CHECK(child.parents.size() == child.faces.size(), "child level has no parent map");
-  child.colours.assign(child.faces.size(), kWhite);
+  child.parity.assign(child.faces.size(), kWhite);
   for (int32_t f = 0; f < parent.face_count(); ++f) {
     const auto& ch = parent.children[f];
-    child.colours[ch[kCentre]] = parent.colours[f];
-    for (int s = kCornerAtV0; s <= kCornerAtV2; ++s) child.colours[ch[s]] = 1 - parent.colours[f];
+    child.parity[ch[kCentre]] = parent.parity[f];
+    for (int s = kCornerAtV0; s <= kCornerAtV2; ++s) child.parity[ch[s]] = 1 - parent.parity[f];
   }
 }
 
-bool colour_by_bfs(Level& level) {
+bool parity_by_bfs(Level& level) {
   const int32_t nf = level.face_count();
   std::vector<int8_t> colour(nf, -1);
   std::queue<int32_t> queue;
@@ -114,13 +112,13 @@ bool colour_by_bfs(Level& level) {
           colour[g] = static_cast<int8_t>(1 - colour[f]);
           queue.push(g);
         } else if (colour[g] == colour[f]) {
-          level.colours.clear();
+          level.parity.clear();
           return false;
         }
       }
     }
   }
-  level.colours.assign(colour.begin(), colour.end());
+  level.parity.assign(colour.begin(), colour.end());
   return true;
 }
 
@@ -146,8 +144,8 @@ std::vector<std::string> check_hierarchy(const Hierarchy& h) {
         if (L.twins[g][l] != int32_t(3 * f + e)) fail(k, "twin not symmetric at face " + std::to_string(f));
         if (L.faces[g][l] != L.faces[f][(e + 1) % 3] || L.faces[g][(l + 1) % 3] != L.faces[f][e])
           fail(k, "twin edge has other vertices at face " + std::to_string(f));
-        if (L.coloured() && L.colours[f] == L.colours[g])
-          fail(k, "colours do not alternate across the edge of faces " + std::to_string(f) + ", " +
+        if (L.has_parity() && L.parity[f] == L.parity[g])
+          fail(k, "parity does not alternate across the edge of faces " + std::to_string(f) + ", " +
                       std::to_string(g));
       }
       if (k == 0 && L.parents[f] != kNone) fail(k, "a level-0 face has a parent");
@@ -177,9 +175,9 @@ std::vector<std::string> check_hierarchy(const Hierarchy& h) {
         if (s != kCentre && (touched != 1 || which != s - 1))
           fail(k, "corner child " + std::to_string(s - 1) + " does not touch exactly its parent vertex at face " +
                       std::to_string(f));
-        if (L.coloured() && C.coloured()) {
-          const uint8_t want = s == kCentre ? L.colours[f] : uint8_t(1 - L.colours[f]);
-          if (C.colours[c] != want) fail(k + 1, "colour not inherited at face " + std::to_string(c));
+        if (L.has_parity() && C.has_parity()) {
+          const uint8_t want = s == kCentre ? L.parity[f] : uint8_t(1 - L.parity[f]);
+          if (C.parity[c] != want) fail(k + 1, "colour not inherited at face " + std::to_string(c));
         }
       }
     }

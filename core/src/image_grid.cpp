@@ -243,12 +243,12 @@ Hierarchy build_lattice_hierarchy(int32_t m, int levels) {
     Level level = make_lattice_level(lattice, s, hh);
     if (k == 0) {
       level.parents.assign(lattice.size(), kNone);
-      level.colours.resize(lattice.size());
-      for (size_t f = 0; f < lattice.size(); ++f) level.colours[f] = lattice[f].t == 0 ? kWhite : kBlack;
+      level.parity.resize(lattice.size());
+      for (size_t f = 0; f < lattice.size(); ++f) level.parity[f] = lattice[f].t == 0 ? kWhite : kBlack;
     } else {
       level.parents.resize(lattice.size());
       for (size_t f = 0; f < lattice.size(); ++f) level.parents[f] = static_cast<int32_t>(f / 4);
-      inherit_colours(h.levels.back(), level);
+      inherit_parity(h.levels.back(), level);
     }
     h.levels.push_back(std::move(level));
     if (k + 1 == levels) break;

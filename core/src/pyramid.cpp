@@ -41,7 +41,7 @@ void check_values(const PyramidOperators& ops, int k, const FaceValues& values, 
 // S(j) of eq. 7 at level k >= 1.
 bool inherits(const Hierarchy& h, int k, int32_t j, UpsampleMode mode) {
   const Level& level = h.levels[k];
-  if (mode == UpsampleMode::Paper) return level.colours[j] == kWhite;
+  if (mode == UpsampleMode::Paper) return level.parity[j] == kWhite;
   return h.levels[k - 1].children[level.parents[j]][kCentre] == j;
 }
 
@@ -64,7 +64,7 @@ FaceValues expand(const PyramidOperators& ops, int k, const FaceValues& coarse,
   SURFSYNTH_CHECK(k >= 1, "expand needs a level above 0");
   check_values(ops, k - 1, coarse, "coarse level");
   const Hierarchy& h = *ops.hierarchy;
-  if (mode == UpsampleMode::Paper && !(h.levels[k].coloured()))
+  if (mode == UpsampleMode::Paper && !(h.levels[k].has_parity()))
     throw InputError("upsample='paper' needs a 2-coloured hierarchy; use 'centre'");
   const Level& level = h.levels[k];
   std::vector<uint8_t> s(level.faces.size());

@@ -248,7 +248,7 @@ Level subdivide_butterfly(Level& parent) {
       std::copy(parent.corner_vertices.begin(), parent.corner_vertices.end(), child.corner_vertices.begin());
   }
   complete_level(child);
-  if (parent.coloured()) inherit_colours(parent, child);
+  if (parent.has_parity()) inherit_parity(parent, child);
   return child;
 }
 

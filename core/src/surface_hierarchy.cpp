@@ -50,9 +50,9 @@ Hierarchy subdivide_hierarchy(const RemeshResult& base, int levels) {
     level0.corner_vertices.assign(level0.positions.size(), 0);
     for (int32_t c : base.features.corners) level0.corner_vertices[c] = 1;
   }
-  if (!base.colours.empty()) {
-    SURFSYNTH_CHECK(base.colours.size() == base.faces.size(), "colours do not match the faces");
-    level0.colours = base.colours;
+  if (!base.parity.empty()) {
+    SURFSYNTH_CHECK(base.parity.size() == base.faces.size(), "parity does not match the faces");
+    level0.parity = base.parity;
   }
   h.levels.push_back(std::move(level0));
   for (int k = 1; k < levels; ++k) {

@@ -102,7 +102,7 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
   const int levels = surface.level_count();
   const UpsampleMode mode = analysis.upsample;
   const std::vector<double> bases = checked_bases(options, surface, lattice);
-  if (mode == UpsampleMode::Paper && !surface.coloured())
+  if (mode == UpsampleMode::Paper && !surface.has_parity())
     throw InputError("upsample='paper' needs a 2-colourable surface; use 'centre'");
 
   SynthesisResult result;
@@ -129,7 +129,7 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
       stats.seconds = since(t0);
       result.levels.push_back(stats);
     }
-    result.colours = std::move(gaussian);
+    result.values = std::move(gaussian);
     result.coherence = coherence(surface.levels.back(), lattice.levels.back(), sources);
     result.source_corners =
         sources.copy.empty()

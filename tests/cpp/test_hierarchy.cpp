@@ -25,8 +25,8 @@ TEST(Hierarchy, CompleteLevelFindsTwinsAreasAndBoundary) {
   EXPECT_EQ(l.twins[0][0], kNone);
   EXPECT_DOUBLE_EQ(l.areas[0], 0.5);
   EXPECT_EQ(l.boundary_vertices, (std::vector<uint8_t>{1, 1, 1, 1}));
-  EXPECT_TRUE(colour_by_bfs(l));
-  EXPECT_NE(l.colours[0], l.colours[1]);
+  EXPECT_TRUE(parity_by_bfs(l));
+  EXPECT_NE(l.parity[0], l.parity[1]);
 }
 
 TEST(Hierarchy, RejectsNonManifoldAndMisorientedEdges) {
@@ -48,6 +48,6 @@ TEST(Hierarchy, BfsDetectsAnOddCycle) {
   t.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   t.faces = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}};
   complete_level(t);
-  EXPECT_FALSE(colour_by_bfs(t));
-  EXPECT_FALSE(t.coloured());
+  EXPECT_FALSE(parity_by_bfs(t));
+  EXPECT_FALSE(t.has_parity());
 }

@@ -17,7 +17,7 @@ TEST(Lattice, FaceCountsMatchThePaperAndTheNotes) {
 TEST(Lattice, InvariantsHoldOnEveryLevel) {
   const Hierarchy h = build_lattice_hierarchy(64, 4);
   EXPECT_EQ(check_hierarchy(h), std::vector<std::string>{});
-  EXPECT_TRUE(h.coloured());
+  EXPECT_TRUE(h.has_parity());
   for (int k = 0; k + 1 < h.level_count(); ++k) {
     const Level& parent = h.levels[k];
     const Level& child = h.levels[k + 1];

@@ -113,7 +113,7 @@ TEST(Pyramid, CentreModeUpsamplesIntoCentreChildrenOnly) {
 
 TEST(Pyramid, PaperModeNeedsColours) {
   Hierarchy copy = build_lattice_hierarchy(32, 2);
-  for (Level& l : copy.levels) l.colours.clear();
+  for (Level& l : copy.levels) l.parity.clear();
   const PyramidOperators ops(std::make_shared<const Hierarchy>(copy));
   const FaceValues coarse(copy.levels[0].faces.size(), Rgb{1, 1, 1});
   EXPECT_THROW(expand(ops, 1, coarse, UpsampleMode::Paper), std::invalid_argument);

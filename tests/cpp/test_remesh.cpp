@@ -28,7 +28,7 @@ bool bfs_colourable(const std::vector<Vec3>& p, const std::vector<Triangle>& f) 
   level.positions = p;
   level.faces = f;
   complete_level(level);
-  return colour_by_bfs(level);
+  return parity_by_bfs(level);
 }
 
 // Checks what every remesh must give: topology kept, face count near the target, colours valid.
@@ -38,17 +38,17 @@ void expect_sound(const RemeshResult& r, int64_t target) {
   EXPECT_EQ(s.input.genus, s.output.topology.genus);
   EXPECT_EQ(s.input.boundary_loops, s.output.topology.boundary_loops);
   EXPECT_NEAR(double(r.faces.size()) / double(target), 1.0, 0.10) << r.faces.size() << " faces";
-  EXPECT_EQ(s.two_colourable, !r.colours.empty());
-  if (!r.colours.empty()) {
+  EXPECT_EQ(s.two_colourable, !r.parity.empty());
+  if (!r.parity.empty()) {
     Level level;
     level.positions = r.positions;
     level.faces = r.faces;
     complete_level(level);
-    ASSERT_EQ(r.colours.size(), r.faces.size());
+    ASSERT_EQ(r.parity.size(), r.faces.size());
     for (int32_t f = 0; f < level.face_count(); ++f)
       for (int32_t t : level.twins[f]) {
         if (t != kNone) {
-          EXPECT_NE(r.colours[f], r.colours[t / 3]);
+          EXPECT_NE(r.parity[f], r.parity[t / 3]);
         }
       }
   }
@@ -191,6 +191,27 @@ TEST(Remesh, RejectsBadOptions) {
   EXPECT_THROW(remesh(m.positions, m.faces, o), InputError);
 }
 
+TEST(Remesh, TuningKnobsAreRangeCheckedByName) {
+  for (const TuningKnob& knob : kTuningKnobs) {
+    EXPECT_EQ(find_tuning_knob(knob.name), &knob);
+    RemeshOptions o;
+    check_tuning_knob(knob, o);  // the defaults are in range
+    const double outside[2] = {knob.lowest - 1, knob.integer ? knob.highest + 1 : knob.highest};
+    for (double v : outside) {
+      if (knob.integer) o.*knob.integer = int(v);
+      else o.*knob.real = v;
+      try {
+        check_tuning_knob(knob, o);
+        ADD_FAILURE() << knob.name << " = " << v << " was accepted";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(std::string(knob.name) + " must be in "), std::string::npos) << e.what();
+      }
+    }
+  }
+  EXPECT_EQ(find_tuning_knob("refine"), nullptr);
+  EXPECT_NE(tuning_knob_names().find("parity_weight"), std::string::npos);
+}
+
 TEST(Remesh, ProceduralGenusZeroCasesBecomeTwoColourable) {
   const std::vector<std::pair<std::string, fixtures::Mesh>> cases = {
       {"sphere", fixtures::octasphere(4)}, {"cylinder", fixtures::cylinder(48, 30)}, {"disk", fixtures::lattice(30, 30)}};
@@ -202,7 +223,7 @@ TEST(Remesh, ProceduralGenusZeroCasesBecomeTwoColourable) {
     EXPECT_EQ(r.stats.output.odd_interior, 0);
     const RemeshResult plain = run(m, 1500, "off");
     expect_sound(plain, 1500);
-    EXPECT_TRUE(plain.colours.empty());
+    EXPECT_TRUE(plain.parity.empty());
     EXPECT_GE(plain.stats.output.min_angle_deg, 20.0);
   }
 }
@@ -223,7 +244,7 @@ TEST(Remesh, DeterministicForASeed) {
   const RemeshResult a = run(m, 400, "auto", 7), b = run(m, 400, "auto", 7);
   EXPECT_EQ(a.positions, b.positions);
   EXPECT_EQ(a.faces, b.faces);
-  EXPECT_EQ(a.colours, b.colours);
+  EXPECT_EQ(a.parity, b.parity);
 }
 
 // Checks a closed result from first principles (not through the remesher's own stats): indices in
@@ -318,7 +339,7 @@ TEST(Remesh, TinyTargetsStayValid) {
       const RemeshResult r = run(sphere, target, mode);
       expect_valid_closed(r, sphere, 0, 15.0, 1e-3);
       EXPECT_LE(double(r.faces.size()), std::max(4.0 * double(target), 32.0));
-      EXPECT_EQ(r.stats.two_colourable, !r.colours.empty());
+      EXPECT_EQ(r.stats.two_colourable, !r.parity.empty());
       if (std::string(mode) == "auto") EXPECT_TRUE(r.stats.two_colourable);
     }
   }

@@ -265,7 +265,7 @@ TEST(SurfaceHierarchy, ColoursAlternateAtEveryLevelAndChecksPass) {
   const std::vector<std::string> problems = check_hierarchy(s.hierarchy);
   EXPECT_TRUE(problems.empty()) << problems.front();
   ASSERT_EQ(s.hierarchy.level_count(), 4);
-  EXPECT_TRUE(s.hierarchy.coloured());
+  EXPECT_TRUE(s.hierarchy.has_parity());
   for (int k = 0; k < 4; ++k) {
     const Level& L = s.hierarchy.levels[k];
     if (k > 0) {
@@ -274,7 +274,7 @@ TEST(SurfaceHierarchy, ColoursAlternateAtEveryLevelAndChecksPass) {
     for (int32_t f = 0; f < L.face_count(); ++f)
       for (int32_t t : L.twins[f]) {
         if (t != kNone) {
-          ASSERT_NE(L.colours[f], L.colours[t / 3]) << "level " << k;
+          ASSERT_NE(L.parity[f], L.parity[t / 3]) << "level " << k;
         }
       }
     const Topology topo = mesh_topology(L.positions, L.faces);
@@ -286,13 +286,13 @@ TEST(SurfaceHierarchy, ColoursAlternateAtEveryLevelAndChecksPass) {
 TEST(SurfaceHierarchy, UncolouredAndBoundaryCasesPassChecks) {
   const fixtures::Mesh t = fixtures::torus(40, 16);
   const SurfaceHierarchy a = build_surface_hierarchy(t.positions, t.faces, 3, 500, 1, "off");
-  EXPECT_FALSE(a.hierarchy.coloured());
+  EXPECT_FALSE(a.hierarchy.has_parity());
   EXPECT_TRUE(check_hierarchy(a.hierarchy).empty());
   EXPECT_EQ(mesh_topology(a.hierarchy.levels[2].positions, a.hierarchy.levels[2].faces).genus, 1);
   const fixtures::Mesh c = fixtures::cylinder(30, 12);
   const SurfaceHierarchy b = build_surface_hierarchy(c.positions, c.faces, 3, 400, 0, "auto");
   EXPECT_TRUE(check_hierarchy(b.hierarchy).empty());
-  EXPECT_TRUE(b.hierarchy.coloured());
+  EXPECT_TRUE(b.hierarchy.has_parity());
   EXPECT_EQ(mesh_topology(b.hierarchy.levels[2].positions, b.hierarchy.levels[2].faces).boundary_loops, 2);
   EXPECT_THROW(build_surface_hierarchy(c.positions, c.faces, 0, 400, 0, "auto"), InputError);
   EXPECT_THROW(build_surface_hierarchy(c.positions, c.faces, 3, 2, 0, "auto"), InputError);
@@ -305,5 +305,5 @@ TEST(SurfaceHierarchy, ShippedMeshSpot) {
   const SurfaceHierarchy s = build_surface_hierarchy(m.positions, m.faces, 4, 1000, 0, "auto");
   const std::vector<std::string> problems = check_hierarchy(s.hierarchy);
   EXPECT_TRUE(problems.empty()) << (problems.empty() ? "" : problems.front());
-  EXPECT_TRUE(s.hierarchy.coloured());
+  EXPECT_TRUE(s.hierarchy.has_parity());
 }

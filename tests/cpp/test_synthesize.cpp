@@ -53,8 +53,8 @@ SynthesisResult run(const std::shared_ptr<const Hierarchy>& surface, const Analy
 void expect_same_result(const SynthesisResult& a, const SynthesisResult& b) {
   EXPECT_EQ(a.source, b.source);
   EXPECT_EQ(a.rotation, b.rotation);
-  ASSERT_EQ(a.colours.size(), b.colours.size());
-  for (size_t i = 0; i < a.colours.size(); ++i) ASSERT_EQ(a.colours[i], b.colours[i]) << "face " << i;
+  ASSERT_EQ(a.values.size(), b.values.size());
+  for (size_t i = 0; i < a.values.size(); ++i) ASSERT_EQ(a.values[i], b.values[i]) << "face " << i;
 }
 
 }  // namespace
@@ -83,10 +83,10 @@ TEST(Synthesis, IdentitySamplerGivesTheLatticeBack) {
   options.debug_identity = true;
   const SynthesisResult r = run(analysis.operators->hierarchy, analysis, options);
   const FaceValues& finest = analysis.grids[0].gaussian[kLevels - 1];
-  ASSERT_EQ(r.colours.size(), finest.size());
+  ASSERT_EQ(r.values.size(), finest.size());
   double worst = 0;
   for (size_t i = 0; i < finest.size(); ++i)
-    for (int c = 0; c < 3; ++c) worst = std::max(worst, double(std::abs(r.colours[i][c] - finest[i][c])));
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, double(std::abs(r.values[i][c] - finest[i][c])));
   EXPECT_LT(worst, 1e-5);  // the inverse steps rebuild G(k) from the copied details: rounding only
   for (size_t i = 0; i < r.source.size(); ++i) ASSERT_EQ(r.source[i], int32_t(i));
   EXPECT_DOUBLE_EQ(r.coherence, 1.0);

@@ -52,7 +52,7 @@ def test_structure_invariants_and_colours(rng):
     h = pyr.hierarchy
     assert h.check() == []
     for k in range(h.levels):
-        colours = h.colours(k)
+        colours = h.parity(k)
         faces = h.faces(k)
         assert colours is not None and colours.shape == (len(faces),)
         tw = h.native.twins(k)

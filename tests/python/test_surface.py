@@ -75,9 +75,9 @@ def test_remesh_sphere_returns_arrays_stats_and_colours():
     assert r.stats["components_out"] == 1 and r.stats["boundary_loops_out"] == 0
     assert abs(len(r.faces) / 800 - 1) <= 0.1
     assert r.stats["two_colourable"] is True
-    assert r.colors.dtype == np.uint8 and r.colors.shape == (len(r.faces),)
-    assert set(np.unique(r.colors)) <= {0, 1}
-    assert colours_alternate(r.faces, r.colors)
+    assert r.parity.dtype == np.uint8 and r.parity.shape == (len(r.faces),)
+    assert set(np.unique(r.parity)) <= {0, 1}
+    assert colours_alternate(r.faces, r.parity)
     assert np.allclose(np.linalg.norm(r.vertices, axis=1), 1.0, atol=0.01)  # on the input surface
     assert r.stats["hausdorff_rel"] < 0.02
 
@@ -115,7 +115,7 @@ def test_remesh_colours_a_torus_when_a_run_allows():
     v, f = torus_fixture()
     r = remesh(v, f, 2000, seed=0)
     assert r.stats["genus_out"] == 1
-    assert r.stats["two_colourable"] is True and colours_alternate(r.faces, r.colors)
+    assert r.stats["two_colourable"] is True and colours_alternate(r.faces, r.parity)
     assert r.stats["attempts"] > 6
     assert not any(n.startswith("not 2-colourable") for n in r.notes)
 
@@ -123,7 +123,7 @@ def test_remesh_colours_a_torus_when_a_run_allows():
 def test_remesh_off_mode_has_no_colours_and_good_shape():
     v, f = cylinder(40, 20)
     r = remesh(v, f, 1000, two_colourable="off")
-    assert r.colors is None
+    assert r.parity is None and r.colors is None  # colors: the older name, kept
     assert r.stats["boundary_loops_out"] == 2
     assert r.stats["min_angle_deg"] > 20
     assert r.stats["valence6_fraction"] > 0.7
@@ -152,10 +152,16 @@ def test_remesh_tuning_sets_knobs_and_rejects_unknown_ones():
     assert r.stats["refine_steps"] == 0 and r.stats["attempts"] == 1
     r = remesh(v, f, 2000, tuning={"refine_steps": 1, "attempts": 1})
     assert r.stats["refine_steps"] == 1
+    from surfsynth.surface import REMESH_TUNING
+    assert set(REMESH_TUNING) == {"iterations", "attempts", "refine_steps", "relax_iterations",
+                                  "fit_iterations", "parity_weight", "feature_attempts"}
+    assert REMESH_TUNING["refine_steps"] == ("int", -1.0, 4.0)
     with pytest.raises(ValueError, match="tuning key"):
         remesh(v, f, 200, tuning={"refine": 1})
-    with pytest.raises(ValueError, match="refine_steps"):
+    with pytest.raises(ValueError, match=r"refine_steps must be in -1\.\.4, got 9"):
         remesh(v, f, 200, tuning={"refine_steps": 9})
+    with pytest.raises(ValueError, match=r"parity_weight must be in \[0, 1000000\)"):
+        remesh(v, f, 200, tuning={"parity_weight": -1.0})
 
 
 def test_remesh_rejects_bad_arrays_with_value_errors():
@@ -187,7 +193,7 @@ def test_surface_hierarchy_levels_and_views():
     counts = h.face_counts
     assert len(counts) == 3 and counts[1] == 4 * counts[0] and counts[2] == 4 * counts[1]
     assert h.vertices(0).shape[1] == 3 and h.faces(2).shape == (counts[2], 3)
-    assert h.coloured
+    assert h.has_parity
     assert h.remesh.stats["two_colourable"]
     # Old vertices are kept bit for bit from one level to the next.
     assert np.array_equal(h.vertices(1)[: len(h.vertices(0))], h.vertices(0))
@@ -207,7 +213,7 @@ def test_surface_hierarchy_rejects_bad_arguments():
 def test_laplacian_reconstruction_on_a_real_mesh(upsample):
     v, f = read_mesh(str(MESHES / "spot.obj"))
     h = surface_hierarchy(v, f, levels=3, base_faces=500, seed=0)
-    assert h.coloured
+    assert h.has_parity
     rng = np.random.default_rng(0)
     values = rng.random((h.face_counts[-1], 3)).astype(np.float32)
     p = h.laplacian_pyramid(values, upsample=upsample)

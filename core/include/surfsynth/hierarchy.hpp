@@ -39,7 +39,7 @@ struct Level {
   std::vector<int32_t> parents;                // #F: face of level k-1, kNone at level 0
   std::vector<std::array<int32_t, 4>> children;  // #F: {centre, corner@v0, corner@v1, corner@v2} at
                                                   // level k+1; empty at the finest level
-  std::vector<uint8_t> colours;                // #F kWhite/kBlack; empty when not 2-coloured
+  std::vector<uint8_t> parity;                // #F kWhite/kBlack; empty when not 2-coloured
   std::vector<std::array<uint8_t, 3>> creases;  // #F: per local edge, 1 on a feature line (the surface is
                                                 // sharp there; both sides marked); empty: no creases
   std::vector<uint8_t> corner_vertices;         // #V: 1 where feature lines meet, end or turn; empty with
@@ -48,7 +48,7 @@ struct Level {
 
   int32_t face_count() const { return static_cast<int32_t>(faces.size()); }
   int32_t vertex_count() const { return static_cast<int32_t>(positions.size()); }
-  bool coloured() const { return !colours.empty(); }
+  bool has_parity() const { return !parity.empty(); }
 };
 
 struct Hierarchy {
@@ -57,21 +57,30 @@ struct Hierarchy {
   int level_count() const { return static_cast<int>(levels.size()); }
   std::vector<int64_t> face_counts() const;
   // True when every level carries a proper 2-colouring (the paper's upsampling can be used).
-  bool coloured() const;
+  bool has_parity() const;
 };
+
+// A halfedge of a face list by its undirected edge.
+struct HalfedgeKey {
+  uint64_t key;  // (min vertex << 32) | max vertex
+  int32_t id;    // 3 * face + local edge
+};
+
+// The 3F halfedges of `faces` sorted by key, then id: the halves of one edge are neighbours.
+std::vector<HalfedgeKey> sorted_halfedges(const std::vector<Triangle>& faces);
 
 // Computes twins, centroids, areas and boundary flags of a level from its positions and faces.
 // Throws InputError if an edge is shared by more than two faces or used twice in the same direction.
 void complete_level(Level& level);
 
 // Colours the children of `parent` into `child` (§4.4): centre keeps the parent's colour, corners take
-// the opposite. Requires parent.colours and parent.children; child.parents must be filled.
-void inherit_colours(const Level& parent, Level& child);
+// the opposite. Requires parent.parity and parent.children; child.parents must be filled.
+void inherit_parity(const Level& parent, Level& child);
 
 // 2-colours a level by breadth-first search over its dual graph, one component at a time (white at the
 // root). Returns false (and leaves colours empty) when some interior edge joins two faces of the same
 // colour, i.e. the dual graph is not bipartite.
-bool colour_by_bfs(Level& level);
+bool parity_by_bfs(Level& level);
 
 // Checks every structural invariant (sizes, twin symmetry, parent/child consistency, corner children
 // touching exactly their parent vertex, colours alternating across interior edges) and returns a list

@@ -95,7 +95,7 @@ struct LevelStats {
 };
 
 struct SynthesisResult {
-  FaceValues colours;            // #F of the finest level
+  FaceValues values;            // #F of the finest level
   std::vector<int32_t> source;    // #F: chosen candidate id (grid * F_A + face) at the finest level
   std::vector<int8_t> rotation;   // #F: the winning rotation (source_coordinates.hpp: Sources)
   CornerCoordinates source_corners;  // #F: each corner's position in the input sample (pixels)

@@ -31,8 +31,8 @@ class GridPyramid:
     def children(self, k):
         return self.hierarchy.children(k)
 
-    def colours(self, k):
-        return self.hierarchy.colours(k)
+    def parity(self, k):
+        return self.hierarchy.parity(k)
 
     def neighbourhoods(self, k):
         return self.hierarchy.neighbourhoods(k)

@@ -48,9 +48,9 @@ class HierarchyView:
         return self._native.level_count
 
     @property
-    def coloured(self):
-        """True when every level is properly 2-coloured (the paper's upsampling applies)."""
-        return self._native.coloured
+    def has_parity(self):
+        """True when every level carries its black/white 2-colouring (the paper's upsampling applies)."""
+        return self._native.has_parity
 
     def _k(self, k):
         if not -self.levels <= k < self.levels:
@@ -79,9 +79,10 @@ class HierarchyView:
         """(F_k, 4) int32 children at level k+1 (centre, corner@v0, @v1, @v2); None at the finest."""
         return self._native.children(self._k(k))
 
-    def colours(self, k):
-        """(F_k,) uint8 colours (0 white, 1 black), or None when the level is not 2-coloured."""
-        return self._native.colours(self._k(k))
+    def parity(self, k):
+        """(F_k,) uint8 parity of each face in the 2-colouring (0 white, 1 black), or None when the level
+        has none."""
+        return self._native.parity(self._k(k))
 
     def crease_edges(self, k):
         """(E, 2) int32 vertex pairs of level k's crease edges (its feature lines), each once."""
@@ -110,7 +111,7 @@ class HierarchyView:
     def laplacian_pyramid(self, finest_values, upsample="paper"):
         """Gaussian and Laplacian pyramids of (F_finest, 3) values over this hierarchy."""
         check_choice("upsample", upsample, UPSAMPLE_MODES)
-        if upsample == "paper" and not self.coloured:
+        if upsample == "paper" and not self.has_parity:
             raise ValueError("upsample='paper' needs a 2-coloured hierarchy; this one is not: use 'centre'")
         values = as_face_values(finest_values, self.face_counts[-1], "finest_values")
         return PyramidView(_core.laplacian_pyramid(self._native, values, upsample))

@@ -40,6 +40,7 @@ DEFAULT_FEATURE_ANGLE = _native.DEFAULT_FEATURE_ANGLE  # degrees between face no
 DEFAULT_BAKE_SIZE = _native.DEFAULT_BAKE_SIZE
 DEFAULT_BAKE_MARGIN = _native.DEFAULT_BAKE_MARGIN
 DEFAULT_SEAM_BAND = _native.DEFAULT_SEAM_BAND
+REMESH_TUNING = _core.REMESH_TUNING  # remesh(tuning=...): knob -> (type, lowest, highest), the core's table
 
 # Python only: a material's appearance (base colour + height) is assembled by surfsynth.material.
 # The height channel's weight relative to an average base colour channel's, in standard deviations.

@@ -6,7 +6,7 @@ import numpy as np
 
 from . import _core
 from ._validate import check_choice, check_int, check_levels, mesh_arrays
-from .limits import DEFAULT_FEATURE_ANGLE, MAX_REMESH_FACES, MAX_SEED, MIN_BASE_FACES
+from .limits import DEFAULT_FEATURE_ANGLE, MAX_REMESH_FACES, MAX_SEED, MIN_BASE_FACES, REMESH_TUNING
 from .hierarchy import HierarchyView
 
 TWO_COLOURABLE_MODES = ("auto", "off")
@@ -16,15 +16,17 @@ FEATURE_MODES = ("auto", "edges", "off")
 class RemeshResult:
     """A remeshed surface.
 
-    vertices (V, 3) float64; faces (F, 3) int32, counter-clockwise like the input; colors None or an
-    (F,) uint8 array of 0/1 with edge-adjacent faces different; feature_edges (E, 2) int32 vertex
+    vertices (V, 3) float64; faces (F, 3) int32, counter-clockwise like the input; parity None or an
+    (F,) uint8 array of 0/1 with edge-adjacent faces different (the black/white 2-colouring; ``colors``
+    is the same array under its older name); feature_edges (E, 2) int32 vertex
     pairs on the kept feature lines, corners (C,) int32 vertices; stats a dict (see remesh());
     notes a list of strings (input repairs, what could not be done)."""
 
     def __init__(self, native):
         self.vertices = native["vertices"]
         self.faces = native["faces"]
-        self.colors = native["colors"]
+        self.parity = native["parity"]
+        self.colors = self.parity  # the older name (kept: callers rely on it); "colour" now means RGB only
         self.feature_edges = native["feature_edges"]
         self.corners = native["corners"]
         self.stats = dict(native["stats"])
@@ -110,7 +112,8 @@ def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=
     two_colourable, face_count and seconds. ``notes`` says what was repaired and what could not be
     done, e.g. "lost detail: ..." with the place when the result is more than 2% of the diagonal away.
     ``tuning`` (for experiments) overrides remesher knobs by name: iterations, attempts, refine_steps,
-    relax_iterations, fit_iterations, parity_weight, feature_attempts.
+    relax_iterations, fit_iterations, parity_weight, feature_attempts (types and ranges in
+    ``REMESH_TUNING``).
     repair (default True): messy input is repaired where the repair is unambiguous, each repair noted
     and counted in stats["repairs"]: coincident vertices welded (within 1e-6 of the bounding-box
     diagonal), faces without area or repeating another dropped, non-manifold edges and vertices split

@@ -194,10 +194,10 @@ def _synthesize_checked(hierarchy, o, max_size, penalise_continuations=False, ri
     warnings = stats.setdefault("warnings", [])
     notes = stats.setdefault("notes", [])
     if upsample == "auto":
-        upsample = "paper" if hierarchy.coloured else "centre"
-        if not hierarchy.coloured:
+        upsample = "paper" if hierarchy.has_parity else "centre"
+        if not hierarchy.has_parity:
             warnings.append("the base mesh is not 2-colourable: centre-child upsampling used")
-    elif upsample == "paper" and not hierarchy.coloured:
+    elif upsample == "paper" and not hierarchy.has_parity:
         raise ValueError("upsample='paper' needs a 2-colourable base mesh; use 'auto' or 'centre'")
 
     texel_axes = None
