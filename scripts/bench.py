@@ -91,7 +91,7 @@ def main(argv=None):
     st = result.stats
     out.update(finest_faces=st["finest_faces"], seconds_total=round(total, 3),
                estimate_seconds=st["estimate"]["seconds"], estimate_mb=st["estimate"]["memory_mb"],
-               estimate_ratio=round(st["estimate"]["seconds"] / max(total, 1e-9), 2),
+               measured_over_estimated=round(total / max(st["estimate"]["seconds"], 1e-9), 2),
                seconds_by_stage={k: round(v, 3) for k, v in st["seconds_by_stage"].items()},
                seconds_by_level=[round(x, 3) for x in st["seconds_by_level"]], candidates=st["candidates"],
                upsample_mode=st["upsample_mode"], coherence=round(st["coherence"], 3),

@@ -62,6 +62,8 @@ def fingerprints(folder):
             for target in (2000, 8000):
                 r = surfsynth.remesh(v, f, target, seed=1, two_colourable=mode)
                 out[f"remesh/{name}/{mode}/{target}"] = digest(r.vertices, r.faces)
+                if r.parity is not None:  # the 2-colouring, hashed apart (recorded since the parity rename)
+                    out[f"remesh-parity/{name}/{mode}/{target}"] = digest(r.parity)
     sample = procedural_sample()
     sphere = surface_fixtures.sphere(3)
     cylinder = surface_fixtures.cylinder(40, 20)
@@ -73,6 +75,9 @@ def fingerprints(folder):
                 "square_uv": lambda **o: surfsynth.synthesize(
                     square_v, square_f, sample, levels=3, base_faces=128,
                     uv_target=(square_v, square_f, square_uv) if search == "coherent" else None, **o)}
+        if search == "coherent":  # the sizes a scale and a sample width give (recorded since sizing moved to C++)
+            runs["sphere_scale"] = lambda **o: surfsynth.synthesize(*sphere, sample, levels=3, scale=1.5, **o)
+            runs["cylinder_width"] = lambda **o: surfsynth.synthesize(*cylinder, sample, levels=3, sample_width=0.9, **o)
         for name, run in runs.items():
             for sampling in ("penalized", "greedy"):
                 r = run(seed=3, search=search, sampling=sampling, threads=2)
@@ -92,11 +97,15 @@ def main():
         return 0
     with open(args.compare) as handle:
         before = json.load(handle)
-    differ = sorted(k for k in before.keys() | now.keys() if before.get(k) != now.get(k))
+    common = before.keys() & now.keys()
+    differ = sorted(k for k in common if before[k] != now[k])
     for key in differ:
         print(f"differs: {key}")
-    print(f"{len(now) - len(differ)} of {len(now)} fingerprints equal")
-    return 1 if differ else 0
+    for key in sorted(before.keys() - now.keys()):
+        print(f"missing now: {key}")
+    print(f"{len(common) - len(differ)} of {len(common)} fingerprints equal"
+          + (f"; {len(now.keys() - before.keys())} new, not in {args.compare}" if now.keys() - before.keys() else ""))
+    return 1 if differ or before.keys() - now.keys() else 0
 
 
 if __name__ == "__main__":

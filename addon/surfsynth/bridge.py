@@ -58,6 +58,7 @@ def core_defaults():
         "bake_size": limits.DEFAULT_BAKE_SIZE,
         "bake_margin": limits.DEFAULT_BAKE_MARGIN,
         "max_bake_size": limits.MAX_BAKE_SIZE,
+        "max_bake_margin": limits.MAX_BAKE_MARGIN,
         "bake_mode": bake["mode"],
         "bake_modes": tuple(core.BAKE_MODES),
     }

@@ -120,7 +120,7 @@ class SURFSYNTH_PG_settings(bpy.types.PropertyGroup):
         description="What the baked image shows")
     bake_size: IntProperty(name="Resolution", default=DEFAULTS["bake_size"], min=16, max=DEFAULTS["max_bake_size"],
                            soft_max=8192, subtype='PIXEL', description="Width and height of the baked image")
-    bake_margin: IntProperty(name="Margin", default=DEFAULTS["bake_margin"], min=0, max=256, subtype='PIXEL',
+    bake_margin: IntProperty(name="Margin", default=DEFAULTS["bake_margin"], min=0, max=DEFAULTS["max_bake_margin"], subtype='PIXEL',
                              description="Texels filled beyond the UV islands so that their borders show no seams")
     bake_directory: StringProperty(
         name="Folder", default="//textures/", subtype='DIR_PATH',

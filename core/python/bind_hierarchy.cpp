@@ -33,7 +33,7 @@ const Level& level_at(const Hierarchy& h, int k) {
   return h.levels[k];
 }
 
-py::list colours_list(const std::vector<FaceValues>& levels) {
+py::list values_list(const std::vector<FaceValues>& levels) {
   py::list out;
   for (const FaceValues& v : levels) {
     if (v.empty()) out.append(py::none());
@@ -106,8 +106,8 @@ void bind_hierarchy(py::module_& m) {
       .def("check", &check_hierarchy, "List of violated invariants (empty when the hierarchy is sound).");
 
   py::class_<PyramidHandle, std::shared_ptr<PyramidHandle>>(m, "Pyramid")
-      .def_property_readonly("gaussian", [](const PyramidHandle& p) { return colours_list(p.pyramid.gaussian); })
-      .def_property_readonly("laplacian", [](const PyramidHandle& p) { return colours_list(p.pyramid.laplacian); })
+      .def_property_readonly("gaussian", [](const PyramidHandle& p) { return values_list(p.pyramid.gaussian); })
+      .def_property_readonly("laplacian", [](const PyramidHandle& p) { return values_list(p.pyramid.laplacian); })
       .def_property_readonly("upsample", [](const PyramidHandle& p) { return std::string(to_string(p.mode)); })
       .def("reconstruct", [](const PyramidHandle& p) {
         FaceValues out;

@@ -37,7 +37,7 @@ constexpr int kPlainAttempts = 6;           // mode "off" has no repair to vary:
 constexpr double kCountSlack = 0.08;        // the count is met within a few percent: further off loses
 constexpr double kThinLoss = 0.015;         // input this far (x diagonal) from a run: a thin part lost
 constexpr double kGoalLow = 0.25, kGoalHigh = 4.0;  // x target: one odd run cannot throw the next far off
-constexpr uint64_t kAttemptSeedStride = 7777;  // run k > 0: mix_seed(seed + this * k), which spreads any
+constexpr uint64_t kAttemptSeedStride = 7777;  // run k > 0: mix_seed(seed + this * k): seeds of neighbouring runs far apart
 constexpr int kParityRunFactor = 2;         // an off count or an odd dual cycle earns as many runs again
 constexpr int kShapeRunFactor = 4;          // 24 runs reached the floors on the bevelled cube (AttemptPolicy)
 constexpr int kCoarseRelaxFactor = 4;       // rounds on a mesh yet to be refined are cheap: 4 x as many

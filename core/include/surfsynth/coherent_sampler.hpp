@@ -71,7 +71,7 @@ struct CoherentStats {
 // candidates as eligible.candidate numbers them.
 void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& order, const CoherentOptions& options,
                      FaceValues& gaussian, Sources& sources, FaceValues& laplacian_next, CountPenalty& penalty,
-                     Random& random, Progress& progress, const std::string& stage, CoherentStats& stats);
+                     Random& random, Progress& progress, const ProgressStage& stage, CoherentStats& stats);
 
 // The level sampler of search = Coherent, with the options it reads converted once.
 std::unique_ptr<LevelSampler> make_coherent_sampler(const SynthesisOptions& options);

@@ -13,8 +13,9 @@ inline constexpr int kDefaultLevels = 4;  // the paper's choice
 
 // Faces of the base G0: a tetrahedron has 4, and the remesher's target is at least that.
 inline constexpr int64_t kMinBaseFaces = 4;
-// The smallest base the synthesis derives from a scale: below 8 faces the remesher cannot keep a
-// closed surface's topology and a face's neighbourhood covers most of the surface.
+// The smallest base the synthesis derives from a scale (smaller is a ValueError naming the smallest
+// useful scale): below 8 faces a face's neighbourhood covers most of the surface. Asked for directly,
+// base_faces may go down to kMinBaseFaces (tests and experiments).
 inline constexpr int64_t kMinScaledBaseFaces = 8;
 // Remeshing alone: the largest face count asked for (about 3 GB of OpenMesh connectivity).
 inline constexpr int64_t kMaxRemeshFaces = 50'000'000;

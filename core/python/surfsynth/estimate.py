@@ -16,8 +16,8 @@ from __future__ import annotations
 import math
 import os
 
-from ._validate import check_int, check_levels
-from .limits import MAX_THREADS
+from ._validate import check_choice, check_int, check_levels
+from .limits import DEFAULT_LEVELS, DEFAULT_SEARCH, MAX_THREADS, default_max_size
 
 
 BASE_MB = 100.0
@@ -58,12 +58,14 @@ def candidate_count(sample_size):
     return int(2 * 0.9 * math.sqrt(3.0) * sample_size**2)
 
 
-def estimate(base_faces, levels=4, sample_size=128, threads=None, search="fast"):
+def estimate(base_faces, levels=DEFAULT_LEVELS, sample_size=None, threads=None, search=DEFAULT_SEARCH):
     """Returns finest_faces, memory_mb and seconds for base_faces faces of G0 and a sample of
-    sample_size px, for the given search ("coherent", or the exact "fast" / "exhaustive")."""
+    sample_size px (None: the side the search keeps by default), for the given search ("coherent", or
+    the exact "fast" / "exhaustive")."""
     base_faces = check_int("base_faces", base_faces, 1)
     levels = check_levels(levels)
-    sample_size = check_int("sample_size", sample_size, 1)
+    check_choice("search", search, ("coherent", "fast", "exhaustive"))
+    sample_size = check_int("sample_size", default_max_size(search) if sample_size is None else sample_size, 1)
     threads = None if threads is None else check_int("threads", threads, 1, MAX_THREADS)
     finest = base_faces * 4 ** (levels - 1)
     cores = threads or os.cpu_count() or 1
@@ -84,7 +86,7 @@ def estimate(base_faces, levels=4, sample_size=128, threads=None, search="fast")
             "available_mb": available_memory_mb()}
 
 
-def check_fits(base_faces, levels, sample_size, threads=None, search="fast"):
+def check_fits(base_faces, levels, sample_size, threads=None, search=DEFAULT_SEARCH):
     """Raises ValueError, before any work, when the request would not fit in the available memory."""
     e = estimate(base_faces, levels, sample_size, threads, search)
     available = e["available_mb"]

@@ -6,7 +6,8 @@ import numpy as np
 
 from . import _core
 from ._validate import check_choice, check_int, check_levels, mesh_arrays
-from .limits import DEFAULT_FEATURE_ANGLE, MAX_REMESH_FACES, MAX_SEED, MIN_BASE_FACES, REMESH_TUNING
+from .limits import (DEFAULT_FEATURE_ANGLE, DEFAULT_LEVELS, MAX_FINEST_FACES, MAX_REMESH_FACES, MAX_SEED, MIN_BASE_FACES,
+                     REMESH_TUNING)
 from .hierarchy import HierarchyView
 
 TWO_COLOURABLE_MODES = ("auto", "off")
@@ -137,7 +138,7 @@ def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=
                                      _check_repair(repair), features, feature_angle, feature_edges))
 
 
-def surface_hierarchy(vertices, faces, levels=4, base_faces=2000, seed=0, two_colourable="auto", repair=True,
+def surface_hierarchy(vertices, faces, levels=DEFAULT_LEVELS, base_faces=2000, seed=0, two_colourable="auto", repair=True,
                       features="auto", feature_angle=None, feature_edges=None):
     """The synthesis-side hierarchy: remesh to ``base_faces`` faces (level 0), then ``levels - 1``
     modified-butterfly subdivisions. Returns a HierarchyView (the same type as the analysis side)
@@ -154,7 +155,7 @@ def surface_hierarchy_of_arrays(v, f, levels, base_faces, seed, two_colourable, 
                                 feature_edges):
     """surface_hierarchy() on arrays mesh_arrays() has converted (synthesize converts them once)."""
     levels = check_levels(levels)
-    base_faces = check_int("base_faces", base_faces, MIN_BASE_FACES)  # the finest-face limit: the core's check
+    base_faces = check_int("base_faces", base_faces, MIN_BASE_FACES, MAX_FINEST_FACES)  # x 4^(K-1): the core checks
     check_choice("two_colourable", two_colourable, TWO_COLOURABLE_MODES)
     features, feature_angle, feature_edges = _feature_arguments(features, feature_angle, feature_edges, len(v))
     native, base = _core.build_surface_hierarchy(v, f, levels, base_faces, _seed(seed), two_colourable,

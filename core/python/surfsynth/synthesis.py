@@ -11,7 +11,7 @@ import numpy as np
 from . import _core
 from ._validate import as_image, check_choice, check_int, check_levels, mesh_arrays
 from .analysis import AnalysisPyramid
-from .estimate import check_fits, estimate
+from .estimate import check_fits
 from .hierarchy import HierarchyView
 from .limits import (COHERENT_FACE_BUDGET, DEFAULT_COARSE_PASSES, DEFAULT_COHERENCE_BIAS, DEFAULT_COHERENCE_K,
                      DEFAULT_HEIGHT_WEIGHT, DEFAULT_LEVELS, DEFAULT_PASSES, DEFAULT_PENALTY_BASE, DEFAULT_RANDOM_CANDIDATES,
@@ -304,6 +304,12 @@ def synthesize_plane(image, size=None, levels=DEFAULT_LEVELS, max_size=None, **o
     height, width = _sample_shape(image)
     m = _core.prepared_sample_size(height, width, levels, check_int("max_size", max_size, 0))
     size = 2 * m if size is None else check_int("size", size, 1 << (levels - 1), 1 << 14)
+    finest = 3 * size * size // 2  # the lattice's finest level: 1.5 faces per row and column
+    if finest > MAX_FINEST_FACES:
+        raise ValueError(f"size {size} gives {finest:,} finest faces, more than the limit {MAX_FINEST_FACES:,}: "
+                         f"lower size")
+    check_fits(max(1, finest // 4 ** (levels - 1)), levels, m, options.get("threads"),
+               options.get("search", DEFAULT_SEARCH))
     plane = HierarchyView(_core.lattice_hierarchy(size, levels))
     result = synthesize_on_hierarchy(plane, image, max_size=max_size, **options)
     result.stats["plane_size"] = size
@@ -316,17 +322,22 @@ def base_faces_for_scale(vertices, faces, scale, sample_size, levels):
     A finest surface face gets the area of a finest analysis face: one copy of the sample (side
     diagonal / scale) holds sqrt(3) m^2 finest faces, so the finest level needs
     sqrt(3) m^2 scale^2 area / diagonal^2 faces, and G0 a 4^(levels-1)-th of that."""
-    diagonal, area = _core.mesh_extent(*mesh_arrays(vertices, faces))
+    return _faces_for_scale(_core.mesh_extent(*mesh_arrays(vertices, faces)), scale, sample_size, levels)
+
+
+def _faces_for_scale(extent, scale, sample_size, levels):
+    """base_faces_for_scale() from the mesh's (bounding-box diagonal, area)."""
+    diagonal, area = extent
     if not diagonal > 0 or not area > 0:
         raise ValueError("the mesh has no extent (zero area or bounding box)")
     finest = math.sqrt(3.0) * sample_size**2 * scale**2 * area / diagonal**2
     return finest / 4 ** (levels - 1)
 
 
-def _scaled_base_faces(vertices, faces, scale, sample_size, levels, sample_width=None):
+def _scaled_base_faces(extent, scale, sample_size, levels, sample_width=None):
     """G0's face count for a scale, or a ValueError naming the smallest useful scale (or the largest
     sample_width) when the scale asks for fewer base faces than the method can use."""
-    wanted = base_faces_for_scale(vertices, faces, scale, sample_size, levels)
+    wanted = _faces_for_scale(extent, scale, sample_size, levels)
     base_faces = int(round(wanted))
     if base_faces >= MIN_SCALED_BASE_FACES:
         return base_faces
@@ -346,11 +357,16 @@ def scale_for_sample_width(vertices, faces, sample_width, sample_shape):
     """The scale (copies across the bounding-box diagonal) at which the sample's width measures
     sample_width scene units on the object. The analysed sample is the centre square of the image
     (side min(height, width)), so that square measures sample_width * side / width."""
+    return _scale_for_width(_core.mesh_extent(*mesh_arrays(vertices, faces)), sample_width, sample_shape)
+
+
+def _scale_for_width(extent, sample_width, sample_shape):
+    """scale_for_sample_width() from the mesh's (bounding-box diagonal, area)."""
     if isinstance(sample_width, bool) or not isinstance(sample_width, numbers.Real):
         raise TypeError(f"sample_width must be a number (scene units), got {type(sample_width).__name__}")
     if not math.isfinite(sample_width) or sample_width <= 0:
         raise ValueError(f"sample_width must be a positive length in scene units, got {sample_width}")
-    diagonal, _ = _core.mesh_extent(*mesh_arrays(vertices, faces))
+    diagonal, _ = extent
     height, width = sample_shape
     side = float(sample_width) * min(height, width) / width
     return diagonal / side
@@ -368,10 +384,12 @@ def _plan(v, f, pixels_shape, levels, max_size, search, scale, base_faces, sampl
     if m < _core.minimum_sample_size(levels):
         raise ValueError(f"image of {pixels_shape[1]} x {pixels_shape[0]} pixels is too small for levels={levels}: "
                          f"it needs at least {_core.minimum_sample_size(levels)} px")
+    if sample_width is not None and (scale is not None or base_faces is not None):
+        raise ValueError("give one of sample_width, scale and base_faces")
+    extent = None  # (diagonal, area): measured once, when a scale or a sample width needs it
     if sample_width is not None:
-        if scale is not None or base_faces is not None:
-            raise ValueError("give one of sample_width, scale and base_faces")
-        scale = scale_for_sample_width(v, f, sample_width, pixels_shape)
+        extent = _core.mesh_extent(v, f)
+        scale = _scale_for_width(extent, sample_width, pixels_shape)
     if base_faces is None:
         if scale is None:
             scale = DEFAULT_SCALE
@@ -379,11 +397,12 @@ def _plan(v, f, pixels_shape, levels, max_size, search, scale, base_faces, sampl
             raise TypeError(f"scale must be a number, got {type(scale).__name__}")
         if not math.isfinite(scale) or scale <= 0:
             raise ValueError(f"scale must be a positive number (copies of the sample across the diagonal), got {scale}")
-        base_faces = _scaled_base_faces(v, f, float(scale), m, levels, sample_width)
+        extent = extent or _core.mesh_extent(v, f)
+        base_faces = _scaled_base_faces(extent, float(scale), m, levels, sample_width)
     else:
         if scale is not None:
             raise ValueError("give either base_faces or scale, not both")
-        base_faces = check_int("base_faces", base_faces, MIN_BASE_FACES)
+        base_faces = check_int("base_faces", base_faces, MIN_BASE_FACES, MAX_FINEST_FACES)
     finest = base_faces * 4 ** (levels - 1)
     size_notes = []
     if face_budget is not None and search == "coherent" and scale is not None and finest > face_budget:
@@ -392,20 +411,21 @@ def _plan(v, f, pixels_shape, levels, max_size, search, scale, base_faces, sampl
         step = 1 << (levels - 1)
         smaller = int(m * math.sqrt(face_budget / finest)) // step * step
         smaller = max(smaller, _core.minimum_sample_size(levels))
-        if smaller < m:
+        fewer = int(round(_faces_for_scale(extent, float(scale), smaller, levels)))
+        if smaller < m and fewer >= MIN_SCALED_BASE_FACES:  # (a base that small would not do: keep m)
             size_notes.append(f"sample analysed at {smaller} px (not {m}): at scale {scale:g} a {m} px sample needs "
                               f"{finest:,} finest faces, over the face budget of {face_budget:,}; the bake reads the "
                               f"full-resolution sample (face_budget=None keeps {m} px)")
-            m, max_size = smaller, smaller
-            base_faces = max(MIN_SCALED_BASE_FACES, int(round(base_faces_for_scale(v, f, float(scale), m, levels))))
+            m, max_size, base_faces = smaller, smaller, fewer
             finest = base_faces * 4 ** (levels - 1)
     if finest > MAX_FINEST_FACES:
         raise ValueError(f"these settings imply {finest:,} finest faces (base_faces {base_faces:,} x 4^{levels - 1}); "
                          f"the limit is {MAX_FINEST_FACES:,}: lower scale or levels")
 
-    forecast = estimate(base_faces, levels, m, threads, search)
+    forecast = check_fits(base_faces, levels, m, threads, search)  # refuses what would not fit in memory
     return {"sample_size": m, "max_size": max_size, "base_faces": base_faces, "finest_faces": finest,
-            "scale": scale, "notes": size_notes, "seconds": forecast["seconds"], "memory_mb": forecast["memory_mb"]}
+            "scale": scale, "notes": size_notes, "seconds": forecast["seconds"], "memory_mb": forecast["memory_mb"],
+            "estimate": forecast}
 
 
 def plan(vertices, faces, sample_shape, levels=DEFAULT_LEVELS, max_size=None, search=DEFAULT_SEARCH, scale=None,
@@ -413,7 +433,8 @@ def plan(vertices, faces, sample_shape, levels=DEFAULT_LEVELS, max_size=None, se
     """What synthesize() would do with these settings, before any work: {'sample_size' (the analysed
     side), 'max_size', 'base_faces', 'finest_faces', 'scale', 'notes', 'seconds', 'memory_mb'} (the
     time and memory forecast of surfsynth.estimate). sample_shape: the image's (height, width).
-    Raises the ValueError synthesize() would raise for these sizes."""
+    Raises the ValueError synthesize() would raise for these sizes, the memory check included;
+    'estimate' holds the whole forecast (with available_mb)."""
     levels = check_levels(levels)
     check_choice("search", search, SEARCH_MODES)
     threads = None if threads is None else check_int("threads", threads, 1, MAX_THREADS)
@@ -501,9 +522,8 @@ def synthesize(vertices, faces, image, levels=DEFAULT_LEVELS, base_faces=None, s
     planned = _plan(v, f, pixels_shape, levels, max_size, search, scale, base_faces, sample_width, face_budget,
                     threads or None)
     base_faces, max_size, scale = planned["base_faces"], planned["max_size"], planned["scale"]
-    estimate = check_fits(base_faces, levels, planned["sample_size"], threads or None, search)
     stats = {"seconds_by_stage": {}, "notes": list(planned["notes"]), "warnings": [], "base_faces_requested": base_faces,
-             "estimate": estimate, "scale": scale, "sample_width": sample_width}
+             "estimate": planned["estimate"], "scale": scale, "sample_width": sample_width}
     t = time.perf_counter()
     report_progress(progress, "remesh", 0, 1)
     hierarchy = surface_hierarchy_of_arrays(v, f, levels=levels, base_faces=base_faces, seed=seed, two_colourable=two_colourable,
