@@ -340,7 +340,9 @@ TEST(Remesh, TinyTargetsStayValid) {
       expect_valid_closed(r, sphere, 0, 15.0, 1e-3);
       EXPECT_LE(double(r.faces.size()), std::max(4.0 * double(target), 32.0));
       EXPECT_EQ(r.stats.two_colourable, !r.parity.empty());
-      if (std::string(mode) == "auto") EXPECT_TRUE(r.stats.two_colourable);
+      if (std::string(mode) == "auto") {
+        EXPECT_TRUE(r.stats.two_colourable);
+      }
     }
   }
   const fixtures::Mesh torus = fixtures::torus(30, 12);
