@@ -402,7 +402,11 @@ def _run_with_addon(args, out, addon, addon_zip, started):
         f"scale {settings.scale:g}, seed {settings.seed}, search {settings.search}, sample size {settings.max_size}"
         + (f"; bake {args.bake} ({settings.bake_mode})" if args.bake else ""))
     # The panel's forecast for these settings, beside what the run then measures (report.json "estimate").
-    forecast = addon.bridge.estimate(obj, settings, addon.bridge.sample_dimensions(settings, obj))
+    # Settings it refuses are the operator's to report (exit code 2), not the forecast's.
+    try:
+        forecast = addon.bridge.estimate(obj, settings, addon.bridge.sample_dimensions(settings, obj))
+    except (ValueError, TypeError, OSError):
+        forecast = None
     try:
         status = bpy.ops.surfsynth.synthesize()
     except RuntimeError:  # the operator's ERROR report, already printed by Blender; last_run has it
@@ -489,7 +493,7 @@ def _run_with_addon(args, out, addon, addon_zip, started):
         "estimate": {"panel_seconds": forecast["seconds"], "panel_megabytes": forecast["megabytes"],
                      "measured_synthesis_seconds": seconds.get("synthesis"),
                      "measured_over_panel": round(seconds["synthesis"] / max(forecast["seconds"], 1e-9), 2)
-                     if seconds.get("synthesis") else None},
+                     if seconds.get("synthesis") else None} if forecast else None,
         "seconds_core_by_stage": stats.get("seconds_by_stage", {}),
         "metrics": metrics,
         "notes": list(info["notes"]),  # the add-on's (seam closing) and the core's
