@@ -6,8 +6,7 @@ import numpy as np
 
 from . import _core
 from ._validate import check_choice, check_int, check_levels, mesh_arrays
-from .limits import (DEFAULT_FEATURE_ANGLE, DEFAULT_LEVELS, MAX_FINEST_FACES, MAX_REMESH_FACES, MAX_SEED, MIN_BASE_FACES,
-                     REMESH_TUNING)
+from .limits import DEFAULT_FEATURE_ANGLE, DEFAULT_LEVELS, MAX_REMESH_FACES, MAX_SEED, MIN_BASE_FACES, REMESH_TUNING
 from .hierarchy import HierarchyView
 
 TWO_COLOURABLE_MODES = ("auto", "off")
@@ -155,7 +154,8 @@ def surface_hierarchy_of_arrays(v, f, levels, base_faces, seed, two_colourable, 
                                 feature_edges):
     """surface_hierarchy() on arrays mesh_arrays() has converted (synthesize converts them once)."""
     levels = check_levels(levels)
-    base_faces = check_int("base_faces", base_faces, MIN_BASE_FACES, MAX_FINEST_FACES)  # x 4^(K-1): the core checks
+    # The int64 the core takes; base_faces x 4^(K-1) against the finest-face limit is the core's check.
+    base_faces = check_int("base_faces", base_faces, MIN_BASE_FACES, 2**63 - 1)
     check_choice("two_colourable", two_colourable, TWO_COLOURABLE_MODES)
     features, feature_angle, feature_edges = _feature_arguments(features, feature_angle, feature_edges, len(v))
     native, base = _core.build_surface_hierarchy(v, f, levels, base_faces, _seed(seed), two_colourable,

@@ -308,8 +308,9 @@ def synthesize_plane(image, size=None, levels=DEFAULT_LEVELS, max_size=None, **o
     if finest > MAX_FINEST_FACES:
         raise ValueError(f"size {size} gives {finest:,} finest faces, more than the limit {MAX_FINEST_FACES:,}: "
                          f"lower size")
-    check_fits(max(1, finest // 4 ** (levels - 1)), levels, m, options.get("threads"),
-               options.get("search", DEFAULT_SEARCH))
+    if m >= _core.minimum_sample_size(levels):  # (a sample too small is the analysis's error, which names it)
+        check_fits(max(1, finest // 4 ** (levels - 1)), levels, m, options.get("threads"),
+                   options.get("search", DEFAULT_SEARCH))
     plane = HierarchyView(_core.lattice_hierarchy(size, levels))
     result = synthesize_on_hierarchy(plane, image, max_size=max_size, **options)
     result.stats["plane_size"] = size
@@ -402,7 +403,7 @@ def _plan(v, f, pixels_shape, levels, max_size, search, scale, base_faces, sampl
     else:
         if scale is not None:
             raise ValueError("give either base_faces or scale, not both")
-        base_faces = check_int("base_faces", base_faces, MIN_BASE_FACES, MAX_FINEST_FACES)
+        base_faces = check_int("base_faces", base_faces, MIN_BASE_FACES)  # the finest-face limit below names it
     finest = base_faces * 4 ** (levels - 1)
     size_notes = []
     if face_budget is not None and search == "coherent" and scale is not None and finest > face_budget:
