@@ -115,14 +115,10 @@ class CoherentVisitor {
     gaussian_[i] = (*level_.gaussian[grid])[f];
     sources_.id[i] = grid * lattice_faces_ + f;
     sources_.rotation[i] = int8_t(v.best.rotation);
-    if (!sources_.copy.empty()) {
-      if (v.chosen->framed && copy_over_sample(v.chosen->copy, bounds_)) {
-        sources_.copy[i] = v.chosen->copy;
-      } else {
-        sources_.copy[i] = aligned_fresh_copy(surface_, i, face_frame(surface_, i), lattice_, f, grid, v.best.rotation,
-                                              level_.axis_angles ? (*level_.axis_angles)[i] : NAN);
-      }
-    }
+    if (!sources_.copy.empty())
+      sources_.copy[i] = continued_or_fresh_copy(v.chosen->framed ? &v.chosen->copy : nullptr, bounds_, surface_, i,
+                                                 face_frame(surface_, i), lattice_, f, grid, v.best.rotation,
+                                                 level_.axis_angles ? (*level_.axis_angles)[i] : NAN);
     if (has_children_) {
       const FaceValues& details = *level_.laplacian_next[grid];
       const auto& theirs = lattice_.children[f];

@@ -175,6 +175,13 @@ bool copy_over_sample(const CopyFrame& copy, const SampleBounds& bounds) {
   return copy.x >= bounds.x0 && copy.x <= bounds.x1 && copy.y >= bounds.y0 && copy.y <= bounds.y1;
 }
 
+CopyFrame continued_or_fresh_copy(const CopyFrame* continued, const SampleBounds& bounds, const Level& surface,
+                                  int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j, int grid,
+                                  int rho, float axis_angle) {
+  if (continued && copy_over_sample(*continued, bounds)) return *continued;
+  return aligned_fresh_copy(surface, i, frame, lattice, j, grid, rho, axis_angle);
+}
+
 double copy_scale(const Level& surface_finest, const Level& lattice_finest) {
   auto mean = [](const std::vector<double>& a) { return a.empty() ? 0.0 : std::accumulate(a.begin(), a.end(), 0.0) / a.size(); };
   const double s = mean(surface_finest.areas), l = mean(lattice_finest.areas);

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <unordered_map>
+#include <utility>
 
 #include "surfsynth/disjoint_sets.hpp"
 #include "surfsynth/errors.hpp"
@@ -121,26 +123,23 @@ std::vector<int32_t> paired_halfedges(const std::vector<Triangle>& faces, int64_
 
 // One line per kind of repair, in the order they were made.
 std::vector<std::string> repair_notes(const MeshRepairs& r, int64_t unreferenced) {
+  const std::pair<int64_t, std::string> made[] = {
+      {r.welded_vertices, "welded " + count_of(r.welded_vertices, "vertex", "vertices") +
+                              " onto another within 1e-6 of the bounding-box diagonal (split seams, duplicate points)"},
+      {r.collapsed_faces, "dropped " + count_of(r.collapsed_faces, "face", "faces") +
+                              " whose corners are the same vertex (repeated index, or welded together)"},
+      {r.degenerate_faces, "dropped " + count_of(r.degenerate_faces, "face", "faces") + " of no area (slivers)"},
+      {r.duplicate_faces, "dropped " + count_of(r.duplicate_faces, "face", "faces") +
+                              " on the same three vertices as an earlier face (duplicates)"},
+      {r.nonmanifold_edges, "split " + count_of(r.nonmanifold_edges, "non-manifold edge", "non-manifold edges") +
+                                " (more than two faces each) into manifold sheets"},
+      {r.split_vertices, "split vertices where separate fans of faces met (non-manifold vertices, bow-ties, the "
+                         "ends of split edges): " + count_of(r.split_vertices, "copy", "copies") + " added"},
+      {unreferenced, "ignored " + count_of(unreferenced, "unreferenced vertex", "unreferenced vertices")},
+  };
   std::vector<std::string> notes;
-  if (r.welded_vertices)
-    notes.push_back("welded " + count_of(r.welded_vertices, "vertex", "vertices") +
-                        " onto another within 1e-6 of the bounding-box diagonal (split seams, duplicate points)");
-  if (r.collapsed_faces)
-    notes.push_back("dropped " + count_of(r.collapsed_faces, "face", "faces") +
-                        " whose corners are the same vertex (repeated index, or welded together)");
-  if (r.degenerate_faces)
-    notes.push_back("dropped " + count_of(r.degenerate_faces, "face", "faces") + " of no area (slivers)");
-  if (r.duplicate_faces)
-    notes.push_back("dropped " + count_of(r.duplicate_faces, "face", "faces") +
-                        " on the same three vertices as an earlier face (duplicates)");
-  if (r.nonmanifold_edges)
-    notes.push_back("split " + count_of(r.nonmanifold_edges, "non-manifold edge", "non-manifold edges") +
-                        " (more than two faces each) into manifold sheets");
-  if (r.split_vertices)
-    notes.push_back("split vertices where separate fans of faces met (non-manifold vertices, bow-ties, the "
-                        "ends of split edges): " + count_of(r.split_vertices, "copy", "copies") + " added");
-  if (unreferenced)
-    notes.push_back("ignored " + count_of(unreferenced, "unreferenced vertex", "unreferenced vertices"));
+  for (const auto& [count, note] : made)
+    if (count) notes.push_back(note);
   return notes;
 }
 

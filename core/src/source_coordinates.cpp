@@ -164,11 +164,9 @@ Sources inherit_unfolded(const ChildFrames& surface, const ChildFrames& lattice,
     for (int32_t c : surface.parent->children[i]) {
       const FaceFrame to = face_frame(*surface.child, c);
       const CopyFrame copy = continue_copy(from, parent.copy[i], to, scale);
-      const int32_t j = out.id[c] % child_faces;
-      out.copy[c] = copy_over_sample(copy, bounds)
-                        ? copy
-                        : aligned_fresh_copy(*surface.child, c, to, *lattice.child, j, out.id[c] / child_faces,
-                                             out.rotation[c], axis_angles ? (*axis_angles)[c] : NAN);
+      out.copy[c] = continued_or_fresh_copy(&copy, bounds, *surface.child, c, to, *lattice.child,
+                                            out.id[c] % child_faces, out.id[c] / child_faces, out.rotation[c],
+                                            axis_angles ? (*axis_angles)[c] : NAN);
     }
   });
   return out;

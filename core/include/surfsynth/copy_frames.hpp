@@ -114,6 +114,12 @@ SampleBounds sample_bounds(const Level& lattice);
 // over the sample's border). Copies that leave the sample start afresh.
 bool copy_over_sample(const CopyFrame& copy, const SampleBounds& bounds);
 
+// The copy face i keeps: `continued` (a neighbour's or its parent's copy extended to it, or null) while
+// it lies over the sample, else an aligned fresh copy of lattice face j (aligned_fresh_copy).
+CopyFrame continued_or_fresh_copy(const CopyFrame* continued, const SampleBounds& bounds, const Level& surface,
+                                  int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j, int grid,
+                                  int rho, float axis_angle);
+
 // Sample-plane units per surface unit: a finest surface face gets the size of a finest lattice face.
 double copy_scale(const Level& surface_finest, const Level& lattice_finest);
 
