@@ -104,8 +104,9 @@ void bind_synthesis(py::module_& m) {
           using C = SynthesisOptions::Continuation;
           if (continuation == "lattice") options.continuation = C::Lattice;
           else if (continuation == "unfolded") options.continuation = C::Unfolded;
+          else if (continuation == "framed") options.continuation = C::Framed;
           else if (continuation == "geometric") options.continuation = C::Geometric;
-          else throw InputError("continuation must be 'unfolded', 'lattice' or 'geometric', got '" + continuation + "'");
+          else throw InputError("continuation must be 'framed', 'unfolded', 'lattice' or 'geometric', got '" + continuation + "'");
           Progress progress(python_progress(progress_callback));
           SynthesisResult result;
           {
@@ -156,7 +157,7 @@ void bind_synthesis(py::module_& m) {
         py::arg("penalise_continuations") = SynthesisOptions{}.penalise_continuations,
         py::arg("coherence_bias") = SynthesisOptions{}.coherence_bias,
         py::arg("ring_proposals") = SynthesisOptions{}.ring_proposals,
-        py::arg("continuation") = "unfolded", py::arg("texel_axes") = py::none());
+        py::arg("continuation") = "framed", py::arg("texel_axes") = py::none());
 
   m.def("texel_axes",
         [](std::shared_ptr<Hierarchy> surface, const InArray<double>& tv, const InArray<int32_t>& tf,

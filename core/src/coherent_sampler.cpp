@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <chrono>
+#include <cstdlib>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -20,6 +21,10 @@
 namespace surfsynth {
 
 namespace {
+
+// A face's own copy is kept without looking further when its framed distance is below this share of
+// the query's squared norm: rounding of the frames' float coordinates, not a difference of content.
+constexpr float kSettledFraction = 1e-6f;
 
 struct Candidate {
   int32_t m = kNone;
@@ -39,6 +44,10 @@ struct Visit {
   bool continues = false;
   const Candidate* chosen = nullptr;
   CoherenceSets::Scratch scratch;
+  // Framed matching: the neighbourhood's centroids in the face's tangent frame, and the frames scored
+  // so far (continuations proposed by several neighbours of one patch share a frame).
+  std::array<std::array<double, 2>, kLargeNeighbourhood> offsets;
+  std::vector<std::pair<CopyFrame, float>> framed;
 
   void clear() {
     list.clear();
@@ -92,6 +101,7 @@ class CoherentVisitor {
   void evaluate(int32_t i, const std::pair<int32_t, int8_t>* random_candidates, Visit& v) const {
     gather_query(sn_, i, gaussian_, stride_, v.query);
     v.clear();
+    if (framed_matching() && settled(i, v)) return;
     if (options_.geometric) propose_geometric(i, v);
     else propose_walked(i, v);
     const double axis_angle = level_.axis_angles ? double((*level_.axis_angles)[i]) : NAN;
@@ -104,7 +114,8 @@ class CoherentVisitor {
       const int rotation = random_candidates[r].second;
       v.add(m, align ? turns.most_aligned(eligible_.faces[m % per_grid_], m / per_grid_, rotation) : rotation, false);
     }
-    choose(v, align, turns);
+    if (framed_matching()) choose_framed(i, v, align, axis_angle, turns);
+    else choose(v, align, turns);
   }
 
   // Commits visit v's choice for face i; returns whether the pick raised cmin (every penalty changed).
@@ -115,10 +126,12 @@ class CoherentVisitor {
     gaussian_[i] = (*level_.gaussian[grid])[f];
     sources_.id[i] = grid * lattice_faces_ + f;
     sources_.rotation[i] = int8_t(v.best.rotation);
-    if (!sources_.copy.empty())
-      sources_.copy[i] = continued_or_fresh_copy(v.chosen->framed ? &v.chosen->copy : nullptr, bounds_, surface_, i,
-                                                 face_frame(surface_, i), lattice_, f, grid, v.best.rotation,
-                                                 level_.axis_angles ? (*level_.axis_angles)[i] : NAN);
+    if (!sources_.copy.empty()) {
+      const CopyFrame& copy = sources_.copy[i] = continued_or_fresh_copy(
+          v.chosen->framed ? &v.chosen->copy : nullptr, bounds_, surface_, i, face_frame(surface_, i), lattice_, f,
+          grid, v.best.rotation, level_.axis_angles ? (*level_.axis_angles)[i] : NAN);
+      if (framed_matching()) gaussian_[i] = level_.fields[grid]->at(copy.x, copy.y);  // what the frame shows
+    }
     if (has_children_) {
       const FaceValues& details = *level_.laplacian_next[grid];
       const auto& theirs = lattice_.children[f];
@@ -182,6 +195,115 @@ class CoherentVisitor {
         if (Candidate* added = v.find(m, p.rotation)) added->expanded = true;  // (a full list drops it)
         add_set(m, p.rotation, v);
       }
+  }
+
+  bool framed_matching() const { return level_.fields[0] != nullptr && !sources_.copy.empty(); }
+
+  // Squared distance of face i's query to what `copy` shows around it: each neighbourhood face's
+  // centroid mapped through the copy and read from G_A(k) of `grid`; stops above `limit`.
+  float framed_distance(int32_t i, const CopyFrame& copy, int grid, const Visit& v, float limit) const {
+    const int32_t* nb = sn_.of(i);
+    const PlaneField& field = *level_.fields[grid];
+    const double c = std::cos(copy.angle) * level_.scale, s = std::sin(copy.angle) * level_.scale;
+    float acc = 0;
+    for (int q = 0; q < sn_.size && acc <= limit; ++q) {
+      if (nb[q] == kNone) continue;
+      const auto& o = v.offsets[q];
+      const Rgb a = field.at(copy.x + c * o[0] - s * o[1], copy.y + s * o[0] + c * o[1]);
+      const Rgb& x = gaussian_[nb[q]];
+      const float d0 = x[0] - a[0], d1 = x[1] - a[1], d2 = x[2] - a[2];
+      acc += d0 * d0 + d1 * d1 + d2 * d2;
+    }
+    return acc;
+  }
+
+  // The neighbourhood's centroids in face i's tangent frame, for framed_distance.
+  void frame_offsets(int32_t i, const FaceFrame& here, Visit& v) const {
+    const int32_t* nb = sn_.of(i);
+    for (int q = 0; q < sn_.size; ++q) {
+      if (nb[q] == kNone) continue;
+      const Vec3 d = sub(surface_.centroids[nb[q]], here.origin);
+      v.offsets[q] = {dot(d, here.t1), dot(d, here.t2)};
+    }
+  }
+
+  // Face i's own copy, when what it shows matches the neighbourhood to rounding (the inside of a patch
+  // at a finer level, nearly every face there): kept without gathering any proposal, since no
+  // candidate can score below it. Otherwise it is left as the list's first entry.
+  bool settled(int32_t i, Visit& v) const {
+    v.framed.clear();
+    if (sources_.id[i] == kNone) return false;
+    frame_offsets(i, face_frame(surface_, i), v);
+    v.add(candidate_of(sources_.id[i]), sources_.rotation[i], true, &sources_.copy[i]);
+    if (v.list.empty() || options_.penalise_continuations) return false;
+    const Candidate& own = v.list.front();
+    float energy = 0;  // the query's own squared norm sets what "to rounding" means
+    for (int e = 0; e < v.query.stride; ++e) energy += v.query.weight[0][e] * v.query.rotated[0][e] * v.query.rotated[0][e];
+    const float d = framed_distance(i, own.copy, own.m / per_grid_, v, INFINITY);
+    v.framed.push_back({own.copy, d});
+    if (!(d <= kSettledFraction * energy)) return false;
+    v.best = Choice{double(d), own.m, own.rotation};
+    v.continues = true;
+    v.chosen = &own;
+    return true;
+  }
+
+  // choose() through the copy frames: each continuation is scored through its frame; the patch starts
+  // on the lattice, as choose() does (bounded by the best continuation), and the best of them again
+  // through the aligned frame it would be given, which decides.
+  void choose_framed(int32_t i, Visit& v, bool align, double axis_angle, StartTurns& turns) const {
+    const FaceFrame here = face_frame(surface_, i);
+    if (sources_.id[i] == kNone) frame_offsets(i, here, v);  // settled() computed them otherwise
+    v.best = Choice{};
+    v.best.score = std::numeric_limits<double>::infinity();
+    v.continues = false;
+    v.chosen = nullptr;
+    for (const Candidate& c : v.list) {
+      if (!(c.continues && c.framed)) continue;
+      const double scale = options_.penalise_continuations ? factor_[c.m] : 1.0;
+      float d = -1;
+      for (const auto& [copy, score] : v.framed)
+        if (same_frame(copy, c.copy)) d = score;
+      if (d < 0) {
+        d = framed_distance(i, c.copy, c.m / per_grid_, v, limit_of(v.best, scale));
+        v.framed.push_back({c.copy, d});
+      }
+      const Choice choice{double(d) * scale, c.m, c.rotation};
+      if (choice < v.best) v.best = choice, v.continues = true, v.chosen = &c;
+    }
+    Choice start;
+    start.score = std::numeric_limits<double>::infinity();
+    const Candidate* start_candidate = nullptr;
+    for (const Candidate& c : v.list) {
+      if (c.continues && c.framed) continue;
+      if (align && &c != &v.list.back() &&
+          turns.of(eligible_.faces[c.m % per_grid_], c.m / per_grid_, c.rotation) > kAlignedStartTurn)
+        continue;
+      const double scale = factor_[c.m] * start_scale_;
+      const float d = distance_in_place(v.query.rotated[c.rotation].data(), v.query.weight[c.rotation].data(), ln_,
+                                        eligible_.faces[c.m % per_grid_], *level_.gaussian[c.m / per_grid_],
+                                        limit_of(std::min(start, v.best), scale));
+      const Choice choice{double(d) * scale, c.m, c.rotation};
+      if (choice < start) start = choice, start_candidate = &c;
+    }
+    if (!start_candidate) return;
+    const int grid = start.candidate / per_grid_;
+    const int32_t f = eligible_.faces[start.candidate % per_grid_];
+    const CopyFrame fresh = aligned_fresh_copy(surface_, i, here, lattice_, f, grid, start.rotation, float(axis_angle));
+    const double scale = factor_[start.candidate] * start_scale_;
+    const float d = framed_distance(i, fresh, grid, v, limit_of(v.best, scale));
+    const Choice choice{double(d) * scale, start.candidate, start.rotation};
+    if (choice < v.best) v.best = choice, v.continues = false, v.chosen = start_candidate;
+  }
+
+  // Frames that differ by rounding only (one patch's map reached through different neighbours).
+  static bool same_frame(const CopyFrame& a, const CopyFrame& b) {
+    return std::abs(a.x - b.x) < 1e-3f && std::abs(a.y - b.y) < 1e-3f && std::abs(a.angle - b.angle) < 1e-4f;
+  }
+
+  // Sums above best / scale cannot win; the float limit is rounded up so that ties are still seen.
+  static float limit_of(const Choice& best, double scale) {
+    return std::isfinite(best.score) ? std::nextafter(float(best.score / scale), INFINITY) : INFINITY;
   }
 
   // Scores the list and keeps the best: continuations at their distance, patch starts at the penalised,
@@ -343,6 +465,13 @@ class CoherentLevelSampler final : public LevelSampler {
     input.sets = &sets;
     input.gaussian = values;
     input.locator = locator ? &*locator : nullptr;
+    std::vector<PlaneField> fields;
+    if (continuation_ == Continuation::Framed) {
+      fields.reserve(2);
+      for (int g = 0; g < 2; ++g) fields.emplace_back(grid_level, *values[g]);
+      input.fields = {&fields[0], &fields[1]};
+      if (k > 0) start_as_rendered(fields, job);
+    }
     input.scale = job.copy_scale;
     if (!job.finest()) input.laplacian_next = {&grids[0].laplacian[k + 1], &grids[1].laplacian[k + 1]};
     if (!axis_angles.empty()) input.axis_angles = &axis_angles;
@@ -377,7 +506,7 @@ class CoherentLevelSampler final : public LevelSampler {
       const double scale = job.copy_scale;
       const std::vector<float>* axes = axis_angles.empty() ? nullptr : &axis_angles;
       sources = continuation_ == Continuation::Geometric ? inherit_copies(surface_frames, lattice_frames, sources, scale, axes)
-                : continuation_ == Continuation::Unfolded
+                : continuation_ == Continuation::Unfolded || continuation_ == Continuation::Framed
                     ? inherit_unfolded(surface_frames, lattice_frames, sources, scale, axes)
                     : inherit_sources(surface_frames, lattice_frames, sources);
     } else if (continuation_ != Continuation::Lattice) {
@@ -391,6 +520,20 @@ class CoherentLevelSampler final : public LevelSampler {
         sources.copy[i] = aligned_fresh_copy(level, i, frame, grid_level, j, grid, sources.rotation[i], axis_angle);
       }
     }
+  }
+
+  // Framed matching's start of a level: each face shows what its inherited copy renders, G_A(k) read
+  // at its frame, where the inverse-Laplacian step (eq. 9) holds the values of the lattice faces the
+  // parents' walks reached. The two agree where a patch has not drifted from its walk; where it has,
+  // the query of the level's first pass would otherwise describe pixels no copy shows (measured on the
+  // flat protocol, granite: NN7r 14.4 from the inverse step's values, 10.4 from the frames').
+  static void start_as_rendered(const std::vector<PlaneField>& fields, LevelJob& job) {
+    const int32_t lattice_faces = job.lattice_level().face_count();
+    const Sources& sources = job.sources;
+    tbb::parallel_for(int32_t(0), sources.size(), [&](int32_t f) {
+      if (sources.id[f] != kNone)
+        job.gaussian[f] = fields[sources.id[f] / lattice_faces].at(sources.copy[f].x, sources.copy[f].y);
+    });
   }
 
   // Per face of the level, the angle of its texel axis (texel_axes.hpp) in its tangent frame, NaN where

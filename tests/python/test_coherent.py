@@ -205,27 +205,50 @@ def _anisotropy(result):
     return sv[:, 0] / sv[:, 1]
 
 
-def test_unfolded_copies_keep_the_sample_undistorted_on_a_remeshed_surface():
-    # A flat square, remeshed: its faces are not equilateral, so copies that follow the lattice's
-    # connectivity are stretched face by face; unfolded copies are similarities of the surface.
-    n = 8
+def _remeshed_square(n=8):
     xs, ys = np.meshgrid(np.linspace(0, 1, n + 1), np.linspace(0, 1, n + 1))
     v = np.stack([xs.ravel(), ys.ravel(), np.zeros(xs.size)], 1)
     quads = [(j * (n + 1) + i, j * (n + 1) + i + 1, (j + 1) * (n + 1) + i + 1, (j + 1) * (n + 1) + i)
              for j in range(n) for i in range(n)]
-    f = np.array([t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))], np.int32)
+    return v, np.array([t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))], np.int32)
+
+
+def test_unfolded_copies_keep_the_sample_undistorted_on_a_remeshed_surface():
+    # A flat square, remeshed: its faces are not equilateral, so copies that follow the lattice's
+    # connectivity are stretched face by face; unfolded and framed copies are similarities of the surface.
+    v, f = _remeshed_square()
     sample = structured((64, 64, 3))
     common = dict(levels=3, base_faces=300, seed=1)
-    unfolded = surfsynth.synthesize(v, f, sample, **common)
+    framed = surfsynth.synthesize(v, f, sample, **common)
+    unfolded = surfsynth.synthesize(v, f, sample, continuation="unfolded", **common)
     lattice = surfsynth.synthesize(v, f, sample, continuation="lattice", **common)
     geometric = surfsynth.synthesize(v, f, sample, continuation="geometric", **common)
+    assert framed.stats["coherent_options"]["continuation"] == "framed"  # the default
     assert unfolded.stats["coherent_options"]["continuation"] == "unfolded"
+    assert np.percentile(_anisotropy(framed), 99) < 1.01
     assert np.percentile(_anisotropy(unfolded), 99) < 1.01
     assert np.median(_anisotropy(lattice)) > 1.05
     assert np.percentile(_anisotropy(geometric), 99) < 1.01
     assert np.array_equal(unfolded.source, lattice.source)  # the same picks, rendered differently
     with pytest.raises(ValueError, match="continuation"):
         surfsynth.synthesize(v, f, sample, continuation="walk", **common)
+
+
+def test_framed_matching_keeps_what_each_copy_shows():
+    # Framed matching reads every value through the copy's map, so a face's colour is the sample at
+    # its copy's centroid (up to the plane field's interpolation); matched on the lattice, a copy
+    # that has drifted from its walk's face carries the value of pixels it does not show.
+    v, f = _remeshed_square()
+    sample = structured((64, 64, 3))
+    common = dict(levels=3, base_faces=300, seed=1)
+    error = {}
+    for continuation in ("framed", "unfolded"):
+        r = surfsynth.synthesize(v, f, sample, continuation=continuation, **common)
+        centre = r.source_coords.astype(np.float64).mean(axis=1)
+        shown = bilinear(sample, centre[:, 0], centre[:, 1])
+        error[continuation] = float(np.abs(shown - r.face_colors).mean())
+    assert error["framed"] < 0.03
+    assert error["framed"] < 0.5 * error["unfolded"], error
 
 
 def test_unfolded_copies_stay_over_their_sources_on_a_curved_surface():

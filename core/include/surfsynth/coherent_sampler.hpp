@@ -21,6 +21,7 @@
 #include "surfsynth/hierarchy.hpp"
 #include "surfsynth/level_sampler.hpp"
 #include "surfsynth/neighbourhood.hpp"
+#include "surfsynth/plane_field.hpp"
 #include "surfsynth/progress.hpp"
 #include "surfsynth/random.hpp"
 #include "surfsynth/source_coordinates.hpp"
@@ -57,6 +58,10 @@ struct CoherentLevel {
   // frame (copy_frames.hpp), NaN where there is none; patch starts turn to an aligned orientation.
   // nullptr: copies at the angles the matching gives.
   const std::vector<float>* axis_angles = nullptr;
+  // Framed matching (plane_field.hpp): G_A(k) of each grid read through copy frames. Continuations and
+  // the best patch start are scored through the frames they would be rendered by, and a pick's value
+  // is read at its frame. nullptr: every candidate is scored on the lattice.
+  std::array<const PlaneField*, 2> fields{};
 };
 
 

@@ -63,15 +63,16 @@ struct SynthesisOptions {
   bool ring_proposals = true;                     // proposals from vertex ring 1, else edge neighbours
   // How a face continues its neighbour's copy (copy_frames.hpp): Lattice, the analysis face the lattice
   // walk reaches (its corners carry each surface triangle's shape into the texture); Unfolded, the
-  // same picks with the neighbour's map extended along the surface for rendering; Geometric, the
-  // extended map snapped to the lattice for matching too.
-  enum class Continuation { Lattice, Unfolded, Geometric } continuation = Continuation::Unfolded;
+  // same picks with the neighbour's map extended along the surface for rendering; Framed, rendered as
+  // Unfolded and matched through the same maps (plane_field.hpp): what is compared is what the bake
+  // shows; Geometric, the extended map snapped to the lattice for matching too.
+  enum class Continuation { Lattice, Unfolded, Framed, Geometric } continuation = Continuation::Framed;
   double coherence_bias = 1.0;                    // patch starts pay 1 + bias times their distance: a
                                                   // continuation is kept unless a start is twice as good
                                                   // (measured: coherence 0.69 -> 0.93, W1 9.3 -> 4.9 on granite)
   bool penalise_continuations = false;            // the count penalty on every candidate (the paper's
                                                   // place) instead of on patch starts only
-  // Texel-aligned copies (Unfolded and Geometric continuations): per base face, the bake target's u
+  // Texel-aligned copies (Unfolded, Framed and Geometric continuations): per base face, the bake target's u
   // direction (texel_axes.hpp); patch starts turn so that it runs along a sample pixel axis, and the
   // bake copies whole pixels. Empty: copies at the angles the matching gives.
   std::vector<Vec3> base_texel_axes;

@@ -26,7 +26,8 @@ Cancelled.__doc__ = "Raised when the progress callback returned False; nothing h
 
 SAMPLING_MODES = ("penalized", "greedy")
 SEARCH_MODES = ("coherent", "fast", "exhaustive")
-CONTINUATIONS = ("unfolded", "lattice", "geometric")
+CONTINUATIONS = ("framed", "unfolded", "lattice", "geometric")  # the first is the default
+DEFAULT_CONTINUATION = CONTINUATIONS[0]
 UPSAMPLE_CHOICES = ("auto", "paper", "centre")
 
 
@@ -165,7 +166,7 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
                             penalty_levels=None, upsample="auto", threads=None, progress=None,
                             max_size=None, search=DEFAULT_SEARCH, coherence_k=DEFAULT_COHERENCE_K, passes=DEFAULT_PASSES,
                             coarse_passes=DEFAULT_COARSE_PASSES, random_candidates=DEFAULT_RANDOM_CANDIDATES, penalise_continuations=False, coherence_bias=DEFAULT_COHERENCE_BIAS,
-                            ring_proposals=True, continuation="unfolded", height_weight=None, uv_target=None,
+                            ring_proposals=True, continuation=DEFAULT_CONTINUATION, height_weight=None, uv_target=None,
                             _debug_identity=False, _stats=None):
     """Synthesizes on an existing hierarchy (a HierarchyView: a surface, or a flat lattice for a
     plane). The sample gets as many levels as the hierarchy has. See synthesize() for the options."""
@@ -452,7 +453,7 @@ def synthesize(vertices, faces, image, levels=DEFAULT_LEVELS, base_faces=None, s
                max_size=None, two_colourable="auto", search=DEFAULT_SEARCH, coherence_k=DEFAULT_COHERENCE_K, passes=DEFAULT_PASSES,
                coarse_passes=DEFAULT_COARSE_PASSES,
                random_candidates=DEFAULT_RANDOM_CANDIDATES, penalise_continuations=False, coherence_bias=None, ring_proposals=True,
-               continuation="unfolded", face_budget=COHERENT_FACE_BUDGET, height_weight=None, sample_width=None,
+               continuation=DEFAULT_CONTINUATION, face_budget=COHERENT_FACE_BUDGET, height_weight=None, sample_width=None,
                repair=True, features="auto", feature_angle=None, feature_edges=None, uv_target=None):
     """Synthesizes the texture of a sample image on a triangle mesh.
 
@@ -483,12 +484,14 @@ def synthesize(vertices, faces, image, levels=DEFAULT_LEVELS, base_faces=None, s
         settled on a coarse level are inherited by the finer ones: 3 passes there, 1 at the finest, cost
         about two thirds of a finest pass more), random candidates per visit, and whether continuations pay the
         count penalty too (the paper's place for it; default: only patch starts pay).
-    continuation: how the coherent search continues a neighbour's copy: "unfolded" (the default: the
-        analysis face the lattice walk reaches is matched, and the copy is rendered through the
-        neighbour's map extended along the surface, so patches keep the sample's shape on faces that
-        are not equilateral), "lattice" (rendered through the lattice corners: each surface
-        triangle's shape error shows as streaks) or "geometric" (the extended map snapped to the
-        lattice for matching too: no streaks, but softer).
+    continuation: how the coherent search continues a neighbour's copy: "framed" (the default: the
+        copy is rendered through the neighbour's map extended along the surface, so patches keep the
+        sample's shape on faces that are not equilateral, and every candidate is matched through the
+        map it would be rendered by, so the cuts between patches are chosen on what the bake shows),
+        "unfolded" (rendered the same, but matched at the analysis face the lattice walk reaches,
+        which drifts from the map along a patch), "lattice" (rendered through the lattice corners:
+        each surface triangle's shape error shows as streaks) or "geometric" (the extended map snapped
+        to the lattice for matching too: no streaks, but softer).
     height_weight: with a material that has a height map, the height channel's weight in the matching
         (its standard deviation relative to an average base colour channel's; default
         material.DEFAULT_HEIGHT_WEIGHT; 0 matches base colour alone).
