@@ -55,7 +55,7 @@ def meshes(folder):
     return found
 
 
-def fingerprints(folder):
+def fingerprints(folder, continuation=None):
     out = {}
     for name, (v, f) in meshes(folder).items():
         for mode in ("auto", "off"):
@@ -80,7 +80,8 @@ def fingerprints(folder):
             runs["cylinder_width"] = lambda **o: surfsynth.synthesize(*cylinder, sample, levels=3, sample_width=0.9, **o)
         for name, run in runs.items():
             for sampling in ("penalized", "greedy"):
-                r = run(seed=3, search=search, sampling=sampling, threads=2)
+                extra = {"continuation": continuation} if continuation and search == "coherent" else {}
+                r = run(seed=3, search=search, sampling=sampling, threads=2, **extra)
                 out[f"synthesize/{name}/{search}/{sampling}"] = digest(
                     r.vertices, r.faces, r.face_colors, r.source, r.rotation, r.source_coords)
     return out
@@ -90,8 +91,10 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--meshes", help="a folder of .obj / .off meshes to remesh too")
     parser.add_argument("--compare", help="a JSON file of an earlier run: report what differs")
+    parser.add_argument("--continuation", help="the coherent runs' continuation (default: the package's default); "
+                        "an earlier default reproduces the fingerprints recorded under it")
     args = parser.parse_args()
-    now = fingerprints(args.meshes)
+    now = fingerprints(args.meshes, args.continuation)
     if not args.compare:
         print(json.dumps(now, indent=1, sort_keys=True))
         return 0
