@@ -7,7 +7,6 @@
 #include <array>
 #include <cmath>
 #include <chrono>
-#include <cstdlib>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -99,9 +98,9 @@ class CoherentVisitor {
 
   // The choice of face i on the current state; random_candidates are its pre-drawn random candidates.
   void evaluate(int32_t i, const std::pair<int32_t, int8_t>* random_candidates, Visit& v) const {
-    gather_query(sn_, i, gaussian_, stride_, v.query);
     v.clear();
     if (framed_matching() && settled(i, v)) return;
+    gather_query(sn_, i, gaussian_, stride_, v.query);
     if (options_.geometric) propose_geometric(i, v);
     else propose_walked(i, v);
     const double axis_angle = level_.axis_angles ? double((*level_.axis_angles)[i]) : NAN;
@@ -193,7 +192,7 @@ class CoherentVisitor {
           v.add(m, p.rotation, true);
         }
         if (Candidate* added = v.find(m, p.rotation)) added->expanded = true;  // (a full list drops it)
-        add_set(m, p.rotation, v);
+        if (!framed_matching()) add_set(m, p.rotation, v);  // framed: choose_framed adds the best's
       }
   }
 
@@ -238,7 +237,9 @@ class CoherentVisitor {
     if (v.list.empty() || options_.penalise_continuations) return false;
     const Candidate& own = v.list.front();
     float energy = 0;  // the query's own squared norm sets what "to rounding" means
-    for (int e = 0; e < v.query.stride; ++e) energy += v.query.weight[0][e] * v.query.rotated[0][e] * v.query.rotated[0][e];
+    for (int q = 0; q < sn_.size; ++q)
+      if (const int32_t n = sn_.of(i)[q]; n != kNone)
+        for (int c = 0; c < 3; ++c) energy += gaussian_[n][c] * gaussian_[n][c];
     const float d = framed_distance(i, own.copy, own.m / per_grid_, v, INFINITY);
     v.framed.push_back({own.copy, d});
     if (!(d <= kSettledFraction * energy)) return false;
@@ -258,7 +259,9 @@ class CoherentVisitor {
     v.best.score = std::numeric_limits<double>::infinity();
     v.continues = false;
     v.chosen = nullptr;
-    for (const Candidate& c : v.list) {
+    int best = -1;
+    for (size_t e = 0; e < v.list.size(); ++e) {
+      const Candidate& c = v.list[e];
       if (!(c.continues && c.framed)) continue;
       const double scale = options_.penalise_continuations ? factor_[c.m] : 1.0;
       float d = -1;
@@ -269,14 +272,20 @@ class CoherentVisitor {
         v.framed.push_back({c.copy, d});
       }
       const Choice choice{double(d) * scale, c.m, c.rotation};
-      if (choice < v.best) v.best = choice, v.continues = true, v.chosen = &c;
+      if (choice < v.best) v.best = choice, v.continues = true, best = int(e);
     }
+    // The k-coherence sets of the best continuation and of the face's own copy only, not of every
+    // proposal: the same fidelity on the flat protocol for 7% less time.
+    const size_t last_random = v.list.size() - 1;
+    if (best >= 0) add_set(v.list[best].m, v.list[best].rotation, v);
+    if (!v.list.empty() && v.list[0].continues && best != 0) add_set(v.list[0].m, v.list[0].rotation, v);
     Choice start;
     start.score = std::numeric_limits<double>::infinity();
-    const Candidate* start_candidate = nullptr;
-    for (const Candidate& c : v.list) {
+    int start_index = -1;
+    for (size_t e = 0; e < v.list.size(); ++e) {
+      const Candidate& c = v.list[e];
       if (c.continues && c.framed) continue;
-      if (align && &c != &v.list.back() &&
+      if (align && e != last_random &&
           turns.of(eligible_.faces[c.m % per_grid_], c.m / per_grid_, c.rotation) > kAlignedStartTurn)
         continue;
       const double scale = factor_[c.m] * start_scale_;
@@ -284,8 +293,10 @@ class CoherentVisitor {
                                         eligible_.faces[c.m % per_grid_], *level_.gaussian[c.m / per_grid_],
                                         limit_of(std::min(start, v.best), scale));
       const Choice choice{double(d) * scale, c.m, c.rotation};
-      if (choice < start) start = choice, start_candidate = &c;
+      if (choice < start) start = choice, start_index = int(e);
     }
+    if (best >= 0) v.chosen = &v.list[best];
+    const Candidate* start_candidate = start_index >= 0 ? &v.list[start_index] : nullptr;
     if (!start_candidate) return;
     const int grid = start.candidate / per_grid_;
     const int32_t f = eligible_.faces[start.candidate % per_grid_];

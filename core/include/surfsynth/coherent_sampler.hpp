@@ -6,8 +6,11 @@
 //     and that candidate's k-coherence set (candidates like it, each with its relative rotation),
 //   - a few random candidates, so that no patch is forced to go on.
 // The penalised distance picks, with the count penalty only on candidates that start a new patch:
-// continuing a copy is free (charging it would break every patch; see the fidelity notes). The cost
-// per face does not depend on the sample's size. Approximate by design: it is not the exact argmin.
+// continuing a copy is free (charging it would break every patch; docs/design.md §10.2). With copy
+// frames and plane fields (continuation "framed", the default), candidates are scored through the maps
+// the bake renders them by (plane_field.hpp), and only the best continuation's and the face's own
+// k-coherence sets are proposed. The cost per face does not depend on the sample's size. Approximate by
+// design: it is not the exact argmin.
 #include <array>
 #include <cmath>
 #include <cstdint>
