@@ -91,6 +91,16 @@ def test_same_seed_same_texture_any_thread_count_coherent():
         assert np.array_equal(a.source_coords, other.source_coords)
     d = surfsynth.synthesize_plane(sample, size=48, levels=3, seed=4)
     assert not np.array_equal(a.source, d.source)
+    # On a curved surface too, where framed matching's frames differ between neighbours.
+    import sys
+    import pathlib
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
+    from surface_fixtures import sphere
+    v, f = sphere(2)
+    runs = [surfsynth.synthesize(v, f, sample, levels=3, base_faces=400, seed=5, threads=t) for t in (1, 2)]
+    assert runs[0].stats["coherent_options"]["continuation"] == "framed"
+    assert np.array_equal(runs[0].face_colors, runs[1].face_colors)
+    assert np.array_equal(runs[0].source_coords, runs[1].source_coords)
 
 
 def test_identity_bake_gives_back_the_sample_pixels():
