@@ -268,8 +268,9 @@ class CoherentVisitor {
       for (const auto& [copy, score] : v.framed)
         if (same_frame(copy, c.copy)) d = score;
       if (d < 0) {
-        d = framed_distance(i, c.copy, c.m / per_grid_, v, limit_of(v.best, scale));
-        v.framed.push_back({c.copy, d});
+        const float limit = limit_of(v.best, scale);
+        d = framed_distance(i, c.copy, c.m / per_grid_, v, limit);
+        if (d <= limit) v.framed.push_back({c.copy, d});  // a sum cut short is a bound, not a score
       }
       const Choice choice{double(d) * scale, c.m, c.rotation};
       if (choice < v.best) v.best = choice, v.continues = true, best = int(e);
