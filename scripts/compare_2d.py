@@ -3,7 +3,7 @@
 (docs/design.md, "The coherent search"), scored in pixels with surfsynth.image_metrics.
 
     PYTHONPATH=build/python /usr/bin/python3 scripts/compare_2d.py [--data DIR | --samples DIR_OR_FILES...]
-        [--out out/compare_2d] [--modes coherent,fast] [--no-embark]
+        [--out out/compare_2d] [--modes coherent,fast] [--no-embark] [--set KEY=VALUE ...]
 
 Each sample is centre-cropped to a square and Lanczos-resized to 128 x 128. surfsynth synthesizes
 on a flat 1 x 1 square (UV = (x, y), levels 4, seed 1, scale 2 sqrt 2: the sample spans half the
@@ -109,13 +109,14 @@ def find_samples(args):
 
 # ---------------------------------------------------------------------------------------- surfsynth
 
-def run_surfsynth(sample, mode):
-    """One synthesis on the flat square and its 256 x 256 bake: (image float32 [0, 1], record)."""
+def run_surfsynth(sample, mode, options=None):
+    """One synthesis on the flat square and its 256 x 256 bake: (image float32 [0, 1], record).
+    options: further keyword arguments of surfsynth.synthesize (--set)."""
     vertices, faces, uvs = flat_square()
     t0 = time.perf_counter()
     # The result is baked to the square's own UVs: the synthesis knows them, as the add-on's does.
     r = surfsynth.synthesize(vertices, faces, sample, levels=4, seed=1, scale=2 * math.sqrt(2), search=mode,
-                             uv_target=(vertices, faces, uvs))
+                             uv_target=(vertices, faces, uvs), **(options or {}))
     t1 = time.perf_counter()
     b = surfsynth.bake_texture(r, vertices, faces, uvs, size=OUTPUT_SIZE, margin=0, mode="sample")
     t2 = time.perf_counter()
@@ -241,7 +242,19 @@ def main(argv=None):
     ap.add_argument("--no-embark", action="store_true", help="skip EmbarkStudios/texture-synthesis")
     ap.add_argument("--no-turned", action="store_true",
                     help=f"skip the reference column: the sample turned {TURNED_DEGREES} degrees, no synthesis")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a further surfsynth.synthesize argument for the surfsynth runs, VALUE as JSON "
+                         "(e.g. --set coarse_passes=5 --set continuation='\"unfolded\"'); repeatable")
     args = ap.parse_args(argv)
+    options = {}
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        if not sep:
+            ap.error(f"--set needs KEY=VALUE, got {item!r}")
+        try:
+            options[key] = json.loads(value)
+        except json.JSONDecodeError:
+            options[key] = value  # a bare word: a string
     modes = [m.strip() for m in args.modes.split(",") if m.strip()]
     out = pathlib.Path(args.out)
     (out / "samples").mkdir(parents=True, exist_ok=True)
@@ -272,7 +285,7 @@ def main(argv=None):
                 elif key == "turned":
                     image, run = run_turned(sample)
                 else:
-                    image, run = run_surfsynth(sample, key[len("surfsynth-"):])
+                    image, run = run_surfsynth(sample, key[len("surfsynth-"):], options)
                     as_picture(image).save(out / "outputs" / f"{name}_{key}.png")
                 t = time.perf_counter()
                 score = image_metrics.flat_protocol_scores if run.pop("crop", True) else image_metrics.scores
@@ -295,7 +308,7 @@ def main(argv=None):
     (out / "table.md").write_text(text)
     report = {"protocol": {"sample_size": SAMPLE_SIZE, "output_size": OUTPUT_SIZE,
                            "scored": image_metrics.PROTOCOL_CROP, "levels": 4, "seed": 1, "scale": 2 * math.sqrt(2),
-                           "modes": modes, "embark": None if args.no_embark else EMBARK_VERSION},
+                           "modes": modes, "options": options, "embark": None if args.no_embark else EMBARK_VERSION},
               "samples": results}
     (out / "results.json").write_text(json.dumps(report, indent=1))
     print(text)
