@@ -227,7 +227,7 @@ class CoherentVisitor {
   }
 
   // Face i's own copy, when what it shows matches the neighbourhood to rounding (the inside of a patch
-  // at a finer level, nearly every face there): kept without gathering any proposal, since no
+  // at a finer level, most faces there): kept without gathering any proposal, since no
   // candidate can score below it. Otherwise it is left as the list's first entry.
   bool settled(int32_t i, Visit& v) const {
     v.framed.clear();
