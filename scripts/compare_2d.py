@@ -46,6 +46,7 @@ SAMPLE_SIZE = 128
 OUTPUT_SIZE = 256
 EMBARK_VERSION = "0.8.3"
 EMBARK_INSTALL = ["install", "--locked", "texture-synthesis-cli", "--version", EMBARK_VERSION]
+PROTOCOL_ARGUMENTS = ("levels", "seed", "scale", "search", "uv_target")  # what --set may not change
 MODE_LABELS = {"coherent": "surfsynth coherent", "fast": "surfsynth exact", "exhaustive": "surfsynth exhaustive"}
 
 
@@ -251,6 +252,8 @@ def main(argv=None):
         key, sep, value = item.partition("=")
         if not sep:
             ap.error(f"--set needs KEY=VALUE, got {item!r}")
+        if key in PROTOCOL_ARGUMENTS:
+            ap.error(f"--set {key}: the protocol fixes it ({', '.join(PROTOCOL_ARGUMENTS)})")
         try:
             options[key] = json.loads(value)
         except json.JSONDecodeError:

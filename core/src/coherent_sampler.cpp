@@ -46,7 +46,12 @@ struct Visit {
   // Framed matching: the neighbourhood's centroids in the face's tangent frame, and the frames scored
   // so far (continuations proposed by several neighbours of one patch share a frame).
   std::array<std::array<double, 2>, kLargeNeighbourhood> offsets;
-  std::vector<std::pair<CopyFrame, float>> framed;
+  struct Scored {
+    CopyFrame copy;
+    int grid;
+    float distance;
+  };
+  std::vector<Scored> framed;
 
   void clear() {
     list.clear();
@@ -227,8 +232,8 @@ class CoherentVisitor {
   }
 
   // Face i's own copy, when what it shows matches the neighbourhood to rounding (the inside of a patch
-  // at a finer level, most faces there): kept without gathering any proposal, since no
-  // candidate can score below it. Otherwise it is left as the list's first entry.
+  // at a finer level, most faces there): kept without gathering any proposal, since no candidate can
+  // score meaningfully below it. Otherwise it is left as the list's first entry.
   bool settled(int32_t i, Visit& v) const {
     v.framed.clear();
     if (sources_.id[i] == kNone) return false;
@@ -240,8 +245,9 @@ class CoherentVisitor {
     for (int q = 0; q < sn_.size; ++q)
       if (const int32_t n = sn_.of(i)[q]; n != kNone)
         for (int c = 0; c < 3; ++c) energy += gaussian_[n][c] * gaussian_[n][c];
-    const float d = framed_distance(i, own.copy, own.m / per_grid_, v, INFINITY);
-    v.framed.push_back({own.copy, d});
+    const CopyFrame shown = rendered(i, own);
+    const float d = framed_distance(i, shown, own.m / per_grid_, v, INFINITY);
+    v.framed.push_back({shown, own.m / per_grid_, d});
     if (!(d <= kSettledFraction * energy)) return false;
     v.best = Choice{double(d), own.m, own.rotation};
     v.continues = true;
@@ -264,13 +270,15 @@ class CoherentVisitor {
       const Candidate& c = v.list[e];
       if (!(c.continues && c.framed)) continue;
       const double scale = options_.penalise_continuations ? factor_[c.m] : 1.0;
+      const CopyFrame shown = rendered(i, c);
+      const int grid = c.m / per_grid_;
       float d = -1;
-      for (const auto& [copy, score] : v.framed)
-        if (same_frame(copy, c.copy)) d = score;
+      for (const Visit::Scored& f : v.framed)
+        if (f.grid == grid && same_frame(f.copy, shown)) d = f.distance;
       if (d < 0) {
         const float limit = limit_of(v.best, scale);
-        d = framed_distance(i, c.copy, c.m / per_grid_, v, limit);
-        if (d <= limit) v.framed.push_back({c.copy, d});  // a sum cut short is a bound, not a score
+        d = framed_distance(i, shown, grid, v, limit);
+        if (d <= limit) v.framed.push_back({shown, grid, d});  // a sum cut short is a bound, not a score
       }
       const Choice choice{double(d) * scale, c.m, c.rotation};
       if (choice < v.best) v.best = choice, v.continues = true, best = int(e);
@@ -279,7 +287,8 @@ class CoherentVisitor {
     // proposal: the same fidelity on the flat protocol for 7% less time.
     const size_t last_random = v.list.size() - 1;
     if (best >= 0) add_set(v.list[best].m, v.list[best].rotation, v);
-    if (!v.list.empty() && v.list[0].continues && best != 0) add_set(v.list[0].m, v.list[0].rotation, v);
+    const bool own = sources_.id[i] != kNone && !v.list.empty() && v.list[0].m == candidate_of(sources_.id[i]);
+    if (own && best != 0) add_set(v.list[0].m, v.list[0].rotation, v);
     Choice start;
     start.score = std::numeric_limits<double>::infinity();
     int start_index = -1;
@@ -306,6 +315,14 @@ class CoherentVisitor {
     const float d = framed_distance(i, fresh, grid, v, limit_of(v.best, scale));
     const Choice choice{double(d) * scale, start.candidate, start.rotation};
     if (choice < v.best) v.best = choice, v.continues = false, v.chosen = start_candidate;
+  }
+
+  // The frame a continuation is rendered by if picked (commit's continued_or_fresh_copy): its own
+  // while it lies over the sample, else a fresh aligned copy of its lattice face.
+  CopyFrame rendered(int32_t i, const Candidate& c) const {
+    if (copy_over_sample(c.copy, bounds_)) return c.copy;
+    return aligned_fresh_copy(surface_, i, face_frame(surface_, i), lattice_, eligible_.faces[c.m % per_grid_],
+                              c.m / per_grid_, c.rotation, level_.axis_angles ? (*level_.axis_angles)[i] : NAN);
   }
 
   // Frames that differ by rounding only (one patch's map reached through different neighbours).

@@ -67,7 +67,7 @@ PlaneField::PlaneField(const Level& lattice, const FaceValues& values) {
 
 bool PlaneField::read(double x, double y, Rgb& out) const {
   const double b = y * inv_h_, a = x * inv_s_ - 0.5 * b;
-  if (!std::isfinite(a) || !std::isfinite(b)) return false;
+  if (!(std::abs(a) < 1e15) || !(std::abs(b) < 1e15)) return false;  // NaN, infinite or far off: no cell
   const double fi = std::floor(a), fj = std::floor(b);
   const int64_t i = int64_t(fi), j = int64_t(fj);
   if (j < j0_ || j - j0_ >= rows_ - 1 || i < i0_ || i - i0_ >= columns_ - 1) return false;

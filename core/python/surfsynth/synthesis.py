@@ -486,8 +486,8 @@ def synthesize(vertices, faces, image, levels=DEFAULT_LEVELS, base_faces=None, s
         count penalty too (the paper's place for it; default: only patch starts pay).
     continuation: how the coherent search continues a neighbour's copy: "framed" (the default: the
         copy is rendered through the neighbour's map extended along the surface, so patches keep the
-        sample's shape on faces that are not equilateral, and every candidate is matched through the
-        map it would be rendered by, so the cuts between patches are chosen on what the bake shows),
+        sample's shape on faces that are not equilateral, and each continuation and the best patch
+        start is matched through the map it would be rendered by, so the cuts between patches are chosen on what the bake shows),
         "unfolded" (rendered the same, but matched at the analysis face the lattice walk reaches,
         which drifts from the map along a patch), "lattice" (rendered through the lattice corners:
         each surface triangle's shape error shows as streaks) or "geometric" (the extended map snapped
