@@ -512,6 +512,7 @@ class CoherentLevelSampler final : public LevelSampler {
     level_options.passes = job.finest() ? finest_passes_ : coarse_passes_;
     sample_coherent(input, order, level_options, job.gaussian, job.sources, next, penalty, job.random, job.progress,
                     job.stage, counters);
+    if (!fields.empty() && job.finest()) finish_face_values(fields, job);
     job.laplacian_next = std::move(next);
     stats.evaluations = counters.evaluations;
     stats.continued = counters.continued;
@@ -562,6 +563,20 @@ class CoherentLevelSampler final : public LevelSampler {
     tbb::parallel_for(int32_t(0), sources.size(), [&](int32_t f) {
       if (sources.id[f] != kNone)
         job.gaussian[f] = fields[sources.id[f] / lattice_faces].at(sources.copy[f].x, sources.copy[f].y);
+    });
+  }
+
+  // The finest level's values, the per-face colours of the result: the analysis face under each
+  // copy's centroid, as whole as the lattice holds it. The matching read the interpolated field,
+  // which near a lattice vertex averages six faces and takes contrast out of the colours (measured
+  // on the flat protocol, metrics.evaluate's W1 of the face colours: 0.022 interpolated, 0.0106
+  // whole, 0.0133 for the lattice-matched picks of continuation "unfolded"; granite).
+  static void finish_face_values(const std::vector<PlaneField>& fields, LevelJob& job) {
+    const int32_t lattice_faces = job.lattice_level().face_count();
+    const Sources& sources = job.sources;
+    tbb::parallel_for(int32_t(0), sources.size(), [&](int32_t f) {
+      if (sources.id[f] != kNone)
+        job.gaussian[f] = fields[sources.id[f] / lattice_faces].face_at(sources.copy[f].x, sources.copy[f].y);
     });
   }
 

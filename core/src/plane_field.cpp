@@ -65,7 +65,7 @@ PlaneField::PlaneField(const Level& lattice, const FaceValues& values) {
     x0_ = std::min(x0_, c[0]), y0_ = std::min(y0_, c[1]), x1_ = std::max(x1_, c[0]), y1_ = std::max(y1_, c[1]);
 }
 
-bool PlaneField::read(double x, double y, Rgb& out) const {
+bool PlaneField::read(double x, double y, Rgb& out, bool interpolate) const {
   const double b = y * inv_h_, a = x * inv_s_ - 0.5 * b;
   if (!(std::abs(a) < 1e15) || !(std::abs(b) < 1e15)) return false;  // NaN, infinite or far off: no cell
   const double fi = std::floor(a), fj = std::floor(b);
@@ -75,6 +75,10 @@ bool PlaneField::read(double x, double y, Rgb& out) const {
   const int down = fa + fb >= 1;
   const Rgb& F = faces_[size_t(((j - j0_) * columns_ + (i - i0_)) * 2 + down)];
   if (std::isnan(F[0])) return false;
+  if (!interpolate) {
+    out = F;
+    return true;
+  }
   // Barycentric coordinates on the corners (up: (i, j), (i+1, j), (i, j+1); down: (i+1, j),
   // (i+1, j+1), (i, j+1)), then the sub-triangle (centroid, the two corners other than the nearest-
   // to-zero one): value = 3 l_low F + (l_p - l_low) V_p + (l_q - l_low) V_q.
@@ -89,11 +93,15 @@ bool PlaneField::read(double x, double y, Rgb& out) const {
   return true;
 }
 
-Rgb PlaneField::at(double x, double y) const {
+Rgb PlaneField::at(double x, double y) const { return value(x, y, true); }
+
+Rgb PlaneField::face_at(double x, double y) const { return value(x, y, false); }
+
+Rgb PlaneField::value(double x, double y, bool interpolate) const {
   Rgb out;
-  if (read(x, y, out)) return out;
+  if (read(x, y, out, interpolate)) return out;
   // Off the lattice: the nearest point of the centroids' box, which lies on it.
-  if (read(std::clamp(x, x0_, x1_), std::clamp(y, y0_, y1_), out)) return out;
+  if (read(std::clamp(x, x0_, x1_), std::clamp(y, y0_, y1_), out, interpolate)) return out;
   return faces_[size_t(std::find_if(faces_.begin(), faces_.end(), [](const Rgb& v) { return !std::isnan(v[0]); }) -
                        faces_.begin())];
 }

@@ -98,3 +98,19 @@ TEST(PlaneField, OffTheLatticeItReadsTheBorder) {
   const Rgb nan = field.at(NAN, 0.5);
   for (int c = 0; c < 3; ++c) EXPECT_TRUE(std::isfinite(nan[c]));
 }
+
+TEST(PlaneField, FaceAtIsTheValueOfTheFaceUnderThePoint) {
+  const Hierarchy h = build_lattice_hierarchy(16, 1);
+  const Level& level = h.levels[0];
+  const FaceValues values = random_values(level, 9);
+  const PlaneField field(level, values);
+  for (int32_t f = 0; f < level.face_count(); ++f) {
+    // A point between the centroid and each corner, well inside the face.
+    for (int32_t v : level.faces[f]) {
+      const double x = 0.6 * level.centroids[f][0] + 0.4 * level.positions[v][0];
+      const double y = 0.6 * level.centroids[f][1] + 0.4 * level.positions[v][1];
+      const Rgb got = field.face_at(x, y);
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(got[c], values[f][c]) << "face " << f;
+    }
+  }
+}

@@ -22,9 +22,12 @@ class PlaneField {
   // The value at plane point (x, y); points off the lattice read the nearest point of its centroids'
   // bounding box (the border's value).
   Rgb at(double x, double y) const;
+  // The value of the face under (x, y), not interpolated (off the lattice: as at()).
+  Rgb face_at(double x, double y) const;
 
  private:
-  bool read(double x, double y, Rgb& out) const;
+  Rgb value(double x, double y, bool interpolate) const;
+  bool read(double x, double y, Rgb& out, bool interpolate) const;
   const Rgb& vertex(int64_t i, int64_t j) const { return vertices_[size_t((j - j0_) * vcolumns_ + (i - vi0_))]; }
 
   double inv_s_ = 1, inv_h_ = 1;         // 1 / edge length, 1 / row height
