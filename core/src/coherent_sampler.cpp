@@ -348,12 +348,10 @@ class CoherentVisitor {
         continue;
       const double scale =
           c.continues ? (options_.penalise_continuations ? factor_[c.m] : 1.0) : factor_[c.m] * start_scale_;
-      // Sums above best / scale cannot win; the float limit is rounded up so that ties are still seen.
-      const float limit =
-          std::isfinite(v.best.score) ? std::nextafter(float(v.best.score / scale), INFINITY) : INFINITY;
       const float d =
           distance_in_place(v.query.rotated[c.rotation].data(), v.query.weight[c.rotation].data(), ln_,
-                            eligible_.faces[c.m % per_grid_], *level_.gaussian[c.m / per_grid_], limit);
+                            eligible_.faces[c.m % per_grid_], *level_.gaussian[c.m / per_grid_],
+                            limit_of(v.best, scale));
       const Choice choice{double(d) * scale, c.m, c.rotation};
       if (choice < v.best) v.best = choice, v.continues = c.continues, v.chosen = &c;
     }
@@ -499,7 +497,7 @@ class CoherentLevelSampler final : public LevelSampler {
       fields.reserve(2);
       for (int g = 0; g < 2; ++g) fields.emplace_back(grid_level, *values[g]);
       input.fields = {&fields[0], &fields[1]};
-      if (k > 0) start_as_rendered(fields, job);
+      if (k > 0) values_at_copies(fields, &PlaneField::at, job);
     }
     input.scale = job.copy_scale;
     if (!job.finest()) input.laplacian_next = {&grids[0].laplacian[k + 1], &grids[1].laplacian[k + 1]};
@@ -512,7 +510,7 @@ class CoherentLevelSampler final : public LevelSampler {
     level_options.passes = job.finest() ? finest_passes_ : coarse_passes_;
     sample_coherent(input, order, level_options, job.gaussian, job.sources, next, penalty, job.random, job.progress,
                     job.stage, counters);
-    if (!fields.empty() && job.finest()) finish_face_values(fields, job);
+    if (!fields.empty() && job.finest()) values_at_copies(fields, &PlaneField::face_at, job);
     job.laplacian_next = std::move(next);
     stats.evaluations = counters.evaluations;
     stats.continued = counters.continued;
@@ -552,31 +550,22 @@ class CoherentLevelSampler final : public LevelSampler {
     }
   }
 
-  // Framed matching's start of a level: each face shows what its inherited copy renders, G_A(k) read
-  // at its frame, where the inverse-Laplacian step (eq. 9) holds the values of the lattice faces the
-  // parents' walks reached. The two agree where a patch has not drifted from its walk; where it has,
-  // the query of the level's first pass would otherwise describe pixels no copy shows (measured on the
-  // flat protocol, granite: NN7r 14.4 from the inverse step's values, 10.4 from the frames').
-  static void start_as_rendered(const std::vector<PlaneField>& fields, LevelJob& job) {
+  // Each face's value as its copy shows it: G_A(k) read at the copy's centroid, by `read`
+  // (PlaneField::at, interpolated, or PlaneField::face_at, the whole face under it). Used twice:
+  // - at the start of a finer level (interpolated, as the matching reads): the inverse-Laplacian step
+  //   (eq. 9) holds the values of the lattice faces the parents' walks reached, which differ where a
+  //   patch has drifted, so the query of the level's first pass would describe pixels no copy shows
+  //   (flat protocol, granite: NN7r 14.4 from the inverse step's values, 10.4 from the frames');
+  // - after the finest level (whole faces): these are the result's face colours, and the interpolated
+  //   field averages six faces near a lattice vertex (metrics.evaluate's W1 of the face colours on
+  //   granite: 0.022 interpolated, 0.0106 whole, 0.0133 for continuation "unfolded").
+  static void values_at_copies(const std::vector<PlaneField>& fields, Rgb (PlaneField::*read)(double, double) const,
+                               LevelJob& job) {
     const int32_t lattice_faces = job.lattice_level().face_count();
     const Sources& sources = job.sources;
     tbb::parallel_for(int32_t(0), sources.size(), [&](int32_t f) {
       if (sources.id[f] != kNone)
-        job.gaussian[f] = fields[sources.id[f] / lattice_faces].at(sources.copy[f].x, sources.copy[f].y);
-    });
-  }
-
-  // The finest level's values, the per-face colours of the result: the analysis face under each
-  // copy's centroid, as whole as the lattice holds it. The matching read the interpolated field,
-  // which near a lattice vertex averages six faces and takes contrast out of the colours (measured
-  // on the flat protocol, metrics.evaluate's W1 of the face colours: 0.022 interpolated, 0.0106
-  // whole, 0.0133 for the lattice-matched picks of continuation "unfolded"; granite).
-  static void finish_face_values(const std::vector<PlaneField>& fields, LevelJob& job) {
-    const int32_t lattice_faces = job.lattice_level().face_count();
-    const Sources& sources = job.sources;
-    tbb::parallel_for(int32_t(0), sources.size(), [&](int32_t f) {
-      if (sources.id[f] != kNone)
-        job.gaussian[f] = fields[sources.id[f] / lattice_faces].face_at(sources.copy[f].x, sources.copy[f].y);
+        job.gaussian[f] = (fields[sources.id[f] / lattice_faces].*read)(sources.copy[f].x, sources.copy[f].y);
     });
   }
 
