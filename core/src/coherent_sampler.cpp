@@ -462,6 +462,8 @@ class CoherentLevelSampler final : public LevelSampler {
     set_options_.k = options.coherence_k;
   }
 
+  bool starts_levels_from_copies() const override { return continuation_ == Continuation::Framed; }
+
   LevelStats sample(LevelJob& job) override {
     const int k = job.k;
     const Level& level = job.level();
@@ -500,11 +502,12 @@ class CoherentLevelSampler final : public LevelSampler {
       if (k > 0) values_at_copies(fields, &PlaneField::at, job);
     }
     input.scale = job.copy_scale;
-    if (!job.finest()) input.laplacian_next = {&grids[0].laplacian[k + 1], &grids[1].laplacian[k + 1]};
+    const bool details_wanted = !job.finest() && !starts_levels_from_copies();  // for the next inverse step
+    if (details_wanted) input.laplacian_next = {&grids[0].laplacian[k + 1], &grids[1].laplacian[k + 1]};
     if (!axis_angles.empty()) input.axis_angles = &axis_angles;
     CountPenalty penalty = level_penalty(job, eligible.count());
     const std::vector<int32_t> order = job.random.permutation(level.face_count());
-    FaceValues next(job.finest() ? 0 : job.surface.levels[k + 1].faces.size(), Rgb{0, 0, 0});
+    FaceValues next(details_wanted ? job.surface.levels[k + 1].faces.size() : 0, Rgb{0, 0, 0});
     CoherentStats counters;
     CoherentOptions level_options = options_;
     level_options.passes = job.finest() ? finest_passes_ : coarse_passes_;

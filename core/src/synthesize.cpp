@@ -116,7 +116,9 @@ SynthesisResult synthesize(PyramidOperators& surface_ops, const AnalysisPyramid&
     const double copy_scale = surfsynth::copy_scale(surface.levels.back(), lattice.levels.back());
     for (int k = 0; k < levels; ++k) {
       const auto t0 = Clock::now();
-      if (k > 0) {
+      if (k > 0 && sampler.starts_levels_from_copies()) {
+        gaussian.assign(surface.levels[k].faces.size(), Rgb{0, 0, 0});  // the sampler reads its copies' values
+      } else if (k > 0) {
         progress.report({"expand", k, levels}, 0, 1, true);
         gaussian = inverse_step(surface_ops, k, laplacian, gaussian, mode);  // streams the kernel when not held
         result.seconds_expand += since(t0);

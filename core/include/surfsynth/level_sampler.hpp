@@ -6,6 +6,8 @@
 //   identity    tests only: the lattice synthesises itself, face j picks analysis face j
 // A sampler reads G_S(k) after the inverse step and the sources of level k-1, and leaves the picks'
 // values in G_S(k), their sources, and the children's details L_S(k+1) for the next inverse step.
+// A sampler that starts each level from its inherited copies (framed coherent) sets G_S(k) itself:
+// synthesize() then skips the surface's inverse step, whose values would be overwritten.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -46,6 +48,10 @@ class LevelSampler {
  public:
   virtual ~LevelSampler() = default;
   virtual LevelStats sample(LevelJob& job) = 0;
+  // True when sample() sets every face's G_S(k), k > 0, from the copies level k-1 left: the sample's
+  // own G_A(k) there, which is the inverse step taken on the analysis lattice (G_A(k) = L_A(k) +
+  // project(G_A(k-1)) exactly), read where the copies' frames fall.
+  virtual bool starts_levels_from_copies() const { return false; }
 };
 
 // The sampler that options.search (or options.debug_identity) asks for.
