@@ -119,16 +119,18 @@ void bind_hierarchy(py::module_& m) {
       });
 
   m.def("laplacian_pyramid",
-        [](std::shared_ptr<Hierarchy> h, const InArray<float>& finest, const std::string& upsample) {
+        [](std::shared_ptr<Hierarchy> h, const InArray<float>& finest, const std::string& upsample,
+           const std::string& kernel_width) {
           auto handle = std::make_shared<PyramidHandle>();
           handle->mode = parse_upsample_mode(upsample);
+          const KernelWidth width = parse_kernel_width(kernel_width);
           FaceValues values = values_from_array(finest, "finest_values");
           py::gil_scoped_release release;
-          handle->operators = std::make_shared<PyramidOperators>(h);
+          handle->operators = std::make_shared<PyramidOperators>(h, true, width);
           handle->pyramid = build_pyramid(*handle->operators, values, handle->mode);
           return handle;
         },
-        py::arg("hierarchy"), py::arg("finest_values"), py::arg("upsample"));
+        py::arg("hierarchy"), py::arg("finest_values"), py::arg("upsample"), py::arg("kernel_width") = "largest");
 
 }
 

@@ -37,18 +37,52 @@ double max_adjacent_centroid_distance(const Level& level) {
       [](double a, double b) { return std::max(a, b); });
 }
 
-KernelShape kernel_shape(const Level& level, double support_sigmas) {
+double mean_adjacent_centroid_distance(const Level& level) {
+  struct Sum {
+    double total = 0;
+    int64_t count = 0;
+  };
+  // Summed per fixed block and then in block order, so the mean is the same for any thread count.
+  constexpr int32_t kBlock = 4096;
+  const int32_t blocks = (level.face_count() + kBlock - 1) / kBlock;
+  std::vector<Sum> sums(blocks);
+  tbb::parallel_for(int32_t(0), blocks, [&](int32_t b) {
+    for (int32_t f = b * kBlock; f < std::min(level.face_count(), (b + 1) * kBlock); ++f)
+      for (int32_t t : level.twins[f])
+        if (t != kNone) {
+          sums[b].total += distance(level.centroids[f], level.centroids[t / 3]);
+          ++sums[b].count;
+        }
+  });
+  Sum all;
+  for (const Sum& s : sums) {
+    all.total += s.total;
+    all.count += s.count;
+  }
+  return all.count > 0 ? all.total / double(all.count) : 0.0;
+}
+
+KernelWidth parse_kernel_width(const std::string& name) {
+  if (name == "largest") return KernelWidth::Largest;
+  if (name == "mean") return KernelWidth::Mean;
+  throw InputError("kernel_width must be 'largest' or 'mean', got '" + name + "'");
+}
+
+KernelShape kernel_shape(const Level& level, double support_sigmas, KernelWidth width) {
   KernelShape shape;
   const int32_t nf = level.face_count();
-  shape.sigma = max_adjacent_centroid_distance(level);
+  shape.sigma = width == KernelWidth::Mean ? mean_adjacent_centroid_distance(level) : max_adjacent_centroid_distance(level);
   shape.radius = support_sigmas * shape.sigma;
+  // The lattice has faces at exactly 3 sigma, which the largest distance (rounded up) keeps; the mean
+  // rounds either way, so it gets a hair of slack to keep them too and give the lattice's own rows.
+  if (width == KernelWidth::Mean) shape.radius *= 1.0 + 1e-9;
   const double mean_area = nf > 0 ? std::accumulate(level.areas.begin(), level.areas.end(), 0.0) / nf : 1.0;
   shape.area_scale = mean_area > 0 ? 1.0 / mean_area : 1.0;
   return shape;
 }
 
-Kernel build_kernel(const Level& level, double support_sigmas) {
-  return build_kernel_rows(level, kernel_shape(level, support_sigmas), 0, level.face_count());
+Kernel build_kernel(const Level& level, double support_sigmas, KernelWidth width) {
+  return build_kernel_rows(level, kernel_shape(level, support_sigmas, width), 0, level.face_count());
 }
 
 Kernel build_kernel_rows(const Level& level, const KernelShape& shape, int32_t begin, int32_t end) {

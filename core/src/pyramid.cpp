@@ -14,7 +14,8 @@ UpsampleMode parse_upsample_mode(const std::string& name) {
 
 const char* to_string(UpsampleMode mode) { return mode == UpsampleMode::Paper ? "paper" : "centre"; }
 
-PyramidOperators::PyramidOperators(std::shared_ptr<const Hierarchy> h, bool build) : hierarchy(std::move(h)) {
+PyramidOperators::PyramidOperators(std::shared_ptr<const Hierarchy> h, bool build, KernelWidth kernel_width)
+    : hierarchy(std::move(h)), width(kernel_width) {
   SURFSYNTH_CHECK(hierarchy && hierarchy->level_count() >= 1, "empty hierarchy");
   kernels.resize(hierarchy->level_count());
   if (build)
@@ -23,7 +24,7 @@ PyramidOperators::PyramidOperators(std::shared_ptr<const Hierarchy> h, bool buil
 
 void PyramidOperators::ensure_kernel(int k) {
   SURFSYNTH_CHECK(k >= 1 && k < hierarchy->level_count(), "kernel level out of range");
-  if (kernels[k].offsets.empty()) kernels[k] = build_kernel(hierarchy->levels[k]);
+  if (kernels[k].offsets.empty()) kernels[k] = build_kernel(hierarchy->levels[k], 3.0, width);
 }
 
 void PyramidOperators::release_kernel(int k) { kernels.at(k) = Kernel{}; }
@@ -83,7 +84,7 @@ FaceValues expand(const PyramidOperators& ops, int k, const FaceValues& coarse,
   } else {
     // No kernel held: its rows are built a block at a time (the same rows, so the same values).
     constexpr int32_t kBlock = 1 << 16;
-    const KernelShape shape = kernel_shape(level);
+    const KernelShape shape = kernel_shape(level, 3.0, ops.width);
     for (int32_t b = 0; b < level.face_count(); b += kBlock)
       rows(build_kernel_rows(level, shape, b, std::min(level.face_count(), b + kBlock)));
   }

@@ -35,6 +35,38 @@ TEST(Convolution, SigmaOnTheLatticeIsTheAnalyticValue) {
   }
 }
 
+TEST(Convolution, TheMeanWidthGivesTheLatticeItsOwnKernels) {
+  // Every adjacent-centroid distance of the lattice is the same, so the mean-width kernels (which
+  // metrics.py measures surfaces with) are its paper kernels, row for row, faces at 3 sigma included.
+  const auto h = lattice(64, 4);
+  for (int k = 1; k < h->level_count(); ++k) {
+    const Kernel largest = build_kernel(h->levels[k]);
+    const Kernel mean = build_kernel(h->levels[k], 3.0, KernelWidth::Mean);
+    EXPECT_NEAR(mean.sigma, largest.sigma, 1e-12 * largest.sigma) << k;
+    ASSERT_EQ(mean.offsets, largest.offsets) << k;
+    EXPECT_EQ(mean.indices, largest.indices) << k;
+    for (size_t e = 0; e < largest.weights.size(); ++e) ASSERT_NEAR(mean.weights[e], largest.weights[e], 1e-6) << k;
+  }
+}
+
+TEST(Convolution, OnAnUnevenMeshTheMeanWidthIsNarrowerThanTheLargest) {
+  // Jittered vertices make a few adjacent centroids far apart: the largest distance, the paper's sigma,
+  // follows them, the mean stays near the lattice's.
+  const auto h = lattice(64, 2);
+  Level level = h->levels.back();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  for (Vec3& p : level.positions) p = {p[0] + jitter(rng), p[1] + jitter(rng), p[2]};
+  complete_level(level);
+  const double even = max_adjacent_centroid_distance(h->levels.back());
+  const double mean = mean_adjacent_centroid_distance(level), largest = max_adjacent_centroid_distance(level);
+  EXPECT_NEAR(mean, even, 0.1 * even);
+  EXPECT_GT(largest, 1.25 * mean);
+  EXPECT_EQ(build_kernel(level, 3.0, KernelWidth::Mean).sigma, mean);
+  EXPECT_THROW(parse_kernel_width("widest"), InputError);
+  EXPECT_EQ(parse_kernel_width("mean"), KernelWidth::Mean);
+}
+
 TEST(Convolution, ANeedleFaceIsRefusedNotAllowedToExhaustMemory) {
   // One vertex of a 256 x 256 lattice level pulled far out makes its faces needles: sigma, the largest
   // adjacent centroid distance, then spans the level and every kernel row would hold all its faces.

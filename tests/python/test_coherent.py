@@ -358,3 +358,37 @@ def test_uv_target_with_an_exact_search_is_noted_unused():
     r = surfsynth.synthesize(v, f, structured((32, 32, 3)), levels=2, base_faces=64, search="fast",
                              uv_target=(v, f, uv))
     assert any("uv_target unused" in n for n in r.stats["notes"]), r.stats["notes"]
+
+
+def test_band_energies_of_the_sample_itself_laid_on_a_surface_are_one():
+    # metrics' band energies compare the result's pyramid on the surface with the sample's on the
+    # lattice. The sample itself, laid flat on the remeshed square (read bilinearly and periodically at
+    # each finest face's centroid), must score 1 at every band. With the paper's kernels (sigma the
+    # largest adjacent-centroid distance, an outlier on a remeshed surface) it scored about 0.5 at the
+    # coarsest band and 2 at the finest, which is why the measure uses mean-width kernels.
+    from surfsynth import metrics
+    m = 64
+    sample = structured((m, m, 3), seed=8)  # periodic: built from rolls
+    v, f, uv = flat_square()
+    r = surfsynth.synthesize(v, f, sample, levels=4, seed=1, scale=2 * np.sqrt(2), uv_target=(v, f, uv))
+    h = r.hierarchy
+    centroid = h.centroids(h.levels - 1)[:, :2] * 2 * m  # the sample spans half the square
+    x, y = np.mod(centroid[:, 0] - 0.5, m), np.mod(centroid[:, 1] - 0.5, m)
+    x0, y0 = np.floor(x).astype(int), np.floor(y).astype(int)
+    fx, fy = (x - x0)[:, None], (y - y0)[:, None]
+    x1, y1 = (x0 + 1) % m, (y0 + 1) % m
+    laid = ((sample[y0, x0] * (1 - fx) + sample[y0, x1] * fx) * (1 - fy)
+            + (sample[y1, x0] * (1 - fx) + sample[y1, x1] * fx) * fy).astype(np.float32)
+    lattice = r.analysis.hierarchy
+    areas = [lattice.areas(k) for k in range(lattice.levels)]
+    theirs = np.mean([metrics.band_energy(g, areas) for g in r.analysis.grids], axis=0)
+    ratios = np.array(metrics.surface_band_energies(h, laid, r.upsample)) / theirs
+    assert np.all(np.abs(ratios - 1) < 0.1), ratios
+    paper = h.laplacian_pyramid(laid, upsample=r.upsample, kernel_width="largest")
+    paper_ratios = np.array(metrics.band_energy(paper, [h.areas(k) for k in range(h.levels)])) / theirs
+    assert np.max(np.abs(paper_ratios - 1)) > 0.3, paper_ratios
+    # and the result itself keeps the sample's coarse bands
+    coarse = metrics.evaluate(r)["band_energy_ratio"][:-1]
+    assert all(0.7 < x < 1.3 for x in coarse), coarse
+    with pytest.raises(ValueError, match="kernel_width"):
+        h.laplacian_pyramid(laid, kernel_width="widest")

@@ -4,6 +4,7 @@
 // centroids, sigma the largest centroid distance between edge-adjacent faces of the level, support
 // Omega(i) grown through edge adjacency while d_ij <= 3 sigma.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "surfsynth/hierarchy.hpp"
@@ -24,13 +25,22 @@ struct Kernel {
   int64_t end(int32_t face) const { return offsets[face - first_row + 1]; }
 };
 
+// Which centroid distance of edge-adjacent faces sets sigma.
+enum class KernelWidth {
+  Largest,  // the paper's (§4.5): the largest. On an irregular surface that is an outlier, 1.6-1.9 times
+            // the typical one relative to the face size, so its kernels are wider than the lattice's
+  Mean,     // the mean: the lattice's sigma to rounding (all its distances are equal), and on a surface
+            // a kernel as wide relative to its faces as the lattice's (measurement: metrics.py's bands)
+};
+KernelWidth parse_kernel_width(const std::string& name);  // "largest" or "mean"; InputError otherwise
+
 // What every row of a level's kernel shares: sigma, the support radius and the area normalisation.
 struct KernelShape {
   double sigma = 0.0;
   double radius = 0.0;
   double area_scale = 1.0;
 };
-KernelShape kernel_shape(const Level& level, double support_sigmas = 3.0);
+KernelShape kernel_shape(const Level& level, double support_sigmas = 3.0, KernelWidth width = KernelWidth::Largest);
 
 // Rows [begin, end) of the level's kernel: the pyramid of a large surface builds and drops them a
 // block at a time instead of holding the whole kernel (the largest array of a level).
@@ -38,9 +48,11 @@ Kernel build_kernel_rows(const Level& level, const KernelShape& shape, int32_t b
 
 // Largest centroid distance between two edge-adjacent faces (0 for a level without interior edges).
 double max_adjacent_centroid_distance(const Level& level);
+// Their mean (0 for a level without interior edges).
+double mean_adjacent_centroid_distance(const Level& level);
 
 // Builds the kernel of a level; support_sigmas = 3 is the paper's cut-off.
-Kernel build_kernel(const Level& level, double support_sigmas = 3.0);
+Kernel build_kernel(const Level& level, double support_sigmas = 3.0, KernelWidth width = KernelWidth::Largest);
 
 // The normalised weighted sum over face's support of value_of(j), for the j that take(j) accepts:
 // eq. 6 when every face is taken, eq. 7-8 when only the faces that inherited a value are (expand).

@@ -25,12 +25,14 @@ const char* to_string(UpsampleMode mode);
 // default; with build = false each level's kernel is built by ensure_kernel and can be dropped by
 // release_kernel, so that synthesis holds one level's kernel at a time (they are the largest arrays).
 struct PyramidOperators {
-  explicit PyramidOperators(std::shared_ptr<const Hierarchy> hierarchy, bool build = true);
+  explicit PyramidOperators(std::shared_ptr<const Hierarchy> hierarchy, bool build = true,
+                            KernelWidth width = KernelWidth::Largest);
 
   void ensure_kernel(int k);
   void release_kernel(int k);
 
   std::shared_ptr<const Hierarchy> hierarchy;
+  KernelWidth width = KernelWidth::Largest;  // synthesis and analysis: the paper's; measurement may ask Mean
   std::vector<Kernel> kernels;  // kernels[k] for k >= 1; kernels[0] is empty (never needed)
 };
 

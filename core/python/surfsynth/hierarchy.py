@@ -5,6 +5,7 @@ from . import _core
 from ._validate import as_face_values, check_choice
 
 UPSAMPLE_MODES = ("paper", "centre")
+KERNEL_WIDTHS = ("largest", "mean")  # which adjacent-centroid distance is sigma (convolution.hpp)
 
 
 class PyramidView:
@@ -108,10 +109,13 @@ class HierarchyView:
         """List of violated structural invariants; empty when the hierarchy is sound."""
         return list(self._native.check())
 
-    def laplacian_pyramid(self, finest_values, upsample="paper"):
-        """Gaussian and Laplacian pyramids of (F_finest, 3) values over this hierarchy."""
+    def laplacian_pyramid(self, finest_values, upsample="paper", kernel_width="largest"):
+        """Gaussian and Laplacian pyramids of (F_finest, 3) values over this hierarchy. kernel_width:
+        "largest" (the paper's sigma, as synthesis and analysis use) or "mean" (sigma the mean centroid
+        distance of adjacent faces: equal to the lattice's on any mesh, for measuring bands)."""
         check_choice("upsample", upsample, UPSAMPLE_MODES)
+        check_choice("kernel_width", kernel_width, KERNEL_WIDTHS)
         if upsample == "paper" and not self.has_parity:
             raise ValueError("upsample='paper' needs a 2-coloured hierarchy; this one is not: use 'centre'")
         values = as_face_values(finest_values, self.face_counts[-1], "finest_values")
-        return PyramidView(_core.laplacian_pyramid(self._native, values, upsample))
+        return PyramidView(_core.laplacian_pyramid(self._native, values, upsample, kernel_width))

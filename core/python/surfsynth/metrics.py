@@ -5,7 +5,10 @@
 - neighbourhood_energy: mean best-match squared distance (per value compared) of result
   neighbourhoods to the sample's, over the sample's variance: low = locally like the sample.
 - band_energy_ratio: per level k >= 1, the area-weighted mean squared Laplacian of the result over
-  the sample's: 1 = the same contrast in that frequency band.
+  the sample's: 1 = the same contrast in that frequency band. Both pyramids are measured with kernels
+  of the same width relative to their faces (sigma the mean adjacent-centroid distance): with the
+  paper's largest distance, a surface's kernels are 1.6-1.9 times wider than the lattice's, and the
+  sample itself laid on the flat square scored 0.50 / 0.87 / 2.08 (granite) instead of 1.
 - coverage: the fraction of the sample's finest candidate faces that the result uses.
 """
 from __future__ import annotations
@@ -60,10 +63,16 @@ def band_energy(pyramid, areas_per_level):
     return out
 
 
+def surface_band_energies(hierarchy, finest_values, upsample):
+    """band_energy() of values on a surface hierarchy, through kernels as wide as the lattice's."""
+    pyramid = hierarchy.laplacian_pyramid(finest_values, upsample=upsample, kernel_width="mean")
+    return band_energy(pyramid, [hierarchy.areas(k) for k in range(hierarchy.levels)])
+
+
 def band_energy_ratio(result, analysis):
-    h = result.hierarchy
-    surface = h.laplacian_pyramid(result.face_appearance, upsample=result.upsample)
-    mine = band_energy(surface, [h.areas(k) for k in range(h.levels)])
+    mine = surface_band_energies(result.hierarchy, result.face_appearance, result.upsample)
+    # The analysis pyramid's own bands: on the lattice every adjacent-centroid distance is the same,
+    # so its (paper) kernels are the mean-width ones (tests/cpp/test_pyramid.cpp).
     lattice = analysis.hierarchy
     areas = [lattice.areas(k) for k in range(lattice.levels)]
     theirs = np.mean([band_energy(g, areas) for g in analysis.grids], axis=0)
