@@ -4,7 +4,10 @@ Runs inside Blender (for its importers and Smart UV Project) on the package buil
 
     blender -b --factory-startup --python-exit-code 1 --python scripts/bake_continuations.py -- \\
         --mesh M.obj|M.off --sample S.png --out DIR [--continuations unfolded framed] [--scale 3] \\
-        [--bake 1024] [--seed 1] [--box X Y SIZE]
+        [--bake 1024] [--seed 1] [--box X Y SIZE] [--variants NAME=JSON ...]
+
+--variants compares any synthesize options instead of continuations: each NAME=JSON is a run named
+NAME with the JSON object's keyword arguments (for instance 'picks={"start_patch_area": 0}' 'patches={}').
 
 Writes DIR/<continuation>/baked.png (the whole bake), DIR/crops.png (the --box crop of each, side by
 side, 1:1) and DIR/report.json (times, coherence, faces). The add-on's own runs do the same with the
@@ -60,6 +63,8 @@ def main(argv):
     ap.add_argument("--sample", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--continuations", nargs="+", default=["unfolded", "framed"])
+    ap.add_argument("--variants", nargs="+", default=None, metavar="NAME=JSON",
+                    help="runs named NAME with these synthesize keyword arguments, in place of --continuations")
     ap.add_argument("--scale", type=float, default=3.0)
     ap.add_argument("--bake", type=int, default=1024)
     ap.add_argument("--seed", type=int, default=1)
@@ -72,10 +77,18 @@ def main(argv):
     sample = np.asarray(Image.open(args.sample).convert("RGB"))
     report, panels = {"mesh": args.mesh, "sample": args.sample, "scale": args.scale, "bake": args.bake}, []
     x, y, size = args.box
-    for continuation in args.continuations:
+    runs = [(c, {"continuation": c}) for c in args.continuations]
+    if args.variants:
+        runs = []
+        for item in args.variants:
+            name, sep, text = item.partition("=")
+            if not sep or not name:
+                ap.error(f"--variants needs NAME=JSON, got {item!r}")
+            runs.append((name, json.loads(text)))
+    for continuation, options in runs:
         t0 = time.perf_counter()
         r = surfsynth.synthesize(vertices, faces, sample, scale=args.scale, seed=args.seed,
-                                 continuation=continuation, uv_target=(vertices, faces, uvs))
+                                 uv_target=(vertices, faces, uvs), **options)
         t1 = time.perf_counter()
         b = surfsynth.bake_texture(r, vertices, faces, uvs, size=args.bake)
         t2 = time.perf_counter()

@@ -110,13 +110,13 @@ def find_samples(args):
 
 # ---------------------------------------------------------------------------------------- surfsynth
 
-def run_surfsynth(sample, mode, options=None):
+def run_surfsynth(sample, mode, options=None, seed=1):
     """One synthesis on the flat square and its 256 x 256 bake: (image float32 [0, 1], record).
-    options: further keyword arguments of surfsynth.synthesize (--set)."""
+    options: further keyword arguments of surfsynth.synthesize (--set); seed: the protocol's is 1."""
     vertices, faces, uvs = flat_square()
     t0 = time.perf_counter()
     # The result is baked to the square's own UVs: the synthesis knows them, as the add-on's does.
-    r = surfsynth.synthesize(vertices, faces, sample, levels=4, seed=1, scale=2 * math.sqrt(2), search=mode,
+    r = surfsynth.synthesize(vertices, faces, sample, levels=4, seed=seed, scale=2 * math.sqrt(2), search=mode,
                              uv_target=(vertices, faces, uvs), **(options or {}))
     t1 = time.perf_counter()
     b = surfsynth.bake_texture(r, vertices, faces, uvs, size=OUTPUT_SIZE, margin=0, mode="sample")
@@ -234,21 +234,16 @@ def panel(image, title, run):
     return captioned(captioned(as_picture(image), detail), title)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    data_dir.add_argument(ap)
-    ap.add_argument("--samples", nargs="+", default=None, help="image files or directories of them")
-    ap.add_argument("--out", default="out/compare_2d")
-    ap.add_argument("--modes", default="coherent,fast", help="surfsynth search modes, comma-separated")
-    ap.add_argument("--no-embark", action="store_true", help="skip EmbarkStudios/texture-synthesis")
-    ap.add_argument("--no-turned", action="store_true",
-                    help=f"skip the reference column: the sample turned {TURNED_DEGREES} degrees, no synthesis")
+def add_set_argument(ap):
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a further surfsynth.synthesize argument for the surfsynth runs, VALUE as JSON "
                          "(e.g. --set coarse_passes=5 --set continuation='\"unfolded\"'); repeatable")
-    args = ap.parse_args(argv)
+
+
+def parse_settings(ap, items):
+    """The --set items as synthesize keyword arguments (the protocol's own arguments refused)."""
     options = {}
-    for item in args.set:
+    for item in items:
         key, sep, value = item.partition("=")
         if not sep:
             ap.error(f"--set needs KEY=VALUE, got {item!r}")
@@ -258,6 +253,21 @@ def main(argv=None):
             options[key] = json.loads(value)
         except json.JSONDecodeError:
             options[key] = value  # a bare word: a string
+    return options
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    data_dir.add_argument(ap)
+    ap.add_argument("--samples", nargs="+", default=None, help="image files or directories of them")
+    ap.add_argument("--out", default="out/compare_2d")
+    ap.add_argument("--modes", default="coherent,fast", help="surfsynth search modes, comma-separated")
+    ap.add_argument("--no-embark", action="store_true", help="skip EmbarkStudios/texture-synthesis")
+    ap.add_argument("--no-turned", action="store_true",
+                    help=f"skip the reference column: the sample turned {TURNED_DEGREES} degrees, no synthesis")
+    add_set_argument(ap)
+    args = ap.parse_args(argv)
+    options = parse_settings(ap, args.set)
     modes = [m.strip() for m in args.modes.split(",") if m.strip()]
     out = pathlib.Path(args.out)
     (out / "samples").mkdir(parents=True, exist_ok=True)

@@ -23,6 +23,7 @@ void bind_limits(py::module_& m) {
   l.attr("MAX_PASSES") = limits::kMaxPasses;
   l.attr("MAX_RANDOM_CANDIDATES") = limits::kMaxRandomCandidates;
   l.attr("MAX_COHERENCE_BIAS") = limits::kMaxCoherenceBias;
+  l.attr("MAX_START_PATCH_AREA") = limits::kMaxStartPatchArea;
   l.attr("DEFAULT_SCALE") = limits::kDefaultScale;
   l.attr("EXACT_MAX_SAMPLE_SIZE") = limits::kExactMaxSampleSize;
   l.attr("COHERENT_MAX_SAMPLE_SIZE") = limits::kCoherentMaxSampleSize;
@@ -35,6 +36,7 @@ void bind_limits(py::module_& m) {
   l.attr("DEFAULT_PASSES") = synthesis.passes;
   l.attr("DEFAULT_COARSE_PASSES") = synthesis.coarse_passes;
   l.attr("DEFAULT_COHERENCE_BIAS") = synthesis.coherence_bias;
+  l.attr("DEFAULT_START_PATCH_AREA") = synthesis.start_patch_area;
   l.attr("DEFAULT_RANDOM_CANDIDATES") = synthesis.random_candidates;
   l.attr("DEFAULT_FEATURE_ANGLE") = RemeshOptions{}.feature_angle;
   const BakeOptions bake;

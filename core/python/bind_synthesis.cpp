@@ -87,7 +87,7 @@ void bind_synthesis(py::module_& m) {
         [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, uint64_t seed,
            const std::string& sampling, std::vector<double> penalty_bases, std::vector<int> penalty_levels, int threads,
            bool debug_identity, py::object progress_callback, const std::string& search, int coherence_k, int passes, int coarse_passes, int random_candidates, bool penalise_continuations, double coherence_bias, bool ring_proposals, const std::string& continuation,
-           py::object texel_axes) {
+           py::object texel_axes, double start_patch_area) {
           SynthesisOptions options =
               sampling_options(seed, sampling, std::move(penalty_bases), std::move(penalty_levels), threads);
           options.debug_identity = debug_identity;
@@ -99,6 +99,7 @@ void bind_synthesis(py::module_& m) {
           options.penalise_continuations = penalise_continuations;
           options.coherence_bias = coherence_bias;
           options.ring_proposals = ring_proposals;
+          options.start_patch_area = start_patch_area;
           if (!texel_axes.is_none())
             options.base_texel_axes = rows_from<Vec3>(texel_axes.cast<InArray<double>>(), 3, "texel_axes");
           using C = SynthesisOptions::Continuation;
@@ -157,7 +158,8 @@ void bind_synthesis(py::module_& m) {
         py::arg("penalise_continuations") = SynthesisOptions{}.penalise_continuations,
         py::arg("coherence_bias") = SynthesisOptions{}.coherence_bias,
         py::arg("ring_proposals") = SynthesisOptions{}.ring_proposals,
-        py::arg("continuation") = "framed", py::arg("texel_axes") = py::none());
+        py::arg("continuation") = "framed", py::arg("texel_axes") = py::none(),
+        py::arg("start_patch_area") = SynthesisOptions{}.start_patch_area);
 
   m.def("texel_axes",
         [](std::shared_ptr<Hierarchy> surface, const InArray<double>& tv, const InArray<int32_t>& tf,

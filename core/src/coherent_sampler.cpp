@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <numeric>
 #include <array>
 #include <cmath>
 #include <chrono>
@@ -133,14 +134,14 @@ class CoherentVisitor {
     if (!sources_.copy.empty()) {
       const CopyFrame& copy = sources_.copy[i] = continued_or_fresh_copy(
           v.chosen->framed ? &v.chosen->copy : nullptr, bounds_, surface_, i, face_frame(surface_, i), lattice_, f,
-          grid, v.best.rotation, level_.axis_angles ? (*level_.axis_angles)[i] : NAN);
+          grid, sources_.rotation[i], level_.axis_angles ? (*level_.axis_angles)[i] : NAN);
       if (framed_matching()) gaussian_[i] = level_.fields[grid]->at(copy.x, copy.y);  // what the frame shows
     }
     if (has_children_) {
       const FaceValues& details = *level_.laplacian_next[grid];
       const auto& theirs = lattice_.children[f];
       copy_children(surface_, i, {details[theirs[0]], details[theirs[1]], details[theirs[2]], details[theirs[3]]},
-                    v.best.rotation, laplacian_next_);
+                    sources_.rotation[i], laplacian_next_);
     }
     stats_.evaluations += int64_t(v.list.size());
     stats_.continued += v.continues;
@@ -320,9 +321,10 @@ class CoherentVisitor {
   // The frame a continuation is rendered by if picked (commit's continued_or_fresh_copy): its own
   // while it lies over the sample, else a fresh aligned copy of its lattice face.
   CopyFrame rendered(int32_t i, const Candidate& c) const {
-    if (copy_over_sample(c.copy, bounds_)) return c.copy;
-    return aligned_fresh_copy(surface_, i, face_frame(surface_, i), lattice_, eligible_.faces[c.m % per_grid_],
-                              c.m / per_grid_, c.rotation, level_.axis_angles ? (*level_.axis_angles)[i] : NAN);
+    int8_t rotation = c.rotation;
+    return continued_or_fresh_copy(&c.copy, bounds_, surface_, i, face_frame(surface_, i), lattice_,
+                                   eligible_.faces[c.m % per_grid_], c.m / per_grid_, rotation,
+                                   level_.axis_angles ? (*level_.axis_angles)[i] : NAN);
   }
 
   // Frames that differ by rounding only (one patch's map reached through different neighbours).
@@ -457,6 +459,7 @@ class CoherentLevelSampler final : public LevelSampler {
     options_.random_candidates = options.random_candidates;
     options_.penalise_continuations = options.penalise_continuations;
     options_.coherence_bias = options.coherence_bias;
+    start_patch_area_ = options.start_patch_area;
     options_.ring_proposals = options.ring_proposals;
     options_.geometric = continuation_ == Continuation::Geometric;
     set_options_.k = options.coherence_k;
@@ -499,7 +502,7 @@ class CoherentLevelSampler final : public LevelSampler {
       fields.reserve(2);
       for (int g = 0; g < 2; ++g) fields.emplace_back(grid_level, *values[g]);
       input.fields = {&fields[0], &fields[1]};
-      if (k > 0) values_at_copies(fields, &PlaneField::at, job);
+      if (k > 0 || start_patches(job)) values_at_copies(fields, &PlaneField::at, job);
     }
     input.scale = job.copy_scale;
     const bool details_wanted = !job.finest() && !starts_levels_from_copies();  // for the next inverse step
@@ -550,6 +553,68 @@ class CoherentLevelSampler final : public LevelSampler {
           sources.rotation[i] = int8_t(StartTurns(level, i, frame, grid_level, axis_angle).most_aligned(j, grid, sources.rotation[i]));
         sources.copy[i] = aligned_fresh_copy(level, i, frame, grid_level, j, grid, sources.rotation[i], axis_angle);
       }
+      if (start_patches(job)) grow_start_patches(job);
+    }
+  }
+
+  // Whether level 0 starts from patches (start_patch_area > 0 and copy frames).
+  bool start_patches(const LevelJob& job) const {
+    return job.k == 0 && start_patch_area_ > 0 && continuation_ != Continuation::Lattice;
+  }
+
+  // The random start grown into patches (SynthesisOptions::start_patch_area). Seeds are drawn so that
+  // there is one per start_patch_area of the sample's area on the surface; each keeps its random copy,
+  // and every other face continues the copy of the seed it is reached from first (breadth-first over
+  // edges, one face at a time: the same for any thread count) while that copy lies over the sample;
+  // a face it leaves keeps its own random copy and seeds a patch of its own. From one random pick per
+  // face, the passes merge patches slowly (each pass moves a cut by about a face): granite's start
+  // patches were then a few coarse faces, and the finest windows inside one patch a third.
+  void grow_start_patches(LevelJob& job) const {
+    const Level& level = job.level();
+    const Level& grid_level = job.lattice_level();
+    Sources& sources = job.sources;
+    const int32_t nf = level.face_count(), lattice_faces = grid_level.face_count();
+    const LatticeLocator locator(grid_level);
+    const SampleBounds bounds = sample_bounds(grid_level);
+    // The sample's area in level-0 surface faces: lattice area over a surface face's, in sample units.
+    const double sample_area = std::accumulate(grid_level.areas.begin(), grid_level.areas.end(), 0.0);
+    const double face_area = std::accumulate(level.areas.begin(), level.areas.end(), 0.0) / std::max(nf, 1) *
+                             job.copy_scale * job.copy_scale;
+    const double faces_per_seed = face_area > 0 ? start_patch_area_ * sample_area / face_area : 1.0;
+    constexpr uint64_t kOne = uint64_t(1) << 32;
+    const uint64_t threshold = faces_per_seed <= 1 ? kOne : uint64_t(double(kOne) / faces_per_seed);
+    std::vector<uint8_t> reached(nf, 0);
+    std::vector<int32_t> queue;
+    for (int32_t i = 0; i < nf; ++i)
+      if (job.random.below(kOne) < threshold) reached[i] = 1, queue.push_back(i);
+    if (queue.empty()) reached[0] = 1, queue.push_back(0);
+    for (size_t q = 0;; ++q) {
+      if (q == queue.size()) {  // a part of the surface no seed reached (another component): seed it
+        int32_t next = kNone;
+        for (int32_t i = 0; i < nf && next == kNone; ++i)
+          if (!reached[i]) next = i;
+        if (next == kNone) break;
+        reached[next] = 1;
+        queue.push_back(next);
+      }
+      const int32_t p = queue[q];
+      const FaceFrame from = face_frame(level, p);
+      const int grid = sources.id[p] / lattice_faces;
+      for (int32_t t : level.twins[p]) {
+        if (t == kNone || reached[t / 3]) continue;
+        const int32_t f = t / 3;
+        reached[f] = 1;
+        const FaceFrame to = face_frame(level, f);
+        const CopyFrame copy = continue_copy(from, sources.copy[p], to, job.copy_scale);
+        const Snap snap = copy_over_sample(copy, bounds) ? snap_copy(locator, level, f, to, grid_level, copy) : Snap{};
+        if (snap.face != kNone) {
+          sources.id[f] = grid * lattice_faces + snap.face;
+          sources.rotation[f] = snap.rotation;
+          sources.copy[f] = copy;
+          job.gaussian[f] = job.analysis.grids[grid].gaussian[0][snap.face];  // as random_start gives a pick
+        }
+        queue.push_back(f);
+      }
     }
   }
 
@@ -597,6 +662,7 @@ class CoherentLevelSampler final : public LevelSampler {
   std::vector<Vec3> axes_;  // the current level's texel axes
   Continuation continuation_;
   int finest_passes_ = 1, coarse_passes_ = 1;
+  double start_patch_area_ = 0;
   CoherentOptions options_;
   CoherenceSetOptions set_options_;
 };

@@ -177,8 +177,17 @@ bool copy_over_sample(const CopyFrame& copy, const SampleBounds& bounds) {
 
 CopyFrame continued_or_fresh_copy(const CopyFrame* continued, const SampleBounds& bounds, const Level& surface,
                                   int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j, int grid,
-                                  int rho, float axis_angle) {
+                                  int8_t& rho, float axis_angle) {
   if (continued && copy_over_sample(*continued, bounds)) return *continued;
+  if (!std::isnan(axis_angle)) {
+    auto turn = [&](int r) { return std::abs(turn_to_aligned(copy_angle(surface, i, frame, lattice, j, r), axis_angle, grid)); };
+    if (turn(rho) > kAlignedFreshTurn) {
+      int best = rho;
+      for (int r = 0; r < 3; ++r)
+        if (turn(r) < turn(best)) best = r;
+      rho = int8_t(best);
+    }
+  }
   return aligned_fresh_copy(surface, i, frame, lattice, j, grid, rho, axis_angle);
 }
 

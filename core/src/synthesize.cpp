@@ -66,6 +66,9 @@ std::vector<double> checked_bases(const SynthesisOptions& options, const Hierarc
   if (!(options.coherence_bias >= 0.0 && options.coherence_bias <= limits::kMaxCoherenceBias))
     throw InputError("coherence_bias must be between 0 and " + std::to_string(int(limits::kMaxCoherenceBias)) +
                      ", got " + std::to_string(options.coherence_bias));
+  if (!(options.start_patch_area >= 0.0 && options.start_patch_area <= limits::kMaxStartPatchArea))
+    throw InputError("start_patch_area must be between 0 and " + std::to_string(int(limits::kMaxStartPatchArea)) +
+                     ", got " + std::to_string(options.start_patch_area));
   if (options.debug_identity && surface.face_counts() != lattice.face_counts())
     throw InputError("debug_identity needs the analysis lattice as the surface");
   return bases;

@@ -239,7 +239,10 @@ def test_unfolded_copies_keep_the_sample_undistorted_on_a_remeshed_surface():
     assert np.percentile(_anisotropy(unfolded), 99) < 1.01
     assert np.median(_anisotropy(lattice)) > 1.05
     assert np.percentile(_anisotropy(geometric), 99) < 1.01
-    assert np.array_equal(unfolded.source, lattice.source)  # the same picks, rendered differently
+    # From one random pick per face (the lattice continuation has no start patches: no copy frames),
+    # unfolded makes the same picks as lattice, rendered differently.
+    single = surfsynth.synthesize(v, f, sample, continuation="unfolded", start_patch_area=0, **common)
+    assert np.array_equal(single.source, lattice.source)
     with pytest.raises(ValueError, match="continuation"):
         surfsynth.synthesize(v, f, sample, continuation="walk", **common)
 
@@ -392,3 +395,52 @@ def test_band_energies_of_the_sample_itself_laid_on_a_surface_are_one():
     assert all(0.7 < x < 1.3 for x in coarse), coarse
     with pytest.raises(ValueError, match="kernel_width"):
         h.laplacian_pyramid(laid, kernel_width="widest")
+
+
+def _patches(r):
+    """The finest faces grouped into copied patches: faces whose source coordinates agree (to 0.05 px)
+    at both ends of every shared edge. Returns each face's patch label."""
+    faces, coords = r.faces.astype(np.int64), r.source_coords.astype(np.float64)
+    n = len(faces)
+    a, b = faces, np.roll(faces, -1, axis=1)  # half-edge e of face i runs a[i, e] -> b[i, e]
+    key = (np.minimum(a, b) * (faces.max() + 1) + np.maximum(a, b)).ravel()
+    order = np.argsort(key, kind="stable")
+    pair = np.nonzero(key[order][1:] == key[order][:-1])[0]
+    h, g = order[pair], order[pair + 1]  # the two half-edges of each interior edge
+    fi, ei, fj, ej = h // 3, h % 3, g // 3, g % 3
+    # half-edge g runs the other way: its start is h's end and its end h's start
+    same = (np.abs(coords[fi, ei] - coords[fj, (ej + 1) % 3]).max(axis=1) < 0.05) & (
+        np.abs(coords[fi, (ei + 1) % 3] - coords[fj, ej]).max(axis=1) < 0.05)
+    fi, fj = fi[same], fj[same]
+    label = np.arange(n)
+    while True:  # propagate the smallest label across continuing edges until nothing changes
+        low = np.minimum(label[fi], label[fj])
+        before = label.copy()
+        np.minimum.at(label, fi, low)
+        np.minimum.at(label, fj, low)
+        label = label[label]
+        if np.array_equal(label, before):
+            return label
+
+
+def test_start_patches_give_larger_patches():
+    # The coarsest level starts from random patches (start_patch_area, in sample areas) instead of one
+    # random pick per face: the result has fewer, larger copied patches, and the same seed gives the
+    # same texture.
+    sample = structured((128, 128, 3), seed=6)
+    v, f, uv = flat_square()
+    common = dict(levels=4, seed=2, scale=2 * np.sqrt(2), uv_target=(v, f, uv))
+    patched = surfsynth.synthesize(v, f, sample, **common)
+    assert patched.stats["coherent_options"]["start_patch_area"] == surfsynth.limits.DEFAULT_START_PATCH_AREA > 0
+    single = surfsynth.synthesize(v, f, sample, start_patch_area=0, **common)
+
+    def patch_size(r):  # area-weighted mean patch size, in faces: what a random face's patch holds
+        _, sizes = np.unique(_patches(r), return_counts=True)
+        return float(np.sum(sizes.astype(np.float64) ** 2) / np.sum(sizes))
+
+    assert patch_size(patched) > 1.5 * patch_size(single), (patch_size(patched), patch_size(single))
+    again = surfsynth.synthesize(v, f, sample, threads=1, **common)
+    assert np.array_equal(again.source_coords, patched.source_coords)
+    for bad in (-0.1, 100, True, "big"):
+        with pytest.raises(ValueError, match="start_patch_area"):
+            surfsynth.synthesize(v, f, sample, start_patch_area=bad, **common)

@@ -55,5 +55,6 @@ inline constexpr int kMaxCoherenceK = 64;
 inline constexpr int kMaxPasses = 16;          // passes per level, finest or coarser
 inline constexpr int kMaxRandomCandidates = 64;
 inline constexpr double kMaxCoherenceBias = 100.0;
+inline constexpr double kMaxStartPatchArea = 16.0;  // in sample areas
 
 }  // namespace surfsynth::limits

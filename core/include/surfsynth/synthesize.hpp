@@ -72,6 +72,11 @@ struct SynthesisOptions {
                                                   // (measured: coherence 0.69 -> 0.93, W1 9.3 -> 4.9 on granite)
   bool penalise_continuations = false;            // the count penalty on every candidate (the paper's
                                                   // place) instead of on patch starts only
+  // Copy-frame continuations: the coarsest level starts from random patches of about this area (in
+  // sample areas), each face continuing the copy of the seed it is reached from first, instead of
+  // from one random pick per face. 0: one pick per face (the random start before patches). Measured
+  // on the flat protocol (3 seeds, 5 samples): mean NN7r 7.6 -> 5.7, copy fraction 0.35 -> 0.50.
+  double start_patch_area = 0.5;
   // Texel-aligned copies (Unfolded, Framed and Geometric continuations): per base face, the bake target's u
   // direction (texel_axes.hpp); patch starts turn so that it runs along a sample pixel axis, and the
   // bake copies whole pixels. Empty: copies at the angles the matching gives.

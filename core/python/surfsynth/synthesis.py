@@ -15,9 +15,9 @@ from .estimate import check_fits
 from .hierarchy import HierarchyView
 from .limits import (COHERENT_FACE_BUDGET, DEFAULT_COARSE_PASSES, DEFAULT_COHERENCE_BIAS, DEFAULT_COHERENCE_K,
                      DEFAULT_HEIGHT_WEIGHT, DEFAULT_LEVELS, DEFAULT_PASSES, DEFAULT_PENALTY_BASE, DEFAULT_RANDOM_CANDIDATES,
-                     DEFAULT_SCALE, DEFAULT_SEARCH, MAX_COHERENCE_BIAS, MAX_COHERENCE_K, MAX_FINEST_FACES, MAX_HEIGHT_WEIGHT,
+                     DEFAULT_SCALE, DEFAULT_SEARCH, DEFAULT_START_PATCH_AREA, MAX_COHERENCE_BIAS, MAX_COHERENCE_K, MAX_FINEST_FACES, MAX_HEIGHT_WEIGHT,
                      MAX_PASSES, MAX_RANDOM_CANDIDATES, MAX_SEED, MAX_THREADS, MIN_BASE_FACES,
-                     MIN_SCALED_BASE_FACES, default_max_size)
+                     MAX_START_PATCH_AREA, MIN_SCALED_BASE_FACES, default_max_size)
 from .material import Material, appearance
 from .progress import native_progress, report as report_progress
 
@@ -107,7 +107,7 @@ def _check_penalty_bases(penalty_base, levels):
 
 def _check_options(levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress, search,
                    coherence_k, passes, coarse_passes, random_candidates, coherence_bias, continuation, uv_target,
-                   image, height_weight):
+                   image, height_weight, start_patch_area=DEFAULT_START_PATCH_AREA):
     """Every synthesis option checked once, before any work; returns them converted, with the sample as
     (material or None, its Appearance or None, pixels)."""
     levels = check_levels(levels)
@@ -130,8 +130,16 @@ def _check_options(levels, seed, sampling, penalty_base, penalty_levels, upsampl
         passes=passes, coarse_passes=check_int("coarse_passes", coarse_passes, 1, MAX_PASSES),
         random_candidates=random_candidates, coherence_bias=coherence_bias,
         continuation=check_choice("continuation", continuation, CONTINUATIONS),
+        start_patch_area=_check_start_patch_area(start_patch_area),
         uv_target=_checked_uv_target(uv_target), material=material, space=space,
         pixels=material.base_color if material else _sample(image).array)
+
+
+def _check_start_patch_area(area):
+    if isinstance(area, bool) or not isinstance(area, numbers.Real) or not (0 <= area <= MAX_START_PATCH_AREA):
+        raise ValueError(f"start_patch_area must be a number between 0 and {MAX_START_PATCH_AREA:g} (sample areas), "
+                         f"got {area!r}")
+    return float(area)
 
 
 def _check_coherent_options(coherence_k, passes, random_candidates, coherence_bias):
@@ -167,14 +175,14 @@ def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", pena
                             max_size=None, search=DEFAULT_SEARCH, coherence_k=DEFAULT_COHERENCE_K, passes=DEFAULT_PASSES,
                             coarse_passes=DEFAULT_COARSE_PASSES, random_candidates=DEFAULT_RANDOM_CANDIDATES, penalise_continuations=False, coherence_bias=DEFAULT_COHERENCE_BIAS,
                             ring_proposals=True, continuation=DEFAULT_CONTINUATION, height_weight=None, uv_target=None,
-                            _debug_identity=False, _stats=None):
+                            start_patch_area=DEFAULT_START_PATCH_AREA, _debug_identity=False, _stats=None):
     """Synthesizes on an existing hierarchy (a HierarchyView: a surface, or a flat lattice for a
     plane). The sample gets as many levels as the hierarchy has. See synthesize() for the options."""
     if not isinstance(hierarchy, HierarchyView):
         raise TypeError("hierarchy must be a surfsynth.HierarchyView")
     o = _check_options(hierarchy.levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress,
                        search, coherence_k, passes, coarse_passes, random_candidates, coherence_bias, continuation,
-                       uv_target, image, height_weight)
+                       uv_target, image, height_weight, start_patch_area)
     max_size = check_int("max_size", default_max_size(o.search) if max_size is None else max_size, 0)
     return _synthesize_checked(hierarchy, o, max_size, penalise_continuations, ring_proposals, _debug_identity,
                                _stats)
@@ -220,7 +228,7 @@ def _synthesize_checked(hierarchy, o, max_size, penalise_continuations=False, ri
                               passes=passes, coarse_passes=coarse_passes, random_candidates=random_candidates,
                               penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias,
                               ring_proposals=bool(ring_proposals), continuation=continuation,
-                              texel_axes=texel_axes)
+                              texel_axes=texel_axes, start_patch_area=o.start_patch_area)
     seconds["expand"] = native["seconds_expand"]
     seconds["sampling"] = native["seconds_sampling"]
     stats.update(
@@ -231,7 +239,8 @@ def _synthesize_checked(hierarchy, o, max_size, penalise_continuations=False, ri
         coherent_options=dict(coherence_k=coherence_k, passes=passes, coarse_passes=coarse_passes,
                               random_candidates=random_candidates,
                               penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias,
-                              ring_proposals=bool(ring_proposals), continuation=continuation)
+                              ring_proposals=bool(ring_proposals), continuation=continuation,
+                              start_patch_area=o.start_patch_area)
         if search == "coherent" else None,
         evaluations=[lv["evaluations"] for lv in native["levels"]],
         continued=[lv["continued"] for lv in native["levels"]],
@@ -454,7 +463,8 @@ def synthesize(vertices, faces, image, levels=DEFAULT_LEVELS, base_faces=None, s
                coarse_passes=DEFAULT_COARSE_PASSES,
                random_candidates=DEFAULT_RANDOM_CANDIDATES, penalise_continuations=False, coherence_bias=None, ring_proposals=True,
                continuation=DEFAULT_CONTINUATION, face_budget=COHERENT_FACE_BUDGET, height_weight=None, sample_width=None,
-               repair=True, features="auto", feature_angle=None, feature_edges=None, uv_target=None):
+               repair=True, features="auto", feature_angle=None, feature_edges=None, uv_target=None,
+               start_patch_area=DEFAULT_START_PATCH_AREA):
     """Synthesizes the texture of a sample image on a triangle mesh.
 
     vertices: (V, 3) float array; faces: (F, 3) int array (counter-clockwise seen from outside).
@@ -492,6 +502,11 @@ def synthesize(vertices, faces, image, levels=DEFAULT_LEVELS, base_faces=None, s
         which drifts from the map along a patch), "lattice" (rendered through the lattice corners:
         each surface triangle's shape error shows as streaks) or "geometric" (the extended map snapped
         to the lattice for matching too: no streaks, but softer).
+    start_patch_area: with a copy-frame continuation (all but "lattice"), the coarsest level starts from
+        random patches of about this area, in sample areas (default 0.5): each face continues the copy
+        of the nearest seed while it lies over the sample. The passes then move the cuts. Larger
+        patches are crisper (more of the output is an exact copy) but show more of the same region;
+        0 starts every face from a random pick of its own.
     height_weight: with a material that has a height map, the height channel's weight in the matching
         (its standard deviation relative to an average base colour channel's; default
         material.DEFAULT_HEIGHT_WEIGHT; 0 matches base colour alone).
@@ -517,7 +532,7 @@ def synthesize(vertices, faces, image, levels=DEFAULT_LEVELS, base_faces=None, s
 
     o = _check_options(levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress, search,
                        coherence_k, passes, coarse_passes, random_candidates, coherence_bias, continuation,
-                       uv_target, image, height_weight)
+                       uv_target, image, height_weight, start_patch_area)
     levels, seed, threads = o.levels, o.seed, o.threads
     if face_budget is not None:
         face_budget = check_int("face_budget", face_budget, 1)
