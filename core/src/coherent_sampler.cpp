@@ -4,12 +4,12 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <numeric>
 #include <array>
 #include <cmath>
 #include <chrono>
 #include <limits>
 #include <memory>
+#include <numeric>
 #include <optional>
 #include <string>
 
@@ -587,15 +587,13 @@ class CoherentLevelSampler final : public LevelSampler {
     std::vector<int32_t> queue;
     for (int32_t i = 0; i < nf; ++i)
       if (job.random.below(kOne) < threshold) reached[i] = 1, queue.push_back(i);
-    if (queue.empty()) reached[0] = 1, queue.push_back(0);
+    int32_t unreached = 0;  // faces below it are all reached (flags are only ever set)
     for (size_t q = 0;; ++q) {
       if (q == queue.size()) {  // a part of the surface no seed reached (another component): seed it
-        int32_t next = kNone;
-        for (int32_t i = 0; i < nf && next == kNone; ++i)
-          if (!reached[i]) next = i;
-        if (next == kNone) break;
-        reached[next] = 1;
-        queue.push_back(next);
+        while (unreached < nf && reached[unreached]) ++unreached;
+        if (unreached == nf) break;
+        reached[unreached] = 1;
+        queue.push_back(unreached);
       }
       const int32_t p = queue[q];
       const FaceFrame from = face_frame(level, p);
