@@ -55,7 +55,7 @@ def meshes(folder):
     return found
 
 
-def fingerprints(folder, continuation=None):
+def fingerprints(folder, continuation=None, start_patch_area=None):
     out = {}
     for name, (v, f) in meshes(folder).items():
         for mode in ("auto", "off"):
@@ -80,7 +80,12 @@ def fingerprints(folder, continuation=None):
             runs["cylinder_width"] = lambda **o: surfsynth.synthesize(*cylinder, sample, levels=3, sample_width=0.9, **o)
         for name, run in runs.items():
             for sampling in ("penalized", "greedy"):
-                extra = {"continuation": continuation} if continuation and search == "coherent" else {}
+                extra = {}
+                if search == "coherent":  # an earlier default's options, when asked for
+                    if continuation:
+                        extra["continuation"] = continuation
+                    if start_patch_area is not None:
+                        extra["start_patch_area"] = start_patch_area
                 r = run(seed=3, search=search, sampling=sampling, threads=2, **extra)
                 out[f"synthesize/{name}/{search}/{sampling}"] = digest(
                     r.vertices, r.faces, r.face_colors, r.source, r.rotation, r.source_coords)
@@ -93,8 +98,11 @@ def main():
     parser.add_argument("--compare", help="a JSON file of an earlier run: report what differs")
     parser.add_argument("--continuation", help="the coherent runs' continuation (default: the package's default); "
                         "an earlier default reproduces the fingerprints recorded under it")
+    parser.add_argument("--start-patch-area", type=float, default=None,
+                        help="the coherent runs' start_patch_area (0: one random pick per face, the start "
+                        "before start patches)")
     args = parser.parse_args()
-    now = fingerprints(args.meshes, args.continuation)
+    now = fingerprints(args.meshes, args.continuation, args.start_patch_area)
     if not args.compare:
         print(json.dumps(now, indent=1, sort_keys=True))
         return 0

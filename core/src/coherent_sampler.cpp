@@ -134,7 +134,7 @@ class CoherentVisitor {
     if (!sources_.copy.empty()) {
       const CopyFrame& copy = sources_.copy[i] = continued_or_fresh_copy(
           v.chosen->framed ? &v.chosen->copy : nullptr, bounds_, surface_, i, face_frame(surface_, i), lattice_, f,
-          grid, sources_.rotation[i], level_.axis_angles ? (*level_.axis_angles)[i] : NAN);
+          grid, sources_.rotation[i], level_.axis_angles ? (*level_.axis_angles)[i] : NAN, framed_matching());
       if (framed_matching()) gaussian_[i] = level_.fields[grid]->at(copy.x, copy.y);  // what the frame shows
     }
     if (has_children_) {
@@ -324,7 +324,7 @@ class CoherentVisitor {
     int8_t rotation = c.rotation;
     return continued_or_fresh_copy(&c.copy, bounds_, surface_, i, face_frame(surface_, i), lattice_,
                                    eligible_.faces[c.m % per_grid_], c.m / per_grid_, rotation,
-                                   level_.axis_angles ? (*level_.axis_angles)[i] : NAN);
+                                   level_.axis_angles ? (*level_.axis_angles)[i] : NAN, true);
   }
 
   // Frames that differ by rounding only (one patch's map reached through different neighbours).
@@ -502,7 +502,13 @@ class CoherentLevelSampler final : public LevelSampler {
       fields.reserve(2);
       for (int g = 0; g < 2; ++g) fields.emplace_back(grid_level, *values[g]);
       input.fields = {&fields[0], &fields[1]};
-      if (k > 0 || start_patches(job)) values_at_copies(fields, &PlaneField::at, job);
+      if (k > 0) {  // the level starts from its copies (starts_levels_from_copies): every face has one
+        SURFSYNTH_CHECK(std::find(job.sources.id.begin(), job.sources.id.end(), kNone) == job.sources.id.end(),
+                        "a face without a source at the start of a framed level");
+        values_at_copies(fields, &PlaneField::at, job);
+      } else if (start_patches(job)) {
+        values_at_copies(fields, &PlaneField::at, job);
+      }
     }
     input.scale = job.copy_scale;
     const bool details_wanted = !job.finest() && !starts_levels_from_copies();  // for the next inverse step
@@ -541,7 +547,8 @@ class CoherentLevelSampler final : public LevelSampler {
       const std::vector<float>* axes = axis_angles.empty() ? nullptr : &axis_angles;
       sources = continuation_ == Continuation::Geometric ? inherit_copies(surface_frames, lattice_frames, sources, scale, axes)
                 : continuation_ == Continuation::Unfolded || continuation_ == Continuation::Framed
-                    ? inherit_unfolded(surface_frames, lattice_frames, sources, scale, axes)
+                    ? inherit_unfolded(surface_frames, lattice_frames, sources, scale, axes,
+                                       continuation_ == Continuation::Framed)
                     : inherit_sources(surface_frames, lattice_frames, sources);
     } else if (continuation_ != Continuation::Lattice) {
       sources.copy.resize(sources.id.size());

@@ -177,9 +177,9 @@ bool copy_over_sample(const CopyFrame& copy, const SampleBounds& bounds) {
 
 CopyFrame continued_or_fresh_copy(const CopyFrame* continued, const SampleBounds& bounds, const Level& surface,
                                   int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j, int grid,
-                                  int8_t& rho, float axis_angle) {
+                                  int8_t& rho, float axis_angle, bool realign) {
   if (continued && copy_over_sample(*continued, bounds)) return *continued;
-  if (!std::isnan(axis_angle)) {
+  if (realign && !std::isnan(axis_angle)) {
     auto turn = [&](int r) { return std::abs(turn_to_aligned(copy_angle(surface, i, frame, lattice, j, r), axis_angle, grid)); };
     if (turn(rho) > kAlignedFreshTurn) {
       int best = rho;

@@ -153,7 +153,7 @@ CornerCoordinates copy_corners(const Level& surface, const Level& lattice, int32
 }
 
 Sources inherit_unfolded(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent, double scale,
-                         const std::vector<float>* axis_angles) {
+                         const std::vector<float>* axis_angles, bool realign) {
   Sources out = inherit_sources(surface, lattice, parent);
   out.copy.resize(out.id.size());
   const SampleBounds bounds = sample_bounds(*lattice.child);
@@ -166,7 +166,7 @@ Sources inherit_unfolded(const ChildFrames& surface, const ChildFrames& lattice,
       const CopyFrame copy = continue_copy(from, parent.copy[i], to, scale);
       out.copy[c] = continued_or_fresh_copy(&copy, bounds, *surface.child, c, to, *lattice.child,
                                             out.id[c] % child_faces, out.id[c] / child_faces, out.rotation[c],
-                                            axis_angles ? (*axis_angles)[c] : NAN);
+                                            axis_angles ? (*axis_angles)[c] : NAN, realign);
     }
   });
   return out;

@@ -55,6 +55,7 @@ struct CoherentLevel {
   const CoherenceSets* sets = nullptr;
   std::array<const FaceValues*, 2> gaussian{};        // G_A(k) of each grid
   std::array<const FaceValues*, 2> laplacian_next{};  // L_A(k+1) of each grid; nullptr at the finest
+                                                       // and when no inverse step follows (framed)
   const LatticeLocator* locator = nullptr;             // geometric continuation: the lattice level's faces
   double scale = 1;                                    // and sample-plane units per surface unit
   // Texel-aligned copies: per face of the level, the angle of the target's texel u axis in its tangent
@@ -75,7 +76,8 @@ struct CoherentStats {
 };
 
 // Visits `order` `options.passes` times; gaussian (G_S(k)) and sources are updated pick by pick,
-// laplacian_next (L_S(k+1), empty at the finest level) receives the picks' children. penalty counts
+// laplacian_next (L_S(k+1); empty at the finest level and with framed matching) receives the picks'
+// children. penalty counts
 // candidates as eligible.candidate numbers them.
 void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& order, const CoherentOptions& options,
                      FaceValues& gaussian, Sources& sources, FaceValues& laplacian_next, CountPenalty& penalty,

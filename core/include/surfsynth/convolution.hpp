@@ -1,8 +1,9 @@
 #pragma once
 // Gaussian convolution over the faces of one level (§4.5, eq. 5-6), the same on the analysis grid and
 // on the surface: W_ij = exp(-(d_ij / sigma)^2 / 2) * area_j, d_ij the distance between face
-// centroids, sigma the largest centroid distance between edge-adjacent faces of the level, support
-// Omega(i) grown through edge adjacency while d_ij <= 3 sigma.
+// centroids, sigma the largest centroid distance between edge-adjacent faces of the level (the paper's;
+// KernelWidth::Mean takes their mean, for measuring), support Omega(i) grown through edge adjacency
+// while d_ij <= 3 sigma.
 #include <cstdint>
 #include <string>
 #include <vector>

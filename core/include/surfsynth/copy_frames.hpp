@@ -115,13 +115,15 @@ SampleBounds sample_bounds(const Level& lattice);
 bool copy_over_sample(const CopyFrame& copy, const SampleBounds& bounds);
 
 // The copy face i keeps: `continued` (a neighbour's or its parent's copy extended to it, or null) while
-// it lies over the sample, else an aligned fresh copy of lattice face j (aligned_fresh_copy). A fresh
-// copy made here takes the rotation of j that aligns within kAlignedFreshTurn (rho is updated), since
-// a patch cut short by the sample's border has no matched rotation to keep: kept, 1-1.5% of the flat
-// protocol's faces were left turned up to 60 degrees once patches ran to the border.
+// it lies over the sample, else an aligned fresh copy of lattice face j (aligned_fresh_copy).
+// realign (framed matching, which scores the copy this returns): such a fresh copy takes the rotation
+// of j that aligns within kAlignedFreshTurn, and rho is updated. A patch cut short by the sample's
+// border has no matched rotation to keep; kept, 1-1.5% of the flat protocol's faces were left turned
+// by up to 60 degrees once patches ran to the border. Without realign rho is kept (continuations
+// scored on the lattice, whose match used it).
 CopyFrame continued_or_fresh_copy(const CopyFrame* continued, const SampleBounds& bounds, const Level& surface,
                                   int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j, int grid,
-                                  int8_t& rho, float axis_angle);
+                                  int8_t& rho, float axis_angle, bool realign);
 
 // Sample-plane units per surface unit: a finest surface face gets the size of a finest lattice face.
 double copy_scale(const Level& surface_finest, const Level& lattice_finest);

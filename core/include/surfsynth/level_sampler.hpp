@@ -32,9 +32,11 @@ struct LevelJob {
   int k = 0;
   double penalty_base = 1;             // this level's base of the count penalty
   double copy_scale = 1;               // sample-plane units per surface unit (copy_frames.hpp)
-  FaceValues& gaussian;               // G_S(k): in, the inverse step's values; out, the picks'
+  FaceValues& gaussian;               // G_S(k): in, the inverse step's values (zeros when the sampler
+                                       // starts_levels_from_copies); out, the picks'
   Sources& sources;                    // in: level k-1's picks (at k = 0 the random start's); out: level k's
-  FaceValues& laplacian_next;         // out: L_S(k+1), the picks' children's details (empty at the finest)
+  FaceValues& laplacian_next;         // out: L_S(k+1), the picks' children's details (empty at the finest
+                                       // and when no inverse step will read it)
   Random& random;
   Progress& progress;
   ProgressStage stage;                 // for progress: "sampling" at level k of K
@@ -49,8 +51,8 @@ class LevelSampler {
   virtual ~LevelSampler() = default;
   virtual LevelStats sample(LevelJob& job) = 0;
   // True when sample() sets every face's G_S(k), k > 0, from the copies level k-1 left: the sample's
-  // own G_A(k) there, which is the inverse step taken on the analysis lattice (G_A(k) = L_A(k) +
-  // project(G_A(k-1)) exactly), read where the copies' frames fall.
+  // own G_A(k) there (interpolated at each copy's centroid, plane_field.hpp), which is the inverse step
+  // taken on the analysis lattice (G_A(k) = L_A(k) + project(G_A(k-1)) exactly).
   virtual bool starts_levels_from_copies() const { return false; }
 };
 

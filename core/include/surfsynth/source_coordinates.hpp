@@ -51,8 +51,9 @@ Sources inherit_copies(const ChildFrames& surface, const ChildFrames& lattice, c
 
 // inherit_sources, with each child's similarity its parent's extended to it (no snapping).
 // axis_angles: the child level's (copy_frames.hpp), to align the copies that start afresh; or nullptr.
+// realign: such fresh copies may change rotation to align (continued_or_fresh_copy; framed matching).
 Sources inherit_unfolded(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent, double scale,
-                         const std::vector<float>* axis_angles = nullptr);
+                         const std::vector<float>* axis_angles = nullptr, bool realign = false);
 
 // The source face i would have if it continued the copy of its neighbour n = walk(i, edge, code): the
 // analysis face that stands to source(n) as i stands to n, found by walking back from source(n) on

@@ -112,7 +112,8 @@ class HierarchyView:
     def laplacian_pyramid(self, finest_values, upsample="paper", kernel_width="largest"):
         """Gaussian and Laplacian pyramids of (F_finest, 3) values over this hierarchy. kernel_width:
         "largest" (the paper's sigma, as synthesis and analysis use) or "mean" (sigma the mean centroid
-        distance of adjacent faces: equal to the lattice's on any mesh, for measuring bands)."""
+        distance of adjacent faces: as wide relative to the faces as the lattice's kernels, which it
+        reproduces on the lattice; for measuring bands)."""
         check_choice("upsample", upsample, UPSAMPLE_MODES)
         check_choice("kernel_width", kernel_width, KERNEL_WIDTHS)
         if upsample == "paper" and not self.has_parity:

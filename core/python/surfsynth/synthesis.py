@@ -504,7 +504,8 @@ def synthesize(vertices, faces, image, levels=DEFAULT_LEVELS, base_faces=None, s
         to the lattice for matching too: no streaks, but softer).
     start_patch_area: with a copy-frame continuation (all but "lattice"), the coarsest level starts from
         random patches of about this area, in sample areas (default 0.5): each face continues the copy
-        of the nearest seed while it lies over the sample. The passes then move the cuts. Larger
+        of the seed it is reached from first (breadth-first), while that copy lies over the sample; a
+        face it leaves starts a patch of its own. The passes then move the cuts. Larger
         patches are crisper (more of the output is an exact copy) but show more of the same region;
         0 starts every face from a random pick of its own.
     height_weight: with a material that has a height map, the height channel's weight in the matching
