@@ -416,8 +416,9 @@ def test_progress_reaches_the_add_on_as_structured_stages(addon):
     core.synthesize_plane(make_sample_pixels(), size=24, levels=3, max_size=32, search="coherent",
                           progress=lambda s, d, t: seen.append((s.name, s.level, s.levels)) or True)
     assert ("analysis", None, None) in seen
-    assert {(n, k) for n, k, _ in seen if k is not None} >= {("sampling", 0), ("sampling", 1), ("sampling", 2),
-                                                            ("expand", 1), ("expand", 2)}
+    # (no "expand" stages here: the coherent search's framed levels start from their copies, without
+    # the surface's inverse step; tests/python/test_synthesis.py sees them with the exact search)
+    assert {(n, k) for n, k, _ in seen if k is not None} >= {("sampling", 0), ("sampling", 1), ("sampling", 2)}
     assert {levels for _, k, levels in seen if k is not None} == {3}
 
 
