@@ -397,32 +397,6 @@ def test_band_energies_of_the_sample_itself_laid_on_a_surface_are_one():
         h.laplacian_pyramid(laid, kernel_width="widest")
 
 
-def _patches(r):
-    """The finest faces grouped into copied patches: faces whose source coordinates agree (to 0.05 px)
-    at both ends of every shared edge. Returns each face's patch label."""
-    faces, coords = r.faces.astype(np.int64), r.source_coords.astype(np.float64)
-    n = len(faces)
-    a, b = faces, np.roll(faces, -1, axis=1)  # half-edge e of face i runs a[i, e] -> b[i, e]
-    key = (np.minimum(a, b) * (faces.max() + 1) + np.maximum(a, b)).ravel()
-    order = np.argsort(key, kind="stable")
-    pair = np.nonzero(key[order][1:] == key[order][:-1])[0]
-    h, g = order[pair], order[pair + 1]  # the two half-edges of each interior edge
-    fi, ei, fj, ej = h // 3, h % 3, g // 3, g % 3
-    # half-edge g runs the other way: its start is h's end and its end h's start
-    same = (np.abs(coords[fi, ei] - coords[fj, (ej + 1) % 3]).max(axis=1) < 0.05) & (
-        np.abs(coords[fi, (ei + 1) % 3] - coords[fj, ej]).max(axis=1) < 0.05)
-    fi, fj = fi[same], fj[same]
-    label = np.arange(n)
-    while True:  # propagate the smallest label across continuing edges until nothing changes
-        low = np.minimum(label[fi], label[fj])
-        before = label.copy()
-        np.minimum.at(label, fi, low)
-        np.minimum.at(label, fj, low)
-        label = label[label]
-        if np.array_equal(label, before):
-            return label
-
-
 def test_start_patches_give_larger_patches():
     # The coarsest level starts from random patches (start_patch_area, in sample areas) instead of one
     # random pick per face: the result has fewer, larger copied patches, and the same seed gives the
@@ -434,8 +408,13 @@ def test_start_patches_give_larger_patches():
     assert patched.stats["coherent_options"]["start_patch_area"] == surfsynth.limits.DEFAULT_START_PATCH_AREA > 0
     single = surfsynth.synthesize(v, f, sample, start_patch_area=0, **common)
 
+    import sys
+    import pathlib
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
+    from seam_report import patch_labels
+
     def patch_size(r):  # area-weighted mean patch size, in faces: what a random face's patch holds
-        _, sizes = np.unique(_patches(r), return_counts=True)
+        _, sizes = np.unique(patch_labels(r.faces, r.source_coords, tolerance=0.05), return_counts=True)
         return float(np.sum(sizes.astype(np.float64) ** 2) / np.sum(sizes))
 
     assert patch_size(patched) > 1.5 * patch_size(single), (patch_size(patched), patch_size(single))
