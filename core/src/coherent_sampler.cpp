@@ -238,7 +238,8 @@ class CoherentVisitor {
   bool settled(int32_t i, Visit& v) const {
     v.framed.clear();
     if (sources_.id[i] == kNone) return false;
-    frame_offsets(i, face_frame(surface_, i), v);
+    const FaceFrame here = face_frame(surface_, i);
+    frame_offsets(i, here, v);
     v.add(candidate_of(sources_.id[i]), sources_.rotation[i], true, &sources_.copy[i]);
     if (v.list.empty() || options_.penalise_continuations) return false;
     const Candidate& own = v.list.front();
@@ -246,7 +247,7 @@ class CoherentVisitor {
     for (int q = 0; q < sn_.size; ++q)
       if (const int32_t n = sn_.of(i)[q]; n != kNone)
         for (int c = 0; c < 3; ++c) energy += gaussian_[n][c] * gaussian_[n][c];
-    const CopyFrame shown = rendered(i, own);
+    const CopyFrame shown = rendered(i, here, own);
     const float d = framed_distance(i, shown, own.m / per_grid_, v, INFINITY);
     v.framed.push_back({shown, own.m / per_grid_, d});
     if (!(d <= kSettledFraction * energy)) return false;
@@ -271,7 +272,7 @@ class CoherentVisitor {
       const Candidate& c = v.list[e];
       if (!(c.continues && c.framed)) continue;
       const double scale = options_.penalise_continuations ? factor_[c.m] : 1.0;
-      const CopyFrame shown = rendered(i, c);
+      const CopyFrame shown = rendered(i, here, c);
       const int grid = c.m / per_grid_;
       float d = -1;
       for (const Visit::Scored& f : v.framed)
@@ -320,9 +321,10 @@ class CoherentVisitor {
 
   // The frame a continuation is rendered by if picked (commit's continued_or_fresh_copy): its own
   // while it lies over the sample, else a fresh aligned copy of its lattice face.
-  CopyFrame rendered(int32_t i, const Candidate& c) const {
+  // here: face i's frame, which the caller holds (a fresh copy needs it).
+  CopyFrame rendered(int32_t i, const FaceFrame& here, const Candidate& c) const {
     int8_t rotation = c.rotation;
-    return continued_or_fresh_copy(&c.copy, bounds_, surface_, i, face_frame(surface_, i), lattice_,
+    return continued_or_fresh_copy(&c.copy, bounds_, surface_, i, here, lattice_,
                                    eligible_.faces[c.m % per_grid_], c.m / per_grid_, rotation,
                                    level_.axis_angles ? (*level_.axis_angles)[i] : NAN, true);
   }
