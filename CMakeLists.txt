@@ -15,6 +15,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 add_compile_options(-Wall -Wextra)
+# Floating-point results the same on every platform: no fused multiply-add contraction (clang's
+# default contracts within an expression where the target has FMA, as arm64 has).
+add_compile_options(-ffp-contract=off)
 if(SURFSYNTH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
                       -Wno-maybe-uninitialized)  # GCC's false positives in OpenMesh headers under ASan
@@ -30,6 +33,7 @@ if(SURFSYNTH_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+find_package(Threads REQUIRED)  # a static TBB (the cross builds) links it
 find_package(TBB 2021 CONFIG REQUIRED)
 find_package(OpenMesh CONFIG REQUIRED)  # no version file in Debian's package
 find_package(Eigen3 3.3 CONFIG REQUIRED)  # PCA of the search index (a dependency of libopenmesh-dev)

@@ -6,12 +6,37 @@ target_link_libraries(surfsynth_core PUBLIC TBB::tbb OpenMeshCore OpenMeshTools 
 target_compile_definitions(surfsynth_core PUBLIC _USE_MATH_DEFINES)
 
 if(SURFSYNTH_BUILD_PYTHON)
-  set(PYBIND11_FINDPYTHON ON)
-  find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
-  find_package(pybind11 2.10 CONFIG REQUIRED)
   file(GLOB SURFSYNTH_BIND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/*.cpp)
-  pybind11_add_module(_core ${SURFSYNTH_BIND_SOURCES})
-  target_link_libraries(_core PRIVATE surfsynth_core)
+  if(SURFSYNTH_PYTHON_INCLUDE_DIR)
+    # A cross build (scripts/package/build_wheels.py): the target's CPython headers are given, no
+    # interpreter of the target runs here. The module takes Python's symbols from the process that
+    # loads it (Linux: left undefined; macOS: looked up at load time), or on Windows from
+    # python3XX.dll through the import library SURFSYNTH_PYTHON_LIBRARY.
+    set(PYBIND11_NOPYTHON ON)
+    find_package(pybind11 2.10 CONFIG REQUIRED)
+    add_library(_core MODULE ${SURFSYNTH_BIND_SOURCES})
+    target_include_directories(_core PRIVATE ${SURFSYNTH_PYTHON_INCLUDE_DIR})
+    target_link_libraries(_core PRIVATE pybind11::headers surfsynth_core)
+    set_target_properties(_core PROPERTIES PREFIX "" SUFFIX "${SURFSYNTH_PYTHON_EXTENSION_SUFFIX}"
+                                           CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+    if(WIN32)
+      target_compile_definitions(_core PRIVATE MS_WIN64)  # PC/pyconfig.h sets it for MSVC only
+      target_link_libraries(_core PRIVATE ${SURFSYNTH_PYTHON_LIBRARY})
+      target_link_options(_core PRIVATE -static)
+    elseif(APPLE)
+      target_link_options(_core PRIVATE -undefined dynamic_lookup)
+    else()
+      # Static TBB, OpenMesh and libc++ stay private: Blender's own TBB in the same process is not
+      # interposed on ours, nor ours on it.
+      target_link_options(_core PRIVATE -Wl,--exclude-libs,ALL -Wl,-Bsymbolic)
+    endif()
+  else()
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
+    find_package(pybind11 2.10 CONFIG REQUIRED)
+    pybind11_add_module(_core ${SURFSYNTH_BIND_SOURCES})
+    target_link_libraries(_core PRIVATE surfsynth_core)
+  endif()
   target_compile_definitions(_core PRIVATE SURFSYNTH_VERSION="${PROJECT_VERSION}")
   # The importable package lives in build/python/surfsynth: the pure-Python files plus _core.
   set(SURFSYNTH_PY_OUT ${PROJECT_BINARY_DIR}/python/surfsynth)
@@ -23,4 +48,7 @@ if(SURFSYNTH_BUILD_PYTHON)
     DEPENDS ${SURFSYNTH_PY_SOURCES}
     COMMENT "Copying the surfsynth Python package")
   add_dependencies(_core surfsynth_python)
+  # What a wheel holds (pyproject.toml: scikit-build-core installs into the wheel's surfsynth/).
+  install(TARGETS _core LIBRARY DESTINATION surfsynth RUNTIME DESTINATION surfsynth)
+  install(FILES ${SURFSYNTH_PY_SOURCES} DESTINATION surfsynth)
 endif()

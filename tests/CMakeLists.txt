@@ -5,5 +5,7 @@ target_link_libraries(surfsynth_tests PRIVATE surfsynth_core GTest::gtest GTest:
 target_compile_definitions(surfsynth_tests PRIVATE
   SURFSYNTH_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   SURFSYNTH_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
-include(GoogleTest)
-gtest_discover_tests(surfsynth_tests DISCOVERY_TIMEOUT 60)
+if(NOT CMAKE_CROSSCOMPILING)  # a cross-built suite runs whole under its emulator (scripts/package/cross_tests.py)
+  include(GoogleTest)
+  gtest_discover_tests(surfsynth_tests DISCOVERY_TIMEOUT 60)
+endif()

@@ -14,6 +14,7 @@
 #include "surfsynth/limits.hpp"
 #include "surfsynth/texel_axes.hpp"
 #include "surfsynth/vec3.hpp"
+#include "surfsynth/portable_math.hpp"
 
 namespace surfsynth {
 
@@ -229,7 +230,7 @@ struct SimilarityMap {
   // sample, within 2 degrees: then whole pixels can be copied.
   bool grid_aligned(const Vec3& texel_u) const {
     const double u = dot(texel_u, frame.t1), v = dot(texel_u, frame.t2);
-    const double angle = std::atan2(m[1][0] * u + m[1][1] * v, m[0][0] * u + m[0][1] * v) * 180.0 / M_PI;
+    const double angle = pmath::atan2(m[1][0] * u + m[1][1] * v, m[0][0] * u + m[0][1] * v) * 180.0 / M_PI;
     const double off = std::abs(angle - 90.0 * std::round(angle / 90.0));
     return off < 2.0;
   }
@@ -273,7 +274,7 @@ SimilarityMap fit_similarity(const Level& surface, int32_t f, const std::array<s
   }
   if (!(qq > 0)) return map;
   double a = dot / qq, b = cross / qq;
-  const double fitted = std::hypot(a, b);
+  const double fitted = pmath::hypot(a, b);
   if (scale > 0 && fitted > 0) a *= scale / fitted, b *= scale / fitted;
   // x = a u - b v', y = b u + a v', with v' = flip * v.
   map.m[0][0] = a, map.m[0][1] = -b * flip;
@@ -569,7 +570,7 @@ std::vector<std::array<uint8_t, 3>> find_cuts(const Level& surface, const CopyRe
       double x0, y0, x1, y1;
       reader.position(f, mid, x0, y0);
       reader.position(t / 3, mid, x1, y1);
-      cut[f][e] = std::hypot(x1 - x0, y1 - y0) > kAgree;
+      cut[f][e] = pmath::hypot(x1 - x0, y1 - y0) > kAgree;
     }
   });
   return cut;

@@ -17,6 +17,7 @@
 #include "surfsynth/sampler.hpp"
 #include "surfsynth/texel_axes.hpp"
 #include "surfsynth/vec3.hpp"
+#include "surfsynth/portable_math.hpp"
 
 namespace surfsynth {
 
@@ -209,7 +210,7 @@ class CoherentVisitor {
   float framed_distance(int32_t i, const CopyFrame& copy, int grid, const Visit& v, float limit) const {
     const int32_t* nb = sn_.of(i);
     const PlaneField& field = *level_.fields[grid];
-    const double c = std::cos(copy.angle) * level_.scale, s = std::sin(copy.angle) * level_.scale;
+    const double c = pmath::cos(copy.angle) * level_.scale, s = pmath::sin(copy.angle) * level_.scale;
     float acc = 0;
     for (int q = 0; q < sn_.size && acc <= limit; ++q) {
       if (nb[q] == kNone) continue;
@@ -661,7 +662,7 @@ class CoherentLevelSampler final : public LevelSampler {
       // Within 25 degrees of the normal the projected axis turns fast from face to face: no alignment.
       out[f] = u * u + v * v < 0.18 * dot(axes_[f], axes_[f]) || !(dot(axes_[f], axes_[f]) > 0)
                    ? NAN
-                   : float(std::atan2(v, u));
+                   : float(pmath::atan2(v, u));
     });
     return out;
   }

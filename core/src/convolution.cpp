@@ -10,6 +10,7 @@
 #include <numeric>
 
 #include "surfsynth/errors.hpp"
+#include "surfsynth/portable_math.hpp"
 
 namespace surfsynth {
 
@@ -125,7 +126,7 @@ Kernel build_kernel_rows(const Level& level, const KernelShape& shape, int32_t b
         const double d = distance(level.centroids[i], level.centroids[j]);
         const double x = kernel.sigma > 0 ? d / kernel.sigma : 0.0;
         idx.push_back(j);
-        wts.push_back(static_cast<float>(std::exp(-0.5 * x * x) * level.areas[j] * area_scale));
+        wts.push_back(static_cast<float>(pmath::exp(-0.5 * x * x) * level.areas[j] * area_scale));
         for (int32_t t : level.twins[j]) {
           if (t == kNone) continue;
           const int32_t g = t / 3;

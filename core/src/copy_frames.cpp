@@ -6,6 +6,7 @@
 
 #include "surfsynth/errors.hpp"
 #include "surfsynth/vec3.hpp"
+#include "surfsynth/portable_math.hpp"
 
 namespace surfsynth {
 
@@ -37,14 +38,14 @@ FaceFrame face_frame(const Level& level, int32_t f) {
 std::array<double, 2> map_point(const FaceFrame& face, const CopyFrame& copy, double scale, const Vec3& p) {
   const Vec3 d = sub(p, face.origin);
   const double u = dot(d, face.t1), v = dot(d, face.t2);
-  const double c = std::cos(copy.angle) * scale, s = std::sin(copy.angle) * scale;
+  const double c = pmath::cos(copy.angle) * scale, s = pmath::sin(copy.angle) * scale;
   return {copy.x + c * u - s * v, copy.y + s * u + c * v};
 }
 
 CopyFrame continue_copy(const FaceFrame& from, const CopyFrame& copy, const FaceFrame& to, double scale) {
   const auto at = map_point(from, copy, scale, to.origin);
   // to's first axis seen in from's frame (the planes of neighbouring faces nearly agree).
-  const double turn = std::atan2(dot(to.t1, from.t2), dot(to.t1, from.t1));
+  const double turn = pmath::atan2(dot(to.t1, from.t2), dot(to.t1, from.t1));
   return CopyFrame{float(at[0]), float(at[1]), float(wrap(copy.angle + turn))};
 }
 
@@ -106,7 +107,7 @@ double copy_angle(const Level& surface, int32_t i, const FaceFrame& frame, const
     dots += u * x + v * y;
     crosses += u * y - v * x;
   }
-  return std::atan2(crosses, dots);
+  return pmath::atan2(crosses, dots);
 }
 
 Snap snap_copy(const LatticeLocator& locator, const Level& surface, int32_t i, const FaceFrame& frame,

@@ -9,6 +9,7 @@
 #include "surfsynth/disjoint_sets.hpp"
 #include "surfsynth/errors.hpp"
 #include "surfsynth/vec3.hpp"
+#include "surfsynth/portable_math.hpp"
 
 namespace surfsynth {
 namespace {
@@ -93,7 +94,7 @@ Vec3 leaving_direction(const std::vector<Vec3>& p, const Chain& c, bool at_start
 std::vector<int32_t> feature_corners(const std::vector<Vec3>& positions, const std::vector<uint8_t>& on_boundary,
                                      const std::vector<Edge>& edges) {
   const auto adjacent = feature_adjacency(positions.size(), edges);
-  const double cos_turn = std::cos(kCornerTurnAngle * M_PI / 180.0);
+  const double cos_turn = pmath::cos(kCornerTurnAngle * M_PI / 180.0);
   std::vector<int32_t> corners;
   for (size_t v = 0; v < positions.size(); ++v) {
     const auto& n = adjacent[v];
@@ -127,7 +128,7 @@ std::unordered_set<uint64_t> detect_feature_edges(const Level& level, double ang
   std::vector<double> angle(size_t(3) * nf, -1.0);
   for (int32_t h = 0; h < 3 * nf; ++h) {
     const int32_t t = level.twins[h / 3][h % 3];
-    if (t != kNone) angle[h] = std::acos(std::clamp(dot(normal[h / 3], normal[t / 3]), -1.0, 1.0)) * 180.0 / M_PI;
+    if (t != kNone) angle[h] = pmath::acos(std::clamp(dot(normal[h / 3], normal[t / 3]), -1.0, 1.0)) * 180.0 / M_PI;
   }
   auto sharp = [&](int32_t h) { return angle[h] > angle_deg; };
   std::vector<Edge> detected;
@@ -184,7 +185,7 @@ std::unordered_set<uint64_t> detect_feature_edges(const Level& level, double ang
 bool drop_crowded_lines(const std::vector<Vec3>& positions, const FeatureLines& lines,
                         const std::unordered_set<uint64_t>& user, double min_line_length,
                         std::unordered_set<uint64_t>& chosen) {
-  const double cos_together = std::cos(kMinJunctionAngle * M_PI / 180.0);
+  const double cos_together = pmath::cos(kMinJunctionAngle * M_PI / 180.0);
   const std::vector<Chain> chains = feature_chains(positions.size(), lines);
   std::vector<std::vector<std::pair<size_t, bool>>> leaving(positions.size());  // (chain, from its start)
   for (size_t i = 0; i < chains.size(); ++i) {

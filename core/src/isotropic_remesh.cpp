@@ -6,6 +6,7 @@
 
 #include "surfsynth/feature_marks.hpp"
 #include "surfsynth/mesh_predicates.hpp"
+#include "surfsynth/portable_math.hpp"
 
 namespace surfsynth {
 namespace {
@@ -98,7 +99,7 @@ bool tangential_move(const SurfaceMesh& mesh, VH v, const std::vector<double>& a
   Point q(0, 0, 0);
   double w = 0;
   for (auto u : mesh.vv_range(v)) {
-    const double wu = exponent == 1.0 ? area[u.idx()] : std::pow(area[u.idx()], exponent);
+    const double wu = exponent == 1.0 ? area[u.idx()] : pmath::pow(area[u.idx()], exponent);
     q += mesh.point(u) * wu, w += wu;
   }
   if (w <= 0) return false;
@@ -565,7 +566,7 @@ void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference,
 
 int64_t lock_boundary_corners(SurfaceMesh& mesh, double min_turn_deg, double window) {
   int64_t locked = 0;
-  const double cos_limit = std::cos(min_turn_deg * M_PI / 180.0);
+  const double cos_limit = pmath::cos(min_turn_deg * M_PI / 180.0);
   std::vector<uint8_t> seen(mesh.n_vertices(), 0);
   for (auto h0 : mesh.halfedges()) {
     if (!mesh.is_boundary(h0) || seen[mesh.from_vertex_handle(h0).idx()]) continue;
@@ -653,7 +654,7 @@ struct TangentSteps {
   }
   Point step(int k, double fraction) const {
     const double a = k * M_PI / 4;
-    return (t1 * std::cos(a) + t2 * std::sin(a)) * (fraction * ring);
+    return (t1 * pmath::cos(a) + t2 * pmath::sin(a)) * (fraction * ring);
   }
 };
 
@@ -806,7 +807,7 @@ double star_shape_energy(const SurfaceMesh& mesh, VH v, const Point& p, double m
       const double angle = angle_between(*q[(i + 1) % 3] - *q[i], *q[(i + 2) % 3] - *q[i]);
       if (angle < kShapeAngle) energy += (kShapeAngle - angle) * (kShapeAngle - angle);
     }
-    const double area = std::log(std::max(0.5 * n_new.norm() / mean_area, 1e-12));
+    const double area = pmath::log(std::max(0.5 * n_new.norm() / mean_area, 1e-12));
     energy += kShapeAreaWeight * area * area;
   }
   return energy;

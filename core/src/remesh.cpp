@@ -16,6 +16,7 @@
 #include "surfsynth/limits.hpp"
 #include "surfsynth/mesh_predicates.hpp"
 #include "surfsynth/parity_repair.hpp"
+#include "surfsynth/portable_math.hpp"
 
 namespace surfsynth {
 namespace {
@@ -520,7 +521,7 @@ void repair_and_refine(const RemeshContext& c, const AttemptPlan& p, uint64_t se
 // and the assessment (a run with a face of no area scores lowest, so it is never kept).
 Candidate run_attempt(const RemeshContext& c, const AttemptPlan& p) {
   const RemeshOptions& o = c.options;
-  const double scale = std::pow(4.0, p.steps);  // faces of the result per face of the repaired mesh
+  const double scale = std::ldexp(1.0, 2 * p.steps);  // faces of the result per face of the repaired mesh
   SurfaceMesh mesh = to_surface_mesh(c.input.positions, c.input.faces);
   mark_features(mesh, c.lines);
   const double coarse_length = uniform_edge_length(c.area, p.goal / scale);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "surfsynth/cpu_features.hpp"
 #include "surfsynth/errors.hpp"
 
 namespace surfsynth {
@@ -77,7 +78,9 @@ void gather_query(const Neighbourhoods& n, int32_t face, const FaceValues& value
   }
 }
 
-__attribute__((target_clones("avx2", "default"))) void distances(const Query& q, const float* a, float out[3]) {
+namespace {
+
+[[gnu::always_inline]] inline void distances_body(const Query& q, const float* a, float out[3]) {
   // Eight independent lanes in a fixed order: vectorisable and the same sum on every run.
   for (int rho = 0; rho < 3; ++rho) {
     const float* x = q.rotated[rho].data();
@@ -99,6 +102,24 @@ __attribute__((target_clones("avx2", "default"))) void distances(const Query& q,
     out[rho] = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
   }
 }
+
+// The loop above compiled for the baseline and for AVX2 (the compiler vectorises it), picked once.
+void distances_portable(const Query& q, const float* a, float out[3]) { distances_body(q, a, out); }
+#ifdef SURFSYNTH_X86_64
+__attribute__((target("avx2"))) void distances_avx2(const Query& q, const float* a, float out[3]) {
+  distances_body(q, a, out);
+}
+#endif
+using Distances = void (*)(const Query&, const float*, float*);
+#ifdef SURFSYNTH_X86_64
+const Distances distances_picked = cpu_has_avx2() ? distances_avx2 : distances_portable;
+#else
+const Distances distances_picked = distances_portable;
+#endif
+
+}  // namespace
+
+void distances(const Query& q, const float* a, float out[3]) { distances_picked(q, a, out); }
 
 Choice best_candidate(const CandidateSet& candidates, const Query& q, const std::vector<double>& factor) {
   SURFSYNTH_CHECK(candidates.count() > 0, "no candidates");

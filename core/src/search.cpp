@@ -4,7 +4,10 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
+#include "surfsynth/cpu_features.hpp"
+#ifdef SURFSYNTH_X86_64
 #include <immintrin.h>
+#endif
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -99,8 +102,8 @@ void query_rows(const Projection& p, float* box, float* coarse) {
 
 // Penalised bounds of every leaf: the distance from the query to the leaf's box in the 8 coordinates
 // and the residual norm, less the slack, times the leaf's smallest penalty.
-__attribute__((target_clones("avx2", "default"))) void leaf_bounds(const SearchIndex& index, const float* x,
-                                                                    float slack, float* __restrict out) {
+[[gnu::always_inline]] inline void leaf_bounds_body(const SearchIndex& index, const float* x, float slack,
+                                                    float* __restrict out) {
   const int32_t n = index.leaf_count;
   const float* __restrict lo = index.leaf_lo.data();
   const float* __restrict hi = index.leaf_hi.data();
@@ -117,6 +120,24 @@ __attribute__((target_clones("avx2", "default"))) void leaf_bounds(const SearchI
     out[l] = (s - slack) * f[l];
   }
 }
+
+// The loop above compiled twice, for the baseline and for AVX2 (the compiler vectorises it), and picked
+// once per process.
+void leaf_bounds_portable(const SearchIndex& index, const float* x, float slack, float* __restrict out) {
+  leaf_bounds_body(index, x, slack, out);
+}
+#ifdef SURFSYNTH_X86_64
+__attribute__((target("avx2"))) void leaf_bounds_avx2(const SearchIndex& index, const float* x, float slack,
+                                                      float* __restrict out) {
+  leaf_bounds_body(index, x, slack, out);
+}
+#endif
+using LeafBounds = void (*)(const SearchIndex&, const float*, float, float*);
+#ifdef SURFSYNTH_X86_64
+const LeafBounds leaf_bounds = cpu_has_avx2() ? leaf_bounds_avx2 : leaf_bounds_portable;
+#else
+const LeafBounds leaf_bounds = leaf_bounds_portable;
+#endif
 
 // Penalised coarse bounds of the 32 points of one leaf into out, and the mask of those below limit; x
 // holds the query's 16 coordinates and residual. Portable code and an AVX2 version picked at run time
@@ -144,6 +165,7 @@ uint32_t coarse_pass_portable(const float* __restrict rows, const float* __restr
   return mask;
 }
 
+#ifdef SURFSYNTH_X86_64
 __attribute__((target("avx2"))) uint32_t coarse_pass_avx2(const float* __restrict rows,
                                                           const float* __restrict factor, const float* x,
                                                           float slack, float limit, float* __restrict out) {
@@ -180,8 +202,13 @@ __attribute__((target("avx2"))) uint32_t coarse_pass_avx2(const float* __restric
   return mask;
 }
 
+#endif
 using CoarsePass = uint32_t (*)(const float*, const float*, const float*, float, float, float*);
-const CoarsePass coarse_pass = __builtin_cpu_supports("avx2") ? coarse_pass_avx2 : coarse_pass_portable;
+#ifdef SURFSYNTH_X86_64
+const CoarsePass coarse_pass = cpu_has_avx2() ? coarse_pass_avx2 : coarse_pass_portable;
+#else
+const CoarsePass coarse_pass = coarse_pass_portable;
+#endif
 
 float fine_bound(const SearchIndex& index, const Projection& p, int32_t s) {
   const float* y = index.fine.data() + size_t(s) * kFineDims;
@@ -503,6 +530,7 @@ uint32_t leaf_pass_portable(const SearchIndex& index, int32_t l, const float* __
   return mask;
 }
 
+#ifdef SURFSYNTH_X86_64
 __attribute__((target("avx2"))) uint32_t leaf_pass_avx2(const SearchIndex& index, int32_t l,
                                                         const float* __restrict x, const float* __restrict slack,
                                                         const float* __restrict limit) {
@@ -528,8 +556,13 @@ __attribute__((target("avx2"))) uint32_t leaf_pass_avx2(const SearchIndex& index
   return mask;
 }
 
+#endif
 using LeafPass = uint32_t (*)(const SearchIndex&, int32_t, const float*, const float*, const float*);
-const LeafPass leaf_pass = __builtin_cpu_supports("avx2") ? leaf_pass_avx2 : leaf_pass_portable;
+#ifdef SURFSYNTH_X86_64
+const LeafPass leaf_pass = cpu_has_avx2() ? leaf_pass_avx2 : leaf_pass_portable;
+#else
+const LeafPass leaf_pass = leaf_pass_portable;
+#endif
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 
 #include "surfsynth/errors.hpp"
 #include "surfsynth/vec3.hpp"
+#include "surfsynth/portable_math.hpp"
 
 namespace surfsynth {
 namespace {
@@ -52,7 +53,7 @@ double stencil_weight(int K, int j) {
   if (K == 3) return j == 0 ? 5.0 / 12.0 : -1.0 / 12.0;
   if (K == 4) return j == 0 ? 3.0 / 8.0 : (j == 2 ? -1.0 / 8.0 : 0.0);
   const double t = 2.0 * M_PI * j / K;
-  return (0.25 + std::cos(t) + 0.5 * std::cos(2.0 * t)) / K;
+  return (0.25 + pmath::cos(t) + 0.5 * pmath::cos(2.0 * t)) / K;
 }
 
 struct Accumulator {

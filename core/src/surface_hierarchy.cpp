@@ -6,6 +6,7 @@
 #include "surfsynth/errors.hpp"
 #include "surfsynth/limits.hpp"
 #include "surfsynth/subdivide.hpp"
+#include "surfsynth/portable_math.hpp"
 
 namespace surfsynth {
 namespace {
@@ -20,7 +21,7 @@ void check_levels(int levels, int64_t base_faces) {
   if (base_faces < limits::kMinBaseFaces)
     throw InputError("base_faces must be at least " + std::to_string(limits::kMinBaseFaces) + ", got " +
                      std::to_string(base_faces));
-  const double finest = double(base_faces) * std::pow(4.0, levels - 1);
+  const double finest = double(base_faces) * std::ldexp(1.0, 2 * (levels - 1));
   if (finest > double(limits::kMaxFinestFaces))
     throw InputError("base_faces * 4^(levels-1) = " + std::to_string(int64_t(finest)) +
                      " faces at the finest level is more than the limit " + std::to_string(limits::kMaxFinestFaces) +

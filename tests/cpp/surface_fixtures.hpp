@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "surfsynth/hierarchy.hpp"
+#include "surfsynth/portable_math.hpp"
 
 namespace surfsynth::fixtures {
 
@@ -122,7 +123,7 @@ inline Mesh torus(int n, int m, double R = 1.0, double r = 0.4) {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < m; ++j) {
       const double u = 2 * M_PI * i / n, v = 2 * M_PI * j / m;
-      out.positions.push_back({(R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v)});
+      out.positions.push_back({(R + r * surfsynth::pmath::cos(v)) * surfsynth::pmath::cos(u), (R + r * surfsynth::pmath::cos(v)) * surfsynth::pmath::sin(u), r * surfsynth::pmath::sin(v)});
     }
   auto id = [&](int i, int j) { return int32_t(((i % n + n) % n) * m + ((j % m + m) % m)); };
   for (int i = 0; i < n; ++i)
@@ -139,7 +140,7 @@ inline Mesh cylinder(int n, int m, double radius = 1.0, double height = 2.0) {
   for (int j = 0; j < m; ++j)
     for (int i = 0; i < n; ++i) {
       const double u = 2 * M_PI * (i + 0.5 * j) / n;
-      out.positions.push_back({radius * std::cos(u), radius * std::sin(u), height * j / (m - 1)});
+      out.positions.push_back({radius * surfsynth::pmath::cos(u), radius * surfsynth::pmath::sin(u), height * j / (m - 1)});
     }
   auto id = [&](int i, int j) { return int32_t(j * n + (i % n + n) % n); };
   for (int j = 0; j + 1 < m; ++j)

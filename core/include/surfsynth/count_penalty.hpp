@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <vector>
+#include "surfsynth/portable_math.hpp"
 
 namespace surfsynth {
 
@@ -45,7 +46,7 @@ class CountPenalty {
   }
 
   double power(int32_t delta) {
-    while (powers_.size() <= size_t(delta)) powers_.push_back(std::pow(base_, 2.0 * double(powers_.size())));
+    while (powers_.size() <= size_t(delta)) powers_.push_back(pmath::pow(base_, 2.0 * double(powers_.size())));
     return powers_[delta];
   }
 

@@ -8,6 +8,7 @@
 
 #include "surfsynth/surface_mesh.hpp"
 #include "surfsynth/vec3.hpp"
+#include "surfsynth/portable_math.hpp"
 
 namespace surfsynth {
 
@@ -33,7 +34,7 @@ constexpr double kRimMaxCos = -0.5;
 inline Point triangle_normal(const Point& a, const Point& b, const Point& c) { return OpenMesh::cross(b - a, c - a); }
 // The angle between u and w in radians (atan2, so exact near 0 and pi).
 inline double angle_between(const Point& u, const Point& w) {
-  return std::atan2(OpenMesh::cross(u, w).norm(), OpenMesh::dot(u, w));
+  return pmath::atan2(OpenMesh::cross(u, w).norm(), OpenMesh::dot(u, w));
 }
 // The smallest corner angle of triangle (a, b, c), radians.
 inline double smallest_corner_angle(const Point& a, const Point& b, const Point& c) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "surfsynth/hierarchy.hpp"
+#include "surfsynth/portable_math.hpp"
 
 namespace surfsynth {
 
@@ -29,6 +30,6 @@ inline double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) {
   return 0.5 * length(triangle_normal(a, b, c));
 }
 // The angle between u and w in radians (atan2, so exact near 0 and pi).
-inline double angle_between(const Vec3& u, const Vec3& w) { return std::atan2(length(cross(u, w)), dot(u, w)); }
+inline double angle_between(const Vec3& u, const Vec3& w) { return pmath::atan2(length(cross(u, w)), dot(u, w)); }
 
 }  // namespace surfsynth
