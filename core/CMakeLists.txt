@@ -14,7 +14,11 @@ if(SURFSYNTH_BUILD_PYTHON)
     # python3XX.dll through the import library SURFSYNTH_PYTHON_LIBRARY.
     set(PYBIND11_NOPYTHON ON)
     find_package(pybind11 2.10 CONFIG REQUIRED)
-    add_library(_core MODULE ${SURFSYNTH_BIND_SOURCES})
+    if(APPLE)  # a dylib: Zig's Mach-O linker does not link bundles (-bundle); Python loads either
+      add_library(_core SHARED ${SURFSYNTH_BIND_SOURCES})
+    else()
+      add_library(_core MODULE ${SURFSYNTH_BIND_SOURCES})
+    endif()
     target_include_directories(_core PRIVATE ${SURFSYNTH_PYTHON_INCLUDE_DIR})
     target_link_libraries(_core PRIVATE pybind11::headers surfsynth_core)
     set_target_properties(_core PROPERTIES PREFIX "" SUFFIX "${SURFSYNTH_PYTHON_EXTENSION_SUFFIX}"
@@ -26,9 +30,7 @@ if(SURFSYNTH_BUILD_PYTHON)
     elseif(APPLE)
       target_link_options(_core PRIVATE -undefined dynamic_lookup)
     else()
-      # Static TBB, OpenMesh and libc++ stay private: Blender's own TBB in the same process is not
-      # interposed on ours, nor ours on it.
-      target_link_options(_core PRIVATE -Wl,--exclude-libs,ALL -Wl,-Bsymbolic)
+      target_link_options(_core PRIVATE -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/python/linux_exports.map)
     endif()
   else()
     set(PYBIND11_FINDPYTHON ON)

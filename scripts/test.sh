@@ -2,8 +2,12 @@
 # The one test command: installs what is missing (apt, non-interactive, idempotent), builds, and runs
 # every test suite (GoogleTest via ctest, pytest on the binding, the Blender tests when present).
 # Usage: scripts/test.sh            (build dir: build/, override with SURFSYNTH_BUILD_DIR)
-# Skip parts with SURFSYNTH_SANITIZE_TESTS=0 (ASan + UBSan: C++ suite and Python smoke run) or
-# SURFSYNTH_FUZZ_TESTS=0 (libFuzzer, SURFSYNTH_FUZZ_SECONDS per harness, default 60).
+# Then packages the add-on (scripts/package.sh, for SURFSYNTH_PLATFORMS, default linux-x64 and
+# windows-x64; the macOS wheels are built by package.sh's full run), checks the packages, runs the
+# C++ suite cross-built for Windows under Wine and for glibc 2.28 natively, and the Blender suites.
+# Skip parts with SURFSYNTH_SANITIZE_TESTS=0 (ASan + UBSan: C++ suite and Python smoke run),
+# SURFSYNTH_FUZZ_TESTS=0 (libFuzzer, SURFSYNTH_FUZZ_SECONDS per harness, default 60) or
+# SURFSYNTH_CROSS_TESTS=0 (the cross-built C++ suites).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -64,11 +68,33 @@ set -e
 # pytest exits 5 when it collected no tests: that is not a failure of the code under test.
 if [ $rc -ne 0 ] && [ $rc -ne 5 ]; then status=1; fi
 
+echo "== Packaging (scripts/package.sh) and the packages' checks"
+export SURFSYNTH_PLATFORMS=${SURFSYNTH_PLATFORMS:-linux-x64,windows-x64}
+started=$(date +%s)
+if scripts/package.sh; then
+  echo "packaging: $(( $(date +%s) - started )) s"
+  BUILD_ENV=${SURFSYNTH_CACHE:-$HOME/.cache/surfsynth}/build-env
+  "$BUILD_ENV/bin/python" -m pip install -q pytest
+  "$BUILD_ENV/bin/python" -m pytest -q -p no:cacheprovider "$ROOT/tests/package" || status=1
+else
+  status=1
+fi
+
+if [ "${SURFSYNTH_CROSS_TESTS:-1}" != 0 ]; then
+  echo "== C++ tests cross-built for windows-x64 (under Wine) and linux-x64 (glibc 2.28, libc++)"
+  SURFSYNTH_EXTRA_PACKAGES="wine wine64" scripts/setup.sh
+  for platform in windows-x64 linux-x64; do
+    started=$(date +%s)
+    "$BUILD_ENV/bin/python" scripts/package/cross_tests.py "$platform" || status=1
+    echo "cross tests $platform: $(( $(date +%s) - started )) s"
+  done
+fi
+
 if [ -d "$ROOT/tests/blender" ]; then
   echo "== Blender tests"
   for t in "$ROOT"/tests/blender/run_*.sh; do
     [ -e "$t" ] || continue
-    SURFSYNTH_BUILD_DIR="$BUILD" bash "$t" || status=1
+    SURFSYNTH_PACKAGED=1 SURFSYNTH_BUILD_DIR="$BUILD" bash "$t" || status=1
   done
 fi
 

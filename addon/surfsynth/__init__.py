@@ -14,21 +14,41 @@ bl_info = {
     "category": "Material",
 }
 
+import sys
+
 import bpy
 
-from . import bridge, operators, panels, properties
+from . import core_loader
 
-classes = (*properties.classes, *operators.classes, *panels.classes)
+try:
+    core_loader.load_core()
+except ImportError as exc:  # no core for this Blender's platform or Python: say so, do not fail
+    CORE_ERROR = str(exc)
+else:
+    CORE_ERROR = None
+
+if CORE_ERROR is None:
+    from . import bridge, operators, panels, properties  # noqa: F401  (bridge: the core's one user)
+
+    classes = (*properties.classes, *operators.classes, *panels.classes)
+else:
+    from . import unavailable
+
+    classes = unavailable.classes
 
 
 def register():
     for cls in classes:
         bpy.utils.register_class(cls)
-    properties.register()
+    if CORE_ERROR is None:
+        properties.register()
+    else:
+        print(CORE_ERROR, file=sys.stderr)
 
 
 def unregister():
-    operators.cancel_running()
-    properties.unregister()
+    if CORE_ERROR is None:
+        operators.cancel_running()
+        properties.unregister()
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)

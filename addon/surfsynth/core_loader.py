@@ -10,6 +10,7 @@ import ctypes
 import importlib
 import importlib.util
 import os
+import platform
 import sys
 
 ADDON_DIR = os.path.dirname(os.path.abspath(__file__))
@@ -50,9 +51,47 @@ def _import_from_dir(package_dir):
     return module
 
 
+def blender_platform():
+    """This machine as Blender's extension platforms name it: linux-x64, windows-x64, macos-arm64..."""
+    system = {"darwin": "macos", "win32": "windows"}.get(sys.platform, sys.platform)
+    machine = platform.machine().lower()
+    machine = {"x86_64": "x64", "amd64": "x64", "aarch64": "arm64"}.get(machine, machine)
+    return f"{system}-{machine}"
+
+
+def python_tag():
+    return f"cp{sys.version_info.major}{sys.version_info.minor}"
+
+
+def shipped_wheels():
+    """The wheel file names the extension's manifest lists (empty for the legacy add-on)."""
+    manifest = os.path.join(ADDON_DIR, "blender_manifest.toml")
+    if not os.path.isfile(manifest):
+        return []
+    import tomllib
+
+    with open(manifest, "rb") as f:
+        return [os.path.basename(w) for w in tomllib.load(f).get("wheels", [])]
+
+
+def missing_core_message(detail):
+    """What a user reads when this Blender cannot load the core: the platform, Python and wheel
+    looked for, what this package ships, and what to do."""
+    wheels = shipped_wheels()
+    looked_for = f"a surfsynth wheel tagged {python_tag()}-{python_tag()} for {blender_platform()}"
+    ships = (", ".join(wheels) if wheels else
+             "the native core vendored in native/ (" + ", ".join(sorted(
+                 n for n in os.listdir(os.path.join(ADDON_DIR, "native")) if n.startswith("_core"))) + ")"
+             if os.path.isdir(os.path.join(ADDON_DIR, "native")) else "no native core")
+    return (f"SurfSynth cannot run in this Blender ({blender_platform()}, Python "
+            f"{sys.version_info.major}.{sys.version_info.minor}): it looked for {looked_for}; this package "
+            f"ships {ships}. Install the SurfSynth zip made for your platform (surfsynth-<version>-"
+            f"{blender_platform()}.zip for Blender 4.2 and later), or report this message. ({detail})")
+
+
 def load_core():
     """Returns the core package (``surfsynth`` as built by the project). Raises ImportError with
-    the places that were looked at when neither layout is present or the native module fails."""
+    missing_core_message when neither layout is present or the native module fails to load."""
     if MODULE_NAME in sys.modules:  # re-enabling the add-on: a native module cannot be loaded twice
         return sys.modules[MODULE_NAME]
     candidates = [os.path.join(ADDON_DIR, "native"), _wheel_package_dir()]
@@ -61,6 +100,5 @@ def load_core():
             try:
                 return _import_from_dir(package_dir)
             except ImportError as exc:
-                raise ImportError(f"SurfSynth: the native core in {package_dir} does not load: {exc}") from exc
-    raise ImportError("SurfSynth: the native core is not installed with this add-on (looked in "
-                      + " and ".join(candidates) + "); install the zip made by scripts/package.sh")
+                raise ImportError(missing_core_message(f"the core in {package_dir} does not load: {exc}")) from exc
+    raise ImportError(missing_core_message("looked in " + " and ".join(candidates)))

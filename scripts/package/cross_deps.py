@@ -16,6 +16,7 @@ import hashlib
 import json
 import os
 import pathlib
+import re
 import shutil
 import subprocess
 import sys
@@ -99,7 +100,27 @@ def build(platform, name, log):
         if result.returncode != 0:
             raise SystemExit(f"cross_deps: {platform.name}: {name} failed at `{' '.join(command[:3])}`; "
                              f"see {log.name}")
+    if name == "openmesh":
+        static_openmesh(platform)
     stamp.write_text(recipe)
+
+
+def static_openmesh(platform):
+    """Outside Windows OpenMesh builds shared and static libraries and exports the shared ones; the
+    wheels link the static archives it installs beside them, so its exported targets are pointed there
+    and the shared libraries removed."""
+    config_dir = prefix(platform) / "share" / "OpenMesh" / "cmake"
+    targets = config_dir / "OpenMeshConfig.cmake"
+    text = targets.read_text().replace("SHARED IMPORTED", "STATIC IMPORTED")
+    targets.write_text(text)
+    for release in config_dir.glob("OpenMeshConfig-*.cmake"):
+        text = release.read_text()
+        text = re.sub(r'\n\s*IMPORTED_SONAME_\w+ "[^"]*"', "", text)
+        text = re.sub(r'lib/lib(OpenMesh\w+?)(\.so|\.dylib|\.[0-9.]+\.dylib)[0-9.]*"', r'lib/lib\1.a"', text)
+        release.write_text(text)
+    for library in (prefix(platform) / "lib").glob("libOpenMesh*"):
+        if library.suffix != ".a":
+            library.unlink()
 
 
 def ensure(platform, with_gtest=False):

@@ -40,9 +40,9 @@ def runner(platform):
     if platform.system == "linux":
         return []
     if platform.system == "windows":
-        wine = shutil.which("wine64") or shutil.which("wine")
+        wine = shutil.which("wine") or shutil.which("wine64")
         if wine is None:
-            raise SystemExit("cross_tests: no wine here (Debian: apt-get install wine64)")
+            raise SystemExit("cross_tests: no wine here (Debian: apt-get install wine wine64)")
         return [wine]
     return None
 

@@ -6,7 +6,7 @@ cd "$(dirname "$0")/../.."
 ROOT=$PWD
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 SURFSYNTH_EXTRA_PACKAGES="blender xvfb xauth" scripts/setup.sh  # xvfb: the modal run in a real window
-scripts/package.sh >/dev/null
+[ "${SURFSYNTH_PACKAGED:-0}" = 1 ] || scripts/package.sh >/dev/null
 
 VERSION=$(sed -n 's/^project(surfsynth VERSION \([0-9.]*\).*/\1/p' CMakeLists.txt)
 HOME_DIR=$(mktemp -d /tmp/surfsynth-blender34.XXXXXX)

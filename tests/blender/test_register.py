@@ -105,3 +105,31 @@ def test_an_addon_without_its_core_fails_to_enable(addon, tmp_path):
     assert addon_utils.enable("surfsynth_without_core", default_set=False, handle_error=errors.append) is None
     assert errors and "native core is not installed" in str(errors[0])
     assert "surfsynth_without_core.native" not in sys.modules
+
+
+def test_a_blender_without_a_core_for_it_gets_a_message_not_a_traceback(tmp_path):
+    """The add-on without any native core (as a Blender whose Python no wheel serves sees it): it
+    enables, says which platform, Python and wheel it looked for, and shows that in the sidebar."""
+    import zipfile
+
+    import addon_utils
+
+    name = "surfsynth_without_core"
+    package = tmp_path / f"{name}.zip"
+    addon_dir = os.path.join(ROOT, "addon", "surfsynth")
+    with zipfile.ZipFile(package, "w") as z:
+        for f in sorted(os.listdir(addon_dir)):
+            if f.endswith(".py"):
+                z.write(os.path.join(addon_dir, f), f"{name}/{f}")
+    assert 'FINISHED' in bpy.ops.preferences.addon_install(filepath=str(package), overwrite=True)
+    try:
+        module = addon_utils.enable(name, default_set=True, handle_error=lambda exc: pytest.fail(repr(exc)))
+        assert module is not None
+        tag = f"cp{sys.version_info.major}{sys.version_info.minor}"
+        message = module.CORE_ERROR
+        assert message and module.core_loader.blender_platform() in message and f"{tag}-{tag}" in message, message
+        assert f"Python {sys.version_info.major}.{sys.version_info.minor}" in message
+        assert bpy.types.SURFSYNTH_PT_unavailable.bl_category == "SurfSynth"
+    finally:
+        addon_utils.disable(name, default_set=True)
+    assert not hasattr(bpy.types, "SURFSYNTH_PT_unavailable")
