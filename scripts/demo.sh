@@ -43,7 +43,7 @@ PY
 fi
 
 echo "== demo: build and package"
-scripts/package.sh
+SURFSYNTH_PLATFORMS=${SURFSYNTH_PLATFORMS:-linux-x64} scripts/package.sh  # the demo runs the Linux packages only
 
 echo "== demo: synthesize (Blender $(blender --version 2>/dev/null | head -1 | cut -d' ' -f2))"
 # Suzanne with about 60k finest faces (levels 4); the bake shows the texture on Suzanne's own UV map.

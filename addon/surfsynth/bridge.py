@@ -707,6 +707,16 @@ class SynthesisJob:
 
 # --- bake target: the original's UV map ------------------------------------------------------------------------
 
+# Blender keeps selection and hidden state as internal boolean attributes, created on first write (the
+# UV editor's selection too, since 5.x, shared by all UV maps; Smart UV Project sets it): each is put
+# back, or removed when the mesh had none.
+STATE_ATTRIBUTES = (".select_", ".hide_", ".uv_select_")
+
+
+def _state_attribute_names(mesh):
+    return [a.name for a in mesh.attributes if a.name.startswith(STATE_ATTRIBUTES) and a.data_type == 'BOOLEAN']
+
+
 def _selection_state(mesh):
     state = {}
     for name, items in (("vertices", mesh.vertices), ("edges", mesh.edges), ("polygons", mesh.polygons)):
@@ -714,12 +724,27 @@ def _selection_state(mesh):
             values = np.empty(len(items), dtype=bool)
             items.foreach_get(flag, values)
             state[name, flag] = values
+    attributes = {}
+    for name in _state_attribute_names(mesh):
+        data = mesh.attributes[name].data
+        values = np.empty(len(data), dtype=bool)
+        data.foreach_get("value", values)
+        attributes[name] = values
+    state["attributes"] = attributes
     return state
 
 
 def _restore_selection_state(mesh, state):
-    for (name, flag), values in state.items():
-        getattr(mesh, name).foreach_set(flag, values)
+    for key, values in state.items():
+        if key != "attributes":
+            getattr(mesh, key[0]).foreach_set(key[1], values)
+    saved = state["attributes"]
+    for name in _state_attribute_names(mesh):
+        attribute = mesh.attributes[name]
+        if name in saved and len(attribute.data) == len(saved[name]):
+            attribute.data.foreach_set("value", saved[name])
+        elif name not in saved:
+            mesh.attributes.remove(attribute)
 
 
 def add_smart_uv_map(context, obj, island_margin):
