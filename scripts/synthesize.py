@@ -99,7 +99,7 @@ def parse_arguments(argv):
     parser.add_argument("--render-size", type=int, default=320, metavar="PX", help="preview size (default 320)")
     parser.add_argument("--render-samples", type=int, default=16, metavar="N", help="Cycles samples (default 16)")
     parser.add_argument("--no-metrics", action="store_true", help="skip the quality metrics in report.json")
-    parser.add_argument("--addon", metavar="ZIP", help="the legacy add-on zip (default: the newest in dist/)")
+    parser.add_argument("--addon", metavar="ZIP", help="the add-on: a legacy zip, or an extension zip in Blender 4.2+ (default: the newest legacy zip in dist/)")
     args = parser.parse_args(argv)
     if args.mesh is not None:
         if not os.path.isfile(args.mesh):
@@ -144,8 +144,10 @@ def script_arguments():
 # --- the add-on ----------------------------------------------------------------------------------------------
 
 def enable_addon(zip_path):
-    """Unpacks the packaged add-on into a temporary folder on sys.path and enables it strictly (a
-    failing register() is an error, unlike `blender --addons`)."""
+    """Enables the packaged add-on strictly (a failing register() is an error, unlike `blender
+    --addons`). A legacy zip is unpacked into a temporary folder on sys.path; an extension zip
+    (Blender 4.2+) is installed as Blender installs one, wheels included, into a temporary local
+    repository that is removed afterwards. Returns (module, zip path, cleanup)."""
     import addon_utils
 
     if zip_path is None:
@@ -155,18 +157,46 @@ def enable_addon(zip_path):
         zip_path = found[-1]
     if not os.path.isfile(zip_path):
         raise BadInput(f"--addon: no such file: {zip_path}")
-    folder = tempfile.mkdtemp(prefix="surfsynth-addon-")
-    with zipfile.ZipFile(zip_path) as z:
-        z.extractall(folder)
-    sys.path.insert(0, folder)
+    try:
+        with zipfile.ZipFile(zip_path) as z:
+            is_extension = "blender_manifest.toml" in z.namelist()
+    except zipfile.BadZipFile:
+        raise BadInput(f"--addon: {zip_path} is not a zip file") from None
 
     def fail(exc):
         raise exc
 
-    module = addon_utils.enable("surfsynth", default_set=False, handle_error=fail)
+    folder = tempfile.mkdtemp(prefix="surfsynth-addon-")
+    if is_extension:
+        if bpy.app.version < (4, 2, 0):
+            raise BadInput(f"--addon: {zip_path} is an extension (Blender 4.2 and later); Blender "
+                           f"{bpy.app.version_string} takes the legacy zip (dist/surfsynth-legacy-*.zip)")
+        repos = bpy.context.preferences.extensions.repos
+        repo = repos.new(name="SurfSynth CLI", module="surfsynth_cli", custom_directory=folder, source='USER')
+        result = bpy.ops.extensions.package_install_files(filepath=os.path.abspath(zip_path), repo=repo.module,
+                                                          enable_on_install=False)
+        if result != {'FINISHED'}:
+            raise RuntimeError(f"Blender did not install the extension {zip_path}")
+        name = f"bl_ext.{repo.module}.surfsynth"
+
+        def cleanup():
+            addon_utils.disable(name, default_set=False)
+            repos.remove(repo)
+            shutil.rmtree(folder, ignore_errors=True)
+    else:
+        with zipfile.ZipFile(zip_path) as z:
+            z.extractall(folder)
+        sys.path.insert(0, folder)
+        name = "surfsynth"
+
+        def cleanup():
+            shutil.rmtree(folder, ignore_errors=True)
+    module = addon_utils.enable(name, default_set=False, handle_error=fail)
     if module is None:
         raise RuntimeError(f"the add-on in {zip_path} did not enable")
-    return module, zip_path, folder
+    if getattr(module, "CORE_ERROR", None):
+        raise BadInput(module.CORE_ERROR)
+    return module, zip_path, cleanup
 
 
 # --- scene ---------------------------------------------------------------------------------------------------
@@ -345,11 +375,11 @@ def run(args):
     os.makedirs(args.out, exist_ok=True)
     out = os.path.abspath(args.out)
     started = time.perf_counter()
-    addon, addon_zip, addon_folder = enable_addon(args.addon)
+    addon, addon_zip, cleanup = enable_addon(args.addon)
     try:
         return _run_with_addon(args, out, addon, addon_zip, started)
     finally:
-        shutil.rmtree(addon_folder, ignore_errors=True)
+        cleanup()
 
 
 def _run_with_addon(args, out, addon, addon_zip, started):

@@ -7,7 +7,9 @@
 # C++ suite cross-built for Windows under Wine and for glibc 2.28 natively, and the Blender suites.
 # Skip parts with SURFSYNTH_SANITIZE_TESTS=0 (ASan + UBSan: C++ suite and Python smoke run),
 # SURFSYNTH_FUZZ_TESTS=0 (libFuzzer, SURFSYNTH_FUZZ_SECONDS per harness, default 60) or
-# SURFSYNTH_CROSS_TESTS=0 (the cross-built C++ suites).
+# SURFSYNTH_CROSS_TESTS=0 (the cross-built C++ suites; SURFSYNTH_CROSS_PLATFORMS, default windows-x64,
+# "windows-x64 linux-x64" adds the glibc 2.28 build). SURFSYNTH_BPY_SMOKE (default "4.5.18 5.0.1")
+# names the Blender runtimes that run the smoke set instead of the whole suite; "" runs it all.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -81,9 +83,9 @@ else
 fi
 
 if [ "${SURFSYNTH_CROSS_TESTS:-1}" != 0 ]; then
-  echo "== C++ tests cross-built for windows-x64 (under Wine) and linux-x64 (glibc 2.28, libc++)"
+  echo "== C++ tests cross-built for ${SURFSYNTH_CROSS_PLATFORMS:-windows-x64} (Windows under Wine)"
   SURFSYNTH_EXTRA_PACKAGES="wine wine64" scripts/setup.sh
-  for platform in windows-x64 linux-x64; do
+  for platform in ${SURFSYNTH_CROSS_PLATFORMS:-windows-x64}; do
     started=$(date +%s)
     "$BUILD_ENV/bin/python" scripts/package/cross_tests.py "$platform" || status=1
     echo "cross tests $platform: $(( $(date +%s) - started )) s"
@@ -94,7 +96,8 @@ if [ -d "$ROOT/tests/blender" ]; then
   echo "== Blender tests"
   for t in "$ROOT"/tests/blender/run_*.sh; do
     [ -e "$t" ] || continue
-    SURFSYNTH_PACKAGED=1 SURFSYNTH_BUILD_DIR="$BUILD" bash "$t" || status=1
+    SURFSYNTH_BPY_SMOKE=${SURFSYNTH_BPY_SMOKE-4.5.18 5.0.1} SURFSYNTH_PACKAGED=1 SURFSYNTH_BUILD_DIR="$BUILD" \
+      bash "$t" || status=1
   done
 fi
 

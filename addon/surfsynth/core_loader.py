@@ -18,10 +18,19 @@ MODULE_NAME = __package__ + ".native"
 WHEEL_PACKAGE = "surfsynth"
 
 
-def _wheel_package_dir():
-    extensions_root = os.path.dirname(os.path.dirname(ADDON_DIR))
+def _wheel_package_dirs():
+    """Where Blender installs an extension's wheels: the site-packages of the extensions' `.local`
+    (Blender's own answer, then the folder beside this add-on's repository)."""
     python = f"python{sys.version_info.major}.{sys.version_info.minor}"
-    return os.path.join(extensions_root, ".local", "lib", python, "site-packages", WHEEL_PACKAGE)
+    roots = []
+    try:
+        import bpy
+
+        roots.append(bpy.utils.user_resource('EXTENSIONS', path=".local"))
+    except (ImportError, TypeError, ValueError):  # the legacy add-on in Blender 3.4 - 4.1
+        pass
+    roots.append(os.path.join(os.path.dirname(os.path.dirname(ADDON_DIR)), ".local"))
+    return list(dict.fromkeys(os.path.join(r, "lib", python, "site-packages", WHEEL_PACKAGE) for r in roots))
 
 
 def _preload_bundled_tbb(package_dir):
@@ -94,7 +103,7 @@ def load_core():
     missing_core_message when neither layout is present or the native module fails to load."""
     if MODULE_NAME in sys.modules:  # re-enabling the add-on: a native module cannot be loaded twice
         return sys.modules[MODULE_NAME]
-    candidates = [os.path.join(ADDON_DIR, "native"), _wheel_package_dir()]
+    candidates = [os.path.join(ADDON_DIR, "native"), *_wheel_package_dirs()]
     for package_dir in candidates:
         if os.path.isfile(os.path.join(package_dir, "__init__.py")):
             try:

@@ -111,11 +111,7 @@ __attribute__((target("avx2"))) void distances_avx2(const Query& q, const float*
 }
 #endif
 using Distances = void (*)(const Query&, const float*, float*);
-#ifdef SURFSYNTH_X86_64
-const Distances distances_picked = cpu_has_avx2() ? distances_avx2 : distances_portable;
-#else
-const Distances distances_picked = distances_portable;
-#endif
+const Distances distances_picked = SURFSYNTH_PICK_AVX2(distances);
 
 }  // namespace
 

@@ -133,11 +133,7 @@ __attribute__((target("avx2"))) void leaf_bounds_avx2(const SearchIndex& index, 
 }
 #endif
 using LeafBounds = void (*)(const SearchIndex&, const float*, float, float*);
-#ifdef SURFSYNTH_X86_64
-const LeafBounds leaf_bounds = cpu_has_avx2() ? leaf_bounds_avx2 : leaf_bounds_portable;
-#else
-const LeafBounds leaf_bounds = leaf_bounds_portable;
-#endif
+const LeafBounds leaf_bounds = SURFSYNTH_PICK_AVX2(leaf_bounds);
 
 // Penalised coarse bounds of the 32 points of one leaf into out, and the mask of those below limit; x
 // holds the query's 16 coordinates and residual. Portable code and an AVX2 version picked at run time
@@ -204,11 +200,7 @@ __attribute__((target("avx2"))) uint32_t coarse_pass_avx2(const float* __restric
 
 #endif
 using CoarsePass = uint32_t (*)(const float*, const float*, const float*, float, float, float*);
-#ifdef SURFSYNTH_X86_64
-const CoarsePass coarse_pass = cpu_has_avx2() ? coarse_pass_avx2 : coarse_pass_portable;
-#else
-const CoarsePass coarse_pass = coarse_pass_portable;
-#endif
+const CoarsePass coarse_pass = SURFSYNTH_PICK_AVX2(coarse_pass);
 
 float fine_bound(const SearchIndex& index, const Projection& p, int32_t s) {
   const float* y = index.fine.data() + size_t(s) * kFineDims;
@@ -558,11 +550,7 @@ __attribute__((target("avx2"))) uint32_t leaf_pass_avx2(const SearchIndex& index
 
 #endif
 using LeafPass = uint32_t (*)(const SearchIndex&, int32_t, const float*, const float*, const float*);
-#ifdef SURFSYNTH_X86_64
-const LeafPass leaf_pass = cpu_has_avx2() ? leaf_pass_avx2 : leaf_pass_portable;
-#else
-const LeafPass leaf_pass = leaf_pass_portable;
-#endif
+const LeafPass leaf_pass = SURFSYNTH_PICK_AVX2(leaf_pass);
 
 }  // namespace
 

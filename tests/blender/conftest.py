@@ -1,5 +1,5 @@
 """Fixtures for the Blender tests. They run in both runtimes: inside Debian's `blender` 3.4 (through
-pytest_in_blender.py) and in a Python that has the `bpy` module of Blender 4.2 (python -m pytest).
+pytest_in_blender.py) and in a Python that has the `bpy` module of Blender 4.2 - 5.3 (python -m pytest, run_bpy.sh).
 
 The run_*.sh scripts set SURFSYNTH_ADDON_KIND (legacy | extension), SURFSYNTH_ADDON_ZIP (the package
 to install), SURFSYNTH_LEGACY_ZIP (the add-on the CLI uses) and point Blender's user folders at a
@@ -192,10 +192,10 @@ def mesh_fingerprint(obj, ignore_uv=None, ignore_materials=False):
     return digest.hexdigest()
 
 
-def run_cli(args, timeout=300):
+def run_cli(args, timeout=300, addon_zip=None):
     """Runs scripts/synthesize.py the way this runtime runs scripts: blender -b --python ... -- ARGS
-    (Blender 3.4) or python synthesize.py ARGS (the bpy module)."""
-    addon_zip = os.environ.get("SURFSYNTH_LEGACY_ZIP")
+    (Blender 3.4) or python synthesize.py ARGS (the bpy module), with the legacy zip unless given."""
+    addon_zip = addon_zip or os.environ.get("SURFSYNTH_LEGACY_ZIP")
     extra = ["--addon", addon_zip] if addon_zip else []
     if bpy.app.binary_path and os.path.basename(bpy.app.binary_path).startswith("blender"):
         command = [bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1",

@@ -4,11 +4,17 @@
 # its wheel needs. Installs the linux-x64 extension zip (the core as wheels); the CLI runs the legacy
 # zip. A runtime whose Python is not on this machine is skipped with a line that says so.
 # Called by scripts/test.sh (SURFSYNTH_PACKAGED=1: dist/ is already up to date).
-# Usage: tests/blender/run_bpy.sh [pytest args]   (SURFSYNTH_BPY_VERSIONS="4.2.23 5.3.1" runs fewer)
+# Usage: tests/blender/run_bpy.sh [pytest args]   (SURFSYNTH_BPY_VERSIONS="4.2.23 5.3.1" runs fewer;
+# the versions in SURFSYNTH_BPY_SMOKE run only the smoke set: registration, the extension installed
+# by the CLI with a bake, an operator bake; scripts/test.sh sets it to keep CI's time)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 ROOT=$PWD
 VERSIONS=${SURFSYNTH_BPY_VERSIONS:-4.2.23 4.5.18 5.0.1 5.3.1}
+SMOKE=" ${SURFSYNTH_BPY_SMOKE:-} "
+SMOKE_TESTS=(tests/blender/test_register.py
+             tests/blender/test_cli.py::test_extension_zip_installed_as_blender_installs_it
+             tests/blender/test_operator.py::test_bake_on_mesh_without_uv_map)
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 [ "${SURFSYNTH_PACKAGED:-0}" = 1 ] || scripts/package.sh >/dev/null
 VERSION=$(sed -n 's/^project(surfsynth VERSION \([0-9.]*\).*/\1/p' CMakeLists.txt)
@@ -44,8 +50,11 @@ for BPY_VERSION in $VERSIONS; do
   export SURFSYNTH_ADDON_KIND=extension
   export SURFSYNTH_ADDON_ZIP=$ROOT/dist/surfsynth-$VERSION-linux-x64.zip
   export SURFSYNTH_LEGACY_ZIP=$ROOT/dist/surfsynth-legacy-$VERSION.zip
-  echo "== Blender tests: bpy $("$VENV/bin/python" -c 'import bpy; print(bpy.app.version_string)' 2>/dev/null | tail -1) (CPython $PYTHON_VERSION), extension"
-  "$VENV/bin/python" -m pytest -q -p no:cacheprovider --basetemp="$HOME_DIR/pytest" "$ROOT/tests/blender" "$@" || status=1
+  TESTS=("$ROOT/tests/blender")
+  KIND_OF_RUN="the suite"
+  if [[ "$SMOKE" == *" $BPY_VERSION "* ]]; then TESTS=("${SMOKE_TESTS[@]/#/$ROOT/}"); KIND_OF_RUN="the smoke set"; fi
+  echo "== Blender tests: bpy $("$VENV/bin/python" -c 'import bpy; print(bpy.app.version_string)' 2>/dev/null | tail -1) (CPython $PYTHON_VERSION), extension, $KIND_OF_RUN"
+  "$VENV/bin/python" -m pytest -q -p no:cacheprovider --basetemp="$HOME_DIR/pytest" "${TESTS[@]}" "$@" || status=1
   rm -rf "$HOME_DIR"
 done
 exit $status

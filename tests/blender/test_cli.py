@@ -5,7 +5,7 @@ import os
 
 import pytest
 
-from conftest import mesh_cases, open_tube, run_cli, save_sample_png, write_grey_png, write_obj
+from conftest import ADDON_ZIP, KIND, mesh_cases, open_tube, run_cli, save_sample_png, write_grey_png, write_obj
 
 FAST_ARGS = ["--levels", "2", "--scale", "2.2", "--max-size", "32", "--render-size", "96", "--render-samples", "4"]
 
@@ -48,6 +48,18 @@ def test_open_mesh_file_with_bake(sample_png, tmp_path):
     assert report["parameters"]["search"] == "coherent" and report["parameters"]["bake_mode"] == "sample"
     assert report["bake"]["stats"]["mode"] == "sample"
     assert "surfsynth:" in done.stderr  # progress goes to stderr
+
+
+@pytest.mark.skipif(KIND != "extension", reason="an extension zip needs Blender 4.2 or later")
+def test_extension_zip_installed_as_blender_installs_it(sample_png, tmp_path):
+    """As a new user would: the platform's extension zip, installed by Blender (the wheel for this
+    Python), textures a mesh with a bake; the four outputs are written and nothing is left installed."""
+    out = tmp_path / "out"
+    done = run_cli(["--primitive", "torus", "--sample", sample_png, "--bake", "64", "--out", str(out), *FAST_ARGS],
+                   addon_zip=ADDON_ZIP)
+    assert done.returncode == 0, done.stderr[-2000:]
+    check_outputs(str(out), baked=True)
+    assert sorted(os.listdir(out)) == ["baked.png", "render.png", "report.json", "result.blend"]
 
 
 @pytest.mark.parametrize("mesh", mesh_cases(["bumpy_disk.off"], shared=["camelhead.off"]), ids=os.path.basename)

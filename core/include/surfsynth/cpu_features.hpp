@@ -16,3 +16,11 @@ namespace surfsynth {
 bool cpu_has_avx2();
 
 }  // namespace surfsynth
+
+// The version of `name` to call: name##_avx2 where the CPU has AVX2, else name##_portable (the only
+// one built off x86-64).
+#ifdef SURFSYNTH_X86_64
+#define SURFSYNTH_PICK_AVX2(name) (::surfsynth::cpu_has_avx2() ? name##_avx2 : name##_portable)
+#else
+#define SURFSYNTH_PICK_AVX2(name) (name##_portable)
+#endif

@@ -6,6 +6,7 @@
 // scaling, which IEEE 754 defines bit for bit, so every build gives the same results
 // (tests/cpp/test_fingerprints.cpp checks it). Accuracy: within a few units in the last place for the
 // arguments the core uses (|x| < 1e5 for sin and cos).
+#include <array>
 #include <cmath>
 
 namespace surfsynth::pmath {
@@ -17,30 +18,31 @@ namespace detail {
 inline constexpr double kHalfPiHead = 0x1.921fb544p+0, kHalfPiTail = 6.077100506506192e-11;
 inline constexpr double kLn2Head = 0x1.62e42fefp-1, kLn2Tail = 7.440617110012397e-11;
 
-// Taylor series on the reduced ranges, in Horner form; the first omitted term is below 1e-18.
+// 1/n! for n = 0..17, each rounded once (n! itself is exact in a double), at compile time.
+inline constexpr std::array<double, 18> kInverseFactorial = [] {
+  std::array<double, 18> inverse{};
+  double factorial = 1;
+  for (int n = 0; n < 18; ++n) {
+    factorial *= n > 1 ? n : 1;
+    inverse[n] = 1.0 / factorial;
+  }
+  return inverse;
+}();
+// The Taylor terms of sin (odd n) or cos (even n) from 1/lowest! to 1/highest!, in Horner form in r^2:
+// sum over n of (-1)^(n/2) r2^((n - lowest)/2) / n!. The first omitted term is below 1e-18 here.
+inline double alternating_series(double r2, int lowest, int highest) {
+  auto term = [](int n) { return (n / 2) % 2 ? -kInverseFactorial[n] : kInverseFactorial[n]; };
+  double p = term(highest);
+  for (int n = highest - 2; n >= lowest; n -= 2) p = p * r2 + term(n);
+  return p;
+}
 inline double sin_reduced(double r) {  // |r| <= pi/4
   const double r2 = r * r;
-  double p = 1.0 / 355687428096000.0;  // 1/17!
-  p = p * r2 - 1.0 / 1307674368000.0;
-  p = p * r2 + 1.0 / 6227020800.0;
-  p = p * r2 - 1.0 / 39916800.0;
-  p = p * r2 + 1.0 / 362880.0;
-  p = p * r2 - 1.0 / 5040.0;
-  p = p * r2 + 1.0 / 120.0;
-  p = p * r2 - 1.0 / 6.0;
-  return r + r * r2 * p;
+  return r + r * r2 * alternating_series(r2, 3, 17);
 }
 inline double cos_reduced(double r) {  // |r| <= pi/4
   const double r2 = r * r;
-  double p = 1.0 / 20922789888000.0;  // 1/16!
-  p = p * r2 - 1.0 / 87178291200.0;
-  p = p * r2 + 1.0 / 479001600.0;
-  p = p * r2 - 1.0 / 3628800.0;
-  p = p * r2 + 1.0 / 40320.0;
-  p = p * r2 - 1.0 / 720.0;
-  p = p * r2 + 1.0 / 24.0;
-  p = p * r2 - 0.5;
-  return 1.0 + r2 * p;
+  return 1.0 + r2 * alternating_series(r2, 2, 16);
 }
 // The quadrant k and the remainder r of x = k pi/2 + r.
 inline double reduce_half_pi(double x, long long& k) {
@@ -104,12 +106,8 @@ inline double exp(double x) {
   if (x < -745.0) return 0.0;
   const double n = std::nearbyint(x * (1.0 / 0.6931471805599453));
   const double r = (x - n * detail::kLn2Head) - n * detail::kLn2Tail;  // |r| <= ln2 / 2
-  double p = 1.0 / 1307674368000.0;                                    // 1/15!, then down to 1/0!
-  double factorial = 1307674368000.0;
-  for (int i = 15; i >= 1; --i) {
-    factorial /= i;  // exact: (i-1)!
-    p = p * r + 1.0 / factorial;
-  }
+  double p = detail::kInverseFactorial[15];  // the Taylor series to r^15 / 15!, in Horner form
+  for (int n = 14; n >= 0; --n) p = p * r + detail::kInverseFactorial[n];
   return std::ldexp(p, static_cast<int>(n));
 }
 
