@@ -72,10 +72,10 @@ if [ $rc -ne 0 ] && [ $rc -ne 5 ]; then status=1; fi
 
 echo "== Packaging (scripts/package.sh) and the packages' checks"
 export SURFSYNTH_PLATFORMS=${SURFSYNTH_PLATFORMS:-linux-x64,windows-x64}
+BUILD_ENV=${SURFSYNTH_CACHE:-$HOME/.cache/surfsynth}/build-env  # made by package.sh
 started=$(date +%s)
 if scripts/package.sh; then
   echo "packaging: $(( $(date +%s) - started )) s"
-  BUILD_ENV=${SURFSYNTH_CACHE:-$HOME/.cache/surfsynth}/build-env
   "$BUILD_ENV/bin/python" -m pip install -q pytest
   "$BUILD_ENV/bin/python" -m pytest -q -p no:cacheprovider "$ROOT/tests/package" || status=1
 else

@@ -109,7 +109,8 @@ def test_macos_module_links_only_the_system_and_finds_python_at_load_time(platfo
 
 def _interpreters():
     found = {"3.11": "/usr/bin/python3.11"}
-    for candidate in [shutil.which("python3.13")] + sorted(pathlib.Path.home().glob(".pyenv/versions/3.13*/bin/python3.13")):
+    pyenvs = [pathlib.Path.home() / ".pyenv", pathlib.Path("/root/.pyenv")]
+    for candidate in [shutil.which("python3.13")] + sorted(p for r in pyenvs for p in r.glob("versions/3.13*/bin/python3.13")):
         if candidate and subprocess.run([str(candidate), "-c", "import venv"], capture_output=True).returncode == 0:
             found["3.13"] = str(candidate)
             break
