@@ -6,7 +6,6 @@ it cannot be confused with the legacy add-on, whose own module is also called ``
 - extension (Blender 4.2+): Blender installs the bundled wheel into the site-packages of the
   extensions folder that holds this add-on (``<extensions>/.local/lib/pythonX.Y/site-packages``).
 """
-import ctypes
 import importlib
 import importlib.util
 import os
@@ -33,21 +32,7 @@ def _wheel_package_dirs():
     return list(dict.fromkeys(os.path.join(r, "lib", python, "site-packages", WHEEL_PACKAGE) for r in roots))
 
 
-def _preload_bundled_tbb(package_dir):
-    """The wheel carries the libtbb.so.12 the core was linked with, for Blenders that bundle an older
-    TBB (4.2 ships libtbb.so.2). It is loaded only when the process cannot find one itself, so that
-    a Blender that has its own libtbb.so.12 keeps a single TBB runtime."""
-    bundled = os.path.join(package_dir, "libs", "libtbb.so.12")
-    if not os.path.isfile(bundled):
-        return
-    try:
-        ctypes.CDLL("libtbb.so.12")
-    except OSError:
-        ctypes.CDLL(bundled, mode=ctypes.RTLD_GLOBAL)
-
-
 def _import_from_dir(package_dir):
-    _preload_bundled_tbb(package_dir)
     spec = importlib.util.spec_from_file_location(
         MODULE_NAME, os.path.join(package_dir, "__init__.py"), submodule_search_locations=[package_dir])
     module = importlib.util.module_from_spec(spec)
