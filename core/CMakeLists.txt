@@ -28,7 +28,9 @@ if(SURFSYNTH_BUILD_PYTHON)
       target_link_libraries(_core PRIVATE ${SURFSYNTH_PYTHON_LIBRARY})
       target_link_options(_core PRIVATE -static)
     elseif(APPLE)
-      target_link_options(_core PRIVATE -undefined dynamic_lookup)
+      # No build path in the dylib's own name: a module is found by its file, never by this name.
+      target_link_options(_core PRIVATE -undefined dynamic_lookup
+                          -Wl,-install_name,@rpath/_core${SURFSYNTH_PYTHON_EXTENSION_SUFFIX})
     else()
       target_link_options(_core PRIVATE -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/python/linux_exports.map)
     endif()

@@ -91,7 +91,8 @@ def legacy(dist, wheels_dir, ver, built):
                     elif name.startswith("surfsynth/_core"):
                         modules[name.split("/", 1)[1]] = wheel.read(name)
     if not modules:
-        raise SystemExit("addon_zips: the legacy add-on needs the linux-x64 or windows-x64 wheels")
+        print("addon_zips: no legacy zip: it carries the linux-x64 and windows-x64 cores, and neither was built")
+        return
     entries += [(f"surfsynth/native/{n}", d) for n, d in sorted({**package, **modules}.items())]
     write_zip(dist / f"surfsynth-legacy-{ver}.zip", entries)
 

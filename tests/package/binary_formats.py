@@ -46,6 +46,7 @@ def pe_imports(data):
 
 MH_MAGIC_64 = 0xFEEDFACF
 LC_LOAD_DYLIB, LC_LOAD_WEAK_DYLIB, LC_REEXPORT_DYLIB, LC_LAZY_LOAD_DYLIB = 0xC, 0x80000018, 0x8000001F, 0x20
+LC_ID_DYLIB = 0xD
 LC_RPATH, LC_SYMTAB, LC_CODE_SIGNATURE = 0x8000001C, 0x2, 0x1D
 LC_DYLD_INFO, LC_DYLD_INFO_ONLY, LC_DYLD_CHAINED_FIXUPS = 0x22, 0x80000022, 0x80000034
 FLAT_LOOKUP = -2  # a bind's special library ordinal: the symbol is looked up in the process at load time
@@ -57,6 +58,7 @@ class MachO:
     cpu: str                                   # "x86_64" or "arm64"
     file_type: int                             # 6 MH_DYLIB, 8 MH_BUNDLE
     dylibs: list = field(default_factory=list)  # install names of the libraries it loads
+    install_name: str | None = None             # its own, when it is a dylib
     rpaths: list = field(default_factory=list)
     undefined: set = field(default_factory=set)  # undefined external symbols (the symbol table)
     binds: dict = field(default_factory=dict)      # bound symbol -> library ordinal (FLAT_LOOKUP, or 1..n
@@ -73,11 +75,14 @@ def macho(data):
     offset = 32
     for _ in range(commands):
         command, size = struct.unpack_from("<II", data, offset)
-        if command in (LC_LOAD_DYLIB, LC_LOAD_WEAK_DYLIB, LC_REEXPORT_DYLIB, LC_LAZY_LOAD_DYLIB, LC_RPATH):
+        if command in (LC_LOAD_DYLIB, LC_LOAD_WEAK_DYLIB, LC_REEXPORT_DYLIB, LC_LAZY_LOAD_DYLIB, LC_RPATH, LC_ID_DYLIB):
             (name_offset,) = struct.unpack_from("<I", data, offset + 8)
             raw = data[offset + name_offset:offset + size]
             name = raw[:raw.index(b"\0")].decode()
-            (result.rpaths if command == LC_RPATH else result.dylibs).append(name)
+            if command == LC_ID_DYLIB:
+                result.install_name = name
+            else:
+                (result.rpaths if command == LC_RPATH else result.dylibs).append(name)
         elif command == LC_SYMTAB:
             symbols, count, strings, _ = struct.unpack_from("<IIII", data, offset + 8)
             for i in range(count):

@@ -97,6 +97,7 @@ def test_macos_module_links_only_the_system_and_finds_python_at_load_time(platfo
     assert binary.dylibs and all(d.startswith(("/usr/lib/", "/System/Library/")) for d in binary.dylibs), binary.dylibs
     assert not [d for d in binary.dylibs if "python" in d.lower()]
     assert binary.rpaths == []
+    assert binary.install_name is None or binary.install_name.startswith("@rpath/"), binary.install_name
     python_symbols = {s: o for s, o in binary.binds.items() if s.startswith(("_Py", "__Py"))}
     assert len(python_symbols) > 50, "the module uses Python's C API"
     assert {s for s in binary.undefined if s.startswith(("_Py", "__Py"))} <= set(python_symbols)
