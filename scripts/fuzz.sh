@@ -17,7 +17,7 @@ export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 CLANG_VERSION=${SURFSYNTH_CLANG_VERSION:-16}  # 16: C++20 lambdas capture structured bindings
 
 SURFSYNTH_EXTRA_PACKAGES="clang-$CLANG_VERSION libclang-rt-$CLANG_VERSION-dev" scripts/setup.sh
-cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="clang++-$CLANG_VERSION" \
+cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_CXX_COMPILER="clang++-$CLANG_VERSION" \
   -DSURFSYNTH_FUZZ=ON -DSURFSYNTH_BUILD_TESTS=OFF -DSURFSYNTH_BUILD_PYTHON=OFF >/dev/null
 cmake --build "$BUILD" -j "$(nproc)" --target $(printf 'fuzz_%s ' "${HARNESSES[@]}")
 

@@ -8,6 +8,7 @@
 #                                        Windows cores of both CPythons vendored
 # Usage: scripts/package.sh     (SURFSYNTH_PLATFORMS=linux-x64,windows-x64 builds fewer; the build
 #        environment, the sources and the cross-built libraries are kept in ~/.cache/surfsynth)
+#        scripts/package.sh --prepare   only makes the build environment and downloads the sources
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
@@ -25,6 +26,12 @@ if [ "$(cat "$BUILD_ENV/requirements.txt" 2>/dev/null)" != "$REQUIREMENTS" ]; th
   # shellcheck disable=SC2086
   "$BUILD_ENV/bin/python" -m pip install -q $REQUIREMENTS
   echo "$REQUIREMENTS" > "$BUILD_ENV/requirements.txt"
+fi
+
+if [ "${1:-}" = --prepare ]; then
+  "$BUILD_ENV/bin/python" -c "import sys; sys.path.insert(0, 'scripts/package'); import sources
+for name in sources.SOURCES: sources.tarball(name)"
+  exit 0
 fi
 
 rm -rf dist/wheels

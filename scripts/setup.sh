@@ -17,5 +17,8 @@ echo "setup: installing ${missing[*]}"
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; fi
 export DEBIAN_FRONTEND=noninteractive
+# One install at a time (scripts/test.sh prefetches in the background): wait for the other, not fail.
+exec 9>/tmp/surfsynth-setup.lock
+flock 9
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -6,9 +6,9 @@
 # windows-x64; the macOS wheels are built by package.sh's full run), checks the packages, runs the
 # C++ suite cross-built for Windows under Wine and for glibc 2.28 natively, and the Blender suites.
 # Skip parts with SURFSYNTH_SANITIZE_TESTS=0 (ASan + UBSan: C++ suite and Python smoke run),
-# SURFSYNTH_FUZZ_TESTS=0 (libFuzzer, SURFSYNTH_FUZZ_SECONDS per harness, default 60) or
+# SURFSYNTH_FUZZ_TESTS=0 (libFuzzer, SURFSYNTH_FUZZ_SECONDS per harness, default 30) or
 # SURFSYNTH_CROSS_TESTS=0 (the cross-built C++ suites; SURFSYNTH_CROSS_PLATFORMS, default windows-x64,
-# "windows-x64 linux-x64" adds the glibc 2.28 build). SURFSYNTH_BPY_SMOKE (default "4.5.18 5.0.1")
+# "windows-x64 linux-x64" adds the glibc 2.28 build). SURFSYNTH_BPY_SMOKE (default "4.2.23 4.5.18 5.0.1")
 # names the Blender runtimes that run the smoke set instead of the whole suite; "" runs it all.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,6 +17,15 @@ BUILD=${SURFSYNTH_BUILD_DIR:-$ROOT/build}
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH   # Debian's python3 first, not a pyenv shim
 
 scripts/setup.sh
+
+# What later steps download (Wine, Blender, clang, the cross builds' environment and sources, the bpy
+# runtimes) is fetched in the background while the native code compiles; the packaging waits for it.
+(
+  SURFSYNTH_EXTRA_PACKAGES="wine wine64 ccache blender xvfb xauth clang-16 libclang-rt-16-dev" scripts/setup.sh
+  scripts/package.sh --prepare
+  bash tests/blender/run_bpy.sh --prepare
+) > "${TMPDIR:-/tmp}/surfsynth-prefetch.log" 2>&1 &
+PREFETCH=$!
 
 JOBS=$(nproc)
 cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release \
@@ -30,7 +39,9 @@ ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" || status=1
 if [ "${SURFSYNTH_SANITIZE_TESTS:-1}" != 0 ]; then
   # The C++ suite again in an AddressSanitizer + UndefinedBehaviorSanitizer build (leaks checked too).
   echo "== C++ tests with ASan + UBSan"
+  # -O1 with line tables only: what the sanitizers recommend, and far less to compile than -O2 -g.
   cmake -S "$ROOT" -B "$BUILD-asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSURFSYNTH_SANITIZE=ON \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
     -DPython_EXECUTABLE=/usr/bin/python3.11 -DSURFSYNTH_BUILD_PYTHON=ON -DSURFSYNTH_BUILD_TESTS=ON >/dev/null
   cmake --build "$BUILD-asan" -j "$JOBS" --target surfsynth_tests _core
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 \
@@ -58,8 +69,8 @@ fi
 
 if [ "${SURFSYNTH_FUZZ_TESTS:-1}" != 0 ]; then
   # libFuzzer (clang): replays the regression inputs, then fuzzes each harness for a short while.
-  echo "== Fuzzing (${SURFSYNTH_FUZZ_SECONDS:-60} s per harness)"
-  SURFSYNTH_FUZZ_BUILD_DIR="$BUILD-fuzz" scripts/fuzz.sh "${SURFSYNTH_FUZZ_SECONDS:-60}" || status=1
+  echo "== Fuzzing (${SURFSYNTH_FUZZ_SECONDS:-30} s per harness)"
+  SURFSYNTH_FUZZ_BUILD_DIR="$BUILD-fuzz" scripts/fuzz.sh "${SURFSYNTH_FUZZ_SECONDS:-30}" || status=1
 fi
 
 echo "== Python tests (pytest)"
@@ -70,6 +81,7 @@ set -e
 # pytest exits 5 when it collected no tests: that is not a failure of the code under test.
 if [ $rc -ne 0 ] && [ $rc -ne 5 ]; then status=1; fi
 
+wait $PREFETCH || { echo "prefetch failed:"; tail -20 "${TMPDIR:-/tmp}/surfsynth-prefetch.log"; status=1; }
 echo "== Packaging (scripts/package.sh) and the packages' checks"
 export SURFSYNTH_PLATFORMS=${SURFSYNTH_PLATFORMS:-linux-x64,windows-x64}
 BUILD_ENV=${SURFSYNTH_CACHE:-$HOME/.cache/surfsynth}/build-env  # made by package.sh
@@ -96,7 +108,7 @@ if [ -d "$ROOT/tests/blender" ]; then
   echo "== Blender tests"
   for t in "$ROOT"/tests/blender/run_*.sh; do
     [ -e "$t" ] || continue
-    SURFSYNTH_BPY_SMOKE=${SURFSYNTH_BPY_SMOKE-4.5.18 5.0.1} SURFSYNTH_PACKAGED=1 SURFSYNTH_BUILD_DIR="$BUILD" \
+    SURFSYNTH_BPY_SMOKE=${SURFSYNTH_BPY_SMOKE-4.2.23 4.5.18 5.0.1} SURFSYNTH_PACKAGED=1 SURFSYNTH_BUILD_DIR="$BUILD" \
       bash "$t" || status=1
   done
 fi

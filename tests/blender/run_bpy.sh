@@ -4,7 +4,7 @@
 # its wheel needs. Installs the linux-x64 extension zip (the core as wheels); the CLI runs the legacy
 # zip. A runtime whose Python is not on this machine is skipped with a line that says so.
 # Called by scripts/test.sh (SURFSYNTH_PACKAGED=1: dist/ is already up to date).
-# Usage: tests/blender/run_bpy.sh [pytest args]   (SURFSYNTH_BPY_VERSIONS="4.2.23 5.3.1" runs fewer;
+# Usage: tests/blender/run_bpy.sh [pytest args]   (--prepare: only make the virtual environments)   (SURFSYNTH_BPY_VERSIONS="4.2.23 5.3.1" runs fewer;
 # the versions in SURFSYNTH_BPY_SMOKE run only the smoke set: registration, the extension installed
 # by the CLI with a bake, an operator bake; scripts/test.sh sets it to keep CI's time)
 set -euo pipefail
@@ -16,7 +16,9 @@ SMOKE_TESTS=(tests/blender/test_register.py
              tests/blender/test_cli.py::test_extension_zip_installed_as_blender_installs_it
              tests/blender/test_operator.py::test_bake_on_mesh_without_uv_map)
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
-[ "${SURFSYNTH_PACKAGED:-0}" = 1 ] || scripts/package.sh >/dev/null
+PREPARE=0
+if [ "${1:-}" = --prepare ]; then PREPARE=1; shift; fi
+[ "${SURFSYNTH_PACKAGED:-0}" = 1 ] || [ $PREPARE = 1 ] || scripts/package.sh >/dev/null
 VERSION=$(sed -n 's/^project(surfsynth VERSION \([0-9.]*\).*/\1/p' CMakeLists.txt)
 
 python_for() {  # the CPython a bpy version is built for: 5.1 and later 3.13, before 3.11
@@ -45,6 +47,7 @@ for BPY_VERSION in $VERSIONS; do
     "$PYTHON" -m venv "$VENV"
     "$VENV/bin/python" -m pip install -q "bpy==$BPY_VERSION" pytest
   fi
+  [ $PREPARE = 1 ] && continue
   HOME_DIR=$(mktemp -d /tmp/surfsynth-bpy.XXXXXX)
   export BLENDER_USER_RESOURCES=$HOME_DIR/blender
   export SURFSYNTH_ADDON_KIND=extension
