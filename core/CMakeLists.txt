@@ -2,7 +2,7 @@
 file(GLOB SURFSYNTH_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(surfsynth_core STATIC ${SURFSYNTH_CORE_SOURCES})
 target_include_directories(surfsynth_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(surfsynth_core PUBLIC TBB::tbb OpenMeshCore OpenMeshTools PRIVATE Eigen3::Eigen)
+target_link_libraries(surfsynth_core PUBLIC TBB::tbb OpenMeshCore PRIVATE Eigen3::Eigen)  # no OpenMesh Tools used
 target_compile_definitions(surfsynth_core PUBLIC _USE_MATH_DEFINES)
 
 if(SURFSYNTH_BUILD_PYTHON)
@@ -21,6 +21,9 @@ if(SURFSYNTH_BUILD_PYTHON)
     endif()
     target_include_directories(_core PRIVATE ${SURFSYNTH_PYTHON_INCLUDE_DIR})
     target_link_libraries(_core PRIVATE pybind11::headers surfsynth_core)
+    # The bindings only convert arrays and call the core (built -O3): -Os, as pybind11 advises for
+    # binding code, compiles them in far less time.
+    target_compile_options(_core PRIVATE -Os)
     set_target_properties(_core PROPERTIES PREFIX "" SUFFIX "${SURFSYNTH_PYTHON_EXTENSION_SUFFIX}"
                                            CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
     if(WIN32)

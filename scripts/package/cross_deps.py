@@ -74,14 +74,28 @@ RECIPES = {
     "onetbb": ("onetbb", ["-DBUILD_SHARED_LIBS=OFF", "-DTBB_TEST=OFF", "-DTBB_EXAMPLES=OFF",
                           "-DTBBMALLOC_BUILD=OFF", "-DTBB_STRICT=OFF"]),
     "openmesh": ("openmesh", ["-DOPENMESH_BUILD_SHARED=OFF", "-DBUILD_APPS=OFF", "-DOPENMESH_DOCS=OFF",
-                              "-DOPENMESH_BUILD_UNIT_TESTS=OFF"]),
+                              "-DOPENMESH_BUILD_UNIT_TESTS=OFF", "-DSURFSYNTH_OPENMESH_CORE_ONLY=ON"]),
     "googletest": ("googletest", ["-DBUILD_GMOCK=OFF", "-Dgtest_force_shared_crt=ON"]),
 }
+
+
+def openmesh_core_only(tree):
+    """The core links OpenMesh's Core library only: its Tools (decimater, subdividers...), half of its
+    sources, are left out of the build (the option that marks it is in the recipe, so caches follow)."""
+    lists = tree / "CMakeLists.txt"
+    text = lists.read_text()
+    for old, new in (("add_subdirectory (src/OpenMesh/Tools)", ""),
+                     ("export(TARGETS OpenMeshCore OpenMeshTools ", "export(TARGETS OpenMeshCore ")):
+        if old in text:
+            text = text.replace(old, new or f"# {old}  (left out by surfsynth's cross_deps.py)")
+    lists.write_text(text)
 
 
 def build(platform, name, log):
     source, options = RECIPES[name]
     tree = sources.source_tree(source)
+    if name == "openmesh":
+        openmesh_core_only(tree)
     args = ["-G", "Ninja", "-DCMAKE_BUILD_TYPE=Release", "-DCMAKE_POSITION_INDEPENDENT_CODE=ON",
             f"-DCMAKE_C_FLAGS={COMMON_FLAGS}", f"-DCMAKE_CXX_FLAGS={COMMON_FLAGS}",
             f"-DCMAKE_INSTALL_PREFIX={prefix(platform)}", *toolchain_args(platform), *options]

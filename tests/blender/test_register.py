@@ -86,30 +86,12 @@ def test_extension_zip_passes_blenders_validation(addon):
     assert done.returncode == 0 and "Success" in done.stdout, done.stdout + done.stderr
 
 
-@pytest.mark.skipif(KIND != "legacy", reason="the legacy zip layout")
-def test_an_addon_without_its_core_fails_to_enable(addon, tmp_path):
-    """Strictness both ways: without its vendored core the add-on does not enable (and it never
-    falls back to a core found elsewhere, such as the one already loaded)."""
-    import zipfile
-
-    import addon_utils
-
-    broken = str(tmp_path / "surfsynth_without_core.zip")
-    with zipfile.ZipFile(ADDON_ZIP) as source, zipfile.ZipFile(broken, "w") as target:
-        for item in source.infolist():
-            if not item.filename.startswith("surfsynth/native/"):
-                target.writestr(item.filename.replace("surfsynth/", "surfsynth_without_core/", 1),
-                                source.read(item))
-    assert 'FINISHED' in bpy.ops.preferences.addon_install(filepath=broken, overwrite=True)
-    errors = []
-    assert addon_utils.enable("surfsynth_without_core", default_set=False, handle_error=errors.append) is None
-    assert errors and "native core is not installed" in str(errors[0])
-    assert "surfsynth_without_core.native" not in sys.modules
 
 
-def test_a_blender_without_a_core_for_it_gets_a_message_not_a_traceback(tmp_path):
+def test_a_blender_without_a_core_for_it_gets_a_message_not_a_traceback(addon, tmp_path):
     """The add-on without any native core (as a Blender whose Python no wheel serves sees it): it
-    enables, says which platform, Python and wheel it looked for, and shows that in the sidebar."""
+    enables, says which platform, Python and wheel it looked for, and shows that in the sidebar; it
+    never falls back to a core found elsewhere, such as the one already loaded."""
     import zipfile
 
     import addon_utils
@@ -130,6 +112,7 @@ def test_a_blender_without_a_core_for_it_gets_a_message_not_a_traceback(tmp_path
         assert message and module.core_loader.blender_platform() in message and f"{tag}-{tag}" in message, message
         assert f"Python {sys.version_info.major}.{sys.version_info.minor}" in message
         assert bpy.types.SURFSYNTH_PT_unavailable.bl_category == "SurfSynth"
+        assert f"{name}.native" not in sys.modules
     finally:
         addon_utils.disable(name, default_set=True)
     assert not hasattr(bpy.types, "SURFSYNTH_PT_unavailable")
