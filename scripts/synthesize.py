@@ -179,8 +179,7 @@ def enable_addon(zip_path):
             raise RuntimeError(f"Blender did not install the extension {zip_path}")
         name = f"bl_ext.{repo.module}.surfsynth"
 
-        def cleanup():
-            addon_utils.disable(name, default_set=False)
+        def cleanup():  # the add-on stays loaded until the process ends; its files and repository go
             repos.remove(repo)
             shutil.rmtree(folder, ignore_errors=True)
     else:

@@ -2,6 +2,7 @@
 import bpy
 
 from . import bridge, operators
+from .unavailable import SidebarPanel
 
 EXACT_SEARCH_SLOW_ABOVE = 256  # px of the prepared sample: the exact searches' time grows with its area
 
@@ -14,12 +15,8 @@ def _format_seconds(seconds):
     return f"{seconds / 3600:.1f} h"
 
 
-class SURFSYNTH_PT_main(bpy.types.Panel):
-    bl_label = "SurfSynth"
+class SURFSYNTH_PT_main(SidebarPanel, bpy.types.Panel):
     bl_idname = "SURFSYNTH_PT_main"
-    bl_space_type = 'VIEW_3D'
-    bl_region_type = 'UI'
-    bl_category = "SurfSynth"
 
     def draw(self, context):
         layout = self.layout

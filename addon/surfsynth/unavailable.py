@@ -26,12 +26,16 @@ class SURFSYNTH_AP_unavailable(bpy.types.AddonPreferences):
         draw_message(self.layout, 100)
 
 
-class SURFSYNTH_PT_unavailable(bpy.types.Panel):
+class SidebarPanel:
+    """Where SurfSynth's panels live: 3D View > Sidebar (N) > SurfSynth (panels.py's too)."""
     bl_label = "SurfSynth"
-    bl_idname = "SURFSYNTH_PT_unavailable"
     bl_space_type = 'VIEW_3D'
     bl_region_type = 'UI'
     bl_category = "SurfSynth"
+
+
+class SURFSYNTH_PT_unavailable(SidebarPanel, bpy.types.Panel):
+    bl_idname = "SURFSYNTH_PT_unavailable"
 
     def draw(self, context):
         draw_message(self.layout, 40)
