@@ -4,7 +4,7 @@
 # Usage: scripts/test.sh            (build dir: build/, override with SURFSYNTH_BUILD_DIR)
 # Then packages the add-on (scripts/package.sh, for SURFSYNTH_PLATFORMS, default linux-x64 and
 # windows-x64; the macOS wheels are built by package.sh's full run), checks the packages, runs the
-# C++ suite cross-built for Windows under Wine and for glibc 2.28 natively, and the Blender suites.
+# C++ suite cross-built for Windows under Wine (and for glibc 2.28, see below), and the Blender suites.
 # Skip parts with SURFSYNTH_SANITIZE_TESTS=0 (ASan + UBSan: C++ suite and Python smoke run),
 # SURFSYNTH_FUZZ_TESTS=0 (libFuzzer, SURFSYNTH_FUZZ_SECONDS per harness, default 30) or
 # SURFSYNTH_CROSS_TESTS=0 (the cross-built C++ suites; SURFSYNTH_CROSS_PLATFORMS, default windows-x64,
