@@ -39,9 +39,10 @@ ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" || status=1
 if [ "${SURFSYNTH_SANITIZE_TESTS:-1}" != 0 ]; then
   # The C++ suite again in an AddressSanitizer + UndefinedBehaviorSanitizer build (leaks checked too).
   echo "== C++ tests with ASan + UBSan"
-  # -O1 with line tables only: what the sanitizers recommend, and far less to compile than -O2 -g.
+  # Line tables only (-g1): the reports keep file:line, and there is less to compile than with -g.
+  # -O2 stays: at -O1 the suite ran 6.4 min instead of about 1.
   cmake -S "$ROOT" -B "$BUILD-asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSURFSYNTH_SANITIZE=ON \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
     -DPython_EXECUTABLE=/usr/bin/python3.11 -DSURFSYNTH_BUILD_PYTHON=ON -DSURFSYNTH_BUILD_TESTS=ON >/dev/null
   cmake --build "$BUILD-asan" -j "$JOBS" --target surfsynth_tests _core
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 \
