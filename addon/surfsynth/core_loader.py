@@ -71,12 +71,15 @@ def shipped_wheels():
 def missing_core_message(detail):
     """What a user reads when this Blender cannot load the core: the platform, Python and wheel
     looked for, what this package ships, and what to do."""
-    wheels = shipped_wheels()
     looked_for = f"a surfsynth wheel tagged {python_tag()}-{python_tag()} for {blender_platform()}"
-    ships = (", ".join(wheels) if wheels else
-             "the native core vendored in native/ (" + ", ".join(sorted(
-                 n for n in os.listdir(os.path.join(ADDON_DIR, "native")) if n.startswith("_core"))) + ")"
-             if os.path.isdir(os.path.join(ADDON_DIR, "native")) else "no native core")
+    native = os.path.join(ADDON_DIR, "native")
+    vendored = sorted(n for n in os.listdir(native) if n.startswith("_core")) if os.path.isdir(native) else []
+    if shipped_wheels():
+        ships = ", ".join(shipped_wheels())
+    elif vendored:
+        ships = "the native core vendored in native/ (" + ", ".join(vendored) + ")"
+    else:
+        ships = "no native core"
     return (f"SurfSynth cannot run in this Blender ({blender_platform()}, Python "
             f"{sys.version_info.major}.{sys.version_info.minor}): it looked for {looked_for}; this package "
             f"ships {ships}. Install the SurfSynth zip made for your platform (surfsynth-<version>-"

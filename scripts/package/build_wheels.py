@@ -11,7 +11,6 @@ Run in a Python that has scikit-build-core, pybind11 and ziglang (package.sh mak
 import argparse
 import os
 import pathlib
-import shutil
 import subprocess
 import sys
 
@@ -41,8 +40,7 @@ def cmake_defines(platform, python):
     if platform.system == "windows":
         dlltool = cross_deps.zig_wrappers(platform) / "dlltool"
         defines["SURFSYNTH_PYTHON_LIBRARY"] = str(python_target.import_library(python, dlltool))
-    if shutil.which("ccache"):
-        defines["CMAKE_CXX_COMPILER_LAUNCHER"] = "ccache"
+    defines.update(cross_deps.compiler_cache()[0])
     return defines
 
 
@@ -60,7 +58,7 @@ def build_wheel(platform, python, out_dir):
                "--wheel-dir", str(out_dir), "--quiet"]
     command += [f"--config-settings={k}={v}" for k, v in settings.items()]
     print(f"build_wheels: {platform.name} cp{python.replace('.', '')}", file=sys.stderr, flush=True)
-    result = subprocess.run(command, cwd=ROOT, env={**os.environ, "CCACHE_BASEDIR": str(ROOT)})
+    result = subprocess.run(command, cwd=ROOT, env=cross_deps.compiler_cache()[1])
     if result.returncode != 0:
         raise SystemExit(f"build_wheels: the {platform.name} wheel for CPython {python} failed")
     wheels = sorted(pathlib.Path(out_dir).glob(f"surfsynth-*-{platform.wheel_tags(python)}.whl"))

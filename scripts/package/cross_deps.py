@@ -61,6 +61,15 @@ def zig_wrappers(platform):
     return directory
 
 
+def compiler_cache():
+    """(CMake defines, environment) that let a build share objects through ccache, when installed:
+    the two CPythons' wheels of a platform and its C++ suite compile the same core."""
+    root = str(pathlib.Path(__file__).resolve().parents[2])
+    if not shutil.which("ccache"):
+        return {}, dict(os.environ)
+    return {"CMAKE_CXX_COMPILER_LAUNCHER": "ccache"}, {**os.environ, "CCACHE_BASEDIR": root}
+
+
 def toolchain_args(platform):
     """The CMake arguments that select the Zig toolchain of `platform`."""
     return [f"-DCMAKE_TOOLCHAIN_FILE={TOOLCHAIN}", f"-DSURFSYNTH_ZIG_BIN={zig_wrappers(platform)}",

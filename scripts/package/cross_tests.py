@@ -26,11 +26,11 @@ def build_suite(platform):
     build_dir = sources.CACHE / "cross" / platform.name / "tests"
     args = ["cmake", "-S", str(ROOT), "-B", str(build_dir), "-G", "Ninja", "-DCMAKE_BUILD_TYPE=Release",
             "-DSURFSYNTH_BUILD_PYTHON=OFF", "-DSURFSYNTH_BUILD_TESTS=ON", *cross_deps.toolchain_args(platform)]
-    if shutil.which("ccache"):
-        args.append("-DCMAKE_CXX_COMPILER_LAUNCHER=ccache")
-    subprocess.run(args, check=True, stdout=subprocess.DEVNULL, env={**os.environ, "CCACHE_BASEDIR": str(ROOT)})
+    defines, env = cross_deps.compiler_cache()
+    args += [f"-D{k}={v}" for k, v in defines.items()]
+    subprocess.run(args, check=True, stdout=subprocess.DEVNULL, env=env)
     subprocess.run(["cmake", "--build", str(build_dir), "--target", "surfsynth_tests", "-j", str(os.cpu_count() or 2)],
-                   check=True, env={**os.environ, "CCACHE_BASEDIR": str(ROOT)})
+                   check=True, env=env)
     suffix = ".exe" if platform.system == "windows" else ""
     return build_dir / "tests" / f"surfsynth_tests{suffix}"
 
