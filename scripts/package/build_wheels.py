@@ -18,7 +18,6 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import cross_deps  # noqa: E402
 import platforms  # noqa: E402
 import python_target  # noqa: E402
-import sources  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
@@ -53,7 +52,7 @@ def pybind11_cmake_dir():
 def build_wheel(platform, python, out_dir):
     settings = {f"cmake.define.{k}": v for k, v in cmake_defines(platform, python).items()}
     settings["wheel.tags"] = platform.wheel_tags(python)
-    settings["build-dir"] = str(sources.CACHE / "cross" / platform.name / f"wheel-{python}")
+    settings["build-dir"] = str(cross_deps.checkout_build_dir(platform, f"wheel-{python}"))
     command = [sys.executable, "-m", "pip", "wheel", str(ROOT), "--no-build-isolation", "--no-deps",
                "--wheel-dir", str(out_dir), "--quiet"]
     command += [f"--config-settings={k}={v}" for k, v in settings.items()]

@@ -41,6 +41,14 @@ def platform_root(platform):
     return sources.CACHE / "cross" / platform.name
 
 
+def checkout_build_dir(platform, name):
+    """A build directory of this checkout's own sources: CMake refuses a build tree that another
+    checkout configured, and two clones (a work tree and CI's clean clone) share one cache."""
+    root = str(pathlib.Path(__file__).resolve().parents[2])
+    key = hashlib.sha256(root.encode()).hexdigest()[:10]
+    return platform_root(platform) / f"{name}-{key}"
+
+
 def prefix(platform):
     return platform_root(platform) / "prefix"
 

@@ -23,7 +23,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 def build_suite(platform):
     prefix = cross_deps.ensure(platform, with_gtest=True)
-    build_dir = sources.CACHE / "cross" / platform.name / "tests"
+    build_dir = cross_deps.checkout_build_dir(platform, "tests")
     args = ["cmake", "-S", str(ROOT), "-B", str(build_dir), "-G", "Ninja", "-DCMAKE_BUILD_TYPE=Release",
             "-DSURFSYNTH_BUILD_PYTHON=OFF", "-DSURFSYNTH_BUILD_TESTS=ON", *cross_deps.toolchain_args(platform)]
     defines, env = cross_deps.compiler_cache()

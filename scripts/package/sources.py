@@ -12,7 +12,7 @@ import tarfile
 import urllib.request
 
 POOL = "http://deb.debian.org/debian/pool/main"
-CACHE = pathlib.Path(os.environ.get("SURFSYNTH_CACHE", pathlib.Path.home() / ".cache" / "surfsynth"))
+CACHE = pathlib.Path(os.environ.get("SURFSYNTH_CACHE") or pathlib.Path.home() / ".cache" / "surfsynth")
 
 # name: (pool path, sha256, top folder inside the tarball)
 SOURCES = {
