@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <tbb/parallel_for.h>
+
 #include "surfsynth/feature_marks.hpp"
 #include "surfsynth/mesh_predicates.hpp"
 #include "surfsynth/portable_math.hpp"
@@ -14,6 +16,24 @@ namespace {
 using VH = OpenMesh::VertexHandle;
 using HH = OpenMesh::HalfedgeHandle;
 using EH = OpenMesh::EdgeHandle;
+
+// Per vertex, the input face it was last projected onto: the next query starting from it prunes
+// most of the tree (any start gives the same answer, only the cost differs). A mesh property, so
+// that it follows the vertices through splits, collapses and garbage collection; stored plus one,
+// since new vertices get 0 (no hint).
+class ReferenceFaces {
+ public:
+  explicit ReferenceFaces(SurfaceMesh& mesh) : mesh_(mesh) {
+    if (!mesh_.get_property_handle(handle_, kName)) mesh_.add_property(handle_, kName);
+  }
+  int32_t operator[](VH v) const { return mesh_.property(handle_, v) - 1; }
+  void set(VH v, int32_t face) { mesh_.property(handle_, v) = face + 1; }
+
+ private:
+  static constexpr const char* kName = "surfsynth:reference_face";
+  SurfaceMesh& mesh_;
+  OpenMesh::VPropHandleT<int32_t> handle_;
+};
 
 std::vector<int32_t> seeded_order(size_t n, uint64_t seed) {
   std::vector<int32_t> order(n);
@@ -181,7 +201,13 @@ ReferenceSurface::ReferenceSurface(const std::vector<Vec3>& positions, const std
 }
 
 bool ReferenceSurface::project_facing(const Vec3& p, const Vec3& normal, Vec3& out) const {
-  const ClosestHit hit = surface.closest(p);
+  int32_t face = kNone;
+  return project_facing(p, normal, out, face);
+}
+
+bool ReferenceSurface::project_facing(const Vec3& p, const Vec3& normal, Vec3& out, int32_t& face) const {
+  const ClosestHit hit = surface.closest(p, face);
+  face = hit.primitive;
   const Vec3& n = face_normals_[size_t(hit.primitive)];
   if (n[0] * normal[0] + n[1] * normal[1] + n[2] * normal[2] < 0) return false;
   out = hit.point;
@@ -478,23 +504,33 @@ int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed
 
 void project_to_reference(SurfaceMesh& mesh, const ReferenceSurface& reference, const std::vector<Point>* normals,
                           const std::vector<Point>* fallback) {
-  for (auto v : mesh.vertices()) {
-    if (mesh.status(v).locked()) continue;  // boundary corners sit on the input already
+  ReferenceFaces faces(mesh);
+  // Each vertex reads and writes only its own point and hint: the same result on any thread count.
+  tbb::parallel_for(0, int(mesh.n_vertices()), [&](int i) {
+    const VH v = mesh.vertex_handle(i);
+    if (mesh.status(v).deleted() || mesh.status(v).locked()) return;  // corners sit on the input already
     if (on_feature(mesh, v) && !reference.features.empty()) {
       mesh.set_point(v, to_point(reference.features.closest(to_vec(mesh.point(v)))));
-      continue;
+      return;
     }
     const bool on_boundary = mesh.is_boundary(v) && !reference.boundary.empty();
     const Point* n = normals && !on_boundary && (*normals)[v.idx()].sqrnorm() > 0 ? &(*normals)[v.idx()] : nullptr;
     if (n) {
       Vec3 q;
-      if (reference.project_facing(to_vec(mesh.point(v)), to_vec(*n), q)) mesh.set_point(v, to_point(q));
+      int32_t face = faces[v];
+      if (reference.project_facing(to_vec(mesh.point(v)), to_vec(*n), q, face)) mesh.set_point(v, to_point(q));
       else mesh.set_point(v, (*fallback)[v.idx()]);
-      continue;
+      faces.set(v, face);
+      return;
     }
-    const ClosestHit hit = (on_boundary ? reference.boundary : reference.surface).closest(to_vec(mesh.point(v)));
+    if (on_boundary) {
+      mesh.set_point(v, to_point(reference.boundary.closest(to_vec(mesh.point(v))).point));
+      return;
+    }
+    const ClosestHit hit = reference.surface.closest(to_vec(mesh.point(v)), faces[v]);
+    faces.set(v, hit.primitive);
     mesh.set_point(v, to_point(hit.point));
-  }
+  });
 }
 
 void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference, double step, double area_exponent,
@@ -503,24 +539,27 @@ void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference,
   std::vector<Point> normal;
   const std::vector<double> area = vertex_areas(mesh, &normal);
   std::vector<Point> target(nv), facing(nv, Point(0, 0, 0));
-  for (auto v : mesh.vertices()) {
+  // Targets are computed from the current points only (a Jacobi step): the same on any thread count.
+  tbb::parallel_for(0, int(nv), [&](int i) {
+    const VH v = mesh.vertex_handle(i);
+    if (mesh.status(v).deleted()) return;
     const Point& p = mesh.point(v);
     target[v.idx()] = p;
-    if (mesh.status(v).locked()) continue;
+    if (mesh.status(v).locked()) return;
     if (on_feature(mesh, v)) {
       // Along its feature line, towards halfway between its two neighbours on the line.
       VH ends[2];
       if (feature_neighbours(mesh, v, ends) == 2 && !reference.features.empty())
         target[v.idx()] = to_point(reference.features.slide_between(to_vec(p), to_vec(mesh.point(ends[0])),
                                                                      to_vec(mesh.point(ends[1])), step));
-      continue;
+      return;
     }
     if (mesh.is_boundary(v)) {
       // Along the boundary: towards the midpoint of the two boundary neighbours.
       HH out;
       for (auto h : mesh.voh_range(v))
         if (mesh.is_boundary(h)) out = h;
-      if (!out.is_valid()) continue;
+      if (!out.is_valid()) return;
       // Face-less halfedges run against the faces' boundary edges (the input loops' direction):
       // `out` leads to the neighbour behind v on its loop.
       const VH prev = mesh.to_vertex_handle(out);
@@ -537,27 +576,27 @@ void tangential_relaxation(SurfaceMesh& mesh, const ReferenceSurface& reference,
           const double fp = reference.forward_arc(cv.loop, cp.s, cv.s);
           if (fn + fp <= reference.loop_length(cv.loop) * (1 + 1e-9)) {
             target[v.idx()] = to_point(reference.point_at(cv.loop, cv.s + step * 0.5 * (fn - fp)));
-            continue;
+            return;
           }
         }
       }
       const Point q = (mesh.point(next) + mesh.point(prev)) * 0.5;
       target[v.idx()] = p + (q - p) * step;
-      continue;
+      return;
     }
     // A vertex on a rim or crease (two of its faces more than 120 degrees apart: the edge of a fin,
     // the tip of a thin part) stays where it is: the neighbour mean lies inside the thin part, and
     // following it erodes the part by about an edge per round.
-    if (hold_rims && on_rim(mesh, v)) continue;
+    if (hold_rims && on_rim(mesh, v)) return;
     Point n = normal[v.idx()];
     const double nl = n.norm();
-    if (nl <= 0) continue;
+    if (nl <= 0) return;
     n /= nl;
     Point d;
-    if (!tangential_move(mesh, v, area, area_exponent, n, d)) continue;
+    if (!tangential_move(mesh, v, area, area_exponent, n, d)) return;
     target[v.idx()] = p + d * step;
     facing[v.idx()] = n;
-  }
+  });
   // A vertex whose move would land on the far side of a thin sheet stays where it was.
   const std::vector<Point> old = mesh_points(mesh);
   for (auto v : mesh.vertices()) mesh.set_point(v, target[v.idx()]);
@@ -663,6 +702,7 @@ struct TangentSteps {
 int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rounds, double floor_deg,
                    bool hold_rims) {
   const double floor = floor_deg * M_PI / 180.0;
+  ReferenceFaces faces(mesh);
   int64_t moved = 0;
   for (int round = 0; round < rounds; ++round) {
     const std::vector<double> area = vertex_areas(mesh);
@@ -675,7 +715,9 @@ int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rou
       Point d;
       if (n.sqrnorm() == 0 || !tangential_move(mesh, v, area, 1.0, n, d)) continue;
       Vec3 hit;
-      if (!reference.project_facing(to_vec(p + d), to_vec(n), hit)) continue;
+      int32_t face = faces[v];
+      if (!reference.project_facing(to_vec(p + d), to_vec(n), hit, face)) continue;
+      faces.set(v, face);
       const Point c = to_point(hit);
       if (star_min_angle(mesh, v, c) < std::min(star_min_angle(mesh, v, p), floor)) continue;
       mesh.set_point(v, c);
@@ -690,6 +732,7 @@ int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rou
 int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, double below_deg, int sweeps,
                        double search_below_deg) {
   const double below = below_deg * M_PI / 180.0;
+  ReferenceFaces faces(mesh);
   int64_t moved = 0;
   for (int sweep = 0; sweep < sweeps; ++sweep) {
     int64_t moved_now = 0;
@@ -698,6 +741,7 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
       const Point p = mesh.point(v);
       const double now = star_min_angle(mesh, v, p);
       if (now >= below) continue;
+      int32_t face = faces[v];
       // The best of a few points from p towards each target, projected on `tree`.
       double best = now;
       Point best_p = p;
@@ -716,7 +760,7 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
             cp = to_point(reference.boundary.closest(to_vec(c)).point);
           } else {
             Vec3 hit;
-            if (!reference.project_facing(to_vec(c), to_vec(normal), hit)) continue;  // across a sheet
+            if (!reference.project_facing(to_vec(c), to_vec(normal), hit, face)) continue;  // across a sheet
             cp = to_point(hit);
           }
           const double a = star_min_angle(mesh, v, cp);
@@ -773,6 +817,7 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
         try_towards(plain / n);
         try_towards(weighted / wsum);
       }
+      faces.set(v, face);
       if (best > now) {
         mesh.set_point(v, best_p);
         ++moved_now;

@@ -26,6 +26,9 @@ struct ReferenceSurface {
   // on the far side of a sheet thinner than the move (a lip, an ear) is refused, because jumping
   // there folds the mesh across the sheet and loses the sheet's rim. False when refused.
   bool project_facing(const Vec3& p, const Vec3& normal, Vec3& out) const;
+  // The same, starting from `face` (an input face near p, or kNone), which then holds the face hit:
+  // with the face a vertex last landed on, a query visits a few tree nodes instead of a path's worth.
+  bool project_facing(const Vec3& p, const Vec3& normal, Vec3& out, int32_t& face) const;
 
   // A place on the input boundary: loop and arc length from the loop's first vertex.
   struct CurvePoint {
