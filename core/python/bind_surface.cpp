@@ -102,6 +102,11 @@ py::dict stats_dict(const RemeshStats& s) {
   d["two_colourable"] = s.two_colourable;
   d["odd_nodes_before_repair"] = s.odd_nodes_before_repair;
   d["repair_splits"] = s.repair_splits;
+  d["repair_collapses"] = s.repair_collapses;
+  d["repair_double_flips"] = s.repair_double_flips;
+  d["odd_cycles_before_repair"] = s.odd_cycles_before_repair;
+  d["cycle_splits"] = s.cycle_splits;
+  d["held_rims"] = s.held_rims;
   d["attempts"] = s.attempts;
   d["refine_steps"] = s.refine_steps;
   d["seconds"] = s.seconds;

@@ -9,6 +9,7 @@
 #include <queue>
 #include <unordered_map>
 
+#include "surfsynth/dual_cycles.hpp"
 #include "surfsynth/errors.hpp"
 #include "surfsynth/mesh_predicates.hpp"
 
@@ -591,8 +592,24 @@ ParityRepairReport repair_parity(SurfaceMesh& mesh, const ReferenceSurface& refe
       if (graph.split_path(s, t)) ++report.pairs;
     odd = graph.odd_nodes();
   }
+  // Every valence even, a handle can still carry an odd dual cycle (dual_cycles.hpp): each round
+  // splits a closed strip across one odd generator, then joins whatever odd nodes the strip's splits
+  // left (two of its edges in one face) by plain splits.
+  for (int round = 0; odd.empty(); ++round) {
+    const OddCycleStrip strip = odd_cycle_strip(mesh);
+    if (round == 0) report.odd_cycles_before = strip.odd;
+    report.odd_cycles_after = strip.odd;
+    if (strip.odd == 0 || strip.edges.empty() || round >= 2 * strip.generators + 4) break;
+    for (const EH e : strip.edges) graph.split(e);
+    report.cycle_splits += int64_t(strip.edges.size());
+    odd = graph.odd_nodes();
+    if (!odd.empty()) {
+      for (const auto& [s, t] : pair_odd_nodes(graph, odd)) graph.split_path(s, t);
+      odd = graph.odd_nodes();
+    }
+  }
   report.odd_nodes_after = int64_t(odd.size());
-  report.splits = graph.moves_made[0];
+  report.splits = graph.moves_made[0] + report.cycle_splits;
   report.collapses = graph.moves_made[1];
   report.double_flips = graph.moves_made[2];
   report.unsplits = graph.moves_made[3];

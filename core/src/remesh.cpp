@@ -39,6 +39,8 @@ constexpr double kCountSlack = 0.08;        // the count is met within a few per
 constexpr double kThinLoss = 0.015;         // input this far (x diagonal) from a run: a thin part lost
 constexpr double kGoalLow = 0.25, kGoalHigh = 4.0;  // x target: one odd run cannot throw the next far off
 constexpr uint64_t kAttemptSeedStride = 7777;  // run k > 0: mix_seed(seed + this * k): seeds of neighbouring runs far apart
+constexpr int kCoarsePasses = 4;            // "auto": coarse stage and repair at most this often per run
+constexpr double kCoarseCountSlack = 0.04;  // ... until the refined count is predicted within this
 constexpr int kParityRunFactor = 2;         // an off count or an odd dual cycle earns as many runs again
 constexpr int kShapeRunFactor = 4;          // 24 runs reached the floors on the bevelled cube (AttemptPolicy)
 constexpr int kCoarseRelaxFactor = 4;       // rounds on a mesh yet to be refined are cheap: 4 x as many
@@ -444,6 +446,7 @@ struct Candidate {
   double repaired_faces = 0;  // faces after the repair and the refinement
   bool has_parity = false;      // the repaired mesh was 2-colourable
   bool odd_cycle = false;     // all valences even, yet not colourable (an odd non-contractible dual cycle)
+  double goal = 0;            // faces the isotropic stage aimed at (times 4^steps), as last corrected
 };
 
 // The kept runs, best first, and their finished versions (made once, when first asked for).
@@ -469,19 +472,21 @@ class RunPool {
   std::vector<Scored> kept_;
 };
 
-// The repair of a run in mode "auto": repairs the parity of the isotropic `mesh`, smooths and refines
-// it, and keeps it when 2-colourable; else keeps the isotropic mesh, refined alike, with a note.
-void repair_and_refine(const RemeshContext& c, const AttemptPlan& p, uint64_t seed, SurfaceMesh& mesh, Candidate& k) {
+// The rest of a run in mode "auto": smooths and refines the repaired `mesh` (`rep` says what its repair
+// did), and keeps it when 2-colourable; else keeps the isotropic mesh (in k.run), refined alike, with a note.
+void repair_and_refine(const RemeshContext& c, const AttemptPlan& p, const ParityRepairReport& rep, SurfaceMesh& mesh,
+                       Candidate& k) {
   const RemeshOptions& o = c.options;
   RemeshResult& run = k.run;
   std::vector<Vec3> iso_positions = run.positions;
   std::vector<Triangle> iso_faces = run.faces;
   FeatureLines iso_features = run.features;
-  const ParityRepairReport rep = repair_parity(mesh, c.reference, seed);
   run.stats.odd_nodes_before_repair = rep.odd_nodes_before;
   run.stats.repair_splits = rep.splits;
   run.stats.repair_collapses = rep.collapses + rep.unsplits;
   run.stats.repair_double_flips = rep.double_flips;
+  run.stats.odd_cycles_before_repair = rep.odd_cycles_before;
+  run.stats.cycle_splits = rep.cycle_splits;
   // Areas are evened out here, on the coarse mesh, where a round is cheap and a round's reach
   // (one ring) is a larger part of the surface; refinement keeps the area ratios.
   const int coarse_rounds = o.relax_iterations * (p.steps > 0 ? kCoarseRelaxFactor : 1);
@@ -522,18 +527,38 @@ void repair_and_refine(const RemeshContext& c, const AttemptPlan& p, uint64_t se
 Candidate run_attempt(const RemeshContext& c, const AttemptPlan& p) {
   const RemeshOptions& o = c.options;
   const double scale = std::ldexp(1.0, 2 * p.steps);  // faces of the result per face of the repaired mesh
-  SurfaceMesh mesh = to_surface_mesh(c.input.positions, c.input.faces);
-  mark_features(mesh, c.lines);
-  const double coarse_length = uniform_edge_length(c.area, p.goal / scale);
-  lock_boundary_corners(mesh, kCornerTurnAngle, kInputCornerWindow * coarse_length);
   const uint64_t seed = p.index == 0 ? o.seed : mix_seed(o.seed + kAttemptSeedStride * uint64_t(p.index));
-  isotropic_stage(mesh, c.reference, c.area, p.goal / scale, c.want_parity, seed, o);
   Candidate k;
-  from_surface_mesh(mesh, k.run.positions, k.run.faces);
-  k.run.features = marked_features(mesh);
-  k.iso_faces = double(k.run.faces.size()) * scale;
-  k.repaired_faces = k.iso_faces;
-  if (c.want_parity) repair_and_refine(c, p, seed, mesh, k);
+  k.goal = p.goal;
+  // In mode "auto" the repair adds faces (bob: a quarter more, varying from run to run), so the coarse
+  // stage and repair, cheap beside the refinement, are redone at a corrected goal until the refined
+  // count is predicted near the target, and the nearest pass is kept: one run then meets the count
+  // instead of the next run learning it.
+  double best_miss = std::numeric_limits<double>::infinity();
+  Candidate best;
+  SurfaceMesh best_mesh;
+  ParityRepairReport best_rep;
+  for (int pass = 0; pass < (c.want_parity ? kCoarsePasses : 1); ++pass) {
+    SurfaceMesh mesh = to_surface_mesh(c.input.positions, c.input.faces);
+    mark_features(mesh, c.lines);
+    lock_boundary_corners(mesh, kCornerTurnAngle, kInputCornerWindow * uniform_edge_length(c.area, k.goal / scale));
+    isotropic_stage(mesh, c.reference, c.area, k.goal / scale, c.want_parity, seed, o);
+    from_surface_mesh(mesh, k.run.positions, k.run.faces);
+    k.run.features = marked_features(mesh);
+    k.iso_faces = double(k.run.faces.size()) * scale;
+    k.repaired_faces = k.iso_faces;
+    ParityRepairReport rep;
+    if (c.want_parity) rep = repair_parity(mesh, c.reference, seed);
+    const double predicted = double(mesh.n_faces()) * scale;
+    const double miss = std::abs(predicted / c.target - 1);
+    if (miss < best_miss) best_miss = miss, best = k, best_mesh = std::move(mesh), best_rep = rep;
+    if (miss <= kCoarseCountSlack) break;
+    k.goal = std::clamp(k.goal * c.target / predicted, kGoalLow * c.target, kGoalHigh * c.target);
+  }
+  k = std::move(best);
+  SurfaceMesh& mesh = best_mesh;
+  const ParityRepairReport& rep = best_rep;
+  if (c.want_parity) repair_and_refine(c, p, rep, mesh, k);
   k.assessed = assess_run(k.run, c.input.positions, c.want_parity, c.target, c.diagonal);
   k.run.stats.refine_steps = p.steps;
   k.run.stats.held_rims = p.hold_rims;
@@ -598,7 +623,7 @@ class AttemptPolicy {
     // Aim the isotropic stage so that isotropic faces + repair change = target, correcting for how far
     // the isotropic stage itself missed its goal.
     const double repair_change = k.repaired_faces - k.iso_faces;
-    const double iso_miss = k.iso_faces / p.goal;
+    const double iso_miss = k.iso_faces / k.goal;
     goals_[p.steps] = std::clamp((c_.target - repair_change) / iso_miss, kGoalLow * c_.target, kGoalHigh * c_.target);
   }
 
@@ -650,6 +675,8 @@ std::vector<std::string> take_best_finished(RunPool& pool, RemeshResult& result)
     result.stats.repair_splits = run.stats.repair_splits;
     result.stats.repair_collapses = run.stats.repair_collapses;
     result.stats.repair_double_flips = run.stats.repair_double_flips;
+    result.stats.odd_cycles_before_repair = run.stats.odd_cycles_before_repair;
+    result.stats.cycle_splits = run.stats.cycle_splits;
     result.stats.refine_steps = run.stats.refine_steps;
     result.stats.held_rims = run.stats.held_rims;
     notes = std::move(run.notes);

@@ -14,6 +14,7 @@
 #include "surfsynth/errors.hpp"
 #include "surfsynth/isotropic_remesh.hpp"
 #include "surfsynth/mesh_stats.hpp"
+#include "surfsynth/dual_cycles.hpp"
 #include "surfsynth/parity_repair.hpp"
 #include "surfsynth/remesh.hpp"
 
@@ -153,6 +154,33 @@ TEST(Parity, EvenButNotTwoColourableTorusIsDetected) {
   SurfaceMesh om = to_surface_mesh(m.positions, m.faces);
   const ReferenceSurface ref(m.positions, m.faces);
   EXPECT_EQ(repair_parity(om, ref, 0).odd_nodes_before, 0);
+}
+
+TEST(Parity, RepairEvensTheOddCycleOfATorus) {
+  // The lattice torus is 2-colourable: two generators, both even.
+  const fixtures::Mesh lattice = fixtures::torus(6, 6, 3.0, 1.0);
+  const OddCycleStrip even = odd_cycle_strip(to_surface_mesh(lattice.positions, lattice.faces));
+  EXPECT_EQ(even.generators, 2);
+  EXPECT_EQ(even.odd, 0);
+  EXPECT_TRUE(even.edges.empty());
+  // The split chain makes a generator odd; a closed strip of splits across it makes it even again.
+  const fixtures::Mesh m = fixtures::even_odd_torus();
+  SurfaceMesh om = to_surface_mesh(m.positions, m.faces);
+  const OddCycleStrip odd = odd_cycle_strip(om);
+  EXPECT_EQ(odd.generators, 2);
+  EXPECT_GE(odd.odd, 1);
+  EXPECT_FALSE(odd.edges.empty());
+  const ReferenceSurface ref(m.positions, m.faces);
+  const ParityRepairReport rep = repair_parity(om, ref, 0);
+  EXPECT_GE(rep.odd_cycles_before, 1);
+  EXPECT_EQ(rep.odd_cycles_after, 0);
+  EXPECT_EQ(rep.odd_nodes_after, 0);
+  EXPECT_GT(rep.cycle_splits, 0);
+  std::vector<Vec3> p;
+  std::vector<Triangle> f;
+  from_surface_mesh(om, p, f);
+  EXPECT_TRUE(bfs_colourable(p, f));
+  EXPECT_EQ(mesh_topology(p, f).genus, 1);
 }
 
 TEST(Parity, RepairMakesIcosphereAndCylinderTwoColourable) {

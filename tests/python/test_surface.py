@@ -108,16 +108,17 @@ def test_remesh_says_where_it_lost_a_thin_spike():
     assert s.stats["hausdorff_rel"] < 0.02 and not any(n.startswith("lost detail") for n in s.notes)
 
 
-def test_remesh_colours_a_torus_when_a_run_allows():
-    """Genus 1: even valences are not enough (an odd non-contractible dual cycle), and whether a
-    repaired run has one depends on the run. A run that found none earns more runs: on this torus the
-    first six runs (seed 0) all had an odd cycle, the seventh has none."""
+def test_remesh_colours_a_torus_on_every_seed():
+    """Genus 1: even valences are not enough (an odd non-contractible dual cycle can remain); the
+    repair finds the odd generators and splits a closed strip across them, so every run is coloured
+    (before, seed 0 needed seven runs to find one without an odd cycle). The strip itself is tested
+    in C++ (Parity.RepairEvensTheOddCycleOfATorus)."""
     v, f = torus_fixture()
-    r = remesh(v, f, 2000, seed=0)
-    assert r.stats["genus_out"] == 1
-    assert r.stats["two_colourable"] is True and colours_alternate(r.faces, r.parity)
-    assert r.stats["attempts"] > 6
-    assert not any(n.startswith("not 2-colourable") for n in r.notes)
+    for seed in range(4):
+        r = remesh(v, f, 2000, seed=seed)
+        assert r.stats["genus_out"] == 1
+        assert r.stats["two_colourable"] is True and colours_alternate(r.faces, r.parity), seed
+        assert not any(n.startswith("not 2-colourable") for n in r.notes), seed
 
 
 def test_remesh_off_mode_has_no_colours_and_good_shape():

@@ -4,7 +4,9 @@
 // without boundary) becomes face 2-colourable. Odd "nodes" (odd interior vertices; boundary loops with an odd
 // valence sum, a loop being one node) are paired by shortest paths in the apex graph, and each pair is joined
 // by edge moves along such a path. Each move toggles the parity of the two apexes of one edge: splitting or
-// collapsing that edge, or a pair of flips next to it; the cheapest in valence energy is taken.
+// collapsing that edge, or a pair of flips next to it; the cheapest in valence energy is taken. On a
+// surface with handles, odd non-contractible dual cycles are then made even by closed strips of splits
+// (dual_cycles.hpp), so that any surface becomes 2-colourable.
 #include <cstdint>
 
 #include "surfsynth/isotropic_remesh.hpp"
@@ -19,6 +21,9 @@ struct ParityRepairReport {
   int64_t unsplits = 0;          // valence-4 vertices removed (the inverse of a split)
   int64_t double_flips = 0;      // pairs of flips (toggle an apex pair, move valence by -2/+2 elsewhere)
   int64_t odd_nodes_after = 0;   // 0 on success
+  int64_t odd_cycles_before = 0; // odd non-contractible dual cycles once the valences were even
+  int64_t odd_cycles_after = 0;  // 0 on success (with odd_nodes_after 0: the faces are 2-colourable)
+  int64_t cycle_splits = 0;      // splits of the closed strips that made them even (in `splits` too)
 };
 
 // Repairs `mesh` in place (it must contain no deleted elements). New vertices are projected onto the

@@ -89,6 +89,8 @@ struct RemeshStats {
   int64_t repair_splits = 0;            // edge splits the repair made
   int64_t repair_collapses = 0;         // edge collapses the repair made
   int64_t repair_double_flips = 0;      // flip pairs the repair made
+  int64_t odd_cycles_before_repair = 0; // odd non-contractible dual cycles once the valences were even
+  int64_t cycle_splits = 0;             // splits of the strips that made them even (in repair_splits too)
   int attempts = 0;                     // isotropic runs made to meet the face count
   int refine_steps = 0;                 // midpoint refinements after the repair in the kept run
   bool held_rims = false;               // the kept run held rim vertices in place (a lost thin part)

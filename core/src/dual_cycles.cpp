@@ -1,0 +1,219 @@
+#include "surfsynth/dual_cycles.hpp"
+
+#include <algorithm>
+#include <deque>
+#include <unordered_map>
+
+
+namespace surfsynth {
+namespace {
+
+using VH = OpenMesh::VertexHandle;
+using HH = OpenMesh::HalfedgeHandle;
+using EH = OpenMesh::EdgeHandle;
+using FH = OpenMesh::FaceHandle;
+
+constexpr int kMaxGenerators = 64;       // crossing parities are kept in one 64-bit mask
+constexpr size_t kMaxStates = 4u << 20;  // bounds a search's memory (about 100 MB)
+constexpr int kMaxTubeRings = 3;         // the walk is looked for this many rings around the loop, then anywhere
+
+// A tree-cotree split: a spanning forest of the vertices (T), a spanning forest of the faces across
+// the other interior edges (T*), and the leftover interior edges, one per homology generator.
+struct TreeCotree {
+  std::vector<int32_t> vertex_parent, vertex_depth;  // T: parent vertex; depth (-1: deleted)
+  std::vector<EH> vertex_edge;                       // T: edge to the parent
+  std::vector<int32_t> face_parent, face_depth;      // T*
+  std::vector<EH> face_edge;
+  std::vector<uint8_t> colour;                       // alternates along T*
+  std::vector<EH> leftover;                          // the generators' edges
+
+  explicit TreeCotree(const SurfaceMesh& mesh) {
+    const size_t nv = mesh.n_vertices(), nf = mesh.n_faces(), ne = mesh.n_edges();
+    vertex_parent.assign(nv, kNone), vertex_depth.assign(nv, -1), vertex_edge.assign(nv, EH());
+    std::vector<uint8_t> in_tree(ne, 0);
+    std::deque<VH> queue;
+    for (VH root : mesh.vertices()) {
+      if (vertex_depth[root.idx()] >= 0) continue;
+      vertex_depth[root.idx()] = 0;
+      queue.push_back(root);
+      while (!queue.empty()) {
+        const VH v = queue.front();
+        queue.pop_front();
+        for (HH h : mesh.voh_range(v)) {
+          const VH w = mesh.to_vertex_handle(h);
+          if (vertex_depth[w.idx()] >= 0) continue;
+          vertex_depth[w.idx()] = vertex_depth[v.idx()] + 1;
+          vertex_parent[w.idx()] = v.idx();
+          vertex_edge[w.idx()] = mesh.edge_handle(h);
+          in_tree[mesh.edge_handle(h).idx()] = 1;
+          queue.push_back(w);
+        }
+      }
+    }
+    face_parent.assign(nf, kNone), face_depth.assign(nf, -1), face_edge.assign(nf, EH()), colour.assign(nf, 0);
+    std::deque<FH> faces;
+    for (FH root : mesh.faces()) {
+      if (face_depth[root.idx()] >= 0) continue;
+      face_depth[root.idx()] = 0;
+      faces.push_back(root);
+      while (!faces.empty()) {
+        const FH f = faces.front();
+        faces.pop_front();
+        for (HH h : mesh.fh_range(f)) {
+          const EH e = mesh.edge_handle(h);
+          if (in_tree[e.idx()] || mesh.is_boundary(e)) continue;
+          const FH g = mesh.face_handle(mesh.opposite_halfedge_handle(h));
+          if (face_depth[g.idx()] >= 0) continue;
+          face_depth[g.idx()] = face_depth[f.idx()] + 1;
+          face_parent[g.idx()] = f.idx();
+          face_edge[g.idx()] = e;
+          colour[g.idx()] = colour[f.idx()] ^ 1;
+          in_tree[e.idx()] = 2;
+          faces.push_back(g);
+        }
+      }
+    }
+    for (EH e : mesh.edges())
+      if (!in_tree[e.idx()] && !mesh.is_boundary(e)) leftover.push_back(e);
+  }
+};
+
+// Calls f(edge) for every edge on the tree path between a and b (parents and depths of one forest).
+template <class F>
+void for_each_path_edge(int32_t a, int32_t b, const std::vector<int32_t>& parent, const std::vector<int32_t>& depth,
+                        const std::vector<EH>& edge, F&& f) {
+  while (a != b) {
+    if (depth[a] >= depth[b]) {
+      f(edge[a]);
+      a = parent[a];
+    } else {
+      f(edge[b]);
+      b = parent[b];
+    }
+  }
+}
+
+struct State {
+  int32_t vertex;
+  uint64_t mask;
+  bool operator==(const State& o) const { return vertex == o.vertex && mask == o.mask; }
+};
+struct StateHash {
+  size_t operator()(const State& s) const {
+    return size_t((s.mask * 0x9E3779B97F4A7C15ull) ^ (uint64_t(uint32_t(s.vertex)) * 0xC2B2AE3D27D4EB4Full));
+  }
+};
+
+// A closed walk from `start` in the apex graph, among `allowed` vertices, whose path crosses the
+// generators as `target` says (bit k: crosses generator k an odd number of times). Its hops' edges,
+// in order; empty if none within kMaxStates.
+std::vector<EH> closed_walk(const SurfaceMesh& mesh, const std::vector<uint64_t>& crossing, VH start,
+                            uint64_t target, const std::vector<uint8_t>& allowed) {
+  struct Visit {
+    State from;
+    EH edge;
+  };
+  std::unordered_map<State, Visit, StateHash> seen;
+  std::deque<State> queue;
+  const State first{start.idx(), 0};
+  seen.emplace(first, Visit{first, EH()});
+  queue.push_back(first);
+  const State goal{start.idx(), target};
+  while (!queue.empty() && seen.size() < kMaxStates) {
+    const State s = queue.front();
+    queue.pop_front();
+    const VH u = mesh.vertex_handle(s.vertex);
+    for (HH h : mesh.voh_range(u)) {
+      if (mesh.is_boundary(h)) continue;
+      const HH across = mesh.opposite_halfedge_handle(mesh.next_halfedge_handle(h));  // q -> p
+      if (mesh.is_boundary(across)) continue;
+      const HH to_apex = mesh.next_halfedge_handle(across);  // p -> w
+      const VH w = mesh.to_vertex_handle(to_apex);
+      if (w == u || !allowed[w.idx()]) continue;
+      // The hop stands for the path u -> p -> w: it crosses what those two edges cross.
+      const State next{w.idx(), s.mask ^ crossing[mesh.edge_handle(h).idx()] ^ crossing[mesh.edge_handle(to_apex).idx()]};
+      if (seen.count(next)) continue;
+      seen.emplace(next, Visit{s, mesh.edge_handle(across)});
+      if (next == goal) {
+        std::vector<EH> walk;
+        for (State at = goal; !(at == first);) {
+          const Visit& v = seen.at(at);
+          walk.push_back(v.edge);
+          at = v.from;
+        }
+        std::reverse(walk.begin(), walk.end());
+        return walk;
+      }
+      queue.push_back(next);
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+OddCycleStrip odd_cycle_strip(const SurfaceMesh& mesh) {
+  OddCycleStrip out;
+  const TreeCotree tree(mesh);
+  out.generators = int64_t(tree.leftover.size());
+  std::vector<size_t> odd;
+  for (size_t k = 0; k < tree.leftover.size(); ++k) {
+    const EH e = tree.leftover[k];
+    const FH f0 = mesh.face_handle(mesh.halfedge_handle(e, 0)), f1 = mesh.face_handle(mesh.halfedge_handle(e, 1));
+    if (tree.colour[f0.idx()] == tree.colour[f1.idx()]) odd.push_back(k);
+  }
+  out.odd = int64_t(odd.size());
+  if (odd.empty() || tree.leftover.size() > size_t(kMaxGenerators)) return out;
+  // Which generators' dual cycles cross each edge: the generator's edge and its T* path.
+  std::vector<uint64_t> crossing(mesh.n_edges(), 0);
+  for (size_t k = 0; k < tree.leftover.size(); ++k) {
+    const EH e = tree.leftover[k];
+    const uint64_t bit = uint64_t(1) << k;
+    crossing[e.idx()] ^= bit;
+    const int32_t f0 = mesh.face_handle(mesh.halfedge_handle(e, 0)).idx();
+    const int32_t f1 = mesh.face_handle(mesh.halfedge_handle(e, 1)).idx();
+    for_each_path_edge(f0, f1, tree.face_parent, tree.face_depth, tree.face_edge,
+                       [&](EH g) { crossing[g.idx()] ^= bit; });
+  }
+  // The primal loop of an odd generator (its edge and T's path) crosses that generator's dual cycle
+  // once and no other: a walk near these loops that crosses exactly the odd generators is wanted. (One
+  // generator alone can be out of reach: on a genus-1 bob with both odd, no closed walk crosses one.)
+  uint64_t target = 0;
+  std::vector<uint8_t> allowed(mesh.n_vertices(), 0);
+  std::vector<VH> ring;
+  for (size_t k : odd) {
+    target |= uint64_t(1) << k;
+    const EH a = tree.leftover[k];
+    const VH x = mesh.from_vertex_handle(mesh.halfedge_handle(a, 0));
+    const VH y = mesh.to_vertex_handle(mesh.halfedge_handle(a, 0));
+    ring.push_back(x), ring.push_back(y);
+    for_each_path_edge(x.idx(), y.idx(), tree.vertex_parent, tree.vertex_depth, tree.vertex_edge, [&](EH g) {
+      ring.push_back(mesh.from_vertex_handle(mesh.halfedge_handle(g, 0)));
+      ring.push_back(mesh.to_vertex_handle(mesh.halfedge_handle(g, 0)));
+    });
+  }
+  for (VH v : ring) allowed[v.idx()] = 1;
+  const VH start = ring.front();
+  for (int rings = 1; rings <= kMaxTubeRings + 1; ++rings) {
+    if (rings <= kMaxTubeRings) {
+      std::vector<VH> grown;
+      for (VH v : ring)
+        for (VH w : mesh.vv_range(v))
+          if (!allowed[w.idx()]) allowed[w.idx()] = 1, grown.push_back(w);
+      ring.insert(ring.end(), grown.begin(), grown.end());
+    } else {
+      for (VH v : mesh.vertices()) allowed[v.idx()] = 1;
+    }
+    std::vector<EH> walk = closed_walk(mesh, crossing, start, target, allowed);
+    if (walk.empty()) continue;
+    // An edge split twice toggles nothing: keep the edges used an odd number of times, in walk order.
+    std::unordered_map<int32_t, int> uses;
+    for (EH e : walk) ++uses[e.idx()];
+    for (EH e : walk)
+      if (uses[e.idx()] & 1) out.edges.push_back(e), uses[e.idx()] = 0;
+    return out;
+  }
+  return out;
+}
+
+}  // namespace surfsynth
