@@ -108,6 +108,86 @@ def moebius(n=12):
     return np.array(v), np.array(f)
 
 
+# Marching tetrahedra: each grid cube split into six tetrahedra around its main diagonal (the split
+# agrees across neighbouring cubes, so the surface closes up), corners named by bits x + 2y + 4z.
+_CUBE_TETS = ((0, 1, 3, 7), (0, 3, 2, 7), (0, 2, 6, 7), (0, 6, 4, 7), (0, 4, 5, 7), (0, 5, 1, 7))
+
+
+def implicit_surface(f, lo, hi, h):
+    """The zero set of f (vectorised over (..., 3) points; negative inside) on a grid of spacing h over
+    the box lo..hi, as a closed, consistently oriented triangle mesh (normals point where f grows)."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    n = np.maximum(np.ceil((hi - lo) / h).astype(int), 1) + 1
+    axes = [lo[a] + h * np.arange(n[a]) for a in range(3)]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+    value = f(grid)
+    # No grid point on or next to the surface: no crossings that coincide, no faces of no area.
+    near = np.abs(value) < 1e-2 * h
+    value[near] = np.where(value[near] < 0, -1e-2 * h, 1e-2 * h)
+    index = lambda i, j, k: (i * n[1] + j) * n[2] + k
+    i, j, k = np.meshgrid(*(np.arange(n[a] - 1) for a in range(3)), indexing="ij")
+    corners = np.stack([index(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1)) for c in range(8)], -1).reshape(-1, 8)
+    inside = value[corners] < 0
+    straddle = inside.any(1) & ~inside.all(1)
+    corners = corners[straddle]
+    points, faces, at = [], [], {}
+
+    def crossing(a, b):
+        key = (min(a, b), max(a, b))
+        if key not in at:
+            t = value[a] / (value[a] - value[b])
+            points.append(grid[a] + t * (grid[b] - grid[a]))
+            at[key] = len(points) - 1
+        return at[key]
+
+    for cube in corners:
+        for tet in _CUBE_TETS:
+            g = [int(cube[c]) for c in tet]
+            ins = [x for x in g if value[x] < 0]
+            out = [x for x in g if value[x] >= 0]
+            if len(ins) in (1, 3):
+                lone, rest = (ins[0], out) if len(ins) == 1 else (out[0], ins)
+                faces.append([crossing(lone, r) for r in rest])
+            elif len(ins) == 2:
+                a, b = ins
+                c, d = out
+                q = [crossing(a, c), crossing(a, d), crossing(b, d), crossing(b, c)]
+                faces += [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]
+    v = np.array(points)
+    f_ = np.array(faces, np.int64)
+    # Orient every face along the gradient of f at its centroid.
+    centre = v[f_].mean(1)
+    eps = 1e-4 * h
+    grad = np.stack([(f(centre + eps * e) - f(centre - eps * e)) for e in np.eye(3)], -1)
+    normal = np.cross(v[f_[:, 1]] - v[f_[:, 0]], v[f_[:, 2]] - v[f_[:, 0]])
+    flip = (normal * grad).sum(1) < 0
+    f_[flip] = f_[flip][:, ::-1]
+    return v, f_
+
+
+def torus_chain(genus=2, h=0.06, big=1.0, small=0.35):
+    """A smooth closed surface of the given genus: `genus` tori in a row, each meeting the next at one
+    junction (centres 2 * big apart, joined by a smooth union), meshed by marching tetrahedra."""
+    centres = np.array([[2.0 * big * i, 0.0, 0.0] for i in range(genus)])
+
+    def f(p):
+        d = []
+        for c in centres:
+            q = p - c
+            ring = np.hypot(q[..., 0], q[..., 1]) - big
+            d.append(np.hypot(ring, q[..., 2]) - small)
+        out, k = d[0], 0.25
+        for e in d[1:]:  # polynomial smooth minimum
+            w = np.clip(0.5 + 0.5 * (e - out) / k, 0.0, 1.0)
+            out = e * (1 - w) + out * w - k * w * (1 - w)
+        return out
+
+    pad = small + 0.3
+    lo = [-big - pad, -big - pad, -small - 0.3]
+    hi = [2.0 * big * (genus - 1) + big + pad, big + pad, small + 0.3]
+    return implicit_surface(f, lo, hi, h)
+
+
 PROCEDURAL = {"sphere": sphere, "torus": torus, "cylinder": cylinder}
 
 

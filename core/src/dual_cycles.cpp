@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <deque>
+#include <functional>
+#include <queue>
 #include <unordered_map>
 
 
@@ -106,22 +108,48 @@ struct StateHash {
 
 // A closed walk from `start` in the apex graph, among `allowed` vertices, whose path crosses the
 // generators as `target` says (bit k: crosses generator k an odd number of times). Its hops' edges,
-// in order; empty if none within kMaxStates.
+// in order; empty if none within kMaxStates. Each vertex the walk passes gains 2 in valence, so a
+// hop onto a vertex of valence 8 or more costs as much as kHighValenceCost hops: the walk goes around
+// those rather than making 10s (which the base's floors count as a defect).
+constexpr double kHighValenceCost = 8.0;
 std::vector<EH> closed_walk(const SurfaceMesh& mesh, const std::vector<uint64_t>& crossing, VH start,
                             uint64_t target, const std::vector<uint8_t>& allowed) {
   struct Visit {
     State from;
     EH edge;
+    double cost;
+    bool settled;
+  };
+  struct Item {
+    double cost;
+    uint64_t order;  // ties in insertion order: deterministic
+    State state;
+    bool operator>(const Item& o) const { return cost != o.cost ? cost > o.cost : order > o.order; }
   };
   std::unordered_map<State, Visit, StateHash> seen;
-  std::deque<State> queue;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  uint64_t order = 0;
   const State first{start.idx(), 0};
-  seen.emplace(first, Visit{first, EH()});
-  queue.push_back(first);
+  seen.emplace(first, Visit{first, EH(), 0.0, false});
+  queue.push({0.0, order++, first});
   const State goal{start.idx(), target};
   while (!queue.empty() && seen.size() < kMaxStates) {
-    const State s = queue.front();
-    queue.pop_front();
+    const Item item = queue.top();
+    queue.pop();
+    Visit& here = seen.at(item.state);
+    if (here.settled) continue;
+    here.settled = true;
+    const State s = item.state;
+    if (s == goal && !(s == first)) {
+      std::vector<EH> walk;
+      for (State at = goal; !(at == first);) {
+        const Visit& v = seen.at(at);
+        walk.push_back(v.edge);
+        at = v.from;
+      }
+      std::reverse(walk.begin(), walk.end());
+      return walk;
+    }
     const VH u = mesh.vertex_handle(s.vertex);
     for (HH h : mesh.voh_range(u)) {
       if (mesh.is_boundary(h)) continue;
@@ -132,19 +160,12 @@ std::vector<EH> closed_walk(const SurfaceMesh& mesh, const std::vector<uint64_t>
       if (w == u || !allowed[w.idx()]) continue;
       // The hop stands for the path u -> p -> w: it crosses what those two edges cross.
       const State next{w.idx(), s.mask ^ crossing[mesh.edge_handle(h).idx()] ^ crossing[mesh.edge_handle(to_apex).idx()]};
-      if (seen.count(next)) continue;
-      seen.emplace(next, Visit{s, mesh.edge_handle(across)});
-      if (next == goal) {
-        std::vector<EH> walk;
-        for (State at = goal; !(at == first);) {
-          const Visit& v = seen.at(at);
-          walk.push_back(v.edge);
-          at = v.from;
-        }
-        std::reverse(walk.begin(), walk.end());
-        return walk;
-      }
-      queue.push_back(next);
+      const double cost = item.cost + 1.0 + (mesh.valence(w) >= 8 ? kHighValenceCost : 0.0);
+      auto it = seen.find(next);
+      if (it != seen.end() && (it->second.settled || it->second.cost <= cost)) continue;
+      if (it == seen.end()) it = seen.emplace(next, Visit{s, EH(), cost, false}).first;
+      it->second = Visit{s, mesh.edge_handle(across), cost, false};
+      queue.push({cost, order++, next});
     }
   }
   return {};
@@ -193,7 +214,13 @@ OddCycleStrip odd_cycle_strip(const SurfaceMesh& mesh) {
     });
   }
   for (VH v : ring) allowed[v.idx()] = 1;
-  const VH start = ring.front();
+  // The walk starts (and ends) at a loop vertex of valence 6 or less where there is one: it gains 2.
+  VH start = ring.front();
+  for (VH v : ring)
+    if (mesh.valence(v) <= 6 && !mesh.is_boundary(v)) {
+      start = v;
+      break;
+    }
   for (int rings = 1; rings <= kMaxTubeRings + 1; ++rings) {
     if (rings <= kMaxTubeRings) {
       std::vector<VH> grown;

@@ -557,7 +557,9 @@ ParityRepairReport repair_parity(SurfaceMesh& mesh, const ReferenceSurface& refe
   report.odd_nodes_before = int64_t(odd.size());
   const int64_t max_moves = 64 * std::max<int64_t>(1, report.odd_nodes_before) + 64;
   int64_t moves = 0;
-  constexpr int kRounds = 6;
+  // Rounds of walks; the last two finish stuck walks by plain splits, whose far pairs are costly (bob
+  // at 30,000 faces: 6 rounds left 230-330 splits, 12 rounds 145-152, and a better-shaped base).
+  constexpr int kRounds = 12;
   for (int round = 0; round < kRounds && !odd.empty() && moves < max_moves; ++round) {
     const auto pairs = pair_odd_nodes(graph, odd);
     for (const auto& [s, t] : pairs) {

@@ -39,7 +39,7 @@ constexpr double kCountSlack = 0.08;        // the count is met within a few per
 constexpr double kThinLoss = 0.015;         // input this far (x diagonal) from a run: a thin part lost
 constexpr double kGoalLow = 0.25, kGoalHigh = 4.0;  // x target: one odd run cannot throw the next far off
 constexpr uint64_t kAttemptSeedStride = 7777;  // run k > 0: mix_seed(seed + this * k): seeds of neighbouring runs far apart
-constexpr int kCoarsePasses = 4;            // "auto": coarse stage and repair at most this often per run
+constexpr int kCoarsePasses = 6;            // "auto": coarse stage and repair at most this often per run
 constexpr double kCoarseCountSlack = 0.04;  // ... until the refined count is predicted within this
 constexpr int kParityRunFactor = 2;         // an off count or an odd dual cycle earns as many runs again
 constexpr int kShapeRunFactor = 4;          // 24 runs reached the floors on the bevelled cube (AttemptPolicy)
@@ -68,8 +68,10 @@ constexpr double kAny = std::numeric_limits<double>::infinity();
 constexpr ShapeFloors kTwoColourableFloors{20, 32, 0.25, 0.7};
 constexpr ShapeFloors kPlainFloors{30, -kAny, 0.2, 0.78};
 // A run that meets these, within kTwoColourableCountGood / kPlainCountGood of the face count and with no
-// thin part lost, ends the search (the floors with a margin).
-constexpr ShapeFloors kTwoColourableGood{22, 34, 0.22, -kAny};
+// thin part lost, ends the search. For a 2-colourable base they are its floors: since the repair
+// colours every run (dual_cycles.hpp), further runs only buy shape beyond the floors, at a run each
+// (bob at 30,000 faces: 6 runs for a smallest angle of 24 instead of 28).
+constexpr ShapeFloors kTwoColourableGood = kTwoColourableFloors;
 constexpr ShapeFloors kPlainGood{32, -kAny, 0.18, 0.8};
 constexpr double kTwoColourableCountGood = 0.05, kPlainCountGood = 0.03;
 // attempt_score's weights, in degrees of 1st-percentile angle: a colouring earns 100, a missed
@@ -474,7 +476,7 @@ class RunPool {
 
 // The rest of a run in mode "auto": smooths and refines the repaired `mesh` (`rep` says what its repair
 // did), and keeps it when 2-colourable; else keeps the isotropic mesh (in k.run), refined alike, with a note.
-void repair_and_refine(const RemeshContext& c, const AttemptPlan& p, const ParityRepairReport& rep, SurfaceMesh& mesh,
+void smooth_and_refine(const RemeshContext& c, const AttemptPlan& p, const ParityRepairReport& rep, SurfaceMesh& mesh,
                        Candidate& k) {
   const RemeshOptions& o = c.options;
   RemeshResult& run = k.run;
@@ -548,7 +550,8 @@ Candidate run_attempt(const RemeshContext& c, const AttemptPlan& p) {
     k.iso_faces = double(k.run.faces.size()) * scale;
     k.repaired_faces = k.iso_faces;
     ParityRepairReport rep;
-    if (c.want_parity) rep = repair_parity(mesh, c.reference, seed);
+    // The repair's growth depends on its tie-breaks as much as on the goal: each pass draws new ones.
+    if (c.want_parity) rep = repair_parity(mesh, c.reference, pass == 0 ? seed : mix_seed(seed + uint64_t(pass)));
     const double predicted = double(mesh.n_faces()) * scale;
     const double miss = std::abs(predicted / c.target - 1);
     if (miss < best_miss) best_miss = miss, best = k, best_mesh = std::move(mesh), best_rep = rep;
@@ -558,7 +561,7 @@ Candidate run_attempt(const RemeshContext& c, const AttemptPlan& p) {
   k = std::move(best);
   SurfaceMesh& mesh = best_mesh;
   const ParityRepairReport& rep = best_rep;
-  if (c.want_parity) repair_and_refine(c, p, rep, mesh, k);
+  if (c.want_parity) smooth_and_refine(c, p, rep, mesh, k);
   k.assessed = assess_run(k.run, c.input.positions, c.want_parity, c.target, c.diagonal);
   k.run.stats.refine_steps = p.steps;
   k.run.stats.held_rims = p.hold_rims;

@@ -11,6 +11,7 @@ from surfsynth.surface import remesh, surface_hierarchy
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "scripts"))
 from surface_fixtures import sphere as sphere_fixture  # noqa: E402
 from surface_fixtures import torus as torus_fixture  # noqa: E402
+from surface_fixtures import torus_chain  # noqa: E402
 
 from conftest import MESHES, mesh_cases  # noqa: E402
 STAT_KEYS = {"genus_in", "genus_out", "boundary_loops_in", "boundary_loops_out", "components_in", "components_out",
@@ -119,6 +120,18 @@ def test_remesh_colours_a_torus_on_every_seed():
         assert r.stats["genus_out"] == 1
         assert r.stats["two_colourable"] is True and colours_alternate(r.faces, r.parity), seed
         assert not any(n.startswith("not 2-colourable") for n in r.notes), seed
+
+
+@pytest.mark.parametrize("genus", [2, 3])
+def test_remesh_colours_surfaces_of_higher_genus(genus):
+    """Smooth closed surfaces of genus 2 and 3 (tori in a row, marching tetrahedra): coloured, with the
+    genus kept, and the repair's strips made the odd generators even where a run had any."""
+    v, f = torus_chain(genus, h=0.09)
+    r = remesh(v, f, 1500, seed=0)
+    s = r.stats
+    assert s["genus_in"] == s["genus_out"] == genus
+    assert s["two_colourable"] is True and colours_alternate(r.faces, r.parity)
+    assert (s["odd_cycles_before_repair"] == 0) == (s["cycle_splits"] == 0)
 
 
 def test_remesh_off_mode_has_no_colours_and_good_shape():

@@ -6,8 +6,8 @@
 // generator is made even by splitting the edges of a closed walk in the apex graph (each split
 // toggles its edge's two apexes, so a closed walk keeps every valence parity) whose path crosses it
 // an odd number of times: one walk crosses every odd generator oddly and every even one evenly,
-// found by a breadth-first search over (vertex, crossing parities), first near the primal loops that
-// cross the odd generators once, then anywhere.
+// found by a shortest-path search over (vertex, crossing parities) that avoids raising valences past 8,
+// first near the primal loops that cross the odd generators once, then anywhere.
 #include <cstdint>
 #include <vector>
 
