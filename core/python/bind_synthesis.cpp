@@ -1,11 +1,15 @@
 // Synthesis on a hierarchy from an analysis pyramid, with progress and cancellation.
 #include <memory>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "bindings.hpp"
 #include "surfsynth/image_grid.hpp"
 #include "surfsynth/limits.hpp"
 #include "surfsynth/neighbourhood.hpp"
 #include "surfsynth/sampler.hpp"
+#include "surfsynth/search.hpp"
 #include "surfsynth/search_comparison.hpp"
 #include "surfsynth/synthesize.hpp"
 #include "surfsynth/texel_axes.hpp"
@@ -68,14 +72,20 @@ void bind_synthesis(py::module_& m) {
                 {nullptr, nullptr});
             const Neighbourhoods n = build_neighbourhoods(level, candidates.size);
             const std::vector<double> ones(candidates.count(), 1.0);
-            Query q;
-            for (size_t t = 0; t < faces.size(); ++t) {
-              gather_query(n, faces[t], values, candidates.stride, q);
-              d2[t] = static_cast<float>(best_candidate(candidates, q, ones).score);
-              int valid = 0;
-              for (float w : q.weight[0]) valid += w > 0;
-              entries[t] = valid;
-            }
+            // The exact fast search gives the exhaustive scan's best (docs/design.md "Exact fast
+            // search"), so the report's figure is the same at a fraction of the cost.
+            const SearchIndex index = build_search_index(candidates);
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, faces.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
+              Query q;
+              SearchStats stats;
+              for (size_t t = r.begin(); t < r.end(); ++t) {
+                gather_query(n, faces[t], values, candidates.stride, q);
+                d2[t] = static_cast<float>(fast_best_candidate(candidates, index, q, ones, stats).score);
+                int valid = 0;
+                for (float w : q.weight[0]) valid += w > 0;
+                entries[t] = valid;
+              }
+            });
           }
           return py::make_tuple(vector_to_array(d2), vector_to_array(entries));
         },
