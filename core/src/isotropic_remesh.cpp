@@ -436,6 +436,17 @@ int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed
     }
     boundary_target[v.idx()] = int8_t(std::clamp(int(std::lround(angle / (M_PI / 3))) + 1, 2, 8));
   }
+  // Valences kept current through the flips (a flip takes one from the edge's ends and gives one to
+  // its apexes): OpenMesh counts a vertex's ring on every call, which was a third of a remesh's time.
+  std::vector<int> valence(mesh.n_vertices(), 0);
+  for (auto v : mesh.vertices()) valence[v.idx()] = int(mesh.valence(v));
+  auto flip = [&](EH e) {
+    const HH h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
+    --valence[mesh.from_vertex_handle(h0).idx()], --valence[mesh.to_vertex_handle(h0).idx()];
+    ++valence[mesh.to_vertex_handle(mesh.next_halfedge_handle(h0)).idx()];
+    ++valence[mesh.to_vertex_handle(mesh.next_halfedge_handle(h1)).idx()];
+    mesh.flip(e);
+  };
   auto energy = [&](VH v, int valence) {
     const bool boundary = mesh.is_boundary(v);
     const double d = valence - (boundary ? boundary_target[v.idx()] : 6);
@@ -449,8 +460,7 @@ int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed
     const VH a = mesh.from_vertex_handle(h0), b = mesh.to_vertex_handle(h0);
     const VH c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h0));
     const VH d = mesh.to_vertex_handle(mesh.next_halfedge_handle(h1));
-    const int va = int(mesh.valence(a)), vb = int(mesh.valence(b)), vc = int(mesh.valence(c)),
-              vd = int(mesh.valence(d));
+    const int va = valence[a.idx()], vb = valence[b.idx()], vc = valence[c.idx()], vd = valence[d.idx()];
     if (va <= (mesh.is_boundary(a) ? 2 : 3) || vb <= (mesh.is_boundary(b) ? 2 : 3))
       return std::numeric_limits<double>::infinity();
     const double before = energy(a, va) + energy(b, vb) + energy(c, vc) + energy(d, vd);
@@ -470,14 +480,14 @@ int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed
       const bool take = d1 < -1e-9 || (lookahead && std::abs(d1) <= 1e-9 && delaunay_excess(mesh, e) > 1e-3);
       if (take) {
         if (!mesh.is_flip_ok(e) || !flip_keeps_shape(mesh, e)) continue;
-        mesh.flip(e);
+        flip(e);
         ++flips;
         continue;
       }
       if (!lookahead || !(d1 < 3.0 - 1e-9) || !mesh.is_flip_ok(e) || !flip_keeps_shape(mesh, e)) continue;
       // Two flips in a row whose sum lowers the energy (the first alone does not): flip e, then
       // the best of the four edges of its quad; undo the first if none helps.
-      mesh.flip(e);
+      flip(e);
       const HH g0 = mesh.halfedge_handle(e, 0), g1 = mesh.halfedge_handle(e, 1);
       const EH quad[4] = {mesh.edge_handle(mesh.next_halfedge_handle(g0)),
                           mesh.edge_handle(mesh.prev_halfedge_handle(g0)),
@@ -490,10 +500,10 @@ int64_t equalize_valences(SurfaceMesh& mesh, double parity_weight, uint64_t seed
         if (d2 < best_delta && mesh.is_flip_ok(q) && flip_keeps_shape(mesh, q)) best = q, best_delta = d2;
       }
       if (best.is_valid()) {
-        mesh.flip(best);
+        flip(best);
         flips += 2;
       } else {
-        mesh.flip(e);
+        flip(e);
       }
     }
     total += flips;
