@@ -1,4 +1,5 @@
-"""Procedural test surfaces for the scripts and tests (the first three as tests/cpp/surface_fixtures.hpp):
+"""Procedural test surfaces for the scripts and tests (the first three as tests/cpp/surface_fixtures.hpp;
+tori in a row of any genus, by marching tetrahedra):
 sphere, torus, open cylinder (two boundary loops); and two with UV maps for bakes: the flat unit square
 and a latitude-longitude sphere."""
 from __future__ import annotations
@@ -188,7 +189,8 @@ def torus_chain(genus=2, h=0.06, big=1.0, small=0.35):
     return implicit_surface(f, lo, hi, h)
 
 
-PROCEDURAL = {"sphere": sphere, "torus": torus, "cylinder": cylinder}
+PROCEDURAL = {"sphere": sphere, "torus": torus, "cylinder": cylinder,
+              "genus 2": lambda: torus_chain(2), "genus 3": lambda: torus_chain(3)}
 
 
 # Crease-rich solids: every sharp edge is a mesh edge, as in a CAD export. Built from planar pieces
