@@ -16,7 +16,7 @@ using EH = OpenMesh::EdgeHandle;
 using FH = OpenMesh::FaceHandle;
 
 constexpr int kMaxGenerators = 64;       // crossing parities are kept in one 64-bit mask
-constexpr size_t kMaxStates = 4u << 20;  // bounds a search's memory (about 100 MB)
+constexpr size_t kMaxStates = 4u << 20;  // bounds a search's memory (about 350 MB of map nodes)
 constexpr int kMaxTubeRings = 3;         // the walk is looked for this many rings around the loop, then anywhere
 
 // A tree-cotree split: a spanning forest of the vertices (T), a spanning forest of the faces across
