@@ -19,81 +19,81 @@ constexpr int kMaxGenerators = 64;       // crossing parities are kept in one 64
 constexpr size_t kMaxStates = 4u << 20;  // bounds a search's memory (about 350 MB of map nodes)
 constexpr int kMaxTubeRings = 3;         // the walk is looked for this many rings around the loop, then anywhere
 
-// A tree-cotree split: a spanning forest of the vertices (T), a spanning forest of the faces across
-// the other interior edges (T*), and the leftover interior edges, one per homology generator.
-struct TreeCotree {
-  std::vector<int32_t> vertex_parent, vertex_depth;  // T: parent vertex; depth (-1: deleted)
-  std::vector<EH> vertex_edge;                       // T: edge to the parent
-  std::vector<int32_t> face_parent, face_depth;      // T*
-  std::vector<EH> face_edge;
-  std::vector<uint8_t> colour;                       // alternates along T*
-  std::vector<EH> leftover;                          // the generators' edges
+// A breadth-first spanning forest over elements 0..n-1 (vertices or faces): per element its parent,
+// its depth (-1: not in the forest) and the edge to its parent.
+struct Forest {
+  std::vector<int32_t> parent, depth;
+  std::vector<EH> edge;
 
-  explicit TreeCotree(const SurfaceMesh& mesh) {
-    const size_t nv = mesh.n_vertices(), nf = mesh.n_faces(), ne = mesh.n_edges();
-    vertex_parent.assign(nv, kNone), vertex_depth.assign(nv, -1), vertex_edge.assign(nv, EH());
-    std::vector<uint8_t> in_tree(ne, 0);
-    std::deque<VH> queue;
-    for (VH root : mesh.vertices()) {
-      if (vertex_depth[root.idx()] >= 0) continue;
-      vertex_depth[root.idx()] = 0;
-      queue.push_back(root);
+  // Grows a tree from each of `roots` not yet reached; neighbours(i, visit) calls visit(j, e) for each
+  // element j next to i across edge e.
+  template <class Roots, class Neighbours>
+  void grow(size_t n, const Roots& roots, Neighbours&& neighbours) {
+    parent.assign(n, kNone), depth.assign(n, -1), edge.assign(n, EH());
+    std::deque<int32_t> queue;
+    for (const auto root : roots) {
+      if (depth[root.idx()] >= 0) continue;
+      depth[root.idx()] = 0;
+      queue.push_back(root.idx());
       while (!queue.empty()) {
-        const VH v = queue.front();
+        const int32_t i = queue.front();
         queue.pop_front();
-        for (HH h : mesh.voh_range(v)) {
-          const VH w = mesh.to_vertex_handle(h);
-          if (vertex_depth[w.idx()] >= 0) continue;
-          vertex_depth[w.idx()] = vertex_depth[v.idx()] + 1;
-          vertex_parent[w.idx()] = v.idx();
-          vertex_edge[w.idx()] = mesh.edge_handle(h);
-          in_tree[mesh.edge_handle(h).idx()] = 1;
-          queue.push_back(w);
-        }
+        neighbours(i, [&](int32_t j, EH e) {
+          if (depth[j] >= 0) return;
+          depth[j] = depth[i] + 1, parent[j] = i, edge[j] = e;
+          queue.push_back(j);
+        });
       }
     }
-    face_parent.assign(nf, kNone), face_depth.assign(nf, -1), face_edge.assign(nf, EH()), colour.assign(nf, 0);
-    std::deque<FH> faces;
-    for (FH root : mesh.faces()) {
-      if (face_depth[root.idx()] >= 0) continue;
-      face_depth[root.idx()] = 0;
-      faces.push_back(root);
-      while (!faces.empty()) {
-        const FH f = faces.front();
-        faces.pop_front();
-        for (HH h : mesh.fh_range(f)) {
-          const EH e = mesh.edge_handle(h);
-          if (in_tree[e.idx()] || mesh.is_boundary(e)) continue;
-          const FH g = mesh.face_handle(mesh.opposite_halfedge_handle(h));
-          if (face_depth[g.idx()] >= 0) continue;
-          face_depth[g.idx()] = face_depth[f.idx()] + 1;
-          face_parent[g.idx()] = f.idx();
-          face_edge[g.idx()] = e;
-          colour[g.idx()] = colour[f.idx()] ^ 1;
-          in_tree[e.idx()] = 2;
-          faces.push_back(g);
-        }
+  }
+
+  // Marks the forest's edges in `in_forest` (one flag per mesh edge).
+  void mark(std::vector<uint8_t>& in_forest) const {
+    for (size_t i = 0; i < edge.size(); ++i)
+      if (depth[i] > 0) in_forest[edge[i].idx()] = 1;
+  }
+
+  // Calls f(edge) for every edge on the tree path between a and b.
+  template <class F>
+  void for_each_path_edge(int32_t a, int32_t b, F&& f) const {
+    while (a != b) {
+      if (depth[a] >= depth[b]) {
+        f(edge[a]);
+        a = parent[a];
+      } else {
+        f(edge[b]);
+        b = parent[b];
       }
     }
-    for (EH e : mesh.edges())
-      if (!in_tree[e.idx()] && !mesh.is_boundary(e)) leftover.push_back(e);
   }
 };
 
-// Calls f(edge) for every edge on the tree path between a and b (parents and depths of one forest).
-template <class F>
-void for_each_path_edge(int32_t a, int32_t b, const std::vector<int32_t>& parent, const std::vector<int32_t>& depth,
-                        const std::vector<EH>& edge, F&& f) {
-  while (a != b) {
-    if (depth[a] >= depth[b]) {
-      f(edge[a]);
-      a = parent[a];
-    } else {
-      f(edge[b]);
-      b = parent[b];
-    }
+// A tree-cotree split: a spanning forest of the vertices (T), a spanning forest of the faces across
+// the other interior edges (T*), and the leftover interior edges, one per homology generator. The
+// faces alternate in colour along T*: a face's colour is the parity of its depth.
+struct TreeCotree {
+  Forest vertices, faces;
+  std::vector<EH> leftover;
+
+  explicit TreeCotree(const SurfaceMesh& mesh) {
+    std::vector<uint8_t> in_tree(mesh.n_edges(), 0);
+    vertices.grow(mesh.n_vertices(), mesh.vertices(), [&](int32_t v, auto&& visit) {
+      for (HH h : mesh.voh_range(mesh.vertex_handle(v))) visit(mesh.to_vertex_handle(h).idx(), mesh.edge_handle(h));
+    });
+    vertices.mark(in_tree);
+    faces.grow(mesh.n_faces(), mesh.faces(), [&](int32_t f, auto&& visit) {
+      for (HH h : mesh.fh_range(mesh.face_handle(f))) {
+        const EH e = mesh.edge_handle(h);
+        if (!in_tree[e.idx()] && !mesh.is_boundary(e)) visit(mesh.face_handle(mesh.opposite_halfedge_handle(h)).idx(), e);
+      }
+    });
+    faces.mark(in_tree);
+    for (EH e : mesh.edges())
+      if (!in_tree[e.idx()] && !mesh.is_boundary(e)) leftover.push_back(e);
   }
-}
+
+  int colour(FH f) const { return faces.depth[f.idx()] & 1; }
+};
 
 struct State {
   int32_t vertex;
@@ -181,7 +181,7 @@ OddCycleStrip odd_cycle_strip(const SurfaceMesh& mesh) {
   for (size_t k = 0; k < tree.leftover.size(); ++k) {
     const EH e = tree.leftover[k];
     const FH f0 = mesh.face_handle(mesh.halfedge_handle(e, 0)), f1 = mesh.face_handle(mesh.halfedge_handle(e, 1));
-    if (tree.colour[f0.idx()] == tree.colour[f1.idx()]) odd.push_back(k);
+    if (tree.colour(f0) == tree.colour(f1)) odd.push_back(k);
   }
   out.odd = int64_t(odd.size());
   if (odd.empty() || tree.leftover.size() > size_t(kMaxGenerators)) return out;
@@ -193,8 +193,7 @@ OddCycleStrip odd_cycle_strip(const SurfaceMesh& mesh) {
     crossing[e.idx()] ^= bit;
     const int32_t f0 = mesh.face_handle(mesh.halfedge_handle(e, 0)).idx();
     const int32_t f1 = mesh.face_handle(mesh.halfedge_handle(e, 1)).idx();
-    for_each_path_edge(f0, f1, tree.face_parent, tree.face_depth, tree.face_edge,
-                       [&](EH g) { crossing[g.idx()] ^= bit; });
+    tree.faces.for_each_path_edge(f0, f1, [&](EH g) { crossing[g.idx()] ^= bit; });
   }
   // The primal loop of an odd generator (its edge and T's path) crosses that generator's dual cycle
   // once and no other: a walk near these loops that crosses exactly the odd generators is wanted. (One
@@ -208,7 +207,7 @@ OddCycleStrip odd_cycle_strip(const SurfaceMesh& mesh) {
     const VH x = mesh.from_vertex_handle(mesh.halfedge_handle(a, 0));
     const VH y = mesh.to_vertex_handle(mesh.halfedge_handle(a, 0));
     ring.push_back(x), ring.push_back(y);
-    for_each_path_edge(x.idx(), y.idx(), tree.vertex_parent, tree.vertex_depth, tree.vertex_edge, [&](EH g) {
+    tree.vertices.for_each_path_edge(x.idx(), y.idx(), [&](EH g) {
       ring.push_back(mesh.from_vertex_handle(mesh.halfedge_handle(g, 0)));
       ring.push_back(mesh.to_vertex_handle(mesh.halfedge_handle(g, 0)));
     });
