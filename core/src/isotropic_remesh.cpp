@@ -1,9 +1,11 @@
 #include "surfsynth/isotropic_remesh.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include "surfsynth/feature_marks.hpp"
@@ -146,6 +148,44 @@ std::vector<Point> mesh_points(const SurfaceMesh& mesh) {
   std::vector<Point> out(mesh.n_vertices());
   for (auto v : mesh.vertices()) out[v.idx()] = mesh.point(v);
   return out;
+}
+
+// The vertices in classes of which no two are neighbours (a greedy colouring in index order).
+using VertexClasses = std::vector<std::vector<VH>>;
+VertexClasses independent_classes(const SurfaceMesh& mesh) {
+  std::vector<int32_t> colour(mesh.n_vertices(), -1);
+  VertexClasses classes;
+  std::vector<uint8_t> taken;
+  for (auto v : mesh.vertices()) {
+    taken.assign(classes.size() + 1, 0);
+    for (auto u : mesh.vv_range(v))
+      if (colour[u.idx()] >= 0) taken[size_t(colour[u.idx()])] = 1;
+    size_t c = 0;
+    while (taken[c]) ++c;
+    colour[v.idx()] = int32_t(c);
+    if (c == classes.size()) classes.emplace_back();
+    classes[c].push_back(v);
+  }
+  return classes;
+}
+
+// One sweep of a vertex-by-vertex repair: move(v) may read v's one-ring and move v only, and says
+// whether it moved v. A class's vertices share no face, so they move at once, in parallel, with the
+// result of a sweep one by one in class order on any thread count. Returns how many moved.
+template <class Move>
+int64_t sweep_by_classes(const VertexClasses& classes, const Move& move) {
+  constexpr size_t kGrain = 256;
+  int64_t moved = 0;
+  for (const std::vector<VH>& vertices : classes) {
+    std::atomic<int64_t> moved_here{0};
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, vertices.size(), kGrain), [&](const tbb::blocked_range<size_t>& r) {
+      int64_t n = 0;
+      for (size_t i = r.begin(); i != r.end(); ++i) n += move(vertices[i]) ? 1 : 0;
+      moved_here += n;
+    });
+    moved += moved_here;
+  }
+  return moved;
 }
 
 }  // namespace
@@ -713,26 +753,26 @@ int64_t even_areas(SurfaceMesh& mesh, const ReferenceSurface& reference, int rou
                    bool hold_rims) {
   const double floor = floor_deg * M_PI / 180.0;
   ReferenceFaces faces(mesh);
+  const VertexClasses classes = independent_classes(mesh);
   int64_t moved = 0;
   for (int round = 0; round < rounds; ++round) {
     const std::vector<double> area = vertex_areas(mesh);
-    int64_t moved_now = 0;
-    for (auto v : mesh.vertices()) {
+    const int64_t moved_now = sweep_by_classes(classes, [&](VH v) {
       if (mesh.status(v).locked() || mesh.is_boundary(v) || on_feature(mesh, v) || (hold_rims && on_rim(mesh, v)))
-        continue;
+        return false;
       const Point p = mesh.point(v);
       const Point n = vertex_normal(mesh, v);
       Point d;
-      if (n.sqrnorm() == 0 || !tangential_move(mesh, v, area, 1.0, n, d)) continue;
+      if (n.sqrnorm() == 0 || !tangential_move(mesh, v, area, 1.0, n, d)) return false;
       Vec3 hit;
       int32_t face = faces[v];
-      if (!reference.project_facing(to_vec(p + d), to_vec(n), hit, face)) continue;
+      if (!reference.project_facing(to_vec(p + d), to_vec(n), hit, face)) return false;
       faces.set(v, face);
       const Point c = to_point(hit);
-      if (star_min_angle(mesh, v, c) < std::min(star_min_angle(mesh, v, p), floor)) continue;
+      if (star_min_angle(mesh, v, c) < std::min(star_min_angle(mesh, v, p), floor)) return false;
       mesh.set_point(v, c);
-      ++moved_now;
-    }
+      return true;
+    });
     moved += moved_now;
     if (moved_now == 0) break;
   }
@@ -743,14 +783,16 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
                        double search_below_deg) {
   const double below = below_deg * M_PI / 180.0;
   ReferenceFaces faces(mesh);
+  const VertexClasses classes = independent_classes(mesh);
   int64_t moved = 0;
   for (int sweep = 0; sweep < sweeps; ++sweep) {
-    int64_t moved_now = 0;
-    for (auto v : mesh.vertices()) {
-      if (mesh.status(v).locked()) continue;
+    // The neighbours' areas as the sweep starts (a vertex reads only its own ring as it moves).
+    const std::vector<double> area = vertex_areas(mesh);
+    const int64_t moved_now = sweep_by_classes(classes, [&](VH v) {
+      if (mesh.status(v).locked()) return false;
       const Point p = mesh.point(v);
       const double now = star_min_angle(mesh, v, p);
-      if (now >= below) continue;
+      if (now >= below) return false;
       int32_t face = faces[v];
       // The best of a few points from p towards each target, projected on `tree`.
       double best = now;
@@ -780,7 +822,7 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
       if (on_line) {
         // Along the feature line only, as on the boundary below.
         VH ends[2];
-        if (feature_neighbours(mesh, v, ends) != 2 || reference.features.empty()) continue;
+        if (feature_neighbours(mesh, v, ends) != 2 || reference.features.empty()) return false;
         // Towards halfway, or only a little off centre: uneven spacing bends the subdivided crease
         // (the 4-point rule assumes even spacing; steps of 0.4 towards a neighbour left a 26-vertex
         // rim 2% out of round, 0.15 within 0.7%, with the same angles away from the lines).
@@ -791,11 +833,11 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
         try_towards(p + (ahead - p) * 0.15);
       } else if (mesh.is_boundary(v)) {
         // Along the boundary only: towards the midpoint of the two boundary neighbours.
-        if (reference.boundary.empty()) continue;
+        if (reference.boundary.empty()) return false;
         HH out;
         for (auto h : mesh.voh_range(v))
           if (mesh.is_boundary(h)) out = h;
-        if (!out.is_valid()) continue;
+        if (!out.is_valid()) return false;
         const Point& behind = mesh.point(mesh.to_vertex_handle(out));
         const Point& ahead = mesh.point(mesh.from_vertex_handle(mesh.prev_halfedge_handle(out)));
         try_towards((behind + ahead) * 0.5);
@@ -814,25 +856,18 @@ int64_t improve_angles(SurfaceMesh& mesh, const ReferenceSurface& reference, dou
         Point plain(0, 0, 0), weighted(0, 0, 0);
         double n = 0, wsum = 0;
         for (auto u : mesh.vv_range(v)) {
-          double a = 0;
-          for (auto f : mesh.vf_range(u)) {
-            auto h = mesh.halfedge_handle(f);
-            a += triangle_normal(mesh.point(mesh.from_vertex_handle(h)), mesh.point(mesh.to_vertex_handle(h)),
-                            mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)))).norm();
-          }
           plain += mesh.point(u), n += 1;
-          weighted += mesh.point(u) * a, wsum += a;
+          weighted += mesh.point(u) * area[u.idx()], wsum += area[u.idx()];
         }
-        if (n == 0 || wsum <= 0) continue;
+        if (n == 0 || wsum <= 0) return false;
         try_towards(plain / n);
         try_towards(weighted / wsum);
       }
       faces.set(v, face);
-      if (best > now) {
-        mesh.set_point(v, best_p);
-        ++moved_now;
-      }
-    }
+      if (!(best > now)) return false;
+      mesh.set_point(v, best_p);
+      return true;
+    });
     moved += moved_now;
     if (moved_now == 0) break;
   }
@@ -933,6 +968,7 @@ int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& referenc
   const double floor_angle = min_angle_deg * M_PI / 180.0;
   int64_t pulled = 0;
   const size_t stride = std::max<size_t>(1, reference_points.size() / 40000);  // bound the cost
+  const VertexClasses classes = independent_classes(mesh);
   for (int it = 0; it < iterations; ++it) {
     std::vector<Vec3> positions;
     std::vector<Triangle> faces;
@@ -940,10 +976,17 @@ int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& referenc
     const ClosestPointTree tree(positions, faces);
     std::vector<Point> shift(mesh.n_vertices(), Point(0, 0, 0));
     std::vector<double> weight(mesh.n_vertices(), 0.0);
+    // The queries in parallel, their pulls summed in input order (the same sums on any thread count).
+    const size_t queries = (reference_points.size() + stride - 1) / stride;
+    std::vector<ClosestHit> hits(queries);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, queries, 512), [&](const tbb::blocked_range<size_t>& r) {
+      int32_t hint = kNone;
+      for (size_t k = r.begin(); k != r.end(); ++k) hint = (hits[k] = tree.closest(reference_points[k * stride], hint)).primitive;
+    });
     int64_t far = 0;
-    for (size_t i = 0; i < reference_points.size(); i += stride) {
-      const Vec3& q = reference_points[i];
-      const ClosestHit hit = tree.closest(q);
+    for (size_t k = 0; k < queries; ++k) {
+      const Vec3& q = reference_points[k * stride];
+      const ClosestHit& hit = hits[k];
       const double d = std::sqrt(hit.distance2);
       if (d <= threshold) continue;
       ++far;
@@ -956,19 +999,19 @@ int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& referenc
       }
     }
     if (far == 0) break;
-    for (auto v : mesh.vertices()) {
-      if (weight[v.idx()] <= 0 || mesh.status(v).locked() || mesh.is_boundary(v) || on_feature(mesh, v)) continue;
+    pulled += sweep_by_classes(classes, [&](VH v) {
+      if (weight[v.idx()] <= 0 || mesh.status(v).locked() || mesh.is_boundary(v) || on_feature(mesh, v)) return false;
       const Point target = mesh.point(v) + shift[v.idx()] * (0.5 / weight[v.idx()]);
       Vec3 r;
-      if (!reference.project_facing(to_vec(target), to_vec(vertex_normal(mesh, v)), r)) continue;  // across a sheet
+      if (!reference.project_facing(to_vec(target), to_vec(vertex_normal(mesh, v)), r)) return false;  // across a sheet
       const Point moved(r[0], r[1], r[2]);
       // Never fold a face or make a thin one to reach a feature.
       const double now = star_min_angle(mesh, v, mesh.point(v));
       const double then = star_min_angle(mesh, v, moved);
-      if (then < std::min(now, floor_angle)) continue;
+      if (then < std::min(now, floor_angle)) return false;
       mesh.set_point(v, moved);
-      ++pulled;
-    }
+      return true;
+    });
     improve_angles(mesh, reference, 30.0, 2);  // let the neighbours follow without thin faces
   }
   return pulled;

@@ -188,11 +188,18 @@ int refine_steps_for(const RemeshOptions& o) {
   return steps;
 }
 
-// Has an interior vertex of valence other than 4, 6 or 8 (a repair can leave a 10 where paths cross)?
+// Too many interior vertices of valence other than 4, 6 or 8? A repair leaves a few 10s and 12s where
+// strips or repair paths cross (spot at 30,000 faces: 22 of 15,000 vertices on every seed, so that
+// demanding none made every call spend all its runs for nothing); beyond this share they mark a repair
+// that went astray.
+constexpr double kOtherValenceShare = 0.005;
 bool has_other_valences(const MeshStats& s) {
-  for (size_t k = 0; k < s.valence_interior.size(); ++k)
-    if (s.valence_interior[k] > 0 && k != 4 && k != 6 && k != 8) return true;
-  return false;
+  int64_t other = 0, all = 0;
+  for (size_t k = 0; k < s.valence_interior.size(); ++k) {
+    all += s.valence_interior[k];
+    if (k != 4 && k != 6 && k != 8) other += s.valence_interior[k];
+  }
+  return other > kOtherValenceShare * double(all);
 }
 
 // Ranks the runs of remesh(): a face count off by more than 8% loses, then a colouring wins, then
@@ -241,6 +248,12 @@ bool good_enough(const MeshStats& s, bool has_parity, double count_error, double
   return has_parity && count_error <= kTwoColourableCountGood && distance_rel <= kThinLoss && meets_floors(s, kTwoColourableGood) &&
          !has_other_valences(s);
 }
+
+// From this many target faces on, mode "auto" ends with the first coloured run of the right size and
+// shape: a run there costs as much as several whole "off" remeshes, and more runs bought next to nothing
+// (spot at 30,000 faces: six runs, smallest angle 24.9 and area CV 0.27, against 25.1 and 0.28 for the
+// first; 37 s against 5.5 s). Below it a run costs a second or less and the search still buys the floors.
+constexpr double kShapeSearchFaces = 20000;
 
 // The shape floors a 2-colourable base must meet (away from feature lines, where they are measured).
 bool misses_shape_floor(const MeshStats& s) { return floors_missed(s, kTwoColourableFloors) > 0; }
@@ -348,6 +361,10 @@ Assessed assess_run(const RemeshResult& run, const std::vector<Vec3>& input_poin
                 ? -std::numeric_limits<double>::max()
                 : attempt_score(a.shape, want_parity, !run.parity.empty(), a.count_error, a.distance);
   return a;
+}
+
+bool coloured_and_sized(bool has_parity, const Assessed& a) {
+  return has_parity && a.count_error <= kTwoColourableCountGood && a.distance <= kThinLoss;
 }
 
 // A run of remesh() with its score, and once finished (finish_run) the finished run and its assessment.
@@ -620,8 +637,9 @@ class AttemptPolicy {
       best_distance_ = a.distance;
       const bool has_parity = !k.run.parity.empty();
       best_misses_floor_ = !has_parity || misses_shape_floor(a.shape);
-      done_ = c_.want_parity ? good_enough(a.shape, has_parity, a.count_error, a.distance)
-                        : good_enough_isotropic(a.shape, a.count_error, a.distance);
+      done_ = c_.want_parity ? good_enough(a.shape, has_parity, a.count_error, a.distance) ||
+                                   (c_.target >= kShapeSearchFaces && coloured_and_sized(has_parity, a))
+                             : good_enough_isotropic(a.shape, a.count_error, a.distance);
     }
     // Aim the isotropic stage so that isotropic faces + repair change = target, correcting for how far
     // the isotropic stage itself missed its goal.

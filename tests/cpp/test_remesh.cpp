@@ -9,6 +9,8 @@
 #include <functional>
 #include <map>
 
+#include <tbb/global_control.h>
+
 #include "surface_fixtures.hpp"
 #include "surfsynth/closest_point.hpp"
 #include "surfsynth/errors.hpp"
@@ -273,6 +275,22 @@ TEST(Remesh, DeterministicForASeed) {
   EXPECT_EQ(a.positions, b.positions);
   EXPECT_EQ(a.faces, b.faces);
   EXPECT_EQ(a.parity, b.parity);
+}
+
+// The vertex sweeps move independent classes in parallel chunks of 256: at 12,000 faces each class
+// splits, so one thread and two must still give the same mesh, bit for bit.
+TEST(Remesh, SameResultOnOneAndTwoThreads) {
+  const fixtures::Mesh m = fixtures::octasphere(5);
+  auto on_threads = [&](int threads, const std::string& mode) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+    return run(m, 12000, mode, 3);
+  };
+  for (const std::string mode : {"off", "auto"}) {
+    const RemeshResult one = on_threads(1, mode), two = on_threads(2, mode);
+    EXPECT_EQ(one.positions, two.positions) << mode;
+    EXPECT_EQ(one.faces, two.faces) << mode;
+    EXPECT_EQ(one.parity, two.parity) << mode;
+  }
 }
 
 // Checks a closed result from first principles (not through the remesher's own stats): indices in
