@@ -175,8 +175,12 @@ void refine_on_reference(std::vector<Vec3>& positions, std::vector<Triangle>& fa
   }
 }
 
-// One refinement step from 1,000 faces (a 250-face coarse mesh), two from 6,000 (375 coarse faces).
-constexpr int64_t kOneStepFaces = 1000, kTwoStepFaces = 6000;
+// One refinement step from 1,000 faces (a 250-face coarse mesh), two from 6,000 (375 coarse faces),
+// three from 40,000 (625). With two, a coarse mesh of 8,000 faces kept vertices of valence 10 to 16
+// where the odd-cycle strips crossed (seed 0 at 130,000 faces: bob 149 of them, smallest angle 15.3,
+// area CV 0.38; spot 95, 18.1, 0.30); with three, 17, 21.5, 0.27 and 30, 24.0, 0.28, in 0.7x the time,
+// the same Hausdorff distance, and better at 60,000 too (spot 10.9 -> 25.1 degrees).
+constexpr int64_t kOneStepFaces = 1000, kTwoStepFaces = 6000, kThreeStepFaces = 40000;
 
 int refine_steps_for(const RemeshOptions& o) {
   if (o.refine_steps >= 0) return o.refine_steps;
@@ -185,6 +189,7 @@ int refine_steps_for(const RemeshOptions& o) {
   int steps = 0;
   if (o.target_faces >= kOneStepFaces) steps = 1;
   if (o.target_faces >= kTwoStepFaces) steps = 2;
+  if (o.target_faces >= kThreeStepFaces) steps = 3;
   return steps;
 }
 
@@ -249,8 +254,8 @@ bool good_enough(const MeshStats& s, bool has_parity, double count_error, double
          !has_other_valences(s);
 }
 
-// From this many target faces on, mode "auto" ends with the first coloured run of the right size and
-// shape: a run there costs as much as several whole "off" remeshes, and more runs bought next to nothing
+// From this many target faces on, mode "auto" ends with the first coloured run of the right size
+// that lost no thin part: a run there costs as much as several whole "off" remeshes, and more runs bought next to nothing
 // (spot at 30,000 faces: six runs, smallest angle 24.9 and area CV 0.27, against 25.1 and 0.28 for the
 // first; 37 s against 5.5 s). Below it a run costs a second or less and the search still buys the floors.
 constexpr double kShapeSearchFaces = 20000;
@@ -288,6 +293,11 @@ constexpr uint64_t kFlipSeedStride = 1000003;  // round k's flip order: mix_seed
 constexpr int kFlipPasses = 4;
 constexpr double kLengthStepLow = 0.8, kLengthStepHigh = 1.25;  // the length's correction per round
 constexpr int kSettleRounds = 2;   // the last rounds keep the length, so that the count settles
+// Still this far off the goal after the rounds asked for: up to kExtraRounds more, steering again. A
+// round costs a tenth of a run, and a regular input sits in the 4/5..4/3 dead band (the procedural
+// sphere, 32,768 faces to 30,000: 27,728 after 10 rounds and so 6 whole runs in "off", 29,188 after 16).
+constexpr double kRoundCountTolerance = 0.02;
+constexpr int kExtraRounds = 9;
 constexpr int kFinalRelaxRounds = 3;
 
 // Edge length steered so that the face count lands on `goal`.
@@ -302,7 +312,8 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
                        " faces for a target of " + std::to_string(int64_t(goal)) +
                        "): check for overlapping or duplicated boundaries, or needle-thin parts");
   };
-  for (int it = 0; it < o.iterations; ++it) {
+  int rounds = o.iterations;
+  for (int it = 0; it < rounds; ++it) {
     split_long_edges(mesh, kSplitAbove * length, &reference, max_faces);
     check_growth();
     // A collapse may move the surface by a fifth of the shortest edge it keeps. Unbounded, the first
@@ -322,9 +333,12 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
     // line's turning angle (4 degrees on a 48-segment circle) that no vertex move repairs.
     if (!want_parity || reference.has_boundary() || !reference.features.empty()) remove_slivers(mesh);
     tangential_relaxation(mesh, reference, kRelaxStep, kAreaWeights, true);
-    if (it + kSettleRounds < o.iterations)
+    if (it + kSettleRounds < rounds)
       length *= std::clamp(std::sqrt(double(mesh.n_faces()) / goal), kLengthStepLow, kLengthStepHigh);
     check_growth();
+    if (it + 1 == rounds && rounds + kSettleRounds + 1 <= o.iterations + kExtraRounds &&
+        std::abs(double(mesh.n_faces()) / goal - 1.0) > kRoundCountTolerance)
+      rounds += kSettleRounds + 1;  // one more steering round, then settle again
   }
   for (int it = 0; it < kFinalRelaxRounds; ++it) tangential_relaxation(mesh, reference, kRelaxStep, kAreaWeights, true);
   if (!want_parity || reference.has_boundary() || !reference.features.empty()) remove_slivers(mesh);

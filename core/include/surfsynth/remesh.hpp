@@ -1,8 +1,8 @@
 #pragma once
 // Remeshing the input surface into the base G0 of the surface hierarchy (§4.2; docs/design.md "Surface side:
 // remeshing" and "Remeshing calibration"): isotropic remeshing to a chosen face count with the topology kept
-// and the vertices on the input. Mode "auto" remeshes 4^s times coarser (s = refine_steps, 1 from 1,000 and 2
-// from 6,000 target faces), repairs the valence parity there (parity_repair.hpp; odd cycles around handles:
+// and the vertices on the input. Mode "auto" remeshes 4^s times coarser (s = refine_steps, 1 from 1,000, 2
+// from 6,000 and 3 from 40,000 target faces), repairs the valence parity there (parity_repair.hpp; odd cycles around handles:
 // dual_cycles.hpp), then refines s times by midpoint splits (which keep the parity and give every new vertex
 // valence 6) with projection, vertex-only smoothing, angle repair and area evening. Several seeded runs; when
 // the best one lost a thin part, further runs hold rim vertices (a slit's floor, a lip, a tip) in place while
