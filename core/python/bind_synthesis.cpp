@@ -60,9 +60,7 @@ void bind_synthesis(py::module_& m) {
           const Level& level = surface->levels[k];
           const FaceValues values = values_from_array(values_in, "values");
           if (values.size() != level.faces.size()) throw InputError("values must have one row per face of level k");
-          std::vector<int32_t> faces(faces_in.data(), faces_in.data() + faces_in.size());
-          for (int32_t f : faces)
-            if (f < 0 || f >= level.face_count()) throw InputError("face index out of range");
+          const std::vector<int32_t> faces(faces_in.data(), faces_in.data() + faces_in.size());
           std::vector<float> d2(faces.size());
           std::vector<int32_t> entries(faces.size());
           {
@@ -70,7 +68,7 @@ void bind_synthesis(py::module_& m) {
             const CandidateSet candidates = gather_candidates(
                 k, lattice.levels[k], {&analysis->grids[0].gaussian[k], &analysis->grids[1].gaussian[k]},
                 {nullptr, nullptr});
-            const Neighbourhoods n = build_neighbourhoods(level, candidates.size);
+            const Neighbourhoods n = build_neighbourhoods(level, candidates.size, faces);  // row t: faces[t]
             const std::vector<double> ones(candidates.count(), 1.0);
             // The exact fast search gives the exhaustive scan's best (docs/design.md "Exact fast
             // search"), so the report's figure is the same at a fraction of the cost.
@@ -79,7 +77,7 @@ void bind_synthesis(py::module_& m) {
               Query q;
               SearchStats stats;
               for (size_t t = r.begin(); t < r.end(); ++t) {
-                gather_query(n, faces[t], values, candidates.stride, q);
+                gather_query(n, int32_t(t), values, candidates.stride, q);
                 d2[t] = static_cast<float>(fast_best_candidate(candidates, index, q, ones, stats).score);
                 int valid = 0;
                 for (float w : q.weight[0]) valid += w > 0;

@@ -43,19 +43,36 @@ int32_t walk_back(const Level& level, int32_t halfedge, std::string_view code) {
 
 std::string_view sector_code(int index) { return kSectorCodes[index]; }
 
-Neighbourhoods build_neighbourhoods(const Level& level, int size) {
+namespace {
+
+// Rows for `count` faces, row t for face_of(t).
+template <class FaceOf>
+Neighbourhoods neighbourhood_rows(const Level& level, int size, int32_t count, const FaceOf& face_of) {
   if (size != kSmallNeighbourhood && size != kLargeNeighbourhood)
     throw InputError("neighbourhood size must be 12 or 36, got " + std::to_string(size));
   Neighbourhoods n;
   n.size = size;
   const int p = size / 3;
-  n.faces.resize(static_cast<size_t>(level.face_count()) * size);
-  tbb::parallel_for(int32_t(0), level.face_count(), [&](int32_t f) {
-    int32_t* out = n.faces.data() + static_cast<size_t>(f) * size;
+  n.faces.resize(static_cast<size_t>(count) * size);
+  tbb::parallel_for(int32_t(0), count, [&](int32_t t) {
+    const int32_t f = face_of(t);
+    int32_t* out = n.faces.data() + static_cast<size_t>(t) * size;
     for (int s = 0; s < 3; ++s)
       for (int q = 0; q < p; ++q) out[s * p + q] = walk(level, f, kSectorEdge[s], kSectorCodes[q]);
   });
   return n;
+}
+
+}  // namespace
+
+Neighbourhoods build_neighbourhoods(const Level& level, int size) {
+  return neighbourhood_rows(level, size, level.face_count(), [](int32_t f) { return f; });
+}
+
+Neighbourhoods build_neighbourhoods(const Level& level, int size, const std::vector<int32_t>& faces) {
+  for (int32_t f : faces)
+    if (f < 0 || f >= level.face_count()) throw InputError("face index out of range");
+  return neighbourhood_rows(level, size, int32_t(faces.size()), [&](int32_t t) { return faces[size_t(t)]; });
 }
 
 std::vector<uint8_t> eligible_faces(const Level& level, const Neighbourhoods& n) {

@@ -263,9 +263,12 @@ constexpr double kShapeSearchFaces = 20000;
 // The shape floors a 2-colourable base must meet (away from feature lines, where they are measured).
 bool misses_shape_floor(const MeshStats& s) { return floors_missed(s, kTwoColourableFloors) > 0; }
 
-// The same for mode "off" (plain isotropic).
-bool good_enough_isotropic(const MeshStats& s, double count_error, double distance_rel) {
-  return count_error <= kPlainCountGood && distance_rel <= kThinLoss && meets_floors(s, kPlainGood);
+// The same for mode "off" (plain isotropic). From kShapeSearchFaces on, the floors without the margin:
+// the finishing raises the angles further (spot at 130,000 faces: 31.8 -> 35.2 degrees), and a second
+// run for the margin doubled the time (run 0 at 31.8, run 1 at 32.3).
+bool good_enough_isotropic(const MeshStats& s, double count_error, double distance_rel, double target) {
+  return count_error <= kPlainCountGood && distance_rel <= kThinLoss &&
+         meets_floors(s, target >= kShapeSearchFaces ? kPlainFloors : kPlainGood);
 }
 
 // A tetrahedron is the smallest closed mesh; the largest count bounds memory and time.
@@ -653,7 +656,7 @@ class AttemptPolicy {
       best_misses_floor_ = !has_parity || misses_shape_floor(a.shape);
       done_ = c_.want_parity ? good_enough(a.shape, has_parity, a.count_error, a.distance) ||
                                    (c_.target >= kShapeSearchFaces && coloured_and_sized(has_parity, a))
-                             : good_enough_isotropic(a.shape, a.count_error, a.distance);
+                             : good_enough_isotropic(a.shape, a.count_error, a.distance, c_.target);
     }
     // Aim the isotropic stage so that isotropic faces + repair change = target, correcting for how far
     // the isotropic stage itself missed its goal.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <set>
 
+#include "surfsynth/errors.hpp"
 #include "surfsynth/image_grid.hpp"
 #include "surfsynth/neighbourhood.hpp"
 
@@ -95,6 +96,18 @@ TEST(Neighbourhood, WalksOffTheMeshAreWildcardsAndNotEligible) {
     }
   }
   EXPECT_GT(missing, 0);
+}
+
+TEST(Neighbourhood, RowsForChosenFacesEqualTheWholeLevels) {
+  const Hierarchy h = build_lattice_hierarchy(24, 2);
+  const Level& level = h.levels[1];
+  const Neighbourhoods all = build_neighbourhoods(level, kLargeNeighbourhood);
+  const std::vector<int32_t> chosen = {level.face_count() - 1, 0, 17, 17, level.face_count() / 2};
+  const Neighbourhoods some = build_neighbourhoods(level, kLargeNeighbourhood, chosen);
+  ASSERT_EQ(some.faces.size(), chosen.size() * kLargeNeighbourhood);
+  for (size_t t = 0; t < chosen.size(); ++t)
+    for (int q = 0; q < kLargeNeighbourhood; ++q) EXPECT_EQ(some.of(int32_t(t))[q], all.of(chosen[t])[q]) << t;
+  EXPECT_THROW(build_neighbourhoods(level, kLargeNeighbourhood, std::vector<int32_t>{level.face_count()}), InputError);
 }
 
 TEST(Neighbourhood, EligibleCountsMatchTheNotes) {

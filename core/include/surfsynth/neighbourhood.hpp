@@ -57,6 +57,8 @@ struct Neighbourhoods {
 
 // All neighbourhoods of a level, in parallel. size is 12 or 36.
 Neighbourhoods build_neighbourhoods(const Level& level, int size);
+// The neighbourhoods of `faces` only, row t for faces[t] (a measure on a sample of a large level).
+Neighbourhoods build_neighbourhoods(const Level& level, int size, const std::vector<int32_t>& faces);
 
 // Analysis eligibility (§5.1): 1 where every walk succeeds and neither the face nor any face of its
 // neighbourhood touches a boundary vertex.

@@ -1,7 +1,8 @@
 """How faithful a synthesized texture is to its sample (docs/design.md, "Decisions").
 
-- w1: per-channel Wasserstein-1 distance between the area-weighted histogram of the result and the
-  sample's finest analysis level (the paper's first-order claim), averaged over channels.
+- w1: per-channel Wasserstein-1 distance between the area-weighted histogram of the result (at most
+  W1_FACES of its finest faces, drawn at random) and the sample's finest analysis level (the paper's
+  first-order claim), averaged over channels.
 - neighbourhood_energy: mean best-match squared distance (per value compared) of result
   neighbourhoods to the sample's, over the sample's variance: low = locally like the sample.
 - band_energy_ratio: per level k >= 1, the area-weighted mean squared Laplacian of the result over
@@ -36,11 +37,20 @@ def _sample_finest(analysis):
     return np.concatenate([g.gaussian[-1] for g in analysis.grids])
 
 
-def first_order_distance(result, analysis):
+# W1 from at most this many finest faces, drawn at random (seeded): the estimate's own spread is about
+# 1/sqrt(n) of the histogram's width, far below the differences measured, at a fraction of the sort.
+W1_FACES = 200_000
+
+
+def first_order_distance(result, analysis, faces=W1_FACES, seed=0):
     sample = _sample_finest(analysis)
     areas = result.hierarchy.areas(-1)
+    values = result.face_appearance
+    if faces is not None and len(areas) > faces:
+        chosen = np.random.default_rng(seed).choice(len(areas), size=faces, replace=False)
+        areas, values = areas[chosen], values[chosen]
     ones = np.ones(len(sample))
-    return [wasserstein1(result.face_appearance[:, c], areas, sample[:, c], ones) for c in range(3)]
+    return [wasserstein1(values[:, c], areas, sample[:, c], ones) for c in range(3)]
 
 
 def neighbourhood_energy(result, analysis, queries=2000, seed=0):
