@@ -254,10 +254,12 @@ bool good_enough(const MeshStats& s, bool has_parity, double count_error, double
          !has_other_valences(s);
 }
 
-// From this many target faces on, mode "auto" ends with the first coloured run of the right size
-// that lost no thin part: a run there costs as much as several whole "off" remeshes, and more runs bought next to nothing
-// (spot at 30,000 faces: six runs, smallest angle 24.9 and area CV 0.27, against 25.1 and 0.28 for the
-// first; 37 s against 5.5 s). Below it a run costs a second or less and the search still buys the floors.
+// From this many target faces on, mode "auto" ends with the first coloured run within kCountSlack of
+// the face count that lost no thin part, whether or not it scores best: a run there costs as much as
+// several whole "off" remeshes, and more runs bought next to nothing (spot at 30,000 faces: six runs,
+// smallest angle 24.9 and area CV 0.27, against 25.1 and 0.28 for the first; 37 s against 5.5 s; the
+// regular sphere made five runs for counts 5.1% and then 0.8% off). Below it a run costs a second or
+// less and the search still buys the floors.
 constexpr double kShapeSearchFaces = 20000;
 
 // The shape floors a 2-colourable base must meet (away from feature lines, where they are measured).
@@ -267,8 +269,9 @@ bool misses_shape_floor(const MeshStats& s) { return floors_missed(s, kTwoColour
 // the finishing raises the angles further (spot at 130,000 faces: 31.8 -> 35.2 degrees), and a second
 // run for the margin doubled the time (run 0 at 31.8, run 1 at 32.3).
 bool good_enough_isotropic(const MeshStats& s, double count_error, double distance_rel, double target) {
-  return count_error <= kPlainCountGood && distance_rel <= kThinLoss &&
-         meets_floors(s, target >= kShapeSearchFaces ? kPlainFloors : kPlainGood);
+  const bool large = target >= kShapeSearchFaces;
+  return count_error <= (large ? kCountSlack : kPlainCountGood) && distance_rel <= kThinLoss &&
+         meets_floors(s, large ? kPlainFloors : kPlainGood);
 }
 
 // A tetrahedron is the smallest closed mesh; the largest count bounds memory and time.
@@ -381,7 +384,7 @@ Assessed assess_run(const RemeshResult& run, const std::vector<Vec3>& input_poin
 }
 
 bool coloured_and_sized(bool has_parity, const Assessed& a) {
-  return has_parity && a.count_error <= kTwoColourableCountGood && a.distance <= kThinLoss;
+  return has_parity && a.count_error <= kCountSlack && a.distance <= kThinLoss;
 }
 
 // A run of remesh() with its score, and once finished (finish_run) the finished run and its assessment.
@@ -654,10 +657,12 @@ class AttemptPolicy {
       best_distance_ = a.distance;
       const bool has_parity = !k.run.parity.empty();
       best_misses_floor_ = !has_parity || misses_shape_floor(a.shape);
-      done_ = c_.want_parity ? good_enough(a.shape, has_parity, a.count_error, a.distance) ||
-                                   (c_.target >= kShapeSearchFaces && coloured_and_sized(has_parity, a))
+      done_ = c_.want_parity ? good_enough(a.shape, has_parity, a.count_error, a.distance)
                              : good_enough_isotropic(a.shape, a.count_error, a.distance, c_.target);
     }
+    if (c_.target >= kShapeSearchFaces)  // any run that will do ends the search (kShapeSearchFaces)
+      done_ = done_ || (c_.want_parity ? coloured_and_sized(!k.run.parity.empty(), a)
+                                       : good_enough_isotropic(a.shape, a.count_error, a.distance, c_.target));
     // Aim the isotropic stage so that isotropic faces + repair change = target, correcting for how far
     // the isotropic stage itself missed its goal.
     const double repair_change = k.repaired_faces - k.iso_faces;
