@@ -204,6 +204,16 @@ def test_fast_search_is_thread_count_independent_on_a_larger_sample():
 def test_estimate_and_refusal_before_any_work():
     e = surfsynth.estimate(4096, levels=4, sample_size=128)
     assert e["finest_faces"] == 262144 and e["memory_mb"] > 0 and e["seconds"] > 0
+    # A mesh adds its surface side (remeshing, subdivision), more for a larger input, in every search.
+    for search in ("coherent", "fast"):
+        plane = surfsynth.estimate(4096, levels=4, sample_size=128, search=search)["seconds"]
+        small = surfsynth.estimate(4096, levels=4, sample_size=128, search=search, input_faces=1000)["seconds"]
+        large = surfsynth.estimate(4096, levels=4, sample_size=128, search=search, input_faces=100000)["seconds"]
+        assert plane < small < large, (search, plane, small, large)
+    v4, f4 = _sphere(2)
+    planned = surfsynth.plan(v4, f4, (128, 128), levels=3, base_faces=4096)
+    assert planned["seconds"] == surfsynth.estimate(4096, levels=3, sample_size=planned["sample_size"],
+                                                    input_faces=len(f4))["seconds"]
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
     f = np.array([[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]])
     calls = []

@@ -433,7 +433,7 @@ def _plan(v, f, pixels_shape, levels, max_size, search, scale, base_faces, sampl
         raise ValueError(f"these settings imply {finest:,} finest faces (base_faces {base_faces:,} x 4^{levels - 1}); "
                          f"the limit is {MAX_FINEST_FACES:,}: lower scale or levels")
 
-    forecast = check_fits(base_faces, levels, m, threads, search)  # refuses what would not fit in memory
+    forecast = check_fits(base_faces, levels, m, threads, search, len(f))  # refuses what would not fit in memory
     return {"sample_size": m, "max_size": max_size, "base_faces": base_faces, "finest_faces": finest,
             "scale": scale, "notes": size_notes, "seconds": forecast["seconds"], "memory_mb": forecast["memory_mb"],
             "estimate": forecast}
