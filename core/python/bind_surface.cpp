@@ -75,6 +75,8 @@ py::dict repairs_dict(const MeshRepairs& r) {
   d["degenerate_faces"] = r.degenerate_faces;
   d["duplicate_faces"] = r.duplicate_faces;
   d["nonmanifold_edges"] = r.nonmanifold_edges;
+  d["overlapping_faces"] = r.overlapping_faces;
+  d["stranded_faces"] = r.stranded_faces;
   d["split_vertices"] = r.split_vertices;
   return d;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -91,13 +92,37 @@ void keep_good_faces(const std::vector<Vec3>& vertices, const std::vector<Triang
   kept.resize(w), kept_input.resize(w);
 }
 
+// How well two faces on one edge continue each other, from -1 (folded onto each other) through 0 (at a
+// right angle, a fin) to 1 (flat): minus the cosine between their apexes' directions off the edge.
+// Orientation plays no part, since validation orients the sheets afterwards.
+double continuation(const std::vector<Vec3>& p, const std::vector<Triangle>& faces, int32_t ha, int32_t hb) {
+  const Triangle& fa = faces[ha / 3];
+  const Vec3& a = p[fa[ha % 3]];
+  const Vec3 edge = sub(p[fa[(ha % 3 + 1) % 3]], a);
+  const double e2 = std::max(dot(edge, edge), 1e-300);
+  auto off_edge = [&](int32_t h) {
+    const Vec3 d = sub(p[faces[h / 3][(h % 3 + 2) % 3]], a);  // the apex opposite the edge
+    const Vec3 u = axpy(d, -dot(d, edge) / e2, edge);
+    const double n = length(u);
+    return n > 0 ? scaled(u, 1.0 / n) : u;
+  };
+  return -dot(off_edge(ha), off_edge(hb));
+}
+
 // The twin of every halfedge of `faces` (3 * face + local edge, -1 unpaired). On an edge of more than
-// two faces (counted in `nonmanifold_edges`) halfedges pair up with an opposite one in face order (a
-// consistent sheet keeps its pairs); the rest become boundaries, which the fans then split apart.
-std::vector<int32_t> paired_halfedges(const std::vector<Triangle>& faces, int64_t& nonmanifold_edges) {
+// two faces (counted in `nonmanifold_edges`) two faces pair up, then the next two, best first: faces
+// that run the edge in opposite directions (one consistently oriented sheet, however sharp the edge:
+// two cubes on one edge stay two cubes), by how well they continue each other, then faces in the same
+// direction (an inconsistently wound sheet, oriented afterwards by validation) if they open by more
+// than a right angle. The unpaired become boundaries, which the fans then split apart (a fin, a page of
+// a book); an unpaired face folded onto a paired one (within kFoldedOnto of lying on it) overlaps the
+// sheet and is marked in `overlapping`.
+constexpr double kFoldedOnto = -0.9;  // continuation; -0.9 is about 25 degrees
+std::vector<int32_t> paired_halfedges(const std::vector<Vec3>& p, const std::vector<Triangle>& faces,
+                                      int64_t& nonmanifold_edges, std::vector<uint8_t>& overlapping) {
+  overlapping.assign(faces.size(), 0);
   const std::vector<HalfedgeKey> halves = sorted_halfedges(faces);
   std::vector<int32_t> twin(halves.size(), -1);
-  auto from = [&](int32_t h) { return faces[h / 3][h % 3]; };
   for (size_t i = 0; i < halves.size();) {
     size_t j = i;
     while (j < halves.size() && halves[j].key == halves[i].key) ++j;
@@ -105,20 +130,54 @@ std::vector<int32_t> paired_halfedges(const std::vector<Triangle>& faces, int64_
       twin[halves[i].id] = halves[i + 1].id, twin[halves[i + 1].id] = halves[i].id;
     } else if (j - i > 2) {
       ++nonmanifold_edges;
-      for (size_t a = i; a < j; ++a) {
-        if (twin[halves[a].id] >= 0) continue;
-        for (size_t b = a + 1; b < j; ++b) {
-          const int32_t ha = halves[a].id, hb = halves[b].id;
-          if (twin[hb] < 0 && from(ha) != from(hb)) {
-            twin[ha] = hb, twin[hb] = ha;
-            break;
+      auto from = [&](int32_t h) { return faces[h / 3][h % 3]; };
+      for (;;) {  // the best pair left (ties: the earlier faces)
+        double best = -std::numeric_limits<double>::infinity();
+        int32_t ba = -1, bb = -1;
+        for (size_t a = i; a < j; ++a)
+          for (size_t b = a + 1; b < j; ++b) {
+            const int32_t ha = halves[a].id, hb = halves[b].id;
+            if (twin[ha] >= 0 || twin[hb] >= 0) continue;
+            const double c = continuation(p, faces, ha, hb);
+            const bool opposite = from(ha) != from(hb);
+            if (c < kFoldedOnto || (!opposite && c <= 0)) continue;  // never pair a fold
+            const double score = c + (opposite ? 4.0 : 0.0);  // any opposite pair before any other
+            if (score > best) best = score, ba = ha, bb = hb;
           }
-        }
+        if (ba < 0) break;
+        twin[ba] = bb, twin[bb] = ba;
       }
+      for (size_t a = i; a < j; ++a)
+        for (size_t b = i; b < j; ++b) {
+          const int32_t ha = halves[a].id, hb = halves[b].id;
+          if (twin[ha] < 0 && twin[hb] >= 0 && continuation(p, faces, ha, hb) < kFoldedOnto) overlapping[ha / 3] = 1;
+        }
     }
     i = j;
   }
   return twin;
+}
+
+// The faces that still share an edge with two or more others after the fans were split (the fans of
+// an edge's ends stayed joined through other edges): all on such an edge but its first pair.
+std::vector<uint8_t> still_nonmanifold(const std::vector<Triangle>& out_faces, const std::vector<int32_t>& twin) {
+  const std::vector<HalfedgeKey> halves = sorted_halfedges(out_faces);
+  std::vector<uint8_t> drop(out_faces.size(), 0);
+  for (size_t i = 0; i < halves.size();) {
+    size_t j = i;
+    while (j < halves.size() && halves[j].key == halves[i].key) ++j;
+    if (j - i > 2) {
+      int32_t keep = -1;  // the first paired halfedge here whose twin is here too
+      for (size_t a = i; a < j && keep < 0; ++a)
+        for (size_t b = i; b < j; ++b)
+          if (twin[halves[a].id] == halves[b].id) keep = halves[a].id;
+      for (size_t a = i; a < j; ++a)
+        if (keep < 0 || (halves[a].id != keep && halves[a].id != twin[keep])) drop[halves[a].id / 3] = 1;
+      if (keep < 0) drop[halves[i].id / 3] = drop[halves[i + 1].id / 3] = 0;  // no pair: keep the first two
+    }
+    i = j;
+  }
+  return drop;
 }
 
 // One line per kind of repair, in the order they were made.
@@ -133,6 +192,11 @@ std::vector<std::string> repair_notes(const MeshRepairs& r, int64_t unreferenced
                               " on the same three vertices as an earlier face (duplicates)"},
       {r.nonmanifold_edges, "split " + count_of(r.nonmanifold_edges, "non-manifold edge", "non-manifold edges") +
                                 " (more than two faces each) into manifold sheets"},
+      {r.overlapping_faces, "dropped " + count_of(r.overlapping_faces, "face", "faces") +
+                                " folded onto a neighbour across a non-manifold edge (overlapping flaps)"},
+      {r.stranded_faces, "dropped " + count_of(r.stranded_faces, "face", "faces") +
+                             " left as a third face on an edge whose sheets stay joined around its ends (a flap "
+                             "or a fold that no split frees)"},
       {r.split_vertices, "split vertices where separate fans of faces met (non-manifold vertices, bow-ties, the "
                          "ends of split edges): " + count_of(r.split_vertices, "copy", "copies") + " added"},
       {unreferenced, "ignored " + count_of(unreferenced, "unreferenced vertex", "unreferenced vertices")},
@@ -142,6 +206,42 @@ std::vector<std::string> repair_notes(const MeshRepairs& r, int64_t unreferenced
     if (count) notes.push_back(note);
   return notes;
 }
+
+// Fans: corners of one vertex joined across paired edges. A vertex with several fans (a bow-tie,
+// two sheets touching at a point, the ends of a split edge) gets a copy per fan after the first.
+void fan_vertices(const std::vector<Vec3>& vertices, const std::vector<Triangle>& kept,
+                  const std::vector<int32_t>& twin, MeshRepairs& r, RepairedMesh& out) {
+  const size_t nv = vertices.size(), mf = kept.size();
+
+  DisjointSets corners(3 * mf);
+  for (size_t h = 0; h < 3 * mf; ++h) {
+    const int32_t t = twin[h];
+    if (t < int32_t(h)) continue;
+    const int32_t f = int32_t(h) / 3, e = int32_t(h) % 3, g = t / 3, l = t % 3;
+    for (int a = 0; a < 2; ++a) {
+      const int32_t v = kept[f][(e + a) % 3];
+      corners.unite(3 * f + (e + a) % 3, kept[g][l] == v ? 3 * g + l : 3 * g + (l + 1) % 3);
+    }
+  }
+  std::vector<int32_t> vertex_of_root(3 * mf, -1);  // the output vertex of each fan
+  std::vector<int32_t> first_fan(nv, -1);            // the output vertex of each input vertex's first fan
+  for (size_t c = 0; c < 3 * mf; ++c) {
+    const int32_t root = corners.find(int32_t(c));
+    if (vertex_of_root[root] < 0) {
+      const int32_t v = kept[root / 3][root % 3];
+      if (first_fan[v] >= 0) ++r.split_vertices;
+      vertex_of_root[root] = int32_t(out.positions.size());
+      if (first_fan[v] < 0) first_fan[v] = vertex_of_root[root];
+      out.positions.push_back(vertices[v]);
+      out.input_vertex.push_back(v);
+    }
+  }
+  out.faces.resize(mf);
+  for (size_t c = 0; c < 3 * mf; ++c) out.faces[c / 3][c % 3] = vertex_of_root[corners.find(int32_t(c))];
+}
+
+// Fan passes at most: each drops the faces the last one could not free.
+constexpr int kFanPasses = 4;
 
 }  // namespace
 
@@ -169,36 +269,36 @@ RepairedMesh repair_mesh(const std::vector<Vec3>& vertices, const std::vector<Tr
     throw InputError("nothing is left of the mesh after repair: every face has no area or repeats another (" +
                      std::to_string(nf) + " faces)");
 
-  const size_t mf = kept.size();
-  const std::vector<int32_t> twin = paired_halfedges(kept, r.nonmanifold_edges);
-
-  // Fans: corners of one vertex joined across paired edges. A vertex with several fans (a bow-tie,
-  // two sheets touching at a point, the ends of a split edge) gets a copy per fan after the first.
-  DisjointSets corners(3 * mf);
-  for (size_t h = 0; h < 3 * mf; ++h) {
-    const int32_t t = twin[h];
-    if (t < int32_t(h)) continue;
-    const int32_t f = int32_t(h) / 3, e = int32_t(h) % 3, g = t / 3, l = t % 3;
-    for (int a = 0; a < 2; ++a) {
-      const int32_t v = kept[f][(e + a) % 3];
-      corners.unite(3 * f + (e + a) % 3, kept[g][l] == v ? 3 * g + l : 3 * g + (l + 1) % 3);
-    }
+  // Pairing and fans, again without the faces that the fans could not free (rarely more than once).
+  for (int pass = 0;; ++pass) {
+    out.positions.clear();
+    out.input_vertex.clear();
+    r.split_vertices = 0;
+    int64_t nonmanifold = 0;
+    std::vector<uint8_t> overlapping;
+    const std::vector<int32_t> twin = paired_halfedges(vertices, kept, nonmanifold, overlapping);
+    if (pass == 0) r.nonmanifold_edges = nonmanifold;
+    fan_vertices(vertices, kept, twin, r, out);
+    std::vector<uint8_t> drop = still_nonmanifold(out.faces, twin);
+    const int64_t overlaps = std::count(overlapping.begin(), overlapping.end(), 1);
+    for (size_t f = 0; f < drop.size(); ++f) drop[f] = drop[f] && !overlapping[f];
+    const int64_t stranded = std::count(drop.begin(), drop.end(), 1);
+    for (size_t f = 0; f < drop.size(); ++f) drop[f] = drop[f] || overlapping[f];
+    const int64_t dropped = stranded + overlaps;
+    if (dropped == 0) break;
+    if (pass == kFanPasses)
+      throw InputError("could not repair the non-manifold edges of this mesh: " + std::to_string(dropped) +
+                       " faces still share an edge with two or more others after " + std::to_string(kFanPasses) +
+                       " passes");
+    r.stranded_faces += stranded;
+    r.overlapping_faces += overlaps;
+    std::vector<Triangle> left;
+    std::vector<int32_t> left_input;
+    for (size_t f = 0; f < kept.size(); ++f)
+      if (!drop[f]) left.push_back(kept[f]), left_input.push_back(kept_input[f]);
+    if (left.empty()) throw InputError("nothing is left of the mesh after repair: every face is on a non-manifold edge");
+    kept = std::move(left), kept_input = std::move(left_input);
   }
-  std::vector<int32_t> vertex_of_root(3 * mf, -1);  // the output vertex of each fan
-  std::vector<int32_t> first_fan(nv, -1);            // the output vertex of each input vertex's first fan
-  for (size_t c = 0; c < 3 * mf; ++c) {
-    const int32_t root = corners.find(int32_t(c));
-    if (vertex_of_root[root] < 0) {
-      const int32_t v = kept[root / 3][root % 3];
-      if (first_fan[v] >= 0) ++r.split_vertices;
-      vertex_of_root[root] = int32_t(out.positions.size());
-      if (first_fan[v] < 0) first_fan[v] = vertex_of_root[root];
-      out.positions.push_back(vertices[v]);
-      out.input_vertex.push_back(v);
-    }
-  }
-  out.faces.resize(mf);
-  for (size_t c = 0; c < 3 * mf; ++c) out.faces[c / 3][c % 3] = vertex_of_root[corners.find(int32_t(c))];
   out.input_face = std::move(kept_input);
 
   out.notes = repair_notes(r, std::count(used.begin(), used.end(), 0));

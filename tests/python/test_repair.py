@@ -111,9 +111,27 @@ def all_slivers():
     return np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0]], float), np.array([[0, 1, 2], [2, 1, 0]])
 
 
+def folded_flap():
+    """A face on grid edge (6, 7) folded onto the grid face (6, 7, 12) beside it (an overlapping flap)."""
+    return with_face([6, 7, 13])
+
+
+def same_way_book():
+    """Three faces on one edge that all run it the same way: a grid face wound the wrong way beside
+    its neighbour across edge (6, 7), and a fin standing on that edge."""
+    v, f = grid()
+    v = np.concatenate([v, [[0.3, 0.25, 0.5]]])
+    f = f.copy()
+    wrong = next(k for k, t in enumerate(f.tolist()) if 7 in t and 6 in t and t.index(7) == (t.index(6) + 2) % 3)
+    f[wrong] = f[wrong][::-1]
+    return v, np.concatenate([f, [[6, 7, len(v) - 1]]])
+
+
 REPAIRED = [  # kind, mesh, the count that must be positive, a word of the note
     ("non-manifold edge (three faces)", book, "nonmanifold_edges", "non-manifold edge"),
     ("non-manifold edge (two closed parts)", lambda: two_tetrahedra(2), "nonmanifold_edges", "non-manifold edge"),
+    ("non-manifold edge (three faces one way)", same_way_book, "nonmanifold_edges", "non-manifold edge"),
+    ("overlapping flap", folded_flap, "overlapping_faces", "overlapping flaps"),
     ("non-manifold vertex (two parts at a point)", lambda: two_tetrahedra(1), "split_vertices", "fans"),
     ("bow-tie", bow_tie, "split_vertices", "bow-ties"),
     ("split seam", split_seam, "welded_vertices", "welded"),
@@ -168,6 +186,43 @@ def test_split_seam_closes_and_book_splits():
     r = surfsynth.repair_mesh(v, f)
     # Two pages stay joined, the third is cut off with its own copy of the edge.
     assert len(r.faces) == 3 and len(r.vertices) == 7 and r.repairs["split_vertices"] == 2
+
+
+def messy_spheres(count, seed=0):
+    """A sphere with flaps: faces on its edges towards a vertex near the edge's face's apex, either way
+    round (most fold onto the sheet, some stand off it and share further edges), and in every third
+    case those faces of the sheet wound the wrong way too."""
+    v, f = sphere(2)
+    rng = np.random.default_rng(seed)
+    for trial in range(count):
+        messy = f.copy()
+        chosen = rng.choice(len(f), size=rng.integers(1, 30), replace=False)
+        if trial % 3 == 0:
+            messy[chosen] = messy[chosen][:, ::-1]
+        flaps = []
+        for i in chosen:
+            a, b, c = f[i]
+            near = np.argsort(np.linalg.norm(v - v[c], axis=1))[1:6]
+            apex = rng.choice([x for x in near if x not in (a, b)])
+            flaps.append([a, b, apex] if rng.random() < 0.5 else [b, a, apex])
+        yield v, np.concatenate([messy, np.array(flaps)])
+
+
+def test_flaps_and_wrong_windings_on_shared_edges_are_repaired():
+    """Edges of three or more faces in any directions, flaps folded onto the sheet: before the pairing
+    by geometry, 96 of 300 such spheres were refused ("the third face on edge"). Now every one is
+    repaired into a mesh the strict check takes, or refused as non-orientable (a flap can twist a
+    sheet), and nearly all are repaired."""
+    repaired = 0
+    for v, f in messy_spheres(90):
+        try:
+            r = surfsynth.repair_mesh(v, f)
+        except ValueError as e:
+            assert "non-orientable" in str(e), str(e)
+            continue
+        surfsynth.repair_mesh(r.vertices, r.faces, repair=False)  # what validation accepts
+        repaired += 1
+    assert repaired >= 86, repaired
 
 
 def test_messy_sphere_remeshes_and_synthesizes():

@@ -26,9 +26,11 @@ struct MeshRepairs {
   int64_t duplicate_faces = 0;     // faces on the same three vertices as an earlier one, dropped
   int64_t nonmanifold_edges = 0;   // edges on more than two faces, split
   int64_t split_vertices = 0;      // vertices whose faces formed several fans: a copy per extra fan
+  int64_t overlapping_faces = 0;   // faces folded onto a neighbour across a non-manifold edge, dropped
+  int64_t stranded_faces = 0;      // faces left on a non-manifold edge whose fans stayed joined, dropped
   bool any() const {
     return welded_vertices || collapsed_faces || degenerate_faces || duplicate_faces || nonmanifold_edges ||
-           split_vertices;
+           split_vertices || overlapping_faces || stranded_faces;
   }
 };
 
