@@ -17,34 +17,14 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
 import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
-PEERS = ["numpy==2.4.6", "gpytoolbox==0.3.8", "pymeshlab==2025.7.post1"]
-ENV = os.path.join(os.environ.get("SURFSYNTH_CACHE") or os.path.expanduser("~/.cache/surfsynth"), "bench-env")
+PEERS = ["gpytoolbox==0.3.8", "pymeshlab==2025.7.post1"]
 
-
-def ensure_peers():
-    """Re-runs this script in the benchmark environment (made on first use) unless already there."""
-    try:
-        import gpytoolbox  # noqa: F401
-        import pymeshlab  # noqa: F401
-        return
-    except ImportError:
-        pass
-    python = os.path.join(ENV, "bin", "python")
-    if os.environ.get("SURFSYNTH_BENCH_ENV"):
-        raise SystemExit(f"bench_remesh: the peers do not import in {ENV}")
-    if not os.path.exists(python):
-        print(f"bench_remesh: installing {' '.join(PEERS)} into {ENV}", file=sys.stderr)
-        subprocess.run(["/usr/bin/python3", "-m", "venv", ENV], check=True)
-        subprocess.run([python, "-m", "pip", "install", "--quiet", *PEERS], check=True)
-    env = dict(os.environ, SURFSYNTH_BENCH_ENV="1")
-    env["PYTHONPATH"] = os.pathsep.join(p for p in [os.path.join(ROOT, "build", "python"), env.get("PYTHONPATH")] if p)
-    sys.exit(subprocess.run([python, *sys.argv], env=env).returncode)
+sys.path.insert(0, HERE)
+import bench_env  # noqa: E402
 
 
 def angles_deg(v, f):
@@ -138,7 +118,7 @@ def main():
     parser.add_argument("--meshes", nargs="*", default=None)
     parser.add_argument("--json")
     args = parser.parse_args()
-    ensure_peers()
+    bench_env.ensure(["gpytoolbox", "pymeshlab"], PEERS, "bench_remesh")
     import numpy as np
 
     rows = []
