@@ -1017,7 +1017,7 @@ int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& referenc
   return pulled;
 }
 
-int64_t remove_slivers(SurfaceMesh& mesh, double below_deg, int sweeps) {
+int64_t remove_slivers(SurfaceMesh& mesh, double below_deg, int sweeps, bool lines_only) {
   const double below = below_deg * M_PI / 180.0;
   int64_t fixed = 0, collapsed = 0;
   for (int sweep = 0; sweep < sweeps; ++sweep) {
@@ -1025,6 +1025,9 @@ int64_t remove_slivers(SurfaceMesh& mesh, double below_deg, int sweeps) {
     for (auto f : mesh.faces()) {
       if (mesh.status(f).deleted()) continue;
       HH h = mesh.halfedge_handle(f);
+      if (lines_only && !(on_feature(mesh, mesh.from_vertex_handle(h)) && on_feature(mesh, mesh.to_vertex_handle(h)) &&
+                          on_feature(mesh, mesh.to_vertex_handle(mesh.next_halfedge_handle(h)))))
+        continue;
       const Point &a = mesh.point(mesh.from_vertex_handle(h)), &b = mesh.point(mesh.to_vertex_handle(h)),
                   &c = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
       const double worst = smallest_corner_angle(a, b, c);

@@ -16,6 +16,10 @@
 namespace surfsynth {
 namespace {
 
+// A face of two feature edges thinner than this (20 degrees) is a line sliver (flip_ok).
+constexpr double kLineSliverRad = 20.0 * M_PI / 180.0;
+
+
 using VH = OpenMesh::VertexHandle;
 using HH = OpenMesh::HalfedgeHandle;
 using EH = OpenMesh::EdgeHandle;
@@ -363,12 +367,25 @@ class ApexGraph {
     return false;
   }
 
-  // An interior edge whose flip keeps both new faces well oriented and not too thin.
+  // An interior edge whose flip keeps both new faces well oriented and not too thin, and makes no thin
+  // face of two feature edges (three consecutive vertices of a curved line, as thin as half its turning:
+  // even_out_line_slivers in remesh.cpp flips them away, and a repair that flipped them back undid it
+  // round after round).
   bool flip_ok(EH e) const {
     if (mesh_.is_boundary(e) || is_feature(mesh_, e) || !mesh_.is_flip_ok(e)) return false;
     const HH h0 = mesh_.halfedge_handle(e, 0);
     const VH a = mesh_.from_vertex_handle(h0), b = mesh_.to_vertex_handle(h0);
     if (mesh_.valence(a) <= 3 || mesh_.valence(b) <= 3) return false;
+    const VH c = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h0));
+    const VH d = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(mesh_.halfedge_handle(e, 1)));
+    auto feature_edge = [&](VH u, VH w) {
+      const HH h = mesh_.find_halfedge(u, w);
+      return h.is_valid() && is_feature(mesh_, mesh_.edge_handle(h));
+    };
+    for (VH end : {a, b})  // (two lines meeting at a corner make a fair face: only thin ones count)
+      if (feature_edge(end, c) && feature_edge(end, d) &&
+          smallest_corner_angle(mesh_.point(end), mesh_.point(c), mesh_.point(d)) < kLineSliverRad)
+        return false;
     const FlipNormals f = flip_normals(mesh_, e);
     if (f.l1 <= 0 || f.l2 <= 0 || f.lo <= 0) return false;
     return cos_above(f.n1, f.l1, f.n2, f.l2, kRepairMinCos) && cos_above(f.n1, f.l1, f.old, f.lo, kRepairMinCos) &&

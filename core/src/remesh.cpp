@@ -38,6 +38,7 @@ constexpr int kPlainAttempts = 6;           // mode "off" has no repair to vary:
 constexpr double kCountSlack = 0.08;        // the count is met within a few percent: further off loses
 constexpr double kThinLoss = 0.015;         // input this far (x diagonal) from a run: a thin part lost
 constexpr double kGoalLow = 0.25, kGoalHigh = 4.0;  // x target: one odd run cannot throw the next far off
+constexpr uint64_t kLineSliverSeedStride = 104729;  // the repair after a line-sliver flip: new tie-breaks
 constexpr uint64_t kAttemptSeedStride = 7777;  // run k > 0: mix_seed(seed + this * k): seeds of neighbouring runs far apart
 constexpr int kCoarsePasses = 6;            // "auto": coarse stage and repair at most this often per run
 constexpr double kCoarseCountSlack = 0.04;  // ... until the refined count is predicted within this
@@ -561,6 +562,23 @@ void smooth_and_refine(const RemeshContext& c, const AttemptPlan& p, const Parit
   run.features = std::move(iso_features);
 }
 
+// A face whose three corners are consecutive vertices of a curved feature line is as thin as half the
+// line's turning there, and every refinement inherits it, halved (the capped cylinder at 2,000 and
+// 8,000 faces: 4.6 and 2.7 degrees beside the rims). The repair makes none (its flips refuse them); one
+// left by the isotropic stage only a flip mends, which makes four valences odd: so flip, then repair
+// again, a few rounds. `rep` gathers the repairs' counts.
+constexpr int kLineSliverRounds = 3;
+constexpr double kLineSliverDeg = 20.0;
+void even_out_line_slivers(SurfaceMesh& mesh, const ReferenceSurface& reference, uint64_t seed, ParityRepairReport& rep) {
+  for (int round = 1; round <= kLineSliverRounds; ++round) {
+    if (remove_slivers(mesh, kLineSliverDeg, 1, true) == 0) return;
+    const ParityRepairReport again = repair_parity(mesh, reference, mix_seed(seed + kLineSliverSeedStride * uint64_t(round)));
+    rep.pairs += again.pairs, rep.splits += again.splits, rep.collapses += again.collapses;
+    rep.unsplits += again.unsplits, rep.double_flips += again.double_flips, rep.cycle_splits += again.cycle_splits;
+    rep.odd_nodes_after = again.odd_nodes_after, rep.odd_cycles_after = again.odd_cycles_after;
+  }
+}
+
 // One run: the isotropic stage at the goal over 4^steps, in mode "auto" the repair and refinement,
 // and the assessment (a run with a face of no area scores lowest, so it is never kept).
 Candidate run_attempt(const RemeshContext& c, const AttemptPlan& p) {
@@ -589,6 +607,7 @@ Candidate run_attempt(const RemeshContext& c, const AttemptPlan& p) {
     ParityRepairReport rep;
     // The repair's growth depends on its tie-breaks as much as on the goal: each pass draws new ones.
     if (c.want_parity) rep = repair_parity(mesh, c.reference, pass == 0 ? seed : mix_seed(seed + uint64_t(pass)));
+    if (c.want_parity && !c.lines.empty()) even_out_line_slivers(mesh, c.reference, seed, rep);
     const double predicted = double(mesh.n_faces()) * scale;
     const double miss = std::abs(predicted / c.target - 1);
     if (miss < best_miss) best_miss = miss, best = k, best_mesh = std::move(mesh), best_rep = rep;

@@ -45,7 +45,8 @@ def test_remesh_reports_feature_lines_and_keeps_the_interface():
 def test_crease_meshes_keep_their_edges_sharp(name, base_faces):
     """Every input feature edge has a feature line in the output, corners are kept, and the finest
     level's crease stand-off is at most 1.5 times the smooth parts' and at most 0.3% at 8,000 faces;
-    topology, face count, the 2-colouring and the shape floors as for smooth meshes."""
+    topology, face count, the 2-colouring and the shape floors as for smooth meshes; the smallest
+    angle beside the lines at least 20 degrees (seed 0)."""
     if base_faces == 8000 and name in ("capped_cylinder", "notched_box"):
         pytest.skip("the two slowest at 8,000 faces run in scripts/feature_report.py")  # CI time
     v, f = CREASE_MESHES[name]()
@@ -61,6 +62,9 @@ def test_crease_meshes_keep_their_edges_sharp(name, base_faces):
     # The shape floors of a 2-colourable base, away from the lines (the feature faces reported apart).
     assert row["smooth_min_angle_deg"] >= 20 and row["smooth_angle_p1_deg"] >= 32
     assert row["smooth_area_cv"] <= 0.25 and row["valence6_fraction"] >= 0.7
+    # Beside the lines too: no face of three consecutive vertices of a curved line (the capped
+    # cylinder's rims gave 4.6 degrees at 2,000 faces before even_out_line_slivers).
+    assert row["feature_min_angle_deg"] >= 20, row["feature_min_angle_deg"]
     # Without features the same edges are rounded off.
     if base_faces == 2000:
         plain = measure(surfsynth, name, v, f, base_faces, 3, "off")

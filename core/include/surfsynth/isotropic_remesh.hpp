@@ -144,8 +144,9 @@ int64_t fit_missed_features(SurfaceMesh& mesh, const std::vector<Vec3>& referenc
 // of the two faces' smallest angles (slivers along boundaries and creases); a boundary ear (a vertex
 // in one face only) is collapsed onto its neighbour instead. At most `sweeps` sweeps; returns the
 // number of changes (garbage-collects after collapses). Changes valences, so it belongs before any
-// parity repair.
-int64_t remove_slivers(SurfaceMesh& mesh, double below_deg = 25.0, int sweeps = 4);
+// parity repair. lines_only: only faces whose three corners are on feature lines (a curved line's
+// consecutive vertices make a face as thin as half its turning, which no vertex move mends).
+int64_t remove_slivers(SurfaceMesh& mesh, double below_deg = 25.0, int sweeps = 4, bool lines_only = false);
 
 // Interior vertices of odd valence.
 int64_t count_odd_interior(const SurfaceMesh& mesh);
