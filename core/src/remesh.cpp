@@ -194,23 +194,35 @@ int refine_steps_for(const RemeshOptions& o) {
   return steps;
 }
 
+// From this many target faces on, mode "auto" ends with the first coloured run within kCountSlack of
+// the face count that lost no thin part, whether or not it scores best: a run there costs as much as
+// several whole "off" remeshes, and more runs bought next to nothing (spot at 30,000 faces: six runs,
+// smallest angle 24.9 and area CV 0.27, against 25.1 and 0.28 for the first; 37 s against 5.5 s; the
+// regular sphere made five runs for counts 5.1% and then 0.8% off). Below it a run costs a second or
+// less and the search still buys the floors.
+constexpr double kShapeSearchFaces = 20000;
+
 // Too many interior vertices of valence other than 4, 6 or 8? A repair leaves a few 10s and 12s where
 // strips or repair paths cross (spot at 30,000 faces: 22 of 15,000 vertices on every seed, so that
-// demanding none made every call spend all its runs for nothing); beyond this share they mark a repair
-// that went astray.
+// demanding none made every call spend all its runs for nothing); from kShapeSearchFaces on, beyond
+// this share they mark a repair that went astray. Below it, where runs are cheap, none are allowed
+// (allowing them there, camelhead at 8,000 faces kept runs with valences up to 14, and seeds 0-3
+// all missed a target).
 constexpr double kOtherValenceShare = 0.005;
-bool has_other_valences(const MeshStats& s) {
+bool has_other_valences(const MeshStats& s, double target) {
+  const double share = target >= kShapeSearchFaces ? kOtherValenceShare : 0.0;
   int64_t other = 0, all = 0;
   for (size_t k = 0; k < s.valence_interior.size(); ++k) {
     all += s.valence_interior[k];
     if (k != 4 && k != 6 && k != 8) other += s.valence_interior[k];
   }
-  return other > kOtherValenceShare * double(all);
+  return other > share * double(all);
 }
 
 // Ranks the runs of remesh(): a face count off by more than 8% loses, then a colouring wins, then
 // the shape (1st-percentile and minimum angle, area spread, regular valences).
-double attempt_score(const MeshStats& s, bool want_parity, bool has_parity, double count_error, double distance_rel) {
+double attempt_score(const MeshStats& s, bool want_parity, bool has_parity, double count_error, double distance_rel,
+                     double target) {
   double q = has_parity ? kTwoColourableBonus : 0.0;
   if (count_error > kCountSlack) q -= kCountPenalty * count_error;
   // A thin part lost (input farther than 1.5% of the diagonal from the result) costs like 4 degrees
@@ -218,7 +230,7 @@ double attempt_score(const MeshStats& s, bool want_parity, bool has_parity, doub
   q -= kThinPenalty * std::max(0.0, distance_rel - kThinLoss) + (distance_rel > kLostDetail ? kFloorPenalty : 0.0);
   // A run that meets every shape floor of a 2-colourable base (and has only valences 4, 6 and 8)
   // beats one that misses any; likewise in the plain mode.
-  if (has_parity) q -= kFloorPenalty * (floors_missed(s, kTwoColourableFloors) + has_other_valences(s));
+  if (has_parity) q -= kFloorPenalty * (floors_missed(s, kTwoColourableFloors) + has_other_valences(s, target));
   if (!want_parity) q -= kFloorPenalty * floors_missed(s, kPlainFloors);
   return q + std::min(s.angle_p1_deg, kP1Cap) + kMinAngleWeight * std::min(s.min_angle_deg, kMinAngleCap) -
          kAreaCvWeight * s.area_cv + kValence6Weight * s.valence6_fraction;
@@ -250,18 +262,11 @@ int64_t first_degenerate(const RemeshResult& r) {
 }
 
 // A run that needs no further tries: a colouring, the face count and the floors with a margin.
-bool good_enough(const MeshStats& s, bool has_parity, double count_error, double distance_rel) {
+bool good_enough(const MeshStats& s, bool has_parity, double count_error, double distance_rel, double target) {
   return has_parity && count_error <= kTwoColourableCountGood && distance_rel <= kThinLoss && meets_floors(s, kTwoColourableGood) &&
-         !has_other_valences(s);
+         !has_other_valences(s, target);
 }
 
-// From this many target faces on, mode "auto" ends with the first coloured run within kCountSlack of
-// the face count that lost no thin part, whether or not it scores best: a run there costs as much as
-// several whole "off" remeshes, and more runs bought next to nothing (spot at 30,000 faces: six runs,
-// smallest angle 24.9 and area CV 0.27, against 25.1 and 0.28 for the first; 37 s against 5.5 s; the
-// regular sphere made five runs for counts 5.1% and then 0.8% off). Below it a run costs a second or
-// less and the search still buys the floors.
-constexpr double kShapeSearchFaces = 20000;
 
 // The shape floors a 2-colourable base must meet (away from feature lines, where they are measured).
 bool misses_shape_floor(const MeshStats& s) { return floors_missed(s, kTwoColourableFloors) > 0; }
@@ -300,9 +305,11 @@ constexpr uint64_t kFlipSeedStride = 1000003;  // round k's flip order: mix_seed
 constexpr int kFlipPasses = 4;
 constexpr double kLengthStepLow = 0.8, kLengthStepHigh = 1.25;  // the length's correction per round
 constexpr int kSettleRounds = 2;   // the last rounds keep the length, so that the count settles
-// Still this far off the goal after the rounds asked for: up to kExtraRounds more, steering again. A
-// round costs a tenth of a run, and a regular input sits in the 4/5..4/3 dead band (the procedural
-// sphere, 32,768 faces to 30,000: 27,728 after 10 rounds and so 6 whole runs in "off", 29,188 after 16).
+// Mode "off": still this far off the goal after the rounds asked for, up to kExtraRounds more,
+// steering again. A round costs a tenth of a run, and a regular input sits in the 4/5..4/3 dead band
+// (the procedural sphere, 32,768 faces to 30,000: 27,728 after 10 rounds and so 6 whole runs, 29,188
+// after 16). Not in "auto", whose coarse passes correct the count anyway: there the extra rounds on the
+// coarse mesh lost camelhead's mouth slit at 8,000 faces (Hausdorff 5.6-6.0% on seeds 1-3).
 constexpr double kRoundCountTolerance = 0.02;
 constexpr int kExtraRounds = 9;
 constexpr int kFinalRelaxRounds = 3;
@@ -343,7 +350,7 @@ void isotropic_stage(SurfaceMesh& mesh, const ReferenceSurface& reference, doubl
     if (it + kSettleRounds < rounds)
       length *= std::clamp(std::sqrt(double(mesh.n_faces()) / goal), kLengthStepLow, kLengthStepHigh);
     check_growth();
-    if (it + 1 == rounds && rounds + kSettleRounds + 1 <= o.iterations + kExtraRounds &&
+    if (!want_parity && it + 1 == rounds && rounds + kSettleRounds + 1 <= o.iterations + kExtraRounds &&
         std::abs(double(mesh.n_faces()) / goal - 1.0) > kRoundCountTolerance)
       rounds += kSettleRounds + 1;  // one more steering round, then settle again
   }
@@ -380,7 +387,7 @@ Assessed assess_run(const RemeshResult& run, const std::vector<Vec3>& input_poin
   a.distance = input_distance(input_points, run, diagonal);
   a.score = first_degenerate(run) >= 0
                 ? -std::numeric_limits<double>::max()
-                : attempt_score(a.shape, want_parity, !run.parity.empty(), a.count_error, a.distance);
+                : attempt_score(a.shape, want_parity, !run.parity.empty(), a.count_error, a.distance, target);
   return a;
 }
 
@@ -676,7 +683,7 @@ class AttemptPolicy {
       best_distance_ = a.distance;
       const bool has_parity = !k.run.parity.empty();
       best_misses_floor_ = !has_parity || misses_shape_floor(a.shape);
-      done_ = c_.want_parity ? good_enough(a.shape, has_parity, a.count_error, a.distance)
+      done_ = c_.want_parity ? good_enough(a.shape, has_parity, a.count_error, a.distance, c_.target)
                              : good_enough_isotropic(a.shape, a.count_error, a.distance, c_.target);
     }
     if (c_.target >= kShapeSearchFaces)  // any run that will do ends the search (kShapeSearchFaces)
