@@ -118,6 +118,7 @@ double continuation(const std::vector<Vec3>& p, const std::vector<Triangle>& fac
 // a book); an unpaired face folded onto a paired one (within kFoldedOnto of lying on it) overlaps the
 // sheet and is marked in `overlapping`.
 constexpr double kFoldedOnto = -0.9;  // continuation; -0.9 is about 25 degrees
+constexpr size_t kBestPairFaces = 32;  // the best-first pairing costs the cube of the faces on the edge
 std::vector<int32_t> paired_halfedges(const std::vector<Vec3>& p, const std::vector<Triangle>& faces,
                                       int64_t& nonmanifold_edges, std::vector<uint8_t>& overlapping) {
   overlapping.assign(faces.size(), 0);
@@ -131,6 +132,14 @@ std::vector<int32_t> paired_halfedges(const std::vector<Vec3>& p, const std::vec
     } else if (j - i > 2) {
       ++nonmanifold_edges;
       auto from = [&](int32_t h) { return faces[h / 3][h % 3]; };
+      if (j - i > kBestPairFaces) {  // a crowd on one edge (fuzzed or generated): opposite pairs in face order
+        std::vector<int32_t> ways[2];
+        for (size_t a = i; a < j; ++a) ways[from(halves[a].id) == from(halves[i].id)].push_back(halves[a].id);
+        for (size_t t = 0; t < std::min(ways[0].size(), ways[1].size()); ++t)
+          twin[ways[0][t]] = ways[1][t], twin[ways[1][t]] = ways[0][t];
+        i = j;
+        continue;
+      }
       for (;;) {  // the best pair left (ties: the earlier faces)
         double best = -std::numeric_limits<double>::infinity();
         int32_t ba = -1, bb = -1;

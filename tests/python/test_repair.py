@@ -67,6 +67,17 @@ def test_flaps_and_wrong_windings_on_shared_edges_are_repaired():
     assert repaired >= 86, repaired
 
 
+def test_a_crowd_on_one_edge_is_split_quickly():
+    """Forty pages on one edge, either way round (past 32 the pairing is by direction, in face order,
+    not best-first by geometry, whose cost grows as the cube of the pages)."""
+    angles = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    v = np.concatenate([[[0, 0, 0], [0, 0, 1]], np.stack([np.cos(angles), np.sin(angles), 0.5 + 0 * angles], 1)])
+    f = np.array([[0, 1, 2 + k] if k % 2 else [1, 0, 2 + k] for k in range(40)])
+    r = surfsynth.repair_mesh(v, f)
+    assert r.repairs["nonmanifold_edges"] == 1 and len(r.faces) == 40
+    surfsynth.repair_mesh(r.vertices, r.faces, repair=False)
+
+
 def test_messy_sphere_remeshes_and_synthesizes():
     """A sphere with a fin on an edge, a duplicated face and a doubled vertex: remeshed and textured
     (the fin comes off as its own piece); refused with repair=False."""
