@@ -206,8 +206,8 @@ constexpr double kShapeSearchFaces = 20000;
 // strips or repair paths cross (spot at 30,000 faces: 22 of 15,000 vertices on every seed, so that
 // demanding none made every call spend all its runs for nothing); from kShapeSearchFaces on, beyond
 // this share they mark a repair that went astray. Below it, where runs are cheap, none are allowed
-// (allowing them there, camelhead at 8,000 faces kept runs with valences up to 14, and seeds 0-3
-// all missed a target).
+// (allowing them there, camelhead at 8,000 faces, seed 2, kept a run with two vertices of valence 14
+// and a smallest angle of 14.8 degrees).
 constexpr double kOtherValenceShare = 0.005;
 bool has_other_valences(const MeshStats& s, double target) {
   const double share = target >= kShapeSearchFaces ? kOtherValenceShare : 0.0;
