@@ -579,10 +579,7 @@ constexpr double kLineSliverDeg = 20.0;
 void even_out_line_slivers(SurfaceMesh& mesh, const ReferenceSurface& reference, uint64_t seed, ParityRepairReport& rep) {
   for (int round = 1; round <= kLineSliverRounds; ++round) {
     if (remove_slivers(mesh, kLineSliverDeg, 1, true) == 0) return;
-    const ParityRepairReport again = repair_parity(mesh, reference, mix_seed(seed + kLineSliverSeedStride * uint64_t(round)));
-    rep.pairs += again.pairs, rep.splits += again.splits, rep.collapses += again.collapses;
-    rep.unsplits += again.unsplits, rep.double_flips += again.double_flips, rep.cycle_splits += again.cycle_splits;
-    rep.odd_nodes_after = again.odd_nodes_after, rep.odd_cycles_after = again.odd_cycles_after;
+    rep.then(repair_parity(mesh, reference, mix_seed(seed + kLineSliverSeedStride * uint64_t(round))));
   }
 }
 

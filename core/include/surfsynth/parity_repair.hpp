@@ -24,6 +24,13 @@ struct ParityRepairReport {
   int64_t odd_cycles_before = 0; // odd non-contractible dual cycles once the valences were even
   int64_t odd_cycles_after = 0;  // 0 on success (with odd_nodes_after 0: the faces are 2-colourable)
   int64_t cycle_splits = 0;      // splits of the closed strips that made them even (in `splits` too)
+
+  // A later repair of the same mesh: its moves are added, its outcome replaces this one's.
+  void then(const ParityRepairReport& later) {
+    pairs += later.pairs, splits += later.splits, collapses += later.collapses, unsplits += later.unsplits;
+    double_flips += later.double_flips, cycle_splits += later.cycle_splits;
+    odd_nodes_after = later.odd_nodes_after, odd_cycles_after = later.odd_cycles_after;
+  }
 };
 
 // Repairs `mesh` in place (it must contain no deleted elements). New vertices are projected onto the
