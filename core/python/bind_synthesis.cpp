@@ -71,8 +71,9 @@ void bind_synthesis(py::module_& m) {
             const Neighbourhoods n = build_neighbourhoods(level, candidates.size, faces);  // row t: faces[t]
             const std::vector<double> ones(candidates.count(), 1.0);
             // The exact fast search gives the exhaustive scan's best (docs/design.md "Exact fast
-            // search"), so the report's figure is the same at a fraction of the cost.
-            const SearchIndex index = build_search_index(candidates);
+            // search"), so the report's figure is the same at a fraction of the cost; for a few
+            // thousand queries an index of unrotated candidates costs least.
+            const SearchIndex index = build_search_index(candidates, {}, 1);
             tbb::parallel_for(tbb::blocked_range<size_t>(0, faces.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
               Query q;
               SearchStats stats;

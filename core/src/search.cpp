@@ -246,7 +246,7 @@ float threshold_above(const RankedList& list, int top) {
 }
 
 // Visits leaf l for one query: points whose coarse, then fine bound can still beat the list's threshold
-// get the exact distance. `limit` is threshold_above(list, top), kept current.
+// get the exact distance. `limit` is at most threshold_above(list, top), kept current.
 void visit_leaf(const CandidateSet& candidates, const SearchIndex& index, const Query& q, const Projection& p,
                 const float* coarse, float slack, const std::vector<double>& factor, int top, int32_t l,
                 RankedList& list, float& limit, SearchStats& stats) {
@@ -274,7 +274,7 @@ void visit_leaf(const CandidateSet& candidates, const SearchIndex& index, const 
     float d[3];
     distances(q, candidates.vectors.data() + size_t(m) * candidates.stride, d);
     insert(list, top, {{double(d[rho]) * factor[m], m, rho}, d[rho]});
-    limit = threshold_above(list, top);
+    limit = std::min(limit, threshold_above(list, top));  // never above a limit passed in
   }
 }
 
@@ -331,12 +331,15 @@ bool serves(const SearchIndex& index, const Query& q) {
   return true;
 }
 
-SearchIndex build_search_index(const CandidateSet& candidates, const std::vector<uint8_t>& present) {
+SearchIndex build_search_index(const CandidateSet& candidates, const std::vector<uint8_t>& present, int rotations) {
+  SURFSYNTH_CHECK(rotations == 1 || rotations == 3, "an index holds one or three rotations per candidate");
   SearchIndex index;
   index.present = present;
+  index.rotations = rotations;
   const int D = candidates.stride;
   const int32_t M = candidates.count();
-  const int32_t points = 3 * M;
+  const int32_t R = rotations;
+  const int32_t points = R * M;
   index.stride = D;
   SURFSYNTH_CHECK(M > 0 && D >= kFineDims && D % 4 == 0, "search index needs candidates of at least 32 values");
   SURFSYNTH_CHECK(present.empty() || int(present.size()) == D, "wildcard pattern of the wrong length");
@@ -349,7 +352,7 @@ SearchIndex build_search_index(const CandidateSet& candidates, const std::vector
   Eigen::MatrixXd centred(D, sample.size());
   std::vector<double> x(D);
   for (size_t s = 0; s < sample.size(); ++s) {
-    rotated_vector(candidates, present, sample[s] / 3, sample[s] % 3, x.data());
+    rotated_vector(candidates, present, sample[s] / R, sample[s] % R, x.data());
     for (int i = 0; i < D; ++i) centred(i, s) = x[i];
   }
   const Eigen::VectorXd mean = centred.rowwise().mean();
@@ -372,7 +375,7 @@ SearchIndex build_search_index(const CandidateSet& candidates, const std::vector
     const int32_t from = block * kBlock, count = std::min(kBlock, points - from);
     Eigen::MatrixXd x(D, count);
     for (int32_t c = 0; c < count; ++c)
-      rotated_vector(candidates, present, (from + c) / 3, (from + c) % 3, x.col(c).data());
+      rotated_vector(candidates, present, (from + c) / R, (from + c) % R, x.col(c).data());
     x.colwise() -= mean;
     const Eigen::MatrixXd coordinates = basis * x;
     for (int32_t c = 0; c < count; ++c) {
@@ -396,7 +399,7 @@ SearchIndex build_search_index(const CandidateSet& candidates, const std::vector
   index.leaf_count = leaves;
   index.point_candidate.assign(slots, -1);
   index.point_rotation.assign(slots, 0);
-  index.slot_of.resize(M);
+  index.slot_of.assign(M, {-1, -1, -1});
   index.coarse.assign(size_t(slots) * kCoarseRows, 0.0f);
   index.fine.assign(size_t(slots) * kFineDims, 0.0f);
   index.residual_fine.assign(slots, kInf);
@@ -408,9 +411,9 @@ SearchIndex build_search_index(const CandidateSet& candidates, const std::vector
     for (int32_t s = l * kLeafSize; s < std::min(points, (l + 1) * kLeafSize); ++s) {
       const int32_t p = order[s];
       const Projection& q = y[p];
-      index.point_candidate[s] = p / 3;
-      index.point_rotation[s] = int8_t(p % 3);
-      index.slot_of[p / 3][p % 3] = s;
+      index.point_candidate[s] = p / R;
+      index.point_rotation[s] = int8_t(p % R);
+      index.slot_of[p / R][p % R] = s;
       const int lane = s - l * kLeafSize;
       for (int k = 0; k < kCoarseRows; ++k)
         rows[k * kLeafSize + lane] = k < kCoarseDims ? q.y[k] : q.residual_coarse;
@@ -438,8 +441,10 @@ void update_factors(SearchIndex& index, const std::vector<float>& factor_lower, 
     index.leaf_factor[l] = lo;
   };
   if (changed >= 0) {
-    for (int32_t s : index.slot_of[changed]) index.factor[s] = factor_lower[changed];
-    for (int32_t s : index.slot_of[changed]) refresh_leaf(s / kLeafSize);
+    for (int32_t s : index.slot_of[changed])
+      if (s >= 0) index.factor[s] = factor_lower[changed];
+    for (int32_t s : index.slot_of[changed])
+      if (s >= 0) refresh_leaf(s / kLeafSize);
     return;
   }
   tbb::parallel_for(int32_t(0), index.leaf_count, [&](int32_t l) {
@@ -449,9 +454,12 @@ void update_factors(SearchIndex& index, const std::vector<float>& factor_lower, 
   });
 }
 
-RankedList fast_top_candidates(const CandidateSet& candidates, const SearchIndex& index, const Query& q,
-                               const std::vector<double>& factor, int top, SearchStats& stats) {
-  SURFSYNTH_CHECK(top >= 1 && top <= kMaxTop, "ranked list length out of range");
+namespace {
+
+// The search as the index holds its points: the query unrotated against every (candidate, rotation)
+// point. Only scores below `limit` are looked for (a list found so far can pass its threshold).
+RankedList top_as_held(const CandidateSet& candidates, const SearchIndex& index, const Query& q,
+                       const std::vector<double>& factor, int top, SearchStats& stats, float limit = kInf) {
   RankedList list;
   if (!serves(index, q)) {
     const Choice c = best_candidate(candidates, q, factor);
@@ -471,7 +479,6 @@ RankedList fast_top_candidates(const CandidateSet& candidates, const SearchIndex
   bound.resize(index.leaf_count);
   leaf_bounds(index, box, slack, bound.data());
 
-  float limit = kInf;
   auto visit = [&](int32_t l) { visit_leaf(candidates, index, q, p, coarse, slack, factor, top, l, list, limit, stats); };
   // The most promising leaf first gives a tight threshold early; then every leaf whose bound can still
   // beat it, in order. Scan order changes only the work, never the (totally ordered) result.
@@ -482,6 +489,35 @@ RankedList fast_top_candidates(const CandidateSet& candidates, const SearchIndex
   return list;
 }
 
+}  // namespace
+
+RankedList fast_top_candidates(const CandidateSet& candidates, const SearchIndex& index, const Query& q,
+                               const std::vector<double>& factor, int top, SearchStats& stats) {
+  SURFSYNTH_CHECK(top >= 1 && top <= kMaxTop, "ranked list length out of range");
+  RankedList list;
+  if (index.rotations == 1 && serves(index, q)) {
+    // Candidates held unrotated: each rotation of the query is searched, below the threshold of the
+    // lists merged so far; a candidate's best rotation is in that rotation's list whenever it belongs
+    // in the merged one.
+    thread_local Query turned;
+    for (int rho = 0; rho < 3; ++rho) {
+      turned.stride = q.stride;
+      turned.complete = q.complete;
+      for (int t = 0; t < 3; ++t) {
+        turned.rotated[t] = q.rotated[(rho + t) % 3];
+        turned.weight[t] = q.weight[(rho + t) % 3];
+      }
+      const RankedList part = top_as_held(candidates, index, turned, factor, top, stats, threshold_above(list, top));
+      for (int e = 0; e < part.size; ++e) {
+        Ranked r = part.entries[e];
+        r.choice.rotation = rho;
+        insert(list, top, r);
+      }
+    }
+    return list;
+  }
+  return top_as_held(candidates, index, q, factor, top, stats);
+}
 
 namespace {
 
@@ -558,6 +594,7 @@ void fast_top_candidates_batch(const CandidateSet& candidates, const SearchIndex
                                const Query* const* queries, int count, const std::vector<double>& factor, int top,
                                RankedList* out, SearchStats& stats) {
   SURFSYNTH_CHECK(top >= 1 && top <= kMaxTop, "ranked list length out of range");
+  SURFSYNTH_CHECK(index.rotations == 3, "batched queries need an index of three rotations");
   if (count > kMaxBatch) {
     fast_top_candidates_batch(candidates, index, queries, kMaxBatch, factor, top, out, stats);
     fast_top_candidates_batch(candidates, index, queries + kMaxBatch, count - kMaxBatch, factor, top, out + kMaxBatch,

@@ -55,11 +55,14 @@ Query query_near(const CandidateSet& set, int32_t m, uint32_t seed) {
 
 }  // namespace
 
+// With the candidates held in their three rotations (the sampler's index) or unrotated (the metric's:
+// the query is then searched in its three rotations).
 TEST(Search, FastEqualsExhaustiveWithPenalties) {
+  for (int rotations : {3, 1})
   for (bool clustered : {false, true}) {
     for (int size : {12, 36}) {
       const CandidateSet set = random_candidates(3000, size, 11 + size, clustered);
-      SearchIndex index = build_search_index(set);
+      SearchIndex index = build_search_index(set, {}, rotations);
       std::mt19937 rng(5);
       std::vector<double> factor(set.count(), 1.0);
       std::vector<float> lower(set.count(), 1.0f);
@@ -68,7 +71,8 @@ TEST(Search, FastEqualsExhaustiveWithPenalties) {
         const Query q = query_near(set, int32_t(rng() % set.count()), trial);
         const Choice slow = best_candidate(set, q, factor);
         const Choice fast = fast_best_candidate(set, index, q, factor, stats);
-        ASSERT_EQ(fast.candidate, slow.candidate) << "trial " << trial << " clustered " << clustered;
+        ASSERT_EQ(fast.candidate, slow.candidate) << "trial " << trial << " clustered " << clustered
+                                                  << " rotations " << rotations;
         ASSERT_EQ(fast.rotation, slow.rotation);
         ASSERT_EQ(fast.score, slow.score);
         // Penalise the winner the way the sampler does (powers of 4 and a non-power base).

@@ -37,6 +37,9 @@ struct SplitNode {
 
 struct SearchIndex {
   int stride = 0;
+  // Points per candidate: 3 (one per rotation, the sampler's) or 1 (unrotated; each query is then
+  // searched in its three rotations, for a few queries over a large sample: a third of the build).
+  int rotations = 3;
   // Empty for complete queries; else the entries (per float, rotation-0 layout) the index keeps: it
   // serves queries with wildcards that have all of them, whose masked distances it bounds from below.
   std::vector<uint8_t> present;
@@ -61,7 +64,8 @@ struct SearchIndex {
 
 // PCA of the rotated candidate vectors, their projections and the leaves (the same for any thread count).
 // With `present`, the index keeps only those entries and serves the wildcard queries that have them.
-SearchIndex build_search_index(const CandidateSet& candidates, const std::vector<uint8_t>& present = {});
+SearchIndex build_search_index(const CandidateSet& candidates, const std::vector<uint8_t>& present = {},
+                               int rotations = 3);
 
 // Whether the bounds of `index` hold for q: q is complete and the index is not masked, or q has every
 // entry the masked index keeps.
@@ -100,7 +104,7 @@ RankedList fast_top_candidates(const CandidateSet& candidates, const SearchIndex
 
 // fast_top_candidates for several queries at once, out[b] for queries[b]; each leaf's data is read once
 // for all of them (a window's queries share one pass over the candidates). Queries the index does not
-// serve get an empty list.
+// serve get an empty list. Needs an index of three rotations.
 void fast_top_candidates_batch(const CandidateSet& candidates, const SearchIndex& index,
                                const Query* const* queries, int count, const std::vector<double>& factor, int top,
                                RankedList* out, SearchStats& stats);
