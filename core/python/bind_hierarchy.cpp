@@ -132,6 +132,22 @@ void bind_hierarchy(py::module_& m) {
         },
         py::arg("hierarchy"), py::arg("finest_values"), py::arg("upsample"), py::arg("kernel_width") = "largest");
 
+  m.def("band_energies",
+        [](std::shared_ptr<Hierarchy> h, const InArray<float>& finest, const std::string& upsample,
+           const std::string& kernel_width, int32_t faces, uint64_t seed) {
+          const UpsampleMode mode = parse_upsample_mode(upsample);
+          const KernelWidth width = parse_kernel_width(kernel_width);
+          if (faces < 1) throw InputError("faces must be at least 1");
+          FaceValues values = values_from_array(finest, "finest_values");
+          py::gil_scoped_release release;
+          const PyramidOperators operators(h, false, width);
+          return band_energies(operators, values, mode, faces, seed);
+        },
+        py::arg("hierarchy"), py::arg("finest_values"), py::arg("upsample"), py::arg("kernel_width") = "largest",
+        py::arg("faces") = 20000, py::arg("seed") = 0,
+        "Per level k >= 1, the area-weighted mean squared Laplacian of the values' pyramid over at most "
+        "`faces` faces of each level drawn at random (seeded).");
+
 }
 
 }  // namespace surfsynth::python

@@ -63,11 +63,13 @@ void bind_synthesis(py::module_& m) {
           const std::vector<int32_t> faces(faces_in.data(), faces_in.data() + faces_in.size());
           std::vector<float> d2(faces.size());
           std::vector<int32_t> entries(faces.size());
+          int32_t candidate_count = 0;
           {
             py::gil_scoped_release release;
             const CandidateSet candidates = gather_candidates(
                 k, lattice.levels[k], {&analysis->grids[0].gaussian[k], &analysis->grids[1].gaussian[k]},
                 {nullptr, nullptr});
+            candidate_count = candidates.count();
             const Neighbourhoods n = build_neighbourhoods(level, candidates.size, faces);  // row t: faces[t]
             const std::vector<double> ones(candidates.count(), 1.0);
             // The exact fast search gives the exhaustive scan's best (docs/design.md "Exact fast
@@ -86,11 +88,11 @@ void bind_synthesis(py::module_& m) {
               }
             });
           }
-          return py::make_tuple(vector_to_array(d2), vector_to_array(entries));
+          return py::make_tuple(vector_to_array(d2), vector_to_array(entries), candidate_count);
         },
         py::arg("surface"), py::arg("k"), py::arg("values"), py::arg("analysis"), py::arg("faces"),
-        "Greedy (unpenalised) best squared neighbourhood distance of the given faces, and the number of "
-        "values compared (wildcards excluded).");
+        "Greedy (unpenalised) best squared neighbourhood distance of the given faces, the number of "
+        "values compared (wildcards excluded), and the number of candidates searched (both grids).");
 
   m.def("synthesize",
         [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, uint64_t seed,

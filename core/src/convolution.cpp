@@ -86,14 +86,15 @@ Kernel build_kernel(const Level& level, double support_sigmas, KernelWidth width
   return build_kernel_rows(level, kernel_shape(level, support_sigmas, width), 0, level.face_count());
 }
 
-Kernel build_kernel_rows(const Level& level, const KernelShape& shape, int32_t begin, int32_t end) {
+namespace {
+
+// Rows 0..rows-1 of a kernel, row r centred on face_of(r).
+template <class FaceOf>
+Kernel build_rows(const Level& level, const KernelShape& shape, int32_t rows, FaceOf face_of) {
   Kernel kernel;
   const int32_t nf = level.face_count();
-  SURFSYNTH_CHECK(0 <= begin && begin <= end && end <= nf, "kernel rows out of range");
   kernel.sigma = shape.sigma;
-  kernel.first_row = begin;
   const double radius = shape.radius, area_scale = shape.area_scale;
-  const int32_t rows = end - begin;
 
   // Rows are built per fixed chunk of faces and concatenated in order, so the layout (and every sum
   // later taken over it) is the same for any number of threads.
@@ -117,10 +118,11 @@ Kernel build_kernel_rows(const Level& level, const KernelShape& shape, int32_t b
     if (s.stamp.size() != size_t(nf)) s.stamp.assign(nf, -1);
     auto& idx = chunk_indices[chunk];
     auto& wts = chunk_weights[chunk];
-    for (int32_t i = begin + chunk * kChunk; i < std::min(end, begin + (chunk + 1) * kChunk); ++i) {
+    for (int32_t r = chunk * kChunk; r < std::min(rows, (chunk + 1) * kChunk); ++r) {
+      const int32_t i = face_of(r);
       s.queue.clear();
       s.queue.push_back(i);
-      s.stamp[i] = i;
+      s.stamp[i] = r;  // stamped by row: a face may head several rows
       for (size_t q = 0; q < s.queue.size(); ++q) {
         const int32_t j = s.queue[q];
         const double d = distance(level.centroids[i], level.centroids[j]);
@@ -130,8 +132,8 @@ Kernel build_kernel_rows(const Level& level, const KernelShape& shape, int32_t b
         for (int32_t t : level.twins[j]) {
           if (t == kNone) continue;
           const int32_t g = t / 3;
-          if (s.stamp[g] == i) continue;
-          s.stamp[g] = i;
+          if (s.stamp[g] == r) continue;
+          s.stamp[g] = r;
           if (distance(level.centroids[i], level.centroids[g]) <= radius) s.queue.push_back(g);
         }
         if (s.queue.size() > row_cap) {
@@ -139,7 +141,7 @@ Kernel build_kernel_rows(const Level& level, const KernelShape& shape, int32_t b
           return;
         }
       }
-      row_size[i - begin] = static_cast<int64_t>(s.queue.size());
+      row_size[r] = static_cast<int64_t>(s.queue.size());
     }
   });
   if (too_wide)
@@ -156,6 +158,20 @@ Kernel build_kernel_rows(const Level& level, const KernelShape& shape, int32_t b
     kernel.weights.insert(kernel.weights.end(), chunk_weights[c].begin(), chunk_weights[c].end());
   }
   return kernel;
+}
+
+}  // namespace
+
+Kernel build_kernel_rows(const Level& level, const KernelShape& shape, int32_t begin, int32_t end) {
+  SURFSYNTH_CHECK(0 <= begin && begin <= end && end <= level.face_count(), "kernel rows out of range");
+  Kernel kernel = build_rows(level, shape, end - begin, [begin](int32_t r) { return begin + r; });
+  kernel.first_row = begin;
+  return kernel;
+}
+
+Kernel build_kernel_rows_at(const Level& level, const KernelShape& shape, const std::vector<int32_t>& faces) {
+  for (int32_t f : faces) SURFSYNTH_CHECK(0 <= f && f < level.face_count(), "kernel row face out of range");
+  return build_rows(level, shape, int32_t(faces.size()), [&faces](int32_t r) { return faces[r]; });
 }
 
 Rgb convolve_face(const Kernel& kernel, const FaceValues& values, int32_t face) {

@@ -2,7 +2,10 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+
 #include "surfsynth/errors.hpp"
+#include "surfsynth/random.hpp"
 
 namespace surfsynth {
 
@@ -50,13 +53,28 @@ bool inherits(const Hierarchy& h, int k, int32_t j, UpsampleMode mode) {
 
 FaceValues reduce(const PyramidOperators& ops, int k, const FaceValues& gaussian_k) {
   SURFSYNTH_CHECK(k >= 1, "reduce needs a level above 0");
-  SURFSYNTH_CHECK(!ops.kernels[k].offsets.empty(), "kernel not built");
   check_values(ops, k, gaussian_k, "gaussian level");
   const Level& coarse = ops.hierarchy->levels[k - 1];
   FaceValues out(coarse.faces.size());
-  tbb::parallel_for(int32_t(0), coarse.face_count(), [&](int32_t p) {
-    out[p] = convolve_face(ops.kernels[k], gaussian_k, coarse.children[p][kCentre]);
-  });
+  if (!ops.kernels[k].offsets.empty()) {
+    tbb::parallel_for(int32_t(0), coarse.face_count(), [&](int32_t p) {
+      out[p] = convolve_face(ops.kernels[k], gaussian_k, coarse.children[p][kCentre]);
+    });
+    return out;
+  }
+  // No kernel held: only the centre children's rows are read, a quarter of the level, built a block
+  // of parents at a time (the same rows, so the same values).
+  constexpr int32_t kBlock = 1 << 16;
+  const Level& level = ops.hierarchy->levels[k];
+  const KernelShape shape = kernel_shape(level, 3.0, ops.width);
+  std::vector<int32_t> centres;
+  for (int32_t b = 0; b < coarse.face_count(); b += kBlock) {
+    const int32_t end = std::min(coarse.face_count(), b + kBlock);
+    centres.clear();
+    for (int32_t p = b; p < end; ++p) centres.push_back(coarse.children[p][kCentre]);
+    const Kernel rows = build_kernel_rows_at(level, shape, centres);
+    tbb::parallel_for(b, end, [&](int32_t p) { out[p] = convolve_face(rows, gaussian_k, p - b); });
+  }
   return out;
 }
 
@@ -107,6 +125,52 @@ Pyramid build_pyramid(const PyramidOperators& ops, const FaceValues& finest, Ups
       for (int c = 0; c < 3; ++c) lap[f][c] = p.gaussian[k][f][c] - predicted[f][c];
   }
   return p;
+}
+
+std::vector<double> band_energies(const PyramidOperators& ops, const FaceValues& finest, UpsampleMode mode,
+                                  int32_t faces, uint64_t seed) {
+  const Hierarchy& h = *ops.hierarchy;
+  const int levels = h.level_count();
+  check_values(ops, levels - 1, finest, "finest values");
+  SURFSYNTH_CHECK(faces >= 1, "band energies need at least one face per level");
+  if (mode == UpsampleMode::Paper && !h.levels[levels - 1].has_parity())
+    throw InputError("upsample='paper' needs a 2-coloured hierarchy; use 'centre'");
+  std::vector<FaceValues> gaussian(levels);
+  gaussian[levels - 1] = finest;
+  for (int k = levels - 1; k >= 1; --k) gaussian[k - 1] = reduce(ops, k, gaussian[k]);
+  std::vector<double> out;
+  for (int k = 1; k < levels; ++k) {
+    const Level& level = h.levels[k];
+    std::vector<int32_t> drawn = Random(seed + uint64_t(k)).permutation(level.face_count());
+    if (int32_t(drawn.size()) > faces) drawn.resize(faces);
+    std::sort(drawn.begin(), drawn.end());
+    const Kernel rows = ops.kernels[k].offsets.empty()
+                            ? build_kernel_rows_at(level, kernel_shape(level, 3.0, ops.width), drawn)
+                            : Kernel{};
+    const FaceValues& coarse = gaussian[k - 1];
+    std::vector<double> weighted(drawn.size());
+    tbb::parallel_for(size_t(0), drawn.size(), [&](size_t r) {
+      const int32_t i = drawn[r];
+      const Kernel& kernel = rows.offsets.empty() ? ops.kernels[k] : rows;
+      const int32_t row = rows.offsets.empty() ? i : int32_t(r);
+      Rgb predicted = coarse[level.parents[i]];  // expand()'s fallback
+      weighted_mean(kernel, row, [&](int32_t j) { return inherits(h, k, j, mode); },
+                    [&](int32_t j) -> const Rgb& { return coarse[level.parents[j]]; }, predicted);
+      double e = 0;
+      for (int c = 0; c < 3; ++c) {
+        const double d = double(gaussian[k][i][c]) - predicted[c];
+        e += d * d;
+      }
+      weighted[r] = level.areas[i] * e;
+    });
+    double sum = 0, area = 0;
+    for (size_t r = 0; r < drawn.size(); ++r) {
+      sum += weighted[r];
+      area += level.areas[drawn[r]];
+    }
+    out.push_back(area > 0 ? sum / (3 * area) : 0.0);
+  }
+  return out;
 }
 
 FaceValues inverse_step(const PyramidOperators& ops, int k, const FaceValues& laplacian_k,

@@ -167,3 +167,55 @@ TEST(Pyramid, ProjectWithoutAHeldKernelBuildsTheSameRowsBlockByBlock) {
     EXPECT_TRUE(a == b) << to_string(mode);
   }
 }
+
+TEST(Pyramid, ReduceWithoutAHeldKernelReadsTheSameRows) {
+  // 110,592 faces at the coarser level: more than one block (65,536) of parents.
+  const auto h = lattice(512, 3);
+  const PyramidOperators held(h);
+  const PyramidOperators streamed(h, false);
+  const int k = h->level_count() - 1;
+  ASSERT_GT(h->levels[k - 1].face_count(), 1 << 16);
+  const FaceValues fine = random_values(h->levels[k].faces.size(), 4);
+  EXPECT_TRUE(reduce(held, k, fine) == reduce(streamed, k, fine));
+}
+
+namespace {
+
+// Per level k >= 1, the area-weighted mean squared Laplacian of a whole pyramid.
+std::vector<double> every_face_band_energies(const Hierarchy& h, const Pyramid& p) {
+  std::vector<double> out;
+  for (int k = 1; k < h.level_count(); ++k) {
+    double sum = 0, area = 0;
+    for (int32_t f = 0; f < h.levels[k].face_count(); ++f) {
+      for (int c = 0; c < 3; ++c) sum += h.levels[k].areas[f] * double(p.laplacian[k][f][c]) * p.laplacian[k][f][c];
+      area += h.levels[k].areas[f];
+    }
+    out.push_back(sum / (3 * area));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(Pyramid, BandEnergiesOnDrawnFacesEstimateTheWholePyramids) {
+  const auto h = lattice(128, 4);
+  // Smooth plus noise: every band carries energy.
+  FaceValues fine = random_values(h->levels.back().faces.size(), 6);
+  for (size_t f = 0; f < fine.size(); ++f)
+    for (int c = 0; c < 3; ++c) fine[f][c] += float(std::sin(h->levels.back().centroids[f][0] * 20.0 + c));
+  const PyramidOperators ops(h, true, KernelWidth::Mean);
+  const PyramidOperators streamed(h, false, KernelWidth::Mean);
+  for (UpsampleMode mode : {UpsampleMode::Paper, UpsampleMode::Centre}) {
+    const std::vector<double> whole = every_face_band_energies(*h, build_pyramid(ops, fine, mode));
+    const std::vector<double> all = band_energies(streamed, fine, mode, 1 << 30, 0);
+    const std::vector<double> drawn = band_energies(streamed, fine, mode, 4000, 0);
+    ASSERT_EQ(all.size(), whole.size());
+    for (size_t b = 0; b < whole.size(); ++b) {
+      EXPECT_NEAR(all[b] / whole[b], 1.0, 1e-9) << b;
+      EXPECT_NEAR(drawn[b] / whole[b], 1.0, 0.08) << b;
+    }
+    EXPECT_EQ(drawn, band_energies(streamed, fine, mode, 4000, 0));  // seeded
+    EXPECT_NE(drawn.back(), band_energies(streamed, fine, mode, 4000, 1).back());
+    EXPECT_EQ(all, band_energies(ops, fine, mode, 1 << 30, 0));  // held kernels read alike
+  }
+}

@@ -234,6 +234,27 @@ def test_laplacian_reconstruction_on_a_real_mesh(upsample):
     assert np.max(np.abs(p.reconstruct() - values)) < 1e-5
 
 
+def test_band_energies_on_drawn_faces_match_the_whole_pyramid():
+    # The report's band energies: every face when the levels are small enough, a seeded draw otherwise.
+    v, f = read_mesh(str(MESHES / "spot.obj"))
+    h = surface_hierarchy(v, f, levels=3, base_faces=500, seed=0)
+    rng = np.random.default_rng(1)
+    centroids = h.centroids(h.levels - 1)
+    values = (np.sin(6 * centroids) + 0.3 * rng.random(centroids.shape)).astype(np.float32)
+    p = h.laplacian_pyramid(values, upsample="paper", kernel_width="mean")
+    whole = [float(np.sum(h.areas(k)[:, None] * p.laplacian[k].astype(np.float64) ** 2) / (3 * np.sum(h.areas(k))))
+             for k in range(1, h.levels)]
+    every = h.band_energies(values, upsample="paper", kernel_width="mean", faces=10**9)
+    assert every == pytest.approx(whole, rel=1e-9)
+    drawn = h.band_energies(values, upsample="paper", kernel_width="mean", faces=2000, seed=3)
+    assert drawn == pytest.approx(whole, rel=0.1) and drawn != every
+    assert drawn == h.band_energies(values, upsample="paper", kernel_width="mean", faces=2000, seed=3)
+    with pytest.raises(ValueError, match="faces"):
+        h.band_energies(values, faces=0)
+    with pytest.raises(ValueError, match="finest_values"):
+        h.band_energies(values[:-1])
+
+
 def test_remesh_real_meshes_keep_topology():
     # An open surface (one boundary loop) and a closed genus-1 one; camelhead too when the shared data is here.
     paths = mesh_cases("bumpy_disk.off", "bob.obj", shared=["camelhead.off"])

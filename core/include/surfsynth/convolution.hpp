@@ -46,6 +46,9 @@ KernelShape kernel_shape(const Level& level, double support_sigmas = 3.0, Kernel
 // Rows [begin, end) of the level's kernel: the pyramid of a large surface builds and drops them a
 // block at a time instead of holding the whole kernel (the largest array of a level).
 Kernel build_kernel_rows(const Level& level, const KernelShape& shape, int32_t begin, int32_t end);
+// The rows of the given faces, read by position: row r (kernel.begin(r)) is faces[r]'s. For sums over
+// a few faces, or over faces that are not contiguous (a reduce reads the centre children only).
+Kernel build_kernel_rows_at(const Level& level, const KernelShape& shape, const std::vector<int32_t>& faces);
 
 // Largest centroid distance between two edge-adjacent faces (0 for a level without interior edges).
 double max_adjacent_centroid_distance(const Level& level);

@@ -36,7 +36,8 @@ struct PyramidOperators {
   std::vector<Kernel> kernels;  // kernels[k] for k >= 1; kernels[0] is empty (never needed)
 };
 
-// G(k-1) from G(k): convolve at level k, then each parent takes its centre child's value.
+// G(k-1) from G(k): convolve at level k, then each parent takes its centre child's value. Uses
+// ops.kernels[k] when it is built, else builds the centre children's rows a block at a time.
 FaceValues reduce(const PyramidOperators& ops, int k, const FaceValues& gaussian_k);
 
 // Level-k values from level k-1 values: upsample (S(j) per mode), then the normalised convolution of
@@ -53,6 +54,13 @@ struct Pyramid {
 
 // Both pyramids of the finest-level values (#F of the finest level).
 Pyramid build_pyramid(const PyramidOperators& ops, const FaceValues& finest, UpsampleMode mode);
+
+// Per level k >= 1, the area-weighted mean squared Laplacian (per channel) of finest's pyramid, over at
+// most `faces` faces of each level drawn at random (seeded; every face when the level has no more).
+// Without held kernels, rows are built only where they are read: the reduce's centre children and the
+// drawn faces, instead of the whole finest level that a full pyramid's expand convolves.
+std::vector<double> band_energies(const PyramidOperators& ops, const FaceValues& finest, UpsampleMode mode,
+                                  int32_t faces, uint64_t seed);
 
 // One inverse Laplacian step (eq. 9): G(k) = L(k) + expand(G(k-1)).
 FaceValues inverse_step(const PyramidOperators& ops, int k, const FaceValues& laplacian_k,

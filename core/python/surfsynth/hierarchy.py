@@ -120,3 +120,17 @@ class HierarchyView:
             raise ValueError("upsample='paper' needs a 2-coloured hierarchy; this one is not: use 'centre'")
         values = as_face_values(finest_values, self.face_counts[-1], "finest_values")
         return PyramidView(_core.laplacian_pyramid(self._native, values, upsample, kernel_width))
+
+    def band_energies(self, finest_values, upsample="paper", kernel_width="largest", faces=20_000, seed=0):
+        """Per level k >= 1, the area-weighted mean squared Laplacian (per channel) of the pyramid of
+        finest_values, estimated over at most `faces` faces of each level drawn at random (seeded; exact
+        when a level has no more). Costs a fraction of laplacian_pyramid(): kernel rows are built only
+        where they are read."""
+        check_choice("upsample", upsample, UPSAMPLE_MODES)
+        check_choice("kernel_width", kernel_width, KERNEL_WIDTHS)
+        if upsample == "paper" and not self.has_parity:
+            raise ValueError("upsample='paper' needs a 2-coloured hierarchy; this one is not: use 'centre'")
+        if int(faces) < 1:
+            raise ValueError(f"faces must be at least 1, got {faces}")
+        values = as_face_values(finest_values, self.face_counts[-1], "finest_values")
+        return list(_core.band_energies(self._native, values, upsample, kernel_width, int(faces), int(seed)))
