@@ -79,8 +79,8 @@ set +e
 SURFSYNTH_PYTHONPATH="$BUILD/python" /usr/bin/python3 -m pytest -q -p no:cacheprovider "$ROOT/tests/python"
 rc=$?
 set -e
-# pytest exits 5 when it collected no tests: that is not a failure of the code under test.
-if [ $rc -ne 0 ] && [ $rc -ne 5 ]; then status=1; fi
+# Any non-zero exit fails, 5 ("no tests collected") too: a suite that ran nothing tested nothing.
+[ $rc -eq 0 ] || status=1
 
 wait $PREFETCH || { echo "prefetch failed:"; tail -20 "${TMPDIR:-/tmp}/surfsynth-prefetch.log"; status=1; }
 echo "== Packaging (scripts/package.sh) and the packages' checks"

@@ -196,8 +196,22 @@ def test_fast_search_is_thread_count_independent_on_a_larger_sample():
     rng = np.random.default_rng(9)
     img = rng.random((64, 64, 3)).astype(np.float32)
     img = (img + np.roll(img, 1, 0) + np.roll(img, 1, 1)) / 3
-    a = surfsynth.synthesize_plane(img, levels=3, size=64, threads=1)
-    b = surfsynth.synthesize_plane(img, levels=3, size=64, threads=2)
+    a = surfsynth.synthesize_plane(img, levels=3, size=64, search="fast", threads=1)
+    b = surfsynth.synthesize_plane(img, levels=3, size=64, search="fast", threads=2)
+    assert a.stats["search"] == "fast"
+    assert np.array_equal(a.source, b.source) and np.array_equal(a.face_colors, b.face_colors)
+
+
+def test_coherent_speculative_windows_are_thread_count_independent():
+    # From 32,768 finest faces the coherent sampler evaluates windows of visits in parallel and
+    # re-evaluates those an earlier visit invalidated: that path must give one thread's result.
+    rng = np.random.default_rng(9)
+    img = rng.random((64, 64, 3)).astype(np.float32)
+    img = (img + np.roll(img, 1, 0) + np.roll(img, 1, 1)) / 3
+    a = surfsynth.synthesize_plane(img, levels=3, size=160, threads=1)
+    b = surfsynth.synthesize_plane(img, levels=3, size=160, threads=2)
+    assert a.stats["search"] == "coherent" and a.hierarchy.face_counts[-1] >= 32768
+    assert b.stats["recomputed_queries"][-1] > 0  # windows wider than one visit, some re-evaluated
     assert np.array_equal(a.source, b.source) and np.array_equal(a.face_colors, b.face_colors)
 
 
