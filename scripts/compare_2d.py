@@ -10,12 +10,13 @@ on a flat 1 x 1 square (UV = (x, y), levels 4, seed 1, scale 2 sqrt 2: the sampl
 square; the UVs given as uv_target, as the add-on gives its bake's) once per search mode and bakes
 it at 256 x 256; Embark 0.8.3 makes a 256 x 256 image from the same sample (installed with cargo
 when missing). The central 224 x 224 of each output is scored:
-W1, NN7r, copy fraction, pixel band-energy ratios; seconds are wall time (surfsynth: synthesis +
-bake). Default samples: granite, rust, gravel, marble, burlwood from DATA/textures, DATA given by --data DIR
+W1, NN7r, copy fraction, pixel band-energy ratios, NN7r at 1/2 and 1/4 scale, the repetition
+entropy; seconds are wall time (surfsynth: synthesis + bake). Default samples: granite, rust, gravel, marble, burlwood from DATA/textures, DATA given by --data DIR
 or $SURFSYNTH_DATA (a procedural sample when no data folder is given or it has none of them).
 
 Writes OUT/table.md, OUT/results.json, OUT/<sample>.png (sample | each surfsynth mode | Embark | the
-sample turned 37 degrees, a reference with no synthesis; 1:1),
+sample turned 37 degrees, a reference with no synthesis; 1:1), OUT/<sample>_quarter.png (the same,
+box-downsampled by 4, as the 1/4-scale NN7r sees them, shown at twice that size),
 OUT/all.png (those stacked), OUT/samples/ (the prepared 128 px samples) and OUT/outputs/ (each
 output image); prints the table. Exits 1 when a run failed.
 """
@@ -216,12 +217,34 @@ def table(results, methods):
     for entry in results:
         lines.append(f"| {entry['name']} | " + " | ".join(cell(entry["runs"].get(key)) for key, _ in methods) + " |")
     lines.append("")
-    lines.append("Each cell: W1 / NN7r / copy fraction / pixel band-energy ratios (finest first) / seconds "
+    lines.append("| sample | " + " | ".join(labels) + " |")
+    lines.append("|---" * (len(labels) + 1) + "|")
+    for entry in results:
+        lines.append(f"| {entry['name']} | " + " | ".join(scale_cell(entry["runs"].get(key)) for key, _ in methods) + " |")
+    lines.append("")
+    lines.append("First table, each cell: W1 / NN7r / copy fraction / pixel band-energy ratios (finest first) / seconds "
                  "(surfsynth: synthesis + bake), then coherence where the result reports it. Central 224 x 224 "
                  "of a 256 x 256 output against the 128 x 128 sample, 0..255 units. \"turned\": no synthesis, "
                  f"the sample itself turned {TURNED_DEGREES} degrees (bilinear), scored whole: what the "
-                 "rotation bank charges a copy at an orientation outside it.")
+                 "rotation bank charges a copy at an orientation outside it. Second table, each cell: NN7r at "
+                 "1/1, 1/2 and 1/4 scale (the output and every image of the sample's rotation bank "
+                 "box-downsampled alike) / repetition entropy (how evenly the 1/1 matches cover the sample, "
+                 "8 x 8 cells; 1 = evenly).")
     return "\n".join(lines) + "\n"
+
+
+def scale_cell(run):
+    if run is None or "error" in run:
+        return "-"
+    s = run["scores"]
+    return " / ".join(f"{x:.2f}" for x in s["nn7r_by_scale"]) + f" / H {s['repetition_entropy']:.2f}"
+
+
+def quarter_picture(image):
+    """The image box-downsampled by 4, as the 1/4 NN7r sees it, shown twice its size (nearest)."""
+    values = image_metrics.box_downsample(image_metrics.as_rgb255(image), 4)
+    small = Image.fromarray(np.clip(np.rint(values), 0, 255).astype(np.uint8))
+    return small.resize((2 * small.width, 2 * small.height), Image.NEAREST)
 
 
 def panel(image, title, run):
@@ -288,6 +311,7 @@ def main(argv=None):
         Image.fromarray(sample).save(sample_png)
         entry = {"name": name, "source": source, "sample_png": str(sample_png), "runs": {}}
         panels = [captioned(captioned(Image.fromarray(sample), f"{SAMPLE_SIZE} px"), f"sample {name}")]
+        quarter = [captioned(quarter_picture(sample), "sample")]
         for key, label in methods:
             image = None
             try:
@@ -312,8 +336,11 @@ def main(argv=None):
                 log(f"{name:10s} {label:20s} FAILED {run['error']}")
             entry["runs"][key] = run
             panels.append(panel(image, label, run))
+            if image is not None:
+                quarter.append(captioned(quarter_picture(image), key))
         rows.append(side_by_side(panels))
         rows[-1].save(out / f"{name}.png")
+        side_by_side(quarter).save(out / f"{name}_quarter.png")
         results.append(entry)
     stacked(rows).save(out / "all.png")
 

@@ -344,6 +344,34 @@ def test_uv_target_makes_the_bake_copy_whole_pixels():
     assert steps["free"] < 0.5, steps
 
 
+def test_the_bake_target_given_once_and_a_word_when_the_copies_were_not_turned_to_it():
+    sample = structured((32, 32, 3), seed=4)
+    v, f, uv = flat_square(8)
+    aligned = surfsynth.synthesize(v, f, sample, levels=2, scale=2 * np.sqrt(2), seed=1, uv_target=(v, f, uv))
+    assert aligned.uv_target is not None
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the crisp path is silent
+        once = surfsynth.bake_texture(aligned, size=64)
+        again = surfsynth.bake_texture(aligned, v, f, uv, size=64)
+    assert np.array_equal(once.image, again.image) and not once.stats.get("notes")
+    other_uv = uv * 0.5
+    with pytest.warns(UserWarning, match="another UV map"):
+        moved = surfsynth.bake_texture(aligned, v, f, other_uv, size=64)
+    assert any("another UV map" in n for n in moved.stats["notes"])
+    free = surfsynth.synthesize(v, f, sample, levels=2, scale=2 * np.sqrt(2), seed=1)
+    assert free.uv_target is None
+    with pytest.warns(UserWarning, match="not turned to this target"):
+        surfsynth.bake_texture(free, v, f, uv, size=64)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # flat face colours read no copies
+        surfsynth.bake_texture(free, v, f, uv, size=64, mode="faces")
+    with pytest.raises(ValueError, match="no bake target"):
+        surfsynth.bake_texture(free, size=64)
+    with pytest.raises(ValueError, match="all of target_vertices"):
+        surfsynth.bake_texture(aligned, v, f, size=64)
+
+
 @pytest.mark.parametrize("uv_target, error", [
     ("uvs", TypeError), ((np.zeros((3, 3)),), TypeError),
     ((np.zeros((3, 3)), np.array([[0, 1, 2]]), np.zeros((2, 3, 2))), ValueError),

@@ -93,12 +93,49 @@ def test_flat_protocol_scores_the_central_224_pixels(sample):
     framed = tiles.copy()
     framed[:16] = framed[-16:] = framed[:, :16] = framed[:, -16:] = 0.0  # outside the scored window
     s = im.flat_protocol_scores(framed, sample, patches=300)
-    assert set(s) == {"w1", "nn7r", "copy_fraction", "band_ratios"} and len(s["band_ratios"]) == 3
+    assert set(s) == {"w1", "nn7r", "copy_fraction", "band_ratios", "nn7r_by_scale", "repetition_entropy"}
+    assert len(s["band_ratios"]) == 3 and len(s["nn7r_by_scale"]) == 3 and s["nn7r_by_scale"][0] == s["nn7r"]
     assert s == im.flat_protocol_scores(tiles, sample, patches=300), "the frame must not be scored"
     assert im.w1_histogram(framed, sample) > s["w1"] + 10
     assert s["copy_fraction"] > 0.5  # tile seams are not sample patches; the rest are copies
     with pytest.raises(ValueError, match="224"):
         im.flat_protocol_scores(sample, sample)
+
+
+def test_matches_are_placed_in_the_sample_with_the_rotation_undone(rng):
+    # Unique windows (noise), the output turned 90 and 120 degrees: every window is an exact copy, and
+    # the sample pixel at the place found is the output pixel at the window's centre.
+    noise = rng.random((40, 40, 3))
+    for output, exact in ((np.rot90(noise), True), (im.rotate_valid(noise, 120), False)):
+        rms, xy, at = im._nearest_patches(output, noise, patches=200)
+        assert np.all(rms < 1e-6)
+        found = noise[np.rint(xy[:, 1]).astype(int), np.rint(xy[:, 0]).astype(int)]
+        centre = output[at[:, 1], at[:, 0]]
+        if exact:  # a permutation of pixels: the very pixel
+            assert np.allclose(xy, np.rint(xy)) and np.array_equal(found, centre)
+        else:  # bilinear: where rotate_valid read the window's centre from
+            t, r = np.deg2rad(120), (output.shape[0] - 1) / 2
+            x, y = at[:, 0] - r, at[:, 1] - r
+            expected = np.stack([np.cos(t) * x - np.sin(t) * y, np.sin(t) * x + np.cos(t) * y], axis=1) + 19.5
+            assert np.allclose(xy, expected, atol=1e-9)
+
+
+def test_repetition_entropy_sees_a_sample_drawn_on_unevenly(sample):
+    tiled = np.tile(sample, (4, 4, 1))
+    assert im.repetition_entropy(tiled, sample, patches=1000) > 0.95
+    corner = np.tile(sample[:12, :12], (16, 16, 1))  # a sixteenth of the sample, everywhere
+    assert im.repetition_entropy(corner, sample, patches=1000) < 0.75
+
+
+def test_nn7r_by_scale_is_zero_for_the_sample_and_grows_with_coarse_repetition(sample):
+    assert im.nn7r_by_scale(sample, sample, patches=300) == pytest.approx([0, 0, 0], abs=1e-9)
+    big = smooth_noise(np.random.default_rng(5), 96)
+    tiled = np.tile(big, (2, 2, 1))
+    corner = np.tile(big[:24, :24], (8, 8, 1))
+    a, b = im.nn7r_by_scale(tiled, big, patches=300), im.nn7r_by_scale(corner, big, patches=300)
+    assert b[2] > a[2] and len(a) == 3
+    assert im.box_downsample(big, 4).shape == (24, 24, 3)
+    assert im.box_downsample(big, 4)[0, 0] == pytest.approx(big[:4, :4].mean(axis=(0, 1)))
 
 
 def test_bad_input_is_named():

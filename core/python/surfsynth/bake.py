@@ -1,6 +1,8 @@
 """Baking a synthesized surface into an image on another mesh's UV map (done natively, no Blender)."""
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from . import _core
@@ -65,7 +67,7 @@ BAKE_FILTERS = ("auto", "nearest", "bilinear", "bicubic")
 BAKE_MAPS = ("affine", "similarity")
 
 
-def bake_texture(result, target_vertices, target_faces, target_uvs, size=DEFAULT_BAKE_SIZE, margin=DEFAULT_BAKE_MARGIN, mode="sample",
+def bake_texture(result, target_vertices=None, target_faces=None, target_uvs=None, size=DEFAULT_BAKE_SIZE, margin=DEFAULT_BAKE_MARGIN, mode="sample",
                  seam_band=DEFAULT_SEAM_BAND, filter="auto", map="affine", threads=None,
                  progress=None):
     """Bakes a SynthesisResult onto the target mesh's UV layout.
@@ -82,13 +84,17 @@ def bake_texture(result, target_vertices, target_faces, target_uvs, size=DEFAULT
     "nearest", "bilinear", "bicubic" everywhere. map: "affine" reads each face through its three corner
     coordinates (continuous inside a copied patch, blended only at cuts), "similarity" through the
     best-fitting rotation and uniform scale (undistorted, blended at every edge).
-    target_uvs: (F_target, 3, 2) per-corner UVs in [0, 1]. Returns a BakeResult whose image is
-    (size, size, C) float32 in the sample's encoding, row 0 at v = 1."""
+    target_uvs: (F_target, 3, 2) per-corner UVs in [0, 1]. No target: the result's uv_target (the one
+    synthesize turned the copies to, whose bake copies whole sample pixels). A target the copies were
+    not turned to is baked too, resampled and softer: stats["notes"] and a UserWarning say so.
+    Returns a BakeResult whose image is (size, size, C) float32 in the sample's encoding, row 0 at v = 1."""
     from .synthesis import SynthesisResult
 
     if not isinstance(result, SynthesisResult):
         raise TypeError(f"result must be a surfsynth.SynthesisResult, got {type(result).__name__}")
     check_choice("mode", mode, BAKE_MODES)
+    (target_vertices, target_faces, target_uvs), note = _bake_target(result, target_vertices, target_faces,
+                                                                     target_uvs, mode == "sample")
     if mode == "faces":
         return bake(result.vertices, result.faces, result.face_colors, target_vertices, target_faces, target_uvs,
                     size=size, margin=margin, threads=threads, progress=progress)
@@ -100,7 +106,42 @@ def bake_texture(result, target_vertices, target_faces, target_uvs, size=DEFAULT
     image, filled, stats = _bake_through_coordinates(result, sample, target_vertices, target_faces, target_uvs,
                                                      size, margin, seam_band, filter, map, threads, progress)
     stats["mode"] = mode
+    if note:
+        stats.setdefault("notes", []).append(note)
+        warnings.warn(note, UserWarning, stacklevel=2)
     return BakeResult(image, filled, stats)
+
+
+def _same_arrays(given, kept):
+    return all(np.shape(a) == np.shape(b) and np.array_equal(np.asarray(a, dtype=b.dtype), b)
+               for a, b in zip(given, kept))
+
+
+def _bake_target(result, vertices, faces, uvs, reads_copies):
+    """The bake target (the result's uv_target when none is given) and a note when the bake reads
+    copies that were not turned to this target's texel grid (the caller warns once the bake is done)."""
+    given = [x is not None for x in (vertices, faces, uvs)]
+    if not any(given):
+        if result.uv_target is None:
+            raise ValueError("no bake target: give target_vertices, target_faces and target_uvs, or synthesize "
+                             "with uv_target=(vertices, faces, uvs) and bake to it by giving none")
+        return result.uv_target, None
+    if not all(given):
+        raise ValueError("give all of target_vertices, target_faces and target_uvs, or none of them (the "
+                         "result's uv_target)")
+    target = (vertices, faces, uvs)
+    note = None
+    turnable = result.stats.get("search") == "coherent" and result.stats.get("coherent_options", {}).get(
+        "continuation") != "lattice"
+    if reads_copies and turnable:
+        if result.uv_target is None:
+            note = ("the copies were not turned to this target's UV map (synthesize had no uv_target): the bake "
+                    "resamples them, softer; pass uv_target=(target_vertices, target_faces, target_uvs) to "
+                    "synthesize for copies of whole sample pixels")
+        elif not _same_arrays(target, result.uv_target):
+            note = ("the copies were turned to another UV map (synthesize's uv_target) than this target's: the "
+                    "bake resamples them, softer; bake to the uv_target, or synthesize with this one")
+    return target, note
 
 
 def _bake_through_coordinates(result, sample, target_vertices, target_faces, target_uvs, size, margin, seam_band,
@@ -137,7 +178,8 @@ def _corner_array(value, name, width):
     return np.ascontiguousarray(a, dtype=np.float32)
 
 
-def bake_material(result, target_vertices, target_faces, target_uvs, target_tangents=None, size=DEFAULT_BAKE_SIZE, margin=DEFAULT_BAKE_MARGIN,
+def bake_material(result, target_vertices=None, target_faces=None, target_uvs=None, target_tangents=None,
+                  size=DEFAULT_BAKE_SIZE, margin=DEFAULT_BAKE_MARGIN,
                   target_normals=None, seam_band=DEFAULT_SEAM_BAND, filter="auto", map="affine", threads=None,
                   progress=None):
     """Bakes every map of the material a SynthesisResult was made from onto the target's UV layout,
@@ -159,6 +201,8 @@ def bake_material(result, target_vertices, target_faces, target_uvs, target_tang
     if result.material is None:
         raise ValueError("this result was synthesized from an image, not a material: use bake_texture, or "
                          "synthesize with image=surfsynth.load_material(...)")
+    (target_vertices, target_faces, target_uvs), note = _bake_target(result, target_vertices, target_faces,
+                                                                     target_uvs, True)
     maps = result.material.maps
     # One sample with every map's channels side by side; the normal map decoded to [-1, 1] last.
     names = [name for name in maps if name != "normal"]
@@ -186,4 +230,6 @@ def bake_material(result, target_vertices, target_faces, target_uvs, target_tang
             empty = ~np.any(values != 0, axis=2)
             values = np.where(empty[:, :, None], np.array([0, 0, 1], dtype=np.float32), values) * 0.5 + 0.5
         baked[name] = np.ascontiguousarray(np.clip(values, 0.0, 1.0), dtype=np.float32)
+    if note:
+        warnings.warn(note, UserWarning, stacklevel=2)
     return baked

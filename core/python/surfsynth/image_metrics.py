@@ -6,6 +6,9 @@ docs/design.md, "The coherent search"). Pure numpy: it scores any image, surfsyn
 - nn7r / copy fraction: RMS distance of random output 7 x 7 patches to their nearest patch of the
   sample's rotation bank (the orientations surfsynth can legitimately copy), and the share below 2.
 - pixel_band_energies: Laplacian-pyramid band energies of the output over the sample's.
+- nn7r_by_scale: NN7r with the output and the sample box-downsampled alike by 1, 2 and 4.
+- repetition_entropy: how evenly the output's nearest sample windows cover the sample (8 x 8 cells,
+  normalised Shannon entropy; 1 = evenly).
 - flat_protocol_scores: all of them on the central 224 x 224 of a 256 x 256 output.
 
 Unlike surfsynth.metrics (which scores face colours on the hierarchies), nothing here needs the core.
@@ -113,18 +116,17 @@ def _nearest_in_chunk(bank, queries_t, start, stop):
     return best + start, d2[best, np.arange(d2.shape[1])]
 
 
-def nn7r(output, sample, patches=2000, seed=0, threads=None, chunk=8192):
-    """Nearest-patch distance to the sample's rotation bank.
-
-    output, sample: H x W (x C) images (uint8 or float in [0, 1]). `patches` random 7 x 7 windows of
-    the output (rng seeded with `seed`, drawn without replacement when there are enough) are each
-    matched, brute force, to every 7 x 7 window of rotation_bank(sample). Returns (mean RMS distance
-    per value, copy fraction = share of windows whose distance is below 2), both in 0..255 units.
-    threads: None = all cores (the result does not depend on it)."""
+def _nearest_patches(output, sample, patches=2000, seed=0, threads=None, chunk=8192, bank=None):
+    """Random 7 x 7 windows of the output matched, brute force, to every 7 x 7 window of
+    rotation_bank(sample) (or of `bank`, images in 0..255): (RMS distance of each, in 0..255 units;
+    where each match lies in the sample, (x, y) of its centre in the sample's pixels, the rotation
+    undone, None with a bank given; (x, y) of each window's centre in the output)."""
     out = as_rgb255(output, "output")
     if min(out.shape[:2]) < PATCH:
         raise ValueError(f"output must be at least {PATCH} x {PATCH} pixels, got {out.shape[:2]}")
-    bank = rotation_bank(as_rgb255(sample, "sample"))
+    given = bank is not None
+    unturned = None if given else as_rgb255(sample, "sample")
+    bank = bank if given else rotation_bank(unturned)
     if min(min(img.shape[:2]) for img in bank) < PATCH:
         raise ValueError(f"sample is too small for {PATCH} x {PATCH} patches of its rotations")
     rows, cols = out.shape[0] - PATCH + 1, out.shape[1] - PATCH + 1
@@ -150,7 +152,85 @@ def nn7r(output, sample, patches=2000, seed=0, threads=None, chunk=8192):
         better = v < value
         index, value = np.where(better, i, index), np.where(better, v, value)
     rms = np.sqrt(np.mean((q - b[index]) ** 2, axis=1))
+    at = np.stack([picks % cols, picks // cols], axis=1) + PATCH // 2
+    return rms, None if given else _bank_positions(bank, unturned.shape, index), at
+
+
+def _bank_positions(bank, sample_shape, index):
+    """(x, y) in the sample of the centres of bank windows `index` (rows of the concatenated banks)."""
+    h, w = sample_shape[:2]
+    starts = np.cumsum([0] + [(img.shape[0] - PATCH + 1) * (img.shape[1] - PATCH + 1) for img in bank])
+    xy = np.zeros((len(index), 2))
+    for r, (img, angle) in enumerate(zip(bank, BANK_ANGLES)):
+        mine = (index >= starts[r]) & (index < starts[r + 1])
+        local = index[mine] - starts[r]
+        cols = img.shape[1] - PATCH + 1
+        y = local // cols + PATCH // 2 - (img.shape[0] - 1) / 2  # centre offsets in the turned image
+        x = local % cols + PATCH // 2 - (img.shape[1] - 1) / 2
+        t = np.deg2rad(angle)
+        c, s = np.cos(t), np.sin(t)
+        # rotate_valid's inverse map (np.rot90 by 90 degrees is the same map, exactly).
+        xy[mine, 0] = c * x - s * y + (w - 1) / 2
+        xy[mine, 1] = s * x + c * y + (h - 1) / 2
+    return xy
+
+
+def nn7r(output, sample, patches=2000, seed=0, threads=None, chunk=8192):
+    """Nearest-patch distance to the sample's rotation bank.
+
+    output, sample: H x W (x C) images (uint8 or float in [0, 1]). `patches` random 7 x 7 windows of
+    the output (rng seeded with `seed`, drawn without replacement when there are enough) are each
+    matched, brute force, to every 7 x 7 window of rotation_bank(sample). Returns (mean RMS distance
+    per value, copy fraction = share of windows whose distance is below 2), both in 0..255 units.
+    threads: None = all cores (the result does not depend on it)."""
+    rms = _nearest_patches(output, sample, patches, seed, threads, chunk)[0]
     return float(rms.mean()), float(np.mean(rms < COPY_THRESHOLD))
+
+
+REPETITION_CELLS = 8  # the sample is cut into 8 x 8 cells for the repetition entropy
+
+
+def entropy_of_positions(xy, sample_shape, cells=REPETITION_CELLS):
+    """Shannon entropy of the cells (cells x cells over the sample) that the positions fall in, over
+    its largest value log(cells^2): 1 = the sample drawn on evenly, 0 = one cell copied everywhere."""
+    h, w = sample_shape[:2]
+    cx = np.clip((xy[:, 0] + 0.5) * cells // w, 0, cells - 1).astype(np.int64)
+    cy = np.clip((xy[:, 1] + 0.5) * cells // h, 0, cells - 1).astype(np.int64)
+    counts = np.bincount(cy * cells + cx, minlength=cells * cells)
+    p = counts[counts > 0] / counts.sum()
+    return float(-np.sum(p * np.log(p)) / np.log(cells * cells))
+
+
+def repetition_entropy(output, sample, patches=2000, seed=0, threads=None):
+    """How evenly an output draws on its sample: the nearest sample windows of nn7r's patches, placed
+    in the sample (rotations undone), binned on 8 x 8 cells, and the normalised entropy of the bins."""
+    xy = _nearest_patches(output, sample, patches, seed, threads)[1]
+    return entropy_of_positions(xy, np.asarray(sample).shape)
+
+
+def box_downsample(image, factor):
+    """The mean of each factor x factor block of an H x W x C float image (a trailing part short of a
+    block is dropped)."""
+    a = np.asarray(image, np.float64)
+    if factor == 1:
+        return a
+    h, w = a.shape[0] // factor * factor, a.shape[1] // factor * factor
+    if h == 0 or w == 0:
+        raise ValueError(f"image of {a.shape[1]} x {a.shape[0]} pixels is smaller than one {factor} x {factor} block")
+    return a[:h, :w].reshape(h // factor, factor, w // factor, factor, -1).mean(axis=(1, 3))
+
+
+SCALES = (1, 2, 4)  # NN7r at 1/1, 1/2 and 1/4: box-downsampled output and sample alike
+
+
+def nn7r_by_scale(output, sample, scales=SCALES, patches=2000, seed=0, threads=None):
+    """NN7r with the output and every image of the sample's rotation bank box-downsampled alike by
+    each factor: the coarse structure that 7 x 7 windows at 1/1 cannot see. (The bank is turned at
+    full resolution, as the copies in an output are, then downsampled.)"""
+    out = as_rgb255(output, "output")
+    bank = rotation_bank(as_rgb255(sample, "sample"))
+    return [float(_nearest_patches(box_downsample(out, f) / 255.0, None, patches, seed, threads,
+                                   bank=[box_downsample(img, f) for img in bank])[0].mean()) for f in scales]
 
 
 _KERNEL = np.array([1, 4, 6, 4, 1], np.float64) / 16  # Burt-Adelson's binomial 5-tap
@@ -211,13 +291,17 @@ def central_crop(image, size=PROTOCOL_CROP):
 
 def scores(output, sample, patches=2000, seed=0, threads=None):
     """The note's metrics of the whole `output` against the whole `sample`: {"w1", "nn7r",
-    "copy_fraction", "band_ratios"} in 0..255 units (band_ratios: three ratios, finest first)."""
-    distance, copied = nn7r(output, sample, patches=patches, seed=seed, threads=threads)
+    "copy_fraction", "band_ratios", "nn7r_by_scale", "repetition_entropy"} in 0..255 units
+    (band_ratios: three ratios, finest first; nn7r_by_scale: at 1/1, 1/2, 1/4)."""
+    rms, xy, _ = _nearest_patches(output, sample, patches, seed, threads)
+    coarse = nn7r_by_scale(output, sample, SCALES[1:], patches=patches, seed=seed, threads=threads)
     return {
         "w1": w1_histogram(output, sample),
-        "nn7r": distance,
-        "copy_fraction": copied,
+        "nn7r": float(rms.mean()),
+        "copy_fraction": float(np.mean(rms < COPY_THRESHOLD)),
         "band_ratios": pixel_band_energies(output, sample),
+        "nn7r_by_scale": [float(rms.mean())] + coarse,
+        "repetition_entropy": entropy_of_positions(xy, np.asarray(sample).shape),
     }
 
 

@@ -47,9 +47,12 @@ class SynthesisResult:
     face_appearance (F, 3) float32: the synthesized values in the space the search matched (the
         colours themselves unless a material's height took part);
     feature_edges (E, 2) int32: the finest level's crease edges (its sharp feature lines), each once;
-    stats: seconds per stage, candidate counts, modes, coherence, notes and warnings."""
+    stats: seconds per stage, candidate counts, modes, coherence, notes and warnings;
+    uv_target: the (vertices, faces, uvs) bake target whose texel grid the copies were turned to, or
+        None: bake_texture and bake_material bake to it when given no target, whole sample pixels."""
 
-    def __init__(self, hierarchy, analysis, native, stats, sample_image=None, material=None, appearance=None):
+    def __init__(self, hierarchy, analysis, native, stats, sample_image=None, material=None, appearance=None,
+                 uv_target=None):
         self.hierarchy = hierarchy
         self.analysis = analysis
         self.vertices = hierarchy.vertices(-1)
@@ -64,6 +67,7 @@ class SynthesisResult:
         self.source_coords = native["source_coords"]
         self.sample_image = sample_image
         self.stats = stats
+        self.uv_target = uv_target
 
     @property
     def upsample(self):
@@ -272,7 +276,7 @@ def _synthesize_checked(hierarchy, o, max_size, penalise_continuations=False, ri
         notes.extend(material.notes)
     stats["seconds_total"] = sum(seconds.values())
     return SynthesisResult(hierarchy, analysis, native, stats, sample_image=pixels, material=material,
-                           appearance=space)
+                           appearance=space, uv_target=uv_target if texel_axes is not None else None)
 
 
 def _material_and_appearance(image, height_weight):
