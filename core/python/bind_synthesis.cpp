@@ -76,15 +76,28 @@ void bind_synthesis(py::module_& m) {
             // search"), so the report's figure is the same at a fraction of the cost; for a few
             // thousand queries an index of unrotated candidates costs least.
             const SearchIndex index = build_search_index(candidates, {}, 1);
-            tbb::parallel_for(tbb::blocked_range<size_t>(0, faces.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
-              Query q;
+            // Queries in batches (leaf bounds shared); those the index does not serve (wildcards) get the
+            // exhaustive scan.
+            constexpr size_t kBatch = 30;
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, faces.size(), kBatch), [&](const tbb::blocked_range<size_t>& r) {
               SearchStats stats;
-              for (size_t t = r.begin(); t < r.end(); ++t) {
-                gather_query(n, int32_t(t), values, candidates.stride, q);
-                d2[t] = static_cast<float>(fast_best_candidate(candidates, index, q, ones, stats).score);
-                int valid = 0;
-                for (float w : q.weight[0]) valid += w > 0;
-                entries[t] = valid;
+              std::vector<Query> queries(kBatch);
+              std::vector<const Query*> pointers(kBatch);
+              std::vector<RankedList> lists(kBatch);
+              for (size_t from = r.begin(); from < r.end(); from += kBatch) {
+                const int count = int(std::min(r.end() - from, kBatch));
+                for (int b = 0; b < count; ++b) {
+                  gather_query(n, int32_t(from + b), values, candidates.stride, queries[b]);
+                  pointers[b] = &queries[b];
+                  int valid = 0;
+                  for (float w : queries[b].weight[0]) valid += w > 0;
+                  entries[from + b] = valid;
+                }
+                fast_top_candidates_batch(candidates, index, pointers.data(), count, ones, 1, lists.data(), stats);
+                for (int b = 0; b < count; ++b)
+                  d2[from + b] = static_cast<float>(
+                      lists[b].size > 0 ? lists[b].entries[0].choice.score
+                                        : fast_best_candidate(candidates, index, queries[b], ones, stats).score);
               }
             });
           }

@@ -590,17 +590,11 @@ const LeafPass leaf_pass = SURFSYNTH_PICK_AVX2(leaf_pass);
 
 }  // namespace
 
-void fast_top_candidates_batch(const CandidateSet& candidates, const SearchIndex& index,
-                               const Query* const* queries, int count, const std::vector<double>& factor, int top,
-                               RankedList* out, SearchStats& stats) {
-  SURFSYNTH_CHECK(top >= 1 && top <= kMaxTop, "ranked list length out of range");
-  SURFSYNTH_CHECK(index.rotations == 3, "batched queries need an index of three rotations");
-  if (count > kMaxBatch) {
-    fast_top_candidates_batch(candidates, index, queries, kMaxBatch, factor, top, out, stats);
-    fast_top_candidates_batch(candidates, index, queries + kMaxBatch, count - kMaxBatch, factor, top, out + kMaxBatch,
-                              stats);
-    return;
-  }
+namespace {
+
+// The batch as the index holds its points (at most kMaxBatch queries).
+void batch_as_held(const CandidateSet& candidates, const SearchIndex& index, const Query* const* queries, int count,
+                   const std::vector<double>& factor, int top, RankedList* out, SearchStats& stats) {
   std::vector<BatchQuery> batch;
   std::vector<int> slot;  // batch member -> position in out
   for (int b = 0; b < count; ++b) {
@@ -640,6 +634,51 @@ void fast_top_candidates_batch(const CandidateSet& candidates, const SearchIndex
       limit[b] = bq.limit;
     }
   for (int b = 0; b < n; ++b) out[slot[b]] = batch[b].list;
+}
+
+}  // namespace
+
+void fast_top_candidates_batch(const CandidateSet& candidates, const SearchIndex& index,
+                               const Query* const* queries, int count, const std::vector<double>& factor, int top,
+                               RankedList* out, SearchStats& stats) {
+  SURFSYNTH_CHECK(top >= 1 && top <= kMaxTop, "ranked list length out of range");
+  if (index.rotations == 3) {
+    for (int from = 0; from < count; from += kMaxBatch)
+      batch_as_held(candidates, index, queries + from, std::min(kMaxBatch, count - from), factor, top, out + from, stats);
+    return;
+  }
+  // Candidates held unrotated: each query's three rotations are members of one batch (each searched to
+  // its own list, which holds a candidate's best rotation whenever the merged list does), then merged.
+  constexpr int kPerBatch = kMaxBatch / 3;
+  std::vector<Query> turned(3 * kPerBatch);
+  std::array<const Query*, 3 * kPerBatch> members;
+  std::array<RankedList, 3 * kPerBatch> lists;
+  for (int from = 0; from < count; from += kPerBatch) {
+    const int n = std::min(kPerBatch, count - from);
+    for (int b = 0; b < n; ++b)
+      for (int rho = 0; rho < 3; ++rho) {
+        const Query& q = *queries[from + b];
+        Query& u = turned[3 * b + rho];
+        u.stride = q.stride;
+        u.complete = q.complete;
+        for (int t = 0; t < 3; ++t) {
+          u.rotated[t] = q.rotated[(rho + t) % 3];
+          u.weight[t] = q.weight[(rho + t) % 3];
+        }
+        members[3 * b + rho] = &u;
+      }
+    batch_as_held(candidates, index, members.data(), 3 * n, factor, top, lists.data(), stats);
+    for (int b = 0; b < n; ++b) {
+      RankedList& merged = out[from + b];
+      merged = RankedList{};
+      for (int rho = 0; rho < 3; ++rho)
+        for (int e = 0; e < lists[3 * b + rho].size; ++e) {
+          Ranked r = lists[3 * b + rho].entries[e];
+          r.choice.rotation = rho;
+          insert(merged, top, r);
+        }
+    }
+  }
 }
 
 Choice fast_best_candidate(const CandidateSet& candidates, const SearchIndex& index, const Query& q,

@@ -89,11 +89,13 @@ TEST(Search, FastEqualsExhaustiveWithPenalties) {
 }
 
 // The ranked lists hold exactly the exhaustive scan's best distinct candidates, with their raw distances,
-// and a batch of queries gets the same lists as each query alone.
+// and a batch of queries gets the same lists as each query alone; with the candidates held in three
+// rotations or unrotated.
 TEST(Search, RankedListsAndBatchesMatchTheExhaustiveRanking) {
+  for (int rotations : {3, 1})
   for (bool clustered : {false, true}) {
     const CandidateSet set = random_candidates(2000, 36, 23, clustered);
-    SearchIndex index = build_search_index(set);
+    SearchIndex index = build_search_index(set, {}, rotations);
     std::vector<double> factor(set.count(), 1.0);
     std::vector<float> lower(set.count(), 1.0f);
     std::mt19937 rng(8);
@@ -128,7 +130,8 @@ TEST(Search, RankedListsAndBatchesMatchTheExhaustiveRanking) {
         ASSERT_EQ(single.size, top);
         ASSERT_EQ(batch[b].size, top);
         for (int e = 0; e < top; ++e) {
-          EXPECT_EQ(single.entries[e].choice.candidate, all[e].choice.candidate) << "query " << b << " entry " << e;
+          EXPECT_EQ(single.entries[e].choice.candidate, all[e].choice.candidate)
+              << "query " << b << " entry " << e << " rotations " << rotations;
           EXPECT_EQ(single.entries[e].choice.rotation, all[e].choice.rotation);
           EXPECT_EQ(single.entries[e].choice.score, all[e].choice.score);
           EXPECT_EQ(single.entries[e].distance, all[e].distance);

@@ -104,7 +104,8 @@ RankedList fast_top_candidates(const CandidateSet& candidates, const SearchIndex
 
 // fast_top_candidates for several queries at once, out[b] for queries[b]; each leaf's data is read once
 // for all of them (a window's queries share one pass over the candidates). Queries the index does not
-// serve get an empty list. Needs an index of three rotations.
+// serve get an empty list. With an index of unrotated candidates, each query's three rotations are
+// searched in one batch and merged.
 void fast_top_candidates_batch(const CandidateSet& candidates, const SearchIndex& index,
                                const Query* const* queries, int count, const std::vector<double>& factor, int top,
                                RankedList* out, SearchStats& stats);
