@@ -456,6 +456,16 @@ void update_factors(SearchIndex& index, const std::vector<float>& factor_lower, 
 
 namespace {
 
+// q turned by rho: its rotation rho + t compared as rotation t (an unrotated index's query).
+void turn_query(const Query& q, int rho, Query& out) {
+  out.stride = q.stride;
+  out.complete = q.complete;
+  for (int t = 0; t < 3; ++t) {
+    out.rotated[t] = q.rotated[(rho + t) % 3];
+    out.weight[t] = q.weight[(rho + t) % 3];
+  }
+}
+
 // The search as the index holds its points: the query unrotated against every (candidate, rotation)
 // point. Only scores below `limit` are looked for (a list found so far can pass its threshold).
 RankedList top_as_held(const CandidateSet& candidates, const SearchIndex& index, const Query& q,
@@ -501,12 +511,7 @@ RankedList fast_top_candidates(const CandidateSet& candidates, const SearchIndex
     // in the merged one.
     thread_local Query turned;
     for (int rho = 0; rho < 3; ++rho) {
-      turned.stride = q.stride;
-      turned.complete = q.complete;
-      for (int t = 0; t < 3; ++t) {
-        turned.rotated[t] = q.rotated[(rho + t) % 3];
-        turned.weight[t] = q.weight[(rho + t) % 3];
-      }
+      turn_query(q, rho, turned);
       const RankedList part = top_as_held(candidates, index, turned, factor, top, stats, threshold_above(list, top));
       for (int e = 0; e < part.size; ++e) {
         Ranked r = part.entries[e];
@@ -588,10 +593,6 @@ __attribute__((target("avx2"))) uint32_t leaf_pass_avx2(const SearchIndex& index
 using LeafPass = uint32_t (*)(const SearchIndex&, int32_t, const float*, const float*, const float*);
 const LeafPass leaf_pass = SURFSYNTH_PICK_AVX2(leaf_pass);
 
-}  // namespace
-
-namespace {
-
 // The batch as the index holds its points (at most kMaxBatch queries).
 void batch_as_held(const CandidateSet& candidates, const SearchIndex& index, const Query* const* queries, int count,
                    const std::vector<double>& factor, int top, RankedList* out, SearchStats& stats) {
@@ -657,15 +658,8 @@ void fast_top_candidates_batch(const CandidateSet& candidates, const SearchIndex
     const int n = std::min(kPerBatch, count - from);
     for (int b = 0; b < n; ++b)
       for (int rho = 0; rho < 3; ++rho) {
-        const Query& q = *queries[from + b];
-        Query& u = turned[3 * b + rho];
-        u.stride = q.stride;
-        u.complete = q.complete;
-        for (int t = 0; t < 3; ++t) {
-          u.rotated[t] = q.rotated[(rho + t) % 3];
-          u.weight[t] = q.weight[(rho + t) % 3];
-        }
-        members[3 * b + rho] = &u;
+        turn_query(*queries[from + b], rho, turned[3 * b + rho]);
+        members[3 * b + rho] = &turned[3 * b + rho];
       }
     batch_as_held(candidates, index, members.data(), 3 * n, factor, top, lists.data(), stats);
     for (int b = 0; b < n; ++b) {
