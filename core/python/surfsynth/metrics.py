@@ -6,10 +6,11 @@
 - neighbourhood_energy: mean best-match squared distance (per value compared) of result
   neighbourhoods to the sample's, over the sample's variance: low = locally like the sample.
 - band_energy_ratio: per level k >= 1, the area-weighted mean squared Laplacian of the result (over
-  at most BAND_FACES faces per level) over the sample's: 1 = the same contrast in that frequency band. Both pyramids are measured with kernels
-  of the same width relative to their faces (sigma the mean adjacent-centroid distance): with the
-  paper's largest distance, a surface's kernels are 1.6-1.9 times wider than the lattice's, and the
-  sample itself laid on the flat square scored 0.50 / 0.87 / 2.08 (granite) instead of 1.
+  at most BAND_FACES faces per level) over the sample's: 1 = the same contrast in that frequency
+  band. Both pyramids are measured with kernels of the same width relative to their faces (sigma
+  the mean adjacent-centroid distance): with the paper's largest distance, a surface's kernels are
+  1.6-1.9 times wider than the lattice's, and the sample itself laid on the flat square scored
+  0.50 / 0.87 / 2.08 (granite) instead of 1.
 - coverage: the fraction of the sample's finest candidate faces that the result uses.
 """
 from __future__ import annotations
@@ -106,7 +107,7 @@ def coverage(result, analysis, candidates=None):
     lattice = analysis.hierarchy
     eligible = candidates if candidates is not None else 2 * int(lattice.eligible(lattice.levels - 1).sum())
     used = np.zeros(2 * lattice.face_counts[-1], bool)  # source ids: grid * F + face
-    used[result.source] = True
+    used[result.source[result.source >= 0]] = True
     return float(np.count_nonzero(used) / max(eligible, 1))
 
 
