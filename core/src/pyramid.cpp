@@ -49,6 +49,16 @@ bool inherits(const Hierarchy& h, int k, int32_t j, UpsampleMode mode) {
   return h.levels[k - 1].children[level.parents[j]][kCentre] == j;
 }
 
+// expand() at face i of level k (eq. 7-8): the inheriting faces of its kernel row, or its own parent's
+// value when the row has none (every support holds one; a safe fallback).
+template <class Inherits>
+Rgb expand_face(const Kernel& kernel, int32_t row, const Level& level, int32_t i, const FaceValues& coarse,
+                Inherits inherits) {
+  Rgb out = coarse[level.parents[i]];
+  weighted_mean(kernel, row, inherits, [&](int32_t j) -> const Rgb& { return coarse[level.parents[j]]; }, out);
+  return out;
+}
+
 }  // namespace
 
 FaceValues reduce(const PyramidOperators& ops, int k, const FaceValues& gaussian_k) {
@@ -91,10 +101,7 @@ FaceValues expand(const PyramidOperators& ops, int k, const FaceValues& coarse,
   FaceValues out(level.faces.size());
   auto rows = [&](const Kernel& kernel) {
     tbb::parallel_for(kernel.first_row, kernel.first_row + kernel.face_count(), [&](int32_t i) {
-      // Every support holds an inheriting face (an edge neighbour or i itself); keep a safe fallback.
-      if (!weighted_mean(kernel, i, [&](int32_t j) { return s[j] != 0; },
-                         [&](int32_t j) -> const Rgb& { return coarse[level.parents[j]]; }, out[i]))
-        out[i] = coarse[level.parents[i]];
+      out[i] = expand_face(kernel, i, level, i, coarse, [&](int32_t j) { return s[j] != 0; });
     });
   };
   if (!ops.kernels[k].offsets.empty()) {
@@ -153,9 +160,7 @@ std::vector<double> band_energies(const PyramidOperators& ops, const FaceValues&
       const int32_t i = drawn[r];
       const Kernel& kernel = rows.offsets.empty() ? ops.kernels[k] : rows;
       const int32_t row = rows.offsets.empty() ? i : int32_t(r);
-      Rgb predicted = coarse[level.parents[i]];  // expand()'s fallback
-      weighted_mean(kernel, row, [&](int32_t j) { return inherits(h, k, j, mode); },
-                    [&](int32_t j) -> const Rgb& { return coarse[level.parents[j]]; }, predicted);
+      const Rgb predicted = expand_face(kernel, row, level, i, coarse, [&](int32_t j) { return inherits(h, k, j, mode); });
       double e = 0;
       for (int c = 0; c < 3; ++c) {
         const double d = double(gaussian[k][i][c]) - predicted[c];
