@@ -1,5 +1,5 @@
 # The native core: a static library with everything, and the thin pybind11 module on top of it.
-file(GLOB SURFSYNTH_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB_RECURSE SURFSYNTH_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(surfsynth_core STATIC ${SURFSYNTH_CORE_SOURCES})
 target_include_directories(surfsynth_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(surfsynth_core PUBLIC TBB::tbb OpenMeshCore PRIVATE Eigen3::Eigen)  # no OpenMesh Tools used

@@ -2,7 +2,7 @@
 #include <memory>
 
 #include "bindings.hpp"
-#include "surfsynth/analysis_pyramid.hpp"
+#include "surfsynth/hierarchy/analysis_pyramid.hpp"
 
 namespace surfsynth::python {
 

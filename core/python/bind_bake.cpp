@@ -2,7 +2,7 @@
 #include <optional>
 
 #include "bindings.hpp"
-#include "surfsynth/bake.hpp"
+#include "surfsynth/bake/bake.hpp"
 
 namespace surfsynth::python {
 

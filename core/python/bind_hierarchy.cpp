@@ -2,8 +2,8 @@
 #include <memory>
 
 #include "bindings.hpp"
-#include "surfsynth/neighbourhood.hpp"
-#include "surfsynth/pyramid.hpp"
+#include "surfsynth/synthesis/neighbourhood.hpp"
+#include "surfsynth/hierarchy/pyramid.hpp"
 
 namespace surfsynth::python {
 

@@ -2,7 +2,7 @@
 #include <string_view>
 
 #include "bindings.hpp"
-#include "surfsynth/png_scanlines.hpp"
+#include "surfsynth/image/png_scanlines.hpp"
 
 namespace surfsynth::python {
 

@@ -1,9 +1,9 @@
 // The core's limits and defaults as one Python module, _core.limits (read by surfsynth.limits).
 #include "bindings.hpp"
-#include "surfsynth/bake.hpp"
-#include "surfsynth/limits.hpp"
-#include "surfsynth/remesh.hpp"
-#include "surfsynth/synthesize.hpp"
+#include "surfsynth/bake/bake.hpp"
+#include "surfsynth/base/limits.hpp"
+#include "surfsynth/remesh/remesh.hpp"
+#include "surfsynth/synthesis/synthesize.hpp"
 
 namespace surfsynth::python {
 

@@ -5,10 +5,10 @@
 #include <memory>
 
 #include "bindings.hpp"
-#include "surfsynth/mesh_extent.hpp"
-#include "surfsynth/closest_point.hpp"
-#include "surfsynth/remesh.hpp"
-#include "surfsynth/surface_hierarchy.hpp"
+#include "surfsynth/mesh/mesh_extent.hpp"
+#include "surfsynth/remesh/closest_point.hpp"
+#include "surfsynth/remesh/remesh.hpp"
+#include "surfsynth/hierarchy/surface_hierarchy.hpp"
 
 namespace surfsynth::python {
 namespace {

@@ -5,14 +5,14 @@
 #include <tbb/parallel_for.h>
 
 #include "bindings.hpp"
-#include "surfsynth/image_grid.hpp"
-#include "surfsynth/limits.hpp"
-#include "surfsynth/neighbourhood.hpp"
-#include "surfsynth/sampler.hpp"
-#include "surfsynth/search.hpp"
-#include "surfsynth/search_comparison.hpp"
-#include "surfsynth/synthesize.hpp"
-#include "surfsynth/texel_axes.hpp"
+#include "surfsynth/image/image_grid.hpp"
+#include "surfsynth/base/limits.hpp"
+#include "surfsynth/synthesis/neighbourhood.hpp"
+#include "surfsynth/synthesis/sampler.hpp"
+#include "surfsynth/synthesis/search.hpp"
+#include "surfsynth/synthesis/search_comparison.hpp"
+#include "surfsynth/synthesis/synthesize.hpp"
+#include "surfsynth/bake/texel_axes.hpp"
 
 namespace surfsynth::python {
 

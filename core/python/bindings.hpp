@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "surfsynth/errors.hpp"
-#include "surfsynth/hierarchy.hpp"
-#include "surfsynth/progress.hpp"
+#include "surfsynth/base/errors.hpp"
+#include "surfsynth/hierarchy/hierarchy.hpp"
+#include "surfsynth/base/progress.hpp"
 
 namespace surfsynth::python {
 

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "surfsynth/hierarchy.hpp"
-#include "surfsynth/portable_math.hpp"
+#include "surfsynth/hierarchy/hierarchy.hpp"
+#include "surfsynth/base/portable_math.hpp"
 
 namespace surfsynth::fixtures {
 

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "surfsynth/bake.hpp"
-#include "surfsynth/errors.hpp"
+#include "surfsynth/bake/bake.hpp"
+#include "surfsynth/base/errors.hpp"
 
 using namespace surfsynth;
 

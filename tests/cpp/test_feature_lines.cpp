@@ -6,11 +6,11 @@
 #include <set>
 
 #include "surface_fixtures.hpp"
-#include "surfsynth/errors.hpp"
-#include "surfsynth/feature_lines.hpp"
-#include "surfsynth/remesh.hpp"
-#include "surfsynth/surface_hierarchy.hpp"
-#include "surfsynth/vec3.hpp"
+#include "surfsynth/base/errors.hpp"
+#include "surfsynth/remesh/feature_lines.hpp"
+#include "surfsynth/remesh/remesh.hpp"
+#include "surfsynth/hierarchy/surface_hierarchy.hpp"
+#include "surfsynth/base/vec3.hpp"
 
 using namespace surfsynth;
 

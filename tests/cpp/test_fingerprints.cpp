@@ -17,10 +17,10 @@
 #include <vector>
 
 #include "surface_fixtures.hpp"
-#include "surfsynth/analysis_pyramid.hpp"
-#include "surfsynth/remesh.hpp"
-#include "surfsynth/surface_hierarchy.hpp"
-#include "surfsynth/synthesize.hpp"
+#include "surfsynth/hierarchy/analysis_pyramid.hpp"
+#include "surfsynth/remesh/remesh.hpp"
+#include "surfsynth/hierarchy/surface_hierarchy.hpp"
+#include "surfsynth/synthesis/synthesize.hpp"
 
 using namespace surfsynth;
 

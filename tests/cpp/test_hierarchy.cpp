@@ -1,8 +1,8 @@
 // The hierarchy type on tiny hand-built triangulations.
 #include <gtest/gtest.h>
 
-#include "surfsynth/errors.hpp"
-#include "surfsynth/hierarchy.hpp"
+#include "surfsynth/base/errors.hpp"
+#include "surfsynth/hierarchy/hierarchy.hpp"
 
 using namespace surfsynth;
 

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "surfsynth/errors.hpp"
-#include "surfsynth/image_grid.hpp"
+#include "surfsynth/base/errors.hpp"
+#include "surfsynth/image/image_grid.hpp"
 
 using namespace surfsynth;
 

@@ -5,10 +5,10 @@
 #include <limits>
 
 #include "surface_fixtures.hpp"
-#include "surfsynth/errors.hpp"
-#include "surfsynth/mesh_input.hpp"
-#include "surfsynth/mesh_stats.hpp"
-#include "surfsynth/surface_mesh.hpp"
+#include "surfsynth/base/errors.hpp"
+#include "surfsynth/mesh/mesh_input.hpp"
+#include "surfsynth/mesh/mesh_stats.hpp"
+#include "surfsynth/mesh/surface_mesh.hpp"
 
 using namespace surfsynth;
 

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "surfsynth/mesh_predicates.hpp"
+#include "surfsynth/remesh/mesh_predicates.hpp"
 
 using namespace surfsynth;
 

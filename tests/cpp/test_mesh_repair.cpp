@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "surfsynth/errors.hpp"
-#include "surfsynth/mesh_repair.hpp"
+#include "surfsynth/base/errors.hpp"
+#include "surfsynth/mesh/mesh_repair.hpp"
 
 using namespace surfsynth;
 

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <set>
 
-#include "surfsynth/errors.hpp"
-#include "surfsynth/image_grid.hpp"
-#include "surfsynth/neighbourhood.hpp"
+#include "surfsynth/base/errors.hpp"
+#include "surfsynth/image/image_grid.hpp"
+#include "surfsynth/synthesis/neighbourhood.hpp"
 
 using namespace surfsynth;
 

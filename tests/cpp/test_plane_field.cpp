@@ -6,8 +6,8 @@
 #include <cmath>
 #include <random>
 
-#include "surfsynth/image_grid.hpp"
-#include "surfsynth/plane_field.hpp"
+#include "surfsynth/image/image_grid.hpp"
+#include "surfsynth/synthesis/coherent/plane_field.hpp"
 
 using namespace surfsynth;
 

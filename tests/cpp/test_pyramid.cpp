@@ -4,10 +4,10 @@
 #include <cmath>
 #include <random>
 
-#include "surfsynth/convolution.hpp"
-#include "surfsynth/errors.hpp"
-#include "surfsynth/image_grid.hpp"
-#include "surfsynth/pyramid.hpp"
+#include "surfsynth/hierarchy/convolution.hpp"
+#include "surfsynth/base/errors.hpp"
+#include "surfsynth/image/image_grid.hpp"
+#include "surfsynth/hierarchy/pyramid.hpp"
 
 using namespace surfsynth;
 

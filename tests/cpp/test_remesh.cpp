@@ -12,13 +12,13 @@
 #include <tbb/global_control.h>
 
 #include "surface_fixtures.hpp"
-#include "surfsynth/closest_point.hpp"
-#include "surfsynth/errors.hpp"
-#include "surfsynth/isotropic_remesh.hpp"
-#include "surfsynth/mesh_stats.hpp"
-#include "surfsynth/dual_cycles.hpp"
-#include "surfsynth/parity_repair.hpp"
-#include "surfsynth/remesh.hpp"
+#include "surfsynth/remesh/closest_point.hpp"
+#include "surfsynth/base/errors.hpp"
+#include "surfsynth/remesh/isotropic_remesh.hpp"
+#include "surfsynth/mesh/mesh_stats.hpp"
+#include "surfsynth/remesh/dual_cycles.hpp"
+#include "surfsynth/remesh/parity_repair.hpp"
+#include "surfsynth/remesh/remesh.hpp"
 
 using namespace surfsynth;
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "surfsynth/search.hpp"
+#include "surfsynth/synthesis/search.hpp"
 
 using namespace surfsynth;
 

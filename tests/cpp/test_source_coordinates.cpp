@@ -6,10 +6,10 @@
 #include <cmath>
 #include <random>
 
-#include "surfsynth/coherence_sets.hpp"
-#include "surfsynth/image_grid.hpp"
-#include "surfsynth/neighbourhood.hpp"
-#include "surfsynth/source_coordinates.hpp"
+#include "surfsynth/synthesis/coherent/coherence_sets.hpp"
+#include "surfsynth/image/image_grid.hpp"
+#include "surfsynth/synthesis/neighbourhood.hpp"
+#include "surfsynth/synthesis/source_coordinates.hpp"
 
 using namespace surfsynth;
 

@@ -8,10 +8,10 @@
 #include <map>
 
 #include "surface_fixtures.hpp"
-#include "surfsynth/errors.hpp"
-#include "surfsynth/mesh_stats.hpp"
-#include "surfsynth/subdivide.hpp"
-#include "surfsynth/surface_hierarchy.hpp"
+#include "surfsynth/base/errors.hpp"
+#include "surfsynth/mesh/mesh_stats.hpp"
+#include "surfsynth/hierarchy/subdivide.hpp"
+#include "surfsynth/hierarchy/surface_hierarchy.hpp"
 
 using namespace surfsynth;
 

@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "surface_fixtures.hpp"
-#include "surfsynth/analysis_pyramid.hpp"
-#include "surfsynth/search_comparison.hpp"
-#include "surfsynth/surface_hierarchy.hpp"
-#include "surfsynth/synthesize.hpp"
+#include "surfsynth/hierarchy/analysis_pyramid.hpp"
+#include "surfsynth/synthesis/search_comparison.hpp"
+#include "surfsynth/hierarchy/surface_hierarchy.hpp"
+#include "surfsynth/synthesis/synthesize.hpp"
 
 using namespace surfsynth;
 

@@ -6,9 +6,9 @@
 #include <random>
 
 #include "surface_fixtures.hpp"
-#include "surfsynth/copy_frames.hpp"
-#include "surfsynth/errors.hpp"
-#include "surfsynth/texel_axes.hpp"
+#include "surfsynth/synthesis/coherent/copy_frames.hpp"
+#include "surfsynth/base/errors.hpp"
+#include "surfsynth/bake/texel_axes.hpp"
 
 using namespace surfsynth;
 

@@ -6,8 +6,8 @@
 #include <cstdlib>
 
 #include "fuzz_bytes.hpp"
-#include "surfsynth/analysis_pyramid.hpp"
-#include "surfsynth/errors.hpp"
+#include "surfsynth/hierarchy/analysis_pyramid.hpp"
+#include "surfsynth/base/errors.hpp"
 
 using namespace surfsynth;
 

@@ -8,10 +8,10 @@
 #include <cstdlib>
 
 #include "fuzz_bytes.hpp"
-#include "surfsynth/errors.hpp"
-#include "surfsynth/mesh_input.hpp"
-#include "surfsynth/remesh.hpp"
-#include "surfsynth/surface_hierarchy.hpp"
+#include "surfsynth/base/errors.hpp"
+#include "surfsynth/mesh/mesh_input.hpp"
+#include "surfsynth/remesh/remesh.hpp"
+#include "surfsynth/hierarchy/surface_hierarchy.hpp"
 
 using namespace surfsynth;
 

@@ -1,6 +1,6 @@
 """The limits and defaults of surfsynth, in one place.
 
-The values come from the native core (core/include/surfsynth/limits.hpp and the C++ options structs),
+The values come from the native core (core/include/surfsynth/base/limits.hpp and the C++ options structs),
 which checks them too; the package's signatures, its validation, the Blender add-on's properties and the
 docs read them here. The few that only the Python layer uses (a material's height weight) are defined
 below, once.
