@@ -490,7 +490,7 @@ TEST(Remesh, NarrowHoleStaysOpen) {
 
 TEST(Remesh, PlainModeMeetsQualityTargets) {
   // The targets without the colouring (docs/design.md "Remeshing calibration"): >= 78% interior valence 6,
-  // angles >= 30 degrees, area CV <= 0.2, on the procedural surfaces of scripts/remesh_report.py (closed,
+  // angles >= 30 degrees, area CV <= 0.2, on the procedural surfaces of scripts/measure/remesh_report.py (closed,
   // genus 1, two boundary loops).
   const std::vector<std::pair<std::string, fixtures::Mesh>> cases = {
       {"sphere", fixtures::octasphere(5)}, {"torus", fixtures::torus(120, 48)}, {"cylinder", fixtures::cylinder(120, 60)}};

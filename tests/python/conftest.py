@@ -1,4 +1,4 @@
-"""pytest setup: import surfsynth from the build tree; the test data shipped in tests/data (SOURCES.md) and,
+"""pytest setup: import surfsynth from the build tree and the helpers of tests/support; the test data shipped in tests/data (SOURCES.md) and,
 when it is there, the larger shared data set (../shared/data or SURFSYNTH_SHARED_DATA), which no test needs."""
 import os
 import pathlib
@@ -9,6 +9,7 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BUILD_PYTHON = pathlib.Path(os.environ.get("SURFSYNTH_PYTHONPATH", ROOT / "build" / "python"))
 sys.path.insert(0, str(BUILD_PYTHON))
+sys.path.insert(0, str(ROOT / "tests" / "support"))  # procedural meshes, mesh files, messy inputs
 SHARED_DATA = pathlib.Path(os.environ.get("SURFSYNTH_SHARED_DATA", ROOT.parent / "shared" / "data"))
 
 

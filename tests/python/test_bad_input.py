@@ -27,7 +27,7 @@ import pytest
 HERE = os.path.dirname(os.path.abspath(__file__))
 if __name__ == "__main__":  # the subprocess: the same import path as conftest.py gives pytest
     sys.path.insert(0, os.environ.get("SURFSYNTH_PYTHONPATH", os.path.join(HERE, "..", "..", "build", "python")))
-sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
+sys.path.insert(0, os.path.join(HERE, "..", "support"))  # also when run as the subprocess
 
 import surfsynth  # noqa: E402
 from surface_fixtures import moebius, sphere  # noqa: E402

@@ -92,9 +92,6 @@ def test_same_seed_same_texture_any_thread_count_coherent():
     d = surfsynth.synthesize_plane(sample, size=48, levels=3, seed=4)
     assert not np.array_equal(a.source, d.source)
     # On a curved surface too, where framed matching's frames differ between neighbours.
-    import sys
-    import pathlib
-    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
     from surface_fixtures import sphere
     v, f = sphere(2)
     runs = [surfsynth.synthesize(v, f, sample, levels=3, base_faces=400, seed=5, threads=t) for t in (1, 2)]
@@ -187,9 +184,6 @@ def test_cancel_in_coherent_sampling():
 
 
 def test_a_large_sample_is_analysed_at_the_size_the_face_budget_allows():
-    import sys
-    import pathlib
-    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
     from surface_fixtures import sphere
 
     v, f = sphere(2)
@@ -267,9 +261,6 @@ def test_framed_matching_keeps_what_each_copy_shows():
 def test_unfolded_copies_stay_over_their_sources_on_a_curved_surface():
     # Long patches on a sphere: each copy is re-anchored where its extended map drifts more than
     # 1.5 lattice edges from the analysis face it matched, so every corner reads inside the sample.
-    import sys
-    import pathlib
-    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
     from surface_fixtures import sphere
 
     v, f = sphere(3)
@@ -436,10 +427,7 @@ def test_start_patches_give_larger_patches():
     assert patched.stats["coherent_options"]["start_patch_area"] == surfsynth.limits.DEFAULT_START_PATCH_AREA > 0
     single = surfsynth.synthesize(v, f, sample, start_patch_area=0, **common)
 
-    import sys
-    import pathlib
-    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
-    from seam_report import patch_labels
+    from copy_patches import patch_labels
 
     def patch_size(r):  # area-weighted mean patch size, in faces: what a random face's patch holds
         _, sizes = np.unique(patch_labels(r.faces, r.source_coords, tolerance=0.05), return_counts=True)

@@ -1,8 +1,6 @@
 """Hard surfaces: feature lines found, kept by remeshing and subdivision, and the texture across them."""
 from __future__ import annotations
 
-import os
-import sys
 
 import numpy as np
 import pytest
@@ -10,9 +8,8 @@ import pytest
 import surfsynth
 from surfsynth import remesh, surface_hierarchy
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "scripts"))
 import surface_fixtures as fixtures  # noqa: E402
-from feature_report import dihedral_edges, measure  # noqa: E402
+from crease_measures import dihedral_edges, measure  # noqa: E402
 from meshio_lite import read_mesh  # noqa: E402
 
 from conftest import mesh_cases  # noqa: E402
@@ -48,7 +45,7 @@ def test_crease_meshes_keep_their_edges_sharp(name, base_faces):
     topology, face count, the 2-colouring and the shape floors as for smooth meshes; the smallest
     angle beside the lines at least 20 degrees (seed 0)."""
     if base_faces == 8000 and name in ("capped_cylinder", "notched_box"):
-        pytest.skip("the two slowest at 8,000 faces run in scripts/feature_report.py")  # CI time
+        pytest.skip("the two slowest at 8,000 faces run in scripts/measure/feature_report.py")  # CI time
     v, f = CREASE_MESHES[name]()
     row = measure(surfsynth, name, v, f, base_faces, 3, "auto")
     assert row["topology_kept"] and row["two_colourable"]

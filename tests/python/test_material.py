@@ -2,14 +2,12 @@
 coordinates (scalar maps, 16-bit precision), and bad material input."""
 import math
 import os
-import sys
 
 import numpy as np
 import pytest
 
-from conftest import MATERIALS, ROOT, SHARED_DATA
+from conftest import MATERIALS, SHARED_DATA
 
-sys.path.insert(0, str(ROOT / "scripts"))
 from surface_fixtures import flat_square  # noqa: E402
 
 import surfsynth  # noqa: E402

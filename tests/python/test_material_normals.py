@@ -4,14 +4,11 @@ whose UV map is turned 90 degrees and on a sphere. The baked normal, decoded in 
 frame, must tilt by the known angle, downhill of the baked height map: both maps went through the same
 copies, so the height map tells where each texel's slope points."""
 import math
-import sys
 
 import numpy as np
 import pytest
 
-from conftest import ROOT
 
-sys.path.insert(0, str(ROOT / "scripts"))
 from surface_fixtures import flat_square, uv_sphere  # noqa: E402
 
 import surfsynth  # noqa: E402

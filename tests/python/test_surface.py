@@ -1,6 +1,4 @@
 """The surface side through the binding: surfsynth.surface.remesh and surface_hierarchy (§4.2-4.3)."""
-import os
-import sys
 
 import numpy as np
 import pytest
@@ -8,7 +6,6 @@ import pytest
 import surfsynth
 from surfsynth.surface import remesh, surface_hierarchy
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "scripts"))
 from surface_fixtures import sphere as sphere_fixture  # noqa: E402
 from surface_fixtures import torus as torus_fixture  # noqa: E402
 from surface_fixtures import torus_chain  # noqa: E402
@@ -20,7 +17,7 @@ STAT_KEYS = {"genus_in", "genus_out", "boundary_loops_in", "boundary_loops_out",
 
 
 def octasphere(n):
-    """Octahedron refined n times by midpoint splits, on the unit sphere (scripts/surface_fixtures.py)."""
+    """Octahedron refined n times by midpoint splits, on the unit sphere (tests/support/surface_fixtures.py)."""
     return sphere_fixture(n)
 
 

@@ -239,10 +239,7 @@ def test_estimate_and_refusal_before_any_work():
 
 
 def _sphere(n=3):
-    import pathlib
-    import sys
 
-    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
     from surface_fixtures import sphere
 
     return sphere(n)

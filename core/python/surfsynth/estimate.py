@@ -1,6 +1,6 @@
 """Face count, memory and time that a request implies, known before any work starts.
 
-The model is calibrated on scripts/bench.py runs (2-core x86-64, granite, K = 4; see docs/design.md, "Exact
+The model is calibrated on scripts/bench/bench.py runs (2-core x86-64, granite, K = 4; see docs/design.md, "Exact
 fast search"): peak resident memory grew by about 1.6 KB per finest face (1.7 GB at 1.1M faces), and each
 candidate face of the sample costs about 1.2 KB for its vectors and search index plus 0.64 KB for each of the
 up to 4 masked indexes a mesh with boundaries gets. Sampling cost about 65 us per finest face on one thread
@@ -8,7 +8,7 @@ with up to 48k candidates (128 px), growing as the 0.8 power of the candidate co
 power of the face count beyond 262k; two threads gave 1.5x. Treat the figures as estimates: they guide the
 panel and refuse requests that cannot fit, they are not promises.
 
-search="coherent" has its own model (calibrated on scripts/bench.py --huge and the standard
+search="coherent" has its own model (calibrated on scripts/bench/bench.py --huge and the standard
 case): its cost per face does not depend on the sample, each candidate costs a little time and memory
 for the principal directions, the k-d tree and its k-coherence set."""
 from __future__ import annotations
@@ -40,7 +40,7 @@ COHERENT_PARALLEL_EFFICIENCY = 0.6
 
 # The surface side (remeshing and subdivision; the remesher's runs are mostly serial, so no parallel
 # share): a fixed part (the runs below 20,000 faces, the closest-point trees), a part per base face, per
-# finest face (the butterfly levels) and per input face. Measured with scripts/bench_forecast.py (levels 3):
+# finest face (the butterfly levels) and per input face. Measured with scripts/bench/bench_forecast.py (levels 3):
 # spot (5,856 faces) at 4,096 / 30,000 / 130,000 base faces 4.5 / 3.9 / 10.9 s, estimated 3.4 / 5.3 /
 # 13.1 s; the bunny (69,451 faces) at 4,096 / 30,000 15.1 / 7.9 s, estimated 10.2 / 12.1 s.
 SURFACE_SECONDS = 3.0

@@ -46,7 +46,7 @@ REMESH_TUNING = _core.REMESH_TUNING  # remesh(tuning=...): knob -> (type, lowest
 
 # Python only: a material's appearance (base colour + height) is assembled by surfsynth.material.
 # The height channel's weight relative to an average base colour channel's, in standard deviations.
-# Measured with scripts/compare_material.py (two materials, seeds 1 and 2): at 1.5 every baked map
+# Measured with scripts/measure/compare_material.py (two materials, seeds 1 and 2): at 1.5 every baked map
 # scores within 1.2x of base colour over its floor; at 1 the rock's height NN7r and at 2 its roughness
 # W1 fall outside, and base colour itself is the same at 1-2.
 DEFAULT_HEIGHT_WEIGHT = 1.5

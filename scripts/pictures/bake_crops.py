@@ -2,7 +2,7 @@
 """Two bakes of the same run side by side at 1:1 (a crop of each baked.png), e.g. the flat per-face
 bake before and the sample bake after, as written by scripts/synthesize.py --bake SIZE:
 
-    /usr/bin/python3 scripts/bake_crops.py OUT.png DIR_A DIR_B [--box X Y SIZE] [--labels A B]
+    /usr/bin/python3 scripts/pictures/bake_crops.py OUT.png DIR_A DIR_B [--box X Y SIZE] [--labels A B]
 """
 import argparse
 import pathlib
@@ -10,8 +10,9 @@ import sys
 
 from PIL import Image
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from pictures import captioned, side_by_side  # noqa: E402
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
+from picture_panels import captioned, side_by_side  # noqa: E402
 
 
 def main(argv=None):

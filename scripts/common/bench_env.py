@@ -6,8 +6,8 @@ import os
 import subprocess
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
+import script_env
+
 ENV = os.path.join(os.environ.get("SURFSYNTH_CACHE") or os.path.expanduser("~/.cache/surfsynth"), "bench-env")
 NUMPY = "numpy==2.4.6"
 
@@ -28,5 +28,5 @@ def ensure(modules, packages, name):
         print(f"{name}: installing {' '.join([NUMPY, *packages])} into {ENV}", file=sys.stderr)
         subprocess.run([python, "-m", "pip", "install", "--quiet", NUMPY, *packages], check=True)
     env = dict(os.environ, SURFSYNTH_BENCH_ENV="1")
-    env["PYTHONPATH"] = os.pathsep.join(p for p in [os.path.join(ROOT, "build", "python"), env.get("PYTHONPATH")] if p)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in [script_env.BUILD_PYTHON, env.get("PYTHONPATH")] if p)
     sys.exit(subprocess.run([python, *sys.argv], env=env).returncode)

@@ -5,8 +5,8 @@ at 2,000 and 8,000 faces, and synthesizes on a sphere, a flat square and an open
 loops) in every search mode, from a procedural sample. Prints one JSON object: name -> sha1 of the
 result's arrays. Compare two runs with `--compare OLD.json`: exits 1 and lists the names that differ.
 
-  PYTHONPATH=build/python /usr/bin/python3 scripts/fingerprints.py [--meshes DIR] > after.json
-  PYTHONPATH=build/python /usr/bin/python3 scripts/fingerprints.py --compare before.json
+  PYTHONPATH=build/python /usr/bin/python3 scripts/measure/fingerprints.py [--meshes DIR] > after.json
+  PYTHONPATH=build/python /usr/bin/python3 scripts/measure/fingerprints.py --compare before.json
 """
 from __future__ import annotations
 
@@ -14,11 +14,13 @@ import argparse
 import hashlib
 import json
 import os
+import pathlib
 import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
 import surfsynth  # noqa: E402
 import surface_fixtures  # noqa: E402
 from meshio_lite import read_mesh  # noqa: E402

@@ -1,21 +1,21 @@
 #!/usr/bin/env python3
 """Messy input, one row per kind of defect: surfsynth's repair (repair_mesh, then remesh) beside
 MeshFix (pymeshfix, Attene 2010, with its defaults: the largest component kept, holes filled), on the
-same inputs (scripts/messy_meshes.py and seeded spheres with flaps and wrong windings).
+same inputs (tests/support/messy_meshes.py and seeded spheres with flaps and wrong windings).
 
-    PYTHONPATH=build/python /usr/bin/python3 scripts/repair_table.py [--spheres 5] [--json OUT.json]
+    PYTHONPATH=build/python /usr/bin/python3 scripts/measure/repair_table.py [--spheres 5] [--json OUT.json]
 
-MeshFix is installed by the benchmarks' own setup step (scripts/bench_env.py; the core never uses
+MeshFix is installed by the benchmarks' own setup step (scripts/common/bench_env.py; the core never uses
 it). Prints a markdown table: faces in; surfsynth's faces out, its notes or error, and whether the
 remesh of it went through; MeshFix's faces out and whether its output passes surfsynth's strict
 check (closed or open, manifold and oriented)."""
 import argparse
 import json
-import os
+import pathlib
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
 import bench_env  # noqa: E402
 
 PEERS = ["pymeshfix==0.17.1"]

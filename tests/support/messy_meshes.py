@@ -1,5 +1,5 @@
 """Messy meshes, one per kind of defect that real models have, each small and procedural: the
-repair table of tests/python/test_repair.py and scripts/repair_table.py (surfsynth's repair beside
+repair table of tests/python/test_repair.py and scripts/measure/repair_table.py (surfsynth's repair beside
 MeshFix). REPAIRED: (kind, builder, the repair count that must be positive, a word of the note);
 REFUSED: (kind, builder, a word of the error)."""
 import numpy as np

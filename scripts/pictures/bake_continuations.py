@@ -2,7 +2,7 @@
 the sample's own pixels: the pictures that show how cuts between copied patches look on a surface.
 Runs inside Blender (for its importers and Smart UV Project) on the package built in build/python:
 
-    blender -b --factory-startup --python-exit-code 1 --python scripts/bake_continuations.py -- \\
+    blender -b --factory-startup --python-exit-code 1 --python scripts/pictures/bake_continuations.py -- \\
         --mesh M.obj|M.off --sample S.png --out DIR [--continuations unfolded framed] [--scale 3] \\
         [--bake 1024] [--seed 1] [--box X Y SIZE] [--variants NAME=JSON ...]
 
@@ -23,13 +23,12 @@ import time
 import bpy
 import numpy as np
 
-HERE = pathlib.Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "build" / "python"))
-sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
 import surfsynth  # noqa: E402
 from meshio_lite import read_mesh  # noqa: E402
 from PIL import Image  # noqa: E402
-from pictures import captioned, side_by_side  # noqa: E402
+from picture_panels import captioned, side_by_side  # noqa: E402
 
 
 def load_object(path):

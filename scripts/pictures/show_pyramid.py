@@ -2,17 +2,17 @@
 """Draws the Gaussian and Laplacian pyramids of both analysis grids as coloured triangles, as the
 paper's Figure 4, so a person can look at them.
 
-    PYTHONPATH=build/python /usr/bin/python3 scripts/show_pyramid.py SAMPLE.png OUT.png [--levels 4]
+    PYTHONPATH=build/python /usr/bin/python3 scripts/pictures/show_pyramid.py SAMPLE.png OUT.png [--levels 4]
 """
 import argparse
-import os
 import pathlib
 import sys
 
 import numpy as np
 from PIL import Image, ImageDraw
 
-sys.path.insert(0, os.environ.get("SURFSYNTH_PYTHONPATH", str(pathlib.Path(__file__).resolve().parents[1] / "build" / "python")))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
 import surfsynth  # noqa: E402
 
 PANEL = 256

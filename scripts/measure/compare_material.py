@@ -2,7 +2,7 @@
 """Every map of a material against its own sample map, on the flat protocol of the fidelity note
 (docs/design.md, "The coherent search"), for a few height weights.
 
-    PYTHONPATH=build/python /usr/bin/python3 scripts/compare_material.py [--materials DIR...]
+    PYTHONPATH=build/python /usr/bin/python3 scripts/measure/compare_material.py [--materials DIR...]
         [--weights 0,0.5,1,2,4] [--out out/compare_material]
 
 Each material's maps are centre-cropped to a square and resampled to 128 x 128 together (so they
@@ -23,7 +23,6 @@ the default weight, 1:1); prints the table.
 import argparse
 import json
 import math
-import os
 import pathlib
 import sys
 import time
@@ -31,13 +30,13 @@ import time
 import numpy as np
 from PIL import Image
 
-HERE = pathlib.Path(__file__).resolve().parent
-sys.path.insert(0, os.environ.get("SURFSYNTH_PYTHONPATH", str(HERE.parent / "build" / "python")))
-sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
 import surfsynth  # noqa: E402
 from surfsynth import image_metrics  # noqa: E402
 from surfsynth.material import DEFAULT_HEIGHT_WEIGHT, _resample  # noqa: E402
-from pictures import captioned, side_by_side, stacked  # noqa: E402
+from picture_panels import captioned, side_by_side, stacked  # noqa: E402
+from pebbles import procedural_material  # noqa: E402
 from surface_fixtures import flat_square  # noqa: E402
 
 import data_dir  # noqa: E402
@@ -48,25 +47,6 @@ OUTPUT_SIZE = 256
 
 def log(message):
     print(f"compare_material: {message}", file=sys.stderr, flush=True)
-
-
-def procedural_material(size=SAMPLE_SIZE, seed=5):
-    """Pebbles: height is a sum of soft bumps, colour and roughness follow it, normals from its slope."""
-    rng = np.random.default_rng(seed)
-    y, x = np.mgrid[0:size, 0:size].astype(float)
-    height = np.zeros((size, size))
-    for _ in range(60):
-        cx, cy, r = rng.uniform(0, size), rng.uniform(0, size), rng.uniform(4, 12)
-        dx = np.minimum(np.abs(x - cx), size - np.abs(x - cx))
-        dy = np.minimum(np.abs(y - cy), size - np.abs(y - cy))
-        height = np.maximum(height, np.clip(1 - (dx ** 2 + dy ** 2) / r ** 2, 0, None) ** 0.5)
-    gy, gx = np.gradient(height * 6)
-    normal = np.stack([-gx, gy, np.ones_like(gx)], axis=2)
-    normal /= np.linalg.norm(normal, axis=2, keepdims=True)
-    colour = np.stack([0.3 + 0.4 * height, 0.28 + 0.3 * height, 0.25 + 0.2 * height], axis=2)
-    colour += 0.04 * rng.standard_normal(colour.shape)
-    return {"base_color": np.clip(colour, 0, 1).astype(np.float32), "height": height.astype(np.float32),
-            "roughness": (0.9 - 0.5 * height).astype(np.float32), "normal_gl": (normal * 0.5 + 0.5).astype(np.float32)}
 
 
 def protocol_material(source):

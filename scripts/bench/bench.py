@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Benchmark of the whole pipeline and of the fast exact search (not a test): prints one JSON object.
 
-    /usr/bin/python3 scripts/bench.py [--large | --huge] [--search coherent|fast|exhaustive] [--threads N]
+    /usr/bin/python3 scripts/bench/bench.py [--large | --huge] [--search coherent|fast|exhaustive] [--threads N]
                                       [--data DIR | --sample PATH] [--sample-size 128] [--queries 2000] [--levels 4]
                                       [--compare-threads]
 
@@ -15,7 +15,6 @@ search's with a check that every selection is identical. --compare-threads runs 
 again on one thread in the same process and reports the one-thread time over the main run's.
 """
 import argparse
-import os
 import json
 import pathlib
 import resource
@@ -24,9 +23,8 @@ import time
 
 import numpy as np
 
-HERE = pathlib.Path(__file__).resolve().parent
-sys.path.insert(0, os.environ.get("SURFSYNTH_PYTHONPATH", str(HERE.parent / "build" / "python")))
-sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
 import surfsynth  # noqa: E402
 from surfsynth import _core  # noqa: E402
 from surface_fixtures import sphere  # noqa: E402

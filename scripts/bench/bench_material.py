@@ -3,7 +3,7 @@
 material (base colour + height matched) against its base colour alone, and bake_material (every
 map, normal map turned) against bake_texture (base colour) of the same result.
 
-    PYTHONPATH=build/python /usr/bin/python3 scripts/bench_material.py [--data DIR | --material DIR] [--size 1024]
+    PYTHONPATH=build/python /usr/bin/python3 scripts/bench/bench_material.py [--data DIR | --material DIR] [--size 1024]
         [--repeats 3]
 
 Default material: DATA/materials/rock058, DATA given by --data DIR or $SURFSYNTH_DATA (compare_material's
@@ -18,11 +18,10 @@ import pathlib
 import sys
 import time
 
-HERE = pathlib.Path(__file__).resolve().parent
-sys.path.insert(0, os.environ.get("SURFSYNTH_PYTHONPATH", str(HERE.parent / "build" / "python")))
-sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
 import surfsynth  # noqa: E402
-from compare_material import procedural_material  # noqa: E402
+from pebbles import procedural_material  # noqa: E402
 import data_dir  # noqa: E402
 from surface_fixtures import uv_sphere  # noqa: E402
 

@@ -17,14 +17,16 @@ from __future__ import annotations
 
 import argparse
 import os
+import pathlib
 import sys
 
 import numpy as np
 from PIL import Image, ImageDraw
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
 from meshio_lite import read_mesh  # noqa: E402
-from pictures import captioned, side_by_side, stacked  # noqa: E402
+from picture_panels import captioned, side_by_side, stacked  # noqa: E402
 from surface_fixtures import CREASE, PROCEDURAL  # noqa: E402
 import data_dir  # noqa: E402
 
@@ -180,7 +182,7 @@ def main(argv=None):
     blank = lambda t: captioned(Image.new("RGB", (side_by_side(panels).width, 1), (255, 255, 255)), t)
     rows = [blank(line1), blank(line2), side_by_side(panels)]
     if args.before:  # the input as given, with the lines the remesher kept
-        from feature_report import dihedral_edges  # the 40-degree test on the input itself
+        from crease_measures import dihedral_edges  # the 40-degree test on the input itself
         sharp = dihedral_edges(v, f)
         grey = np.full((len(f), 3), 225.0)
         before = [render(v, f, grey, {}, yaw, pitch, args.size, None, sharp, None, outline=len(f) < 20000)

@@ -2,7 +2,7 @@
 """surfsynth beside EmbarkStudios/texture-synthesis on the flat protocol
 (docs/design.md, "The coherent search"), scored in pixels with surfsynth.image_metrics.
 
-    PYTHONPATH=build/python /usr/bin/python3 scripts/compare_2d.py [--data DIR | --samples DIR_OR_FILES...]
+    PYTHONPATH=build/python /usr/bin/python3 scripts/measure/compare_2d.py [--data DIR | --samples DIR_OR_FILES...]
         [--out out/compare_2d] [--modes coherent,fast] [--no-embark] [--set KEY=VALUE ...]
 
 Each sample is centre-cropped to a square and Lanczos-resized to 128 x 128. surfsynth synthesizes
@@ -23,7 +23,6 @@ output image); prints the table. Exits 1 when a run failed.
 import argparse
 import json
 import math
-import os
 import pathlib
 import shutil
 import subprocess
@@ -33,12 +32,11 @@ import time
 import numpy as np
 from PIL import Image
 
-HERE = pathlib.Path(__file__).resolve().parent
-sys.path.insert(0, os.environ.get("SURFSYNTH_PYTHONPATH", str(HERE.parent / "build" / "python")))
-sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
 import surfsynth  # noqa: E402
 from surfsynth import image_metrics  # noqa: E402
-from pictures import captioned, side_by_side, stacked  # noqa: E402
+from picture_panels import captioned, side_by_side, stacked  # noqa: E402
 from surface_fixtures import flat_square  # noqa: E402
 import data_dir  # noqa: E402
 
@@ -253,7 +251,7 @@ def panel(image, title, run):
         detail = run["error"][:40] if run and "error" in run else "not run"
     else:
         detail = score_line(run)
-    # Two caption lines: pictures.captioned stacks one 16 px strip above the image per call.
+    # Two caption lines: picture_panels.captioned stacks one 16 px strip above the image per call.
     return captioned(captioned(as_picture(image), detail), title)
 
 

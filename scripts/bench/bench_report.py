@@ -2,7 +2,7 @@
 """What the CLI's report costs: surfsynth.metrics.evaluate beside the synthesis it scores, and each
 measure's share (issue 27: at most 5% of synthesis time).
 
-    PYTHONPATH=build/python /usr/bin/python3 scripts/bench_report.py [--data DIR] [--levels 3] [--scale 3]
+    PYTHONPATH=build/python /usr/bin/python3 scripts/bench/bench_report.py [--data DIR] [--levels 3] [--scale 3]
 
 The case of the issue: the procedural torus chain of genus 4 (about 9,700 faces, like a scan) with
 the rock058 material from DIR/materials when there (DIR from --data or $SURFSYNTH_DATA), else a
@@ -10,16 +10,14 @@ procedural 512 px sample (the report's cost grows with the sample: the best matc
 its finest neighbourhoods). Prints a markdown table of seconds and shares of the synthesis.
 """
 import argparse
-import os
 import pathlib
 import sys
 import time
 
 import numpy as np
 
-HERE = pathlib.Path(__file__).resolve().parent
-sys.path.insert(0, os.environ.get("SURFSYNTH_PYTHONPATH", str(HERE.parent / "build" / "python")))
-sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
 import surfsynth  # noqa: E402
 from surfsynth import metrics  # noqa: E402
 import data_dir  # noqa: E402

@@ -17,13 +17,14 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import pathlib
 import sys
 import time
 
-HERE = os.path.dirname(os.path.abspath(__file__))
 PEERS = ["gpytoolbox==0.3.8", "pymeshlab==2025.7.post1"]
 
-sys.path.insert(0, HERE)
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
 import bench_env  # noqa: E402
 
 
@@ -95,7 +96,6 @@ def run_pymeshlab(v, f, faces):
 def meshes(data, names):
     import numpy as np
 
-    sys.path.insert(0, HERE)
     from meshio_lite import read_mesh
     from surface_fixtures import sphere, torus_chain
 

@@ -2,7 +2,7 @@
 """The forecast beside the measured time: surfsynth.plan's seconds against synthesize() on meshes of
 genus 0 and above at several base face counts (granite or a procedural sample, levels 3).
 
-    PYTHONPATH=build/python /usr/bin/python3 scripts/bench_forecast.py [--data DIR] [--base 4096 30000 130000]
+    PYTHONPATH=build/python /usr/bin/python3 scripts/bench/bench_forecast.py [--data DIR] [--base 4096 30000 130000]
         [--meshes spot bob "torus chain g4"]
 
 Meshes: spot and bob from DIR/meshes when there (DIR from --data or $SURFSYNTH_DATA), the bunny as
@@ -11,16 +11,14 @@ markdown table: forecast and measured seconds, their ratio, and the measured sur
 stages; the forecast is met when the ratio lies within 1/1.5 .. 1.5.
 """
 import argparse
-import os
 import pathlib
 import sys
 import time
 
 import numpy as np
 
-HERE = pathlib.Path(__file__).resolve().parent
-sys.path.insert(0, os.environ.get("SURFSYNTH_PYTHONPATH", str(HERE.parent / "build" / "python")))
-sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
 import surfsynth  # noqa: E402
 import data_dir  # noqa: E402
 from meshio_lite import read_mesh  # noqa: E402

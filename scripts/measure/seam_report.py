@@ -4,54 +4,27 @@ they cover (a patch: faces whose source coordinates continue across every shared
 group's share, mean distance and contribution to the mean. Windows inside one patch are exact copies;
 the cuts between patches are what NN7r charges.
 
-    PYTHONPATH=build/python /usr/bin/python3 scripts/seam_report.py [--data DIR | --sample S.png]
+    PYTHONPATH=build/python /usr/bin/python3 scripts/measure/seam_report.py [--data DIR | --sample S.png]
         [--continuation framed] [--seam-band B]
 
-The sample is prepared, synthesized and baked as scripts/compare_2d.py does (granite by default).
+The sample is prepared, synthesized and baked as scripts/measure/compare_2d.py does (granite by default).
 Prints a table and writes nothing.
 """
 import argparse
 import math
-import os
 import pathlib
 import sys
 
 import numpy as np
 
-HERE = pathlib.Path(__file__).resolve().parent
-sys.path.insert(0, os.environ.get("SURFSYNTH_PYTHONPATH", str(HERE.parent / "build" / "python")))
-sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
 import surfsynth  # noqa: E402
 from surfsynth import image_metrics as im  # noqa: E402
 import compare_2d  # noqa: E402
 import data_dir  # noqa: E402
 from surface_fixtures import flat_square  # noqa: E402
-
-
-def patch_labels(faces, corners, tolerance=1e-2):
-    """Per face, the patch it belongs to (the smallest face index in it): faces joined where both
-    shared corners map to the same source coordinates (within `tolerance` pixels)."""
-    faces = np.asarray(faces, np.int64)
-    corners = np.asarray(corners, np.float64)
-    key = (np.minimum(faces, np.roll(faces, -1, axis=1)) * (faces.max() + 1) +
-           np.maximum(faces, np.roll(faces, -1, axis=1))).ravel()  # half-edge c of face i: corner c -> c + 1
-    order = np.argsort(key, kind="stable")
-    pair = np.nonzero(key[order][1:] == key[order][:-1])[0]
-    h, g = order[pair], order[pair + 1]  # the two half-edges of each interior edge
-    fi, ci, fj, cj = h // 3, h % 3, g // 3, g % 3
-    # The twin runs the other way: its start is h's end and its end h's start.
-    same = ((np.abs(corners[fi, ci] - corners[fj, (cj + 1) % 3]).max(axis=1) < tolerance) &
-            (np.abs(corners[fi, (ci + 1) % 3] - corners[fj, cj]).max(axis=1) < tolerance))
-    fi, fj = fi[same], fj[same]
-    label = np.arange(len(faces))
-    while True:  # the smallest label spreads across continuing edges until nothing changes
-        before = label.copy()
-        low = np.minimum(label[fi], label[fj])
-        np.minimum.at(label, fi, low)
-        np.minimum.at(label, fj, low)
-        label = label[label]
-        if np.array_equal(label, before):
-            return label
+from copy_patches import patch_labels  # noqa: E402
 
 
 def texel_labels(vertices, faces, labels, size):

@@ -3,7 +3,7 @@
 the seed alone, so that a setting is judged by its mean rather than by seed 1 (one sample's W1 can
 vary 2-3x between seeds).
 
-    PYTHONPATH=build/python /usr/bin/python3 scripts/seed_spread.py [--data DIR | --samples ...]
+    PYTHONPATH=build/python /usr/bin/python3 scripts/measure/seed_spread.py [--data DIR | --samples ...]
         [--seeds 1,2,3] [--set KEY=VALUE ...] [--json OUT.json]
 
 Prints, per sample, each seed's W1 / NN7r / copy fraction and their mean, then the mean over the

@@ -13,11 +13,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
+import pathlib
 import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
 from meshio_lite import read_mesh  # noqa: E402
 from surface_fixtures import PROCEDURAL  # noqa: E402
 import data_dir  # noqa: E402

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Penalised versus greedy sampling on the same input: metrics as JSON and pictures to look at.
 
-    PYTHONPATH=build/python /usr/bin/python3 scripts/evaluate.py --sample S.png --plane --out DIR
+    PYTHONPATH=build/python /usr/bin/python3 scripts/measure/evaluate.py --sample S.png --plane --out DIR
         [--levels 4] [--max-size 64] [--plane-size N] [--seed 0]
         [--penalty "2.0:all" --penalty "1.25:all" --penalty "2.0:0,1" ...]
         (default: the library's default base and the paper's 2, both on every level)
@@ -12,7 +12,6 @@ Writes DIR/metrics.json and DIR/compare.png (the sample beside each plane result
 Each --penalty is BASE:LEVELS (LEVELS "all" or a comma list); greedy always runs as the baseline.
 """
 import argparse
-import os
 import json
 import pathlib
 import sys
@@ -20,11 +19,10 @@ import sys
 import numpy as np
 from PIL import Image
 
-HERE = pathlib.Path(__file__).resolve().parent
-sys.path.insert(0, os.environ.get("SURFSYNTH_PYTHONPATH", str(HERE.parent / "build" / "python")))
-sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
 import surfsynth  # noqa: E402
-from pictures import captioned, draw_plane, side_by_side, stacked  # noqa: E402
+from picture_panels import captioned, draw_plane, side_by_side, stacked  # noqa: E402
 from meshio_lite import read_mesh  # noqa: E402
 
 PANEL = 256

@@ -1,7 +1,7 @@
 """Cycles renders of materials grown on a mesh: for each material, the mesh with only the baked base
 colour (left) beside the same mesh with every baked map wired (right), the way the add-on leaves it.
 
-    blender -b --factory-startup --python scripts/render_material.py -- \\
+    blender -b --factory-startup --python scripts/pictures/render_material.py -- \\
         (--mesh FILE | --primitive monkey|sphere|torus) --materials DIR [DIR...] --out PNG \\
         [--levels N] [--scale S] [--bake SIZE] [--render-size PX] [--render-samples N]
 
@@ -12,12 +12,15 @@ Pillow is there, as in Debian's Blender; else one PNG per material beside OUT).
 import argparse
 import os
 import shutil
+import pathlib
 import sys
 import tempfile
 
 import bpy
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "common"))
+import script_env  # noqa: E402,F401  (scripts/common, tests/support, the built package)
+sys.path.insert(0, str(script_env.ROOT / "scripts"))
 import synthesize as cli  # noqa: E402  (its scene, add-on and preview helpers)
 
 
