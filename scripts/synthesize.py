@@ -408,7 +408,7 @@ def _run_with_addon(args, out, addon, addon_zip, started):
     if args.feature_angle is not None:
         settings.feature_angle = math.radians(args.feature_angle)
     # Without --max-size the sample side is the core's default for the search (as max_size=None is there).
-    settings.max_size = addon.bridge.default_max_size_for(settings.search)
+    settings.max_size = addon.defaults.default_max_size_for(settings.search)
     for name, value in (("levels", args.levels), ("scale", args.scale), ("seed", args.seed),
                         ("max_size", args.max_size), ("bake_margin", args.margin), ("sample_width", args.sample_width),
                         ("height_weight", args.height_weight)):
@@ -433,7 +433,7 @@ def _run_with_addon(args, out, addon, addon_zip, started):
     # The panel's forecast for these settings, beside what the run then measures (report.json "estimate").
     # Settings it refuses are the operator's to report (exit code 2), not the forecast's.
     try:
-        forecast = addon.bridge.estimate(obj, settings, addon.bridge.sample_dimensions(settings, obj))
+        forecast = addon.synthesis_job.estimate(obj, settings, addon.samples.sample_dimensions(settings, obj))
     except (ValueError, TypeError, OSError):
         forecast = None
     try:
@@ -476,7 +476,7 @@ def _run_with_addon(args, out, addon, addon_zip, started):
     metrics = None
     if not args.no_metrics:
         t = time.perf_counter()
-        metrics = addon.bridge.metrics(result)
+        metrics = addon.synthesis_job.metrics(result)
         seconds["metrics"] = time.perf_counter() - t
 
     log("rendering the preview")
@@ -541,7 +541,7 @@ def _run_with_addon(args, out, addon, addon_zip, started):
         "material": result.stats.get("material"),
         "result_object": new.name,
         "files": files,
-        "versions": {"blender": bpy.app.version_string, "surfsynth": addon.bridge.core_version(),
+        "versions": {"blender": bpy.app.version_string, "surfsynth": addon.defaults.core_version(),
                      "python": platform.python_version(), "addon_zip": addon_zip},
     }
     files["report"] = os.path.join(out, "report.json")

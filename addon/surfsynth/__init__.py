@@ -28,7 +28,9 @@ else:
     CORE_ERROR = None
 
 if CORE_ERROR is None:
-    from . import bridge, operators, panels, properties  # noqa: F401  (bridge: the core's one user)
+    # The modules that know both bpy and the core, one job each, then Blender's classes.
+    from . import defaults, colour, mesh_reading, samples, synthesis_job, bake_target, scene_results  # noqa: F401
+    from . import operators, panels, properties
 
     classes = (*properties.classes, *operators.classes, *panels.classes)
 else:

@@ -3,7 +3,7 @@
 In the UI the core runs on a worker thread while a modal timer shows Blender's progress bar and a
 status-bar text; ESC cancels and leaves the scene as it was. In background mode (and from scripts
 through EXEC_DEFAULT) ``execute()`` runs the same steps synchronously. bpy is only touched on the main
-thread: the worker gets plain arrays (bridge.SynthesisJob) and hands back plain results.
+thread: the worker gets plain arrays (synthesis_job.SynthesisJob) and hands back plain results.
 """
 import sys
 import threading
@@ -12,7 +12,7 @@ import traceback
 
 import bpy
 
-from . import bridge
+from . import bake_target, samples, scene_results, synthesis_job
 
 # What the last run made or why it failed, for scripts such as scripts/synthesize.py: the core's
 # result, the bake result, timings and the names of what was created, or {"error": message}.
@@ -74,7 +74,7 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        obj = bridge.target_object(context)
+        obj = scene_results.target_object(context)
         if obj is None:
             cls.poll_message_set("Select a mesh object to grow the texture on")
             return False
@@ -95,7 +95,7 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
             cls.poll_message_set("Choose a material folder in the SurfSynth panel")
             return False
         if settings.sample_kind == "OBJECT_MATERIAL" and settings.source_material is None \
-                and bridge.own_material(obj) is None:
+                and samples.own_material(obj) is None:
             cls.poll_message_set(f"{obj.name} has no material to read: pick one in the SurfSynth panel")
             return False
         return True
@@ -110,12 +110,12 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
             if job.options["bake"]:  # first: the synthesis aligns its copies with the bake's texels
                 self._prepare_bake(context, job)
             t = time.perf_counter()
-            result = bridge.synthesize(job, _StderrProgress() if bpy.app.background else None)
+            result = synthesis_job.synthesize(job, _StderrProgress() if bpy.app.background else None)
             job.seconds["synthesis"] = time.perf_counter() - t
             baked = None
             if job.options["bake"]:
                 t = time.perf_counter()
-                baked = bridge.bake(job, result, _StderrProgress() if bpy.app.background else None)
+                baked = synthesis_job.bake(job, result, _StderrProgress() if bpy.app.background else None)
                 job.seconds["bake"] = time.perf_counter() - t
             return self._finish(context, job, result, baked)
         except Exception as exc:
@@ -138,12 +138,12 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
                 return self._report_failure(exc)
         self._job = job
         self._cancel = threading.Event()
-        self._progress = (bridge.Stage("starting"), 0, 1)
+        self._progress = (synthesis_job.Stage("starting"), 0, 1)
         self._phase = "synthesis"
         self._result = None
         self.status = "starting"
         self._started = time.perf_counter()
-        self._worker = _Worker(bridge.synthesize, job, self._on_progress)
+        self._worker = _Worker(synthesis_job.synthesize, job, self._on_progress)
         self._worker.start()
         wm = context.window_manager
         wm.progress_begin(0, 1000)
@@ -168,10 +168,10 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
             return {'RUNNING_MODAL'}
         worker = self._worker
         seconds = time.perf_counter() - self._started
-        if self._cancel.is_set() or isinstance(worker.error, bridge.Cancelled):
+        if self._cancel.is_set() or isinstance(worker.error, synthesis_job.Cancelled):
             self._end(context)
             self._undo_changes(self._job)
-            return self._report_failure(bridge.Cancelled("cancelled"))
+            return self._report_failure(synthesis_job.Cancelled("cancelled"))
         if worker.error is not None:
             self._end(context)
             self._undo_changes(self._job)
@@ -182,8 +182,8 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
                 self._result = worker.value
                 if self._job.options["bake"]:
                     self._phase, self._started = "bake", time.perf_counter()
-                    self._progress = (bridge.Stage("bake"), 0, 1)
-                    self._worker = _Worker(bridge.bake, self._job, self._result, self._on_progress)
+                    self._progress = (synthesis_job.Stage("bake"), 0, 1)
+                    self._worker = _Worker(synthesis_job.bake, self._job, self._result, self._on_progress)
                     self._worker.start()
                     return {'RUNNING_MODAL'}
                 baked = None
@@ -228,24 +228,24 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
 
     def _new_job(self, context):
         try:
-            return bridge.SynthesisJob(context, bridge.target_object(context), context.scene.surfsynth)
+            return synthesis_job.SynthesisJob(context, scene_results.target_object(context), context.scene.surfsynth)
         except Exception as exc:
             self._report_failure(exc)
             return None
 
     def _prepare_bake(self, context, job):
-        bridge.prepare_bake_target(context, job, bpy.data.objects[job.object_name])
+        bake_target.prepare_bake_target(context, job, bpy.data.objects[job.object_name])
 
     def _undo_changes(self, job):
         """Takes back the only change made before the end: a UV map added for baking."""
         if job.added_uv_map is not None:
             obj = bpy.data.objects.get(job.object_name)
             if obj is not None:
-                bridge.remove_uv_map(obj, job.added_uv_map)
+                bake_target.remove_uv_map(obj, job.added_uv_map)
             job.added_uv_map = None
 
     def _finish(self, context, job, result, baked):
-        new, info = bridge.finish(context, job, result, baked)
+        new, info = scene_results.finish(context, job, result, baked)
         original = bpy.data.objects[job.object_name]
         settings = context.scene.surfsynth
         for obj in context.selected_objects:
@@ -269,7 +269,7 @@ class SURFSYNTH_OT_synthesize(bpy.types.Operator):
 
     def _report_failure(self, exc):
         last_run.clear()
-        if isinstance(exc, bridge.Cancelled):
+        if isinstance(exc, synthesis_job.Cancelled):
             last_run.update(error="cancelled", error_kind="cancelled")
             self.report({'WARNING'}, "SurfSynth: cancelled, nothing was changed")
         elif isinstance(exc, (ValueError, TypeError, MemoryError)):

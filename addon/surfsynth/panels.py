@@ -1,7 +1,7 @@
 """The sidebar panel: 3D View > Sidebar (N) > SurfSynth."""
 import bpy
 
-from . import bridge, operators
+from . import operators, samples, scene_results, synthesis_job
 from .unavailable import SidebarPanel
 
 EXACT_SEARCH_SLOW_ABOVE = 256  # px of the prepared sample: the exact searches' time grows with its area
@@ -79,12 +79,12 @@ class SURFSYNTH_PT_main(SidebarPanel, bpy.types.Panel):
 
     @staticmethod
     def draw_estimate(context, box, settings):
-        obj = bridge.target_object(context)
+        obj = scene_results.target_object(context)
         if obj is None or obj.type != 'MESH':
             box.label(text="Estimate: pick a mesh and a sample", icon='INFO')
             return
         try:
-            forecast = bridge.estimate(obj, settings, bridge.sample_dimensions(settings, obj))
+            forecast = synthesis_job.estimate(obj, settings, samples.sample_dimensions(settings, obj))
         except (ValueError, TypeError, OSError) as exc:
             box.label(text=str(exc), icon='ERROR')
             return

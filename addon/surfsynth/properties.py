@@ -4,9 +4,9 @@ import math
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
 
-from . import bridge
+from . import defaults
 
-DEFAULTS = bridge.core_defaults()
+DEFAULTS = defaults.core_defaults()
 
 SAMPLING_DESCRIPTIONS = {
     "penalized": ("Penalized", "The paper's sampling: candidates far from the current match are penalized"),

@@ -6,6 +6,7 @@
 
 #include "bindings.hpp"
 #include "surfsynth/mesh/mesh_extent.hpp"
+#include "surfsynth/mesh/seam_zipping.hpp"
 #include "surfsynth/remesh/closest_point.hpp"
 #include "surfsynth/remesh/remesh.hpp"
 #include "surfsynth/hierarchy/surface_hierarchy.hpp"
@@ -139,7 +140,7 @@ py::dict result_dict(const RemeshResult& r) {
   return d;
 }
 
-// The remesher's knobs by name (kTuningKnobs), for experiments and reports (scripts/remesh_report.py
+// The remesher's knobs by name (kTuningKnobs), for experiments and reports (scripts/measure/remesh_report.py
 // --tuning); each is range-checked as it is set.
 void apply_tuning(RemeshOptions& o, const py::dict& tuning) {
   for (const auto& [key, value] : tuning) {
@@ -211,6 +212,22 @@ void bind_surface(py::module_& m) {
       py::arg("vertices"), py::arg("elements"), py::arg("queries"),
       "Distances from (Q, 3) query points to the closest of the triangles (F, 3) or segments (E, 2) over\n"
       "(V, 3) vertices, and the closest points: (distances (Q,), points (Q, 3)). For measurements.");
+  m.def(
+      "zip_seams",
+      [](const InArray<double>& vertices, const InArray<int64_t>& faces) {
+        std::vector<Vec3> v = vertices_from(vertices);
+        std::vector<Triangle> f = faces_from(faces);
+        ZippedMesh zipped;
+        {
+          py::gil_scoped_release release;
+          zipped = zip_split_seams(v, f);
+        }
+        return py::make_tuple(rows_to_array<double>(zipped.positions, 3), rows_to_array<int32_t>(zipped.faces, 3),
+                              zipped.merged_vertices, vector_to_array(zipped.new_index));
+      },
+      py::arg("vertices"), py::arg("faces"),
+      "Split seams closed (seam_zipping.hpp): (vertices, faces, merged vertex count, new index of every\n"
+      "caller vertex).");
   m.def(
       "repair_mesh",
       [](const InArray<double>& vertices, const InArray<int64_t>& faces, bool repair) {

@@ -131,14 +131,14 @@ class Script:
 
         # 4. An exception raised on the worker thread reaches the main thread as an ERROR report; the
         # scene stays as it was and the next run works.
-        bridge = addon.bridge
-        real = bridge.synthesize
+        job_module = addon.synthesis_job
+        real = job_module.synthesize
 
         def broken(job, progress):
-            progress(bridge.Stage("remesh"), 0, 1)
+            progress(job_module.Stage("remesh"), 0, 1)
             raise RuntimeError("simulated failure on the worker thread")
 
-        bridge.synthesize = broken
+        job_module.synthesize = broken
         console, sys.stderr = sys.stderr, io.StringIO()  # the expected traceback, kept out of the log
         try:
             with bpy.context.temp_override(**view3d_override()):
@@ -148,7 +148,7 @@ class Script:
                 if not operators._active_runs:
                     break
         finally:
-            bridge.synthesize = real
+            job_module.synthesize = real
             printed, sys.stderr = sys.stderr.getvalue(), console
         assert "Traceback" in printed and "simulated failure" in printed, "details go to the console"
         assert not operators._active_runs, "the failed run did not end"

@@ -80,7 +80,7 @@ def configure_material(scene, folder, tmp_path, **overrides):
 
 
 def test_material_folder_bakes_every_map_and_wires_a_material(addon, scene, tmp_path):
-    core = addon.bridge.core
+    core = addon.synthesis_job.core
     folder = write_maps(core, tmp_path / "stone")
     bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=2)
     sphere = active(bpy.context.active_object)
@@ -110,7 +110,7 @@ def test_material_folder_bakes_every_map_and_wires_a_material(addon, scene, tmp_
     new = bpy.data.objects[sphere.name + ".surfsynth"]
     assert "surfsynth" in new.data.color_attributes
     # The normal PNG is the core's bake with the tangents Blender computes for the UV map.
-    target = addon.bridge.evaluated_triangles(sphere, bpy.context.evaluated_depsgraph_get(), uv_name,
+    target = addon.mesh_reading.evaluated_triangles(sphere, bpy.context.evaluated_depsgraph_get(), uv_name,
                                               tangent_frames=True)
     assert target["tangents"] is not None
     expected = core.bake_material(result, target["vertices"], target["faces"], target["uvs"],
@@ -123,7 +123,7 @@ def test_material_folder_bakes_every_map_and_wires_a_material(addon, scene, tmp_
 def test_object_material_is_the_sample(addon, scene, tmp_path):
     """The object's own material (image textures into its Principled BSDF, roughness through a
     Separate Color node, normal through a Normal Map node) becomes the sample; it stays as it was."""
-    core = addon.bridge.core
+    core = addon.synthesis_job.core
     folder = write_maps(core, tmp_path / "stone")
     bpy.ops.mesh.primitive_uv_sphere_add(segments=24, ring_count=12)
     sphere = active(bpy.context.active_object)
@@ -166,7 +166,7 @@ def test_object_material_is_the_sample(addon, scene, tmp_path):
 
 
 def test_folder_with_a_plain_normal_name_needs_its_convention(addon, scene, tmp_path):
-    core = addon.bridge.core
+    core = addon.synthesis_job.core
     folder = write_maps(core, tmp_path / "plain", names={"diff", "nor_gl"})
     os.rename(os.path.join(folder, "stone_nor_gl_32.png"), os.path.join(folder, "stone_normal_32.png"))
     bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=2)
@@ -181,7 +181,7 @@ def test_folder_with_a_plain_normal_name_needs_its_convention(addon, scene, tmp_
 
 
 def test_height_without_a_normal_map_goes_through_a_bump_node(addon, scene, tmp_path):
-    core = addon.bridge.core
+    core = addon.synthesis_job.core
     folder = write_maps(core, tmp_path / "bumpy", names={"diff", "disp"})
     bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=2)
     sphere = active(bpy.context.active_object)
@@ -196,7 +196,7 @@ def test_height_without_a_normal_map_goes_through_a_bump_node(addon, scene, tmp_
 
 
 def test_sample_width_sets_the_scale(addon, scene, tmp_path):
-    core = addon.bridge.core
+    core = addon.synthesis_job.core
     folder = write_maps(core, tmp_path / "stone")
     bpy.ops.mesh.primitive_cube_add(size=2.0)
     cube = active(bpy.context.active_object)
@@ -217,7 +217,7 @@ def test_sample_width_sets_the_scale(addon, scene, tmp_path):
 def test_bad_material_is_reported_and_changes_nothing(addon, scene, tmp_path, case, fragment):
     import re
 
-    core = addon.bridge.core
+    core = addon.synthesis_job.core
     folder = tmp_path / "bad"
     if case == "no_base_colour":
         write_maps(core, folder, names={"rough", "nor_gl"})
@@ -240,7 +240,7 @@ def test_bad_material_is_reported_and_changes_nothing(addon, scene, tmp_path, ca
 
 
 def test_cli_material(addon, tmp_path):
-    core = addon.bridge.core
+    core = addon.synthesis_job.core
     folder = write_maps(core, tmp_path / "stone")
     out = tmp_path / "out"
     done = run_cli(["--primitive", "torus", "--material", folder, "--bake", "64", "--out", str(out), *FAST_ARGS])
@@ -290,7 +290,7 @@ def test_jpeg_and_exr_maps_are_read_by_blender(addon, scene, tmp_path):
         image.save()
         bpy.data.images.remove(image)
     images_before = set(bpy.data.images)
-    material = addon.bridge.read_material_folder(str(folder))
+    material = addon.samples.read_material_folder(str(folder))
     assert set(bpy.data.images) == images_before  # the reads leave no datablocks behind
     assert material.bit_depths == {"base_color": 8, "height": 32}
     assert np.abs(material.maps["height"][:, :, 0] - height).max() < 1e-3  # half floats at most

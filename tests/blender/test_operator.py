@@ -42,7 +42,7 @@ def check_result(addon, original, fingerprint):
     attribute.data.foreach_get("color", colors)
     corners = colors.reshape(-1, 3, 4)
     assert np.all(corners == corners[:, :1]), "the three corners of a face must carry the same colour"
-    srgb = addon.bridge.linear_to_srgb(corners[:, 0, :3])
+    srgb = addon.colour.linear_to_srgb(corners[:, 0, :3])
     assert np.abs(srgb - result.face_colors).max() < 1e-4
     assert np.abs(world_vertices(new) - result.vertices).max() < 1e-4 * max(1.0, np.ptp(result.vertices))
     material = mesh.materials[0]
@@ -208,7 +208,7 @@ def test_bake_on_mesh_without_uv_map(addon, scene, tmp_path):
     png = _saved_png(path, size)[:, :, :3]
 
     # Every texel inside a UV island, and the margin around the islands, is filled.
-    vertices, faces, uvs = addon.bridge.mesh_triangles(cylinder, bpy.context.evaluated_depsgraph_get(),
+    vertices, faces, uvs = addon.mesh_reading.mesh_triangles(cylinder, bpy.context.evaluated_depsgraph_get(),
                                                        "SurfSynthUV")
     owner, bary = _inside_mask(uvs, size)
     inside = owner >= 0
@@ -233,7 +233,7 @@ def test_bake_on_mesh_without_uv_map(addon, scene, tmp_path):
 
 def _bake_target(addon, obj):
     uv_name = obj.data.uv_layers.active.name
-    return addon.bridge.mesh_triangles(obj, bpy.context.evaluated_depsgraph_get(), uv_name)
+    return addon.mesh_reading.mesh_triangles(obj, bpy.context.evaluated_depsgraph_get(), uv_name)
 
 
 def test_default_bake_reads_the_sample_pixels(addon, scene, tmp_path):
@@ -252,7 +252,7 @@ def test_default_bake_reads_the_sample_pixels(addon, scene, tmp_path):
     png = _saved_png(run["info"]["baked_path"], size)
     assert np.all(png[:, :, 3] == 1.0)  # an RGB sample: the PNG has no transparency
 
-    core = addon.bridge.core
+    core = addon.synthesis_job.core
     vertices, faces, uvs = _bake_target(addon, sphere)
     expected = core.bake_texture(result, vertices, faces, uvs, size=size, margin=2, mode="sample")
     assert np.abs(png[:, :, :3] - np.clip(expected.image, 0, 1)).max() < 1.0 / 255
@@ -313,7 +313,7 @@ def test_baked_image_of_any_channel_count(addon, scene, tmp_path, channels):
     rng = np.random.default_rng(channels)
     texels = np.round(rng.random((size, size, channels)) * 255) / 255
     texels[0, 0] = 0.0  # an empty texel, as outside the islands
-    image = addon.bridge.write_baked_image(plane, SimpleNamespace(image=texels.astype(np.float32)),
+    image = addon.scene_results.write_baked_image(plane, SimpleNamespace(image=texels.astype(np.float32)),
                                            str(tmp_path) + os.sep)
     assert tuple(image.size) == (size, size)
     png = _saved_png(bpy.path.abspath(image.filepath_raw), size)
@@ -322,7 +322,7 @@ def test_baked_image_of_any_channel_count(addon, scene, tmp_path, channels):
     assert np.abs(png[:, :, :3] - colour).max() < 0.5 / 255
     assert np.abs(png[:, :, 3] - alpha).max() < 0.5 / 255
     with pytest.raises(ValueError, match="1..4"):
-        addon.bridge.baked_rgba(np.zeros((4, 4, 5), dtype=np.float32))
+        addon.scene_results.baked_rgba(np.zeros((4, 4, 5), dtype=np.float32))
 
 
 def test_running_again_replaces_the_result(addon, scene, tmp_path):
@@ -400,7 +400,7 @@ def test_sample_from_a_file_path_adds_no_image(addon, scene, tmp_path):
 
 def test_progress_fraction_grows_with_the_levels(addon):
     fraction = addon.operators.phase_fraction
-    stage = addon.bridge.Stage
+    stage = addon.synthesis_job.Stage
     steps = [(stage("remesh"), 0, 1), (stage("analysis"), 1, 1), (stage("expand", 0, 3), 0, 1),
              (stage("sampling", 0, 3), 5, 10), (stage("sampling", 1, 3), 10, 10), (stage("sampling", 2, 3), 1, 10),
              (stage("sampling", 2, 3), 10, 10)]
@@ -411,7 +411,7 @@ def test_progress_fraction_grows_with_the_levels(addon):
 
 def test_progress_reaches_the_add_on_as_structured_stages(addon):
     """The core's own callbacks carry the level as numbers: no text is parsed on the way."""
-    core = addon.bridge.core
+    core = addon.synthesis_job.core
     seen = []
     core.synthesize_plane(make_sample_pixels(), size=24, levels=3, max_size=32, search="coherent",
                           progress=lambda s, d, t: seen.append((s.name, s.level, s.levels)) or True)
@@ -458,10 +458,10 @@ def test_estimate_forecasts_the_face_count(addon, scene):
     bpy.ops.mesh.primitive_monkey_add(size=2.0)
     suzanne = active(bpy.context.active_object)
     settings = configure(scene, make_sample_image())
-    forecast = addon.bridge.estimate(suzanne, settings, tuple(settings.sample_image.size))
+    forecast = addon.synthesis_job.estimate(suzanne, settings, tuple(settings.sample_image.size))
     assert forecast["seconds"] > 0 and forecast["megabytes"] > 0 and forecast["sample_size"] == 32
     settings.search = "fast"  # the forecast is made again for another search
-    exact = addon.bridge.estimate(suzanne, settings, tuple(settings.sample_image.size))
+    exact = addon.synthesis_job.estimate(suzanne, settings, tuple(settings.sample_image.size))
     assert exact is not forecast and exact["sample_size"] == 32 and exact["finest_faces"] == forecast["finest_faces"]
     settings.search = "coherent"
     assert bpy.ops.surfsynth.synthesize() == {'FINISHED'}

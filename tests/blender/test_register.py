@@ -25,7 +25,7 @@ def test_parts_are_registered(addon):
 
 
 def test_core_is_loaded_from_the_addon_itself(addon):
-    core = addon.bridge.core
+    core = addon.synthesis_job.core
     installed = os.path.realpath(os.path.dirname(os.path.dirname(addon.__file__)))
     if KIND == "extension":  # the wheel's site-packages sits next to the extension repositories
         installed = os.path.dirname(installed)
@@ -38,7 +38,7 @@ def test_core_is_loaded_from_the_addon_itself(addon):
 
 
 def test_settings_defaults_come_from_the_core(addon, scene):
-    core = addon.bridge.core
+    core = addon.synthesis_job.core
     defaults = inspect.signature(core.synthesize).parameters
     settings = scene.surfsynth
     assert settings.levels == defaults["levels"].default

@@ -79,7 +79,7 @@ def test_an_exception_in_the_core_is_a_report_and_the_scene_is_intact(addon, sce
     def broken(job, progress):
         raise RuntimeError("simulated failure deep in the core")
 
-    monkeypatch.setattr(addon.bridge, "synthesize", broken)
+    monkeypatch.setattr(addon.synthesis_job, "synthesize", broken)
     with pytest.raises(RuntimeError, match="SurfSynth: internal error .*simulated failure.*system console"):
         bpy.ops.surfsynth.synthesize()
     assert addon.operators.last_run["error_kind"] == "internal"

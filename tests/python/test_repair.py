@@ -1,18 +1,15 @@
 """Messy meshes are repaired, not refused, where the repair is unambiguous: a table of kinds, each
 either repaired with a note and a count, or an error that says why it cannot be; the input arrays are
 never modified; repair=False keeps the strict check."""
-import sys
 
 import numpy as np
 import pytest
 
-from conftest import ROOT
-
-sys.path.insert(0, str(ROOT / "scripts"))
 from messy_meshes import REFUSED, REPAIRED, book, messy_spheres, split_seam  # noqa: E402
 from surface_fixtures import sphere  # noqa: E402
 
 import surfsynth  # noqa: E402
+
 
 @pytest.mark.parametrize("kind,make,count,word", REPAIRED, ids=[r[0] for r in REPAIRED])
 def test_repaired_with_a_note(kind, make, count, word):
@@ -48,6 +45,36 @@ def test_split_seam_closes_and_book_splits():
     r = surfsynth.repair_mesh(v, f)
     # Two pages stay joined, the third is cut off with its own copy of the edge.
     assert len(r.faces) == 3 and len(r.vertices) == 7 and r.repairs["split_vertices"] == 2
+
+
+def test_zip_seams_closes_split_seams_and_only_them():
+    """The add-on's seam zipping, in the core: a seam split for UVs closes into the grid again, and the
+    caller learns where every vertex went; vertices that only touch, or an edge that three boundary
+    edges run along, stay apart; the arrays given are not modified."""
+    v, f = split_seam()
+    v0, f0 = v.copy(), f.copy()
+    zipped, faces, merged, new_index = surfsynth.zip_seams(v, f)
+    np.testing.assert_array_equal(v, v0)
+    np.testing.assert_array_equal(f, f0)
+    assert merged == 5 and len(zipped) == 25 and len(faces) == len(f)
+    np.testing.assert_array_equal(zipped[new_index], v)  # every vertex went to one at its own place
+    np.testing.assert_array_equal(faces, new_index[f])
+    np.testing.assert_array_equal(zipped, v[:25])  # the smallest index of each merged set is kept
+    # Closed: every edge now has a twin running the other way.
+    directed = {(int(a), int(b)) for t in faces for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))}
+    interior = sum((b, a) in directed for a, b in directed)
+    assert interior == len(directed) - 16  # only the grid's own rim (4 x 4 edges) stays open
+    # Two triangles whose corners touch at one position (two vertices there): no edge pairs, nothing merges.
+    touching = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 0], [-1, 0, 0], [0, -1, 0]], float)
+    _, _, merged, new_index = surfsynth.zip_seams(touching, np.array([[0, 1, 2], [3, 4, 5]]))
+    assert merged == 0 and list(new_index) == list(range(6))
+    # Three boundary edges along one segment: ambiguous, left alone.
+    tri = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0], [0, 0, 0], [0, -1, 0], [0, 0, 0], [1, 0, 0],
+                    [0, 0, 1]], float)
+    _, _, merged, _ = surfsynth.zip_seams(tri, np.array([[0, 1, 2], [3, 4, 5], [6, 7, 8]]))
+    assert merged == 0
+    with pytest.raises(ValueError, match="outside"):
+        surfsynth.zip_seams(v, np.array([[0, 1, 99]]))
 
 
 def test_flaps_and_wrong_windings_on_shared_edges_are_repaired():

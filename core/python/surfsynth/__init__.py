@@ -14,7 +14,7 @@ from .hierarchy import HierarchyView, PyramidView
 from .image_io import ImageFile, image_size, read_image, write_png
 from .material import Appearance, Material, find_material_maps, load_material
 from .progress import Stage
-from .surface import RemeshResult, RepairResult, remesh, repair_mesh, surface_hierarchy
+from .surface import RemeshResult, RepairResult, remesh, repair_mesh, surface_hierarchy, zip_seams
 from .synthesis import (Cancelled, SynthesisResult, base_faces_for_scale, plan, scale_for_sample_width, synthesize,
                         synthesize_on_hierarchy, synthesize_plane)
 from . import metrics
@@ -54,6 +54,7 @@ __all__ = [
     "metrics",
     "remesh",
     "repair_mesh",
+    "zip_seams",
     "surface_hierarchy",
     "synthesize",
     "synthesize_on_hierarchy",

@@ -63,6 +63,17 @@ def repair_mesh(vertices, faces, repair=True):
     return RepairResult(_core.repair_mesh(v, f, _check_repair(repair)))
 
 
+def zip_seams(vertices, faces):
+    """Closes split seams: a boundary edge whose two end positions are exactly those of another boundary
+    edge running the other way (Blender meshes split for UV seams or sharp edges, PLY files) is merged
+    with it; vertices that merely touch elsewhere stay apart. The arrays given are not modified.
+    Returns (vertices (V', 3) float64, faces (F', 3) int64, number of vertices merged, new index of
+    every vertex (V,) int64); faces that lost a corner are dropped."""
+    v, f = mesh_arrays(vertices, faces)
+    zipped, renumbered_faces, merged, new_index = _core.zip_seams(v, f)
+    return zipped, renumbered_faces.astype(np.int64), int(merged), new_index.astype(np.int64)
+
+
 def _feature_arguments(features, feature_angle, feature_edges, vertex_count):
     """Checked (features, feature_angle, feature_edges or None) for the core."""
     check_choice("features", features, FEATURE_MODES)
