@@ -12,6 +12,7 @@
 #include <string>
 
 #include "surfsynth/base/errors.hpp"
+#include "surfsynth/synthesis/speculative_windows.hpp"
 
 namespace surfsynth {
 
@@ -124,13 +125,13 @@ PatternIndexes index_wildcard_patterns(const Neighbourhoods& n, const CandidateS
   return patterns;
 }
 
-// The fast path's sampling of one level from visit `begin` on, in speculate-and-validate windows (notes
-// 7.5, option B), exactly the one-by-one result: the queries of a window are searched in parallel on the
-// state at its start, each keeping its best candidate(s); then, in visiting order, a face whose
-// neighbourhood no earlier face of the window changed takes the best of its list rescored with the
-// current counts, which is exact because counts only grew (scores of the others are unchanged and
-// every unlisted candidate was at least the list's last). Otherwise, or when all listed candidates grew
-// past the last, the face is searched again. A rise of cmin rescales every score, so it ends the window.
+// The fast path's sampling of one level from visit `begin` on, in speculate-and-validate windows
+// (speculative_windows.hpp; notes 7.5, option B), exactly the one-by-one result: the queries of a
+// window are searched in parallel on the state at its start, each keeping its best candidate(s); at
+// its turn, a face whose neighbourhood no earlier face of the window changed takes the best of its list
+// rescored with the current counts, which is exact because counts only grew (scores of the others are
+// unchanged and every unlisted candidate was at least the list's last). Otherwise, or when all listed
+// candidates grew past the last, the face is searched again.
 template <class Commit>
 void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, const SearchIndex& index,
                        const PatternIndexes& patterns, const std::vector<int32_t>& order, int32_t begin,
@@ -141,74 +142,64 @@ void sample_in_windows(const Neighbourhoods& n, const CandidateSet& candidates, 
   // same window (measured on granite: lists of 2 loosen the pruning by 11% and save 8% of the searches
   // again, which are 2% of all).
   constexpr int kTop = 1;
-  const int32_t nf = int32_t(order.size());
-  // Queries conflict with about 36 W / 2F of the window: about 2% at this size. The window fixes the
-  // results, so it must not depend on the thread count; the batches (queries sharing one pass over the
-  // index) only share work out, so they are sized to give every thread a few.
-  const int32_t window = std::clamp<int32_t>(nf / 1024 / 32 * 32, 32, 1024);
+  SpeculativeWindows windows(n, int32_t(order.size()));
+  const int32_t window = windows.size();
+  // The batches (queries sharing one pass over the index) only share work out, so they are sized to
+  // give every thread a few.
   const int32_t batch_size = std::clamp<int32_t>(window / (2 * tbb::this_task_arena::max_concurrency()), 8, 32);
   std::vector<RankedList> lists(window);
   std::vector<Kind> kind(window);
-  std::vector<int32_t> changed_in(nf, -1);  // face -> window that committed it
   std::vector<Query> queries(window);
   std::vector<const Query*> pointers(window);
   for (int32_t u = 0; u < window; ++u) pointers[u] = &queries[u];
   tbb::enumerable_thread_specific<SearchStats> per_thread;
   Query query;
-  int32_t t = begin;
-  for (int32_t w = 0; t < nf; ++w) {
-    const int32_t end = std::min(nf, t + window);
-    tbb::parallel_for(tbb::blocked_range<int32_t>(0, end - t, 1), [&](const tbb::blocked_range<int32_t>& r) {
+  const auto speculate = [&](int32_t first, int32_t end) {
+    tbb::parallel_for(tbb::blocked_range<int32_t>(0, end - first, 1), [&](const tbb::blocked_range<int32_t>& r) {
       for (int32_t u = r.begin(); u < r.end(); ++u) {
-        gather_query(n, order[t + u], gaussian, candidates.stride, queries[u]);
+        gather_query(n, order[first + u], gaussian, candidates.stride, queries[u]);
         kind[u] = queries[u].complete ? kComplete
-                  : patterns.of[order[t + u]] >= 0 ? kMasked
-                                                   : kExhaustive;  // left for the commit
+                  : patterns.of[order[first + u]] >= 0 ? kMasked
+                                                       : kExhaustive;  // left for the commit
       }
     });
-    const int32_t batches = (end - t + batch_size - 1) / batch_size;
+    const int32_t batches = (end - first + batch_size - 1) / batch_size;
     tbb::parallel_for(int32_t(0), batches, [&](int32_t b) {
-      const int32_t from = b * batch_size, count = std::min(batch_size, end - t - from);
+      const int32_t from = b * batch_size, count = std::min(batch_size, end - first - from);
       SearchStats& s = per_thread.local();
       fast_top_candidates_batch(candidates, index, pointers.data() + from, count, factor, kTop, lists.data() + from, s);
       for (int32_t u = from; u < from + count; ++u)
         if (kind[u] == kMasked)
-          lists[u] = fast_top_candidates(candidates, patterns.indexes[patterns.of[order[t + u]]], queries[u], factor,
-                                         kTop, s);
+          lists[u] = fast_top_candidates(candidates, patterns.indexes[patterns.of[order[first + u]]], queries[u],
+                                         factor, kTop, s);
     });
-    const int32_t start = t;
-    for (; t < end; ++t) {
-      const int32_t i = order[t];
-      const RankedList& list = lists[t - start];
-      const Kind k = kind[t - start];
-      bool valid = k != kExhaustive && list.size > 0;
-      stats.wildcard_queries += k != kComplete;
-      stats.wildcard_exhaustive += k == kExhaustive;
-      const int32_t* nb = n.of(i);
-      for (int q = 0; valid && q < n.size; ++q) valid = nb[q] == kNone || changed_in[nb[q]] != w;
-      Choice choice;
-      choice.score = std::numeric_limits<double>::infinity();
-      if (valid) {
-        for (int e = 0; e < list.size; ++e) {
-          const Ranked& r = list.entries[e];
-          const Choice now{double(r.distance) * factor[r.choice.candidate], r.choice.candidate, r.choice.rotation};
-          if (now < choice) choice = now;
-        }
-        valid = list.size < kTop || !(list.entries[list.size - 1].choice < choice);
+  };
+  const auto take = [&](int32_t t, int32_t slot, int32_t, bool unchanged) {
+    const int32_t i = order[t];
+    const RankedList& list = lists[slot];
+    const Kind k = kind[slot];
+    bool valid = unchanged && k != kExhaustive && list.size > 0;
+    stats.wildcard_queries += k != kComplete;
+    stats.wildcard_exhaustive += k == kExhaustive;
+    Choice choice;
+    choice.score = std::numeric_limits<double>::infinity();
+    if (valid) {
+      for (int e = 0; e < list.size; ++e) {
+        const Ranked& r = list.entries[e];
+        const Choice now{double(r.distance) * factor[r.choice.candidate], r.choice.candidate, r.choice.rotation};
+        if (now < choice) choice = now;
       }
-      if (!valid) {
-        stats.recomputed_queries += k != kExhaustive;
-        gather_query(n, i, gaussian, candidates.stride, query);
-        const SearchIndex& serving = patterns.of[i] >= 0 ? patterns.indexes[patterns.of[i]] : index;
-        choice = fast_best_candidate(candidates, serving, query, factor, search_stats);
-      }
-      changed_in[i] = w;
-      if (commit(t, choice)) {
-        ++t;
-        break;
-      }
+      valid = list.size < kTop || !(list.entries[list.size - 1].choice < choice);
     }
-  }
+    if (!valid) {
+      stats.recomputed_queries += k != kExhaustive;
+      gather_query(n, i, gaussian, candidates.stride, query);
+      const SearchIndex& serving = patterns.of[i] >= 0 ? patterns.indexes[patterns.of[i]] : index;
+      choice = fast_best_candidate(candidates, serving, query, factor, search_stats);
+    }
+    return commit(t, choice);
+  };
+  windows.run(order, begin, speculate, take);
   for (const SearchStats& s : per_thread) search_stats.add(s);
 }
 

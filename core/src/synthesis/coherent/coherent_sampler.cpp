@@ -15,6 +15,7 @@
 
 #include "surfsynth/base/errors.hpp"
 #include "surfsynth/synthesis/sampler.hpp"
+#include "surfsynth/synthesis/speculative_windows.hpp"
 #include "surfsynth/bake/texel_axes.hpp"
 #include "surfsynth/base/vec3.hpp"
 #include "surfsynth/base/portable_math.hpp"
@@ -397,54 +398,39 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
   const int64_t total = int64_t(nf) * options.passes;
   const int randoms = visitor.randoms();
 
-  // Speculate and validate (as the exact fast search does): the visits of a window are evaluated in
-  // parallel on the state at its start, then committed in order. A visit whose neighbourhood an earlier
-  // visit of the window changed, or one of whose candidates an earlier visit picked (its penalty grew),
-  // is evaluated again at its turn, so the result is exactly the one-by-one result. A rise of cmin
-  // changes every penalty and ends the window. The window depends on the level size only, never on
-  // the thread count.
-  const int32_t window = std::clamp<int32_t>(nf / 1024 / 32 * 32, 1, 512);
-  std::vector<Visit> visits(window);
-  std::vector<std::pair<int32_t, int8_t>> drawn(size_t(window) * randoms);
-  std::vector<int32_t> touched(nf, -1);                    // face -> window that committed it
-  std::vector<int32_t> picked_in(eligible.count(), -1);   // candidate -> window that picked it
+  // Speculate and validate (speculative_windows.hpp): a visit is evaluated again at its turn when an
+  // earlier visit of its window changed its neighbourhood or picked one of its candidates (that
+  // candidate's penalty grew). The random candidates are drawn for the whole pass up front, in visiting
+  // order, so that neither the window nor the thread count changes what a visit draws.
+  SpeculativeWindows windows(sn, nf);
+  std::vector<Visit> visits(windows.size());
+  std::vector<std::pair<int32_t, int8_t>> drawn(size_t(nf) * randoms);
+  std::vector<int32_t> picked_in(eligible.count(), -1);  // candidate -> the window that picked it
   Visit again;
-  int32_t w = 0;
   for (int pass = 0; pass < options.passes; ++pass) {
-    std::fill(touched.begin(), touched.end(), -1);
-    std::fill(picked_in.begin(), picked_in.end(), -1);
-    for (int32_t t = 0; t < nf; ++w) {
-      const int32_t end = std::min(nf, t + window);
-      for (int32_t u = 0; u < end - t; ++u)  // drawn in visiting order: the same for any thread count
-        for (int r = 0; r < randoms; ++r)
-          drawn[size_t(u) * randoms + r] = {int32_t(random.below(uint64_t(eligible.count()))), int8_t(random.below(3))};
-      tbb::parallel_for(tbb::blocked_range<int32_t>(0, end - t, 4), [&](const tbb::blocked_range<int32_t>& r) {
+    for (auto& d : drawn) d = {int32_t(random.below(uint64_t(eligible.count()))), int8_t(random.below(3))};
+    const auto speculate = [&](int32_t first, int32_t end) {
+      tbb::parallel_for(tbb::blocked_range<int32_t>(0, end - first, 4), [&](const tbb::blocked_range<int32_t>& r) {
         for (int32_t u = r.begin(); u < r.end(); ++u)
-          visitor.evaluate(order[t + u], &drawn[size_t(u) * randoms], visits[u]);
+          visitor.evaluate(order[first + u], &drawn[size_t(first + u) * randoms], visits[u]);
       });
-      const int32_t first = t;
-      for (; t < end; ++t) {
-        const int32_t i = order[t];
-        const Visit* v = &visits[t - first];
-        bool valid = true;
-        const int32_t* nb = sn.of(i);
-        for (int q = 0; valid && q < sn.size; ++q) valid = nb[q] == kNone || touched[nb[q]] != w;
-        for (size_t c = 0; valid && c < v->list.size(); ++c) valid = picked_in[v->list[c].m] != w;
-        if (!valid) {
-          visitor.evaluate(i, &drawn[size_t(t - first) * randoms], again);
-          v = &again;
-          ++stats.recomputed;
-        }
-        touched[i] = w;
-        picked_in[v->best.candidate] = w;
-        const bool all_changed = visitor.commit(i, *v);
-        progress.report(stage, int64_t(pass) * nf + t + 1, total);
-        if (all_changed) {
-          ++t;
-          break;
-        }
+    };
+    const auto take = [&](int32_t t, int32_t slot, int32_t window, bool unchanged) {
+      const int32_t i = order[t];
+      const Visit* v = &visits[slot];
+      bool valid = unchanged;
+      for (size_t c = 0; valid && c < v->list.size(); ++c) valid = picked_in[v->list[c].m] != window;
+      if (!valid) {
+        visitor.evaluate(i, &drawn[size_t(t) * randoms], again);
+        v = &again;
+        ++stats.recomputed;
       }
-    }
+      picked_in[v->best.candidate] = window;
+      const bool all_changed = visitor.commit(i, *v);
+      progress.report(stage, int64_t(pass) * nf + t + 1, total);
+      return all_changed;
+    };
+    windows.run(order, 0, speculate, take);
   }
 }
 
