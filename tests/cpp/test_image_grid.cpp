@@ -105,3 +105,29 @@ TEST(PrepareSample, RejectsBadInputWithAClearMessage) {
   img[7] = std::nanf("");
   EXPECT_THROW(prepare_sample(img.data(), 64, 64, 3, options), InputError);
 }
+
+TEST(LatticeCells, EveryFaceIsFoundInItsCellAndUnderItsCentroid) {
+  std::vector<LatticeCells> cells;
+  const Hierarchy h = build_lattice_hierarchy(40, 3, &cells);
+  ASSERT_EQ(int(cells.size()), h.level_count());
+  for (int k = 0; k < h.level_count(); ++k) {
+    const Level& level = h.levels[k];
+    const LatticeCells& c = cells[k];
+    ASSERT_EQ(c.face_count(), level.face_count());
+    const double row_height = c.edge() * std::sqrt(3.0) / 2;
+    for (int32_t f = 0; f < level.face_count(); ++f) {
+      // The cell's corners are the face's corners, in the face's order.
+      const auto corners = c.of(f).corners();
+      for (int v = 0; v < 3; ++v) {
+        const Vec3& p = level.positions[level.faces[f][v]];
+        EXPECT_NEAR(p[0], (double(corners[v][0]) + double(corners[v][1]) / 2) * c.edge(), 1e-9);
+        EXPECT_NEAR(p[1], double(corners[v][1]) * row_height, 1e-9);
+      }
+      EXPECT_EQ(c.face_at(level.centroids[f][0], level.centroids[f][1]), f);
+    }
+    // Off the level, and not a number: no face.
+    EXPECT_EQ(c.face_at(-5 * c.edge(), -5 * c.edge()), kNone);
+    EXPECT_EQ(c.face_at(std::nan(""), 0), kNone);
+    EXPECT_EQ(c.face_at(1e300, 0), kNone);
+  }
+}

@@ -27,10 +27,12 @@ Rgb linear(double x, double y) { return {float(x), float(y), float(2 * x - 3 * y
 }  // namespace
 
 TEST(PlaneField, AtEachCentroidItIsTheFaceValue) {
-  const Hierarchy h = build_lattice_hierarchy(24, 2);
-  for (const Level& level : h.levels) {
+  std::vector<LatticeCells> cells;
+  const Hierarchy h = build_lattice_hierarchy(24, 2, &cells);
+  for (int k = 0; k < h.level_count(); ++k) {
+    const Level& level = h.levels[k];
     const FaceValues values = random_values(level, 3);
-    const PlaneField field(level, values);
+    const PlaneField field(level, cells[k], values);
     for (int32_t f = 0; f < level.face_count(); ++f) {
       const Rgb got = field.at(level.centroids[f][0], level.centroids[f][1]);
       for (int c = 0; c < 3; ++c) ASSERT_NEAR(got[c], values[f][c], 1e-5) << "face " << f;
@@ -39,7 +41,8 @@ TEST(PlaneField, AtEachCentroidItIsTheFaceValue) {
 }
 
 TEST(PlaneField, AtAVertexItIsTheMeanOfItsFaces) {
-  const Hierarchy h = build_lattice_hierarchy(24, 1);
+  std::vector<LatticeCells> cells;
+  const Hierarchy h = build_lattice_hierarchy(24, 1, &cells);
   const Level& level = h.levels[0];
   const FaceValues values = random_values(level, 5);
   std::vector<Rgb> sum(level.positions.size(), Rgb{0, 0, 0});
@@ -49,7 +52,7 @@ TEST(PlaneField, AtAVertexItIsTheMeanOfItsFaces) {
       for (int c = 0; c < 3; ++c) sum[v][c] += values[f][c];
       ++count[v];
     }
-  const PlaneField field(level, values);
+  const PlaneField field(level, cells[0], values);
   int interior = 0;
   for (size_t v = 0; v < level.positions.size(); ++v) {
     if (count[v] != 6) continue;
@@ -63,11 +66,12 @@ TEST(PlaneField, AtAVertexItIsTheMeanOfItsFaces) {
 TEST(PlaneField, ALinearFunctionIsReproducedInsideTheLattice) {
   // Interior vertices are the means of their six faces' centroids, so face values sampled from a
   // linear function make the field that function wherever all three corners of a face are interior.
-  const Hierarchy h = build_lattice_hierarchy(24, 1);
+  std::vector<LatticeCells> cells;
+  const Hierarchy h = build_lattice_hierarchy(24, 1, &cells);
   const Level& level = h.levels[0];
   FaceValues values(level.faces.size());
   for (int32_t f = 0; f < level.face_count(); ++f) values[f] = linear(level.centroids[f][0], level.centroids[f][1]);
-  const PlaneField field(level, values);
+  const PlaneField field(level, cells[0], values);
   double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
   for (const Vec3& p : level.positions) x0 = std::min(x0, p[0]), y0 = std::min(y0, p[1]), x1 = std::max(x1, p[0]), y1 = std::max(y1, p[1]);
   const double margin = 0.25 * std::max(x1 - x0, y1 - y0);
@@ -81,10 +85,11 @@ TEST(PlaneField, ALinearFunctionIsReproducedInsideTheLattice) {
 }
 
 TEST(PlaneField, OffTheLatticeItReadsTheBorder) {
-  const Hierarchy h = build_lattice_hierarchy(16, 1);
+  std::vector<LatticeCells> cells;
+  const Hierarchy h = build_lattice_hierarchy(16, 1, &cells);
   const Level& level = h.levels[0];
   const FaceValues values = random_values(level, 7);
-  const PlaneField field(level, values);
+  const PlaneField field(level, cells[0], values);
   double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
   for (const Vec3& c : level.centroids) x0 = std::min(x0, c[0]), y0 = std::min(y0, c[1]), x1 = std::max(x1, c[0]), y1 = std::max(y1, c[1]);
   const double ym = 0.5 * (y0 + y1), xm = 0.5 * (x0 + x1);
@@ -100,10 +105,11 @@ TEST(PlaneField, OffTheLatticeItReadsTheBorder) {
 }
 
 TEST(PlaneField, FaceAtIsTheValueOfTheFaceUnderThePoint) {
-  const Hierarchy h = build_lattice_hierarchy(16, 1);
+  std::vector<LatticeCells> cells;
+  const Hierarchy h = build_lattice_hierarchy(16, 1, &cells);
   const Level& level = h.levels[0];
   const FaceValues values = random_values(level, 9);
-  const PlaneField field(level, values);
+  const PlaneField field(level, cells[0], values);
   for (int32_t f = 0; f < level.face_count(); ++f) {
     // A point between the centroid and each corner, well inside the face.
     for (int32_t v : level.faces[f]) {

@@ -13,6 +13,7 @@ AnalysisPyramid build_analysis_pyramid(const float* values, int64_t height, int6
   out.frame = sample.frame;
   out.operators =
       std::make_shared<PyramidOperators>(std::make_shared<const Hierarchy>(std::move(grids.hierarchy)));
+  out.cells = std::make_shared<const std::vector<LatticeCells>>(std::move(grids.cells));
   for (int g = 0; g < 2; ++g) out.grids[g] = build_pyramid(*out.operators, grids.finest_values[g], options.upsample);
   return out;
 }

@@ -9,6 +9,7 @@
 
 #include "surfsynth/base/errors.hpp"
 #include "surfsynth/base/limits.hpp"
+#include "surfsynth/base/vec3.hpp"
 #include "surfsynth/synthesis/neighbourhood.hpp"
 
 namespace surfsynth {
@@ -62,31 +63,21 @@ Vec3 lattice_point(int64_t i, int64_t j, double s, double h) {
   return {double(i) * s + double(j) * (s / 2), double(j) * h, 0.0};
 }
 
-struct LatticeFace {
-  int64_t i, j;
-  int t;  // 0 up, 1 down
-};
-
-std::array<std::array<int64_t, 2>, 3> lattice_corners(const LatticeFace& f) {
-  if (f.t == 0) return {{{f.i, f.j}, {f.i + 1, f.j}, {f.i, f.j + 1}}};
-  return {{{f.i + 1, f.j}, {f.i + 1, f.j + 1}, {f.i, f.j + 1}}};
-}
-
 // Children of a lattice face in the doubled lattice, in slot order {centre, corner@v0, @v1, @v2}
 // (§4.6; docs/design.md "Analysis side").
-std::array<LatticeFace, 4> lattice_children(const LatticeFace& f) {
+std::array<LatticeCell, 4> lattice_children(const LatticeCell& f) {
   const int64_t I = 2 * f.i, J = 2 * f.j;
-  if (f.t == 0) return {{{I, J, 1}, {I, J, 0}, {I + 1, J, 0}, {I, J + 1, 0}}};
+  if (f.down == 0) return {{{I, J, 1}, {I, J, 0}, {I + 1, J, 0}, {I, J + 1, 0}}};
   return {{{I + 1, J + 1, 0}, {I + 1, J, 1}, {I + 1, J + 1, 1}, {I, J + 1, 1}}};
 }
 
-Level make_lattice_level(const std::vector<LatticeFace>& lattice, double s, double h) {
+Level make_lattice_level(const std::vector<LatticeCell>& lattice, double s, double h) {
   Level level;
   std::unordered_map<int64_t, int32_t> vertex_of;
   level.faces.reserve(lattice.size());
-  for (const LatticeFace& f : lattice) {
+  for (const LatticeCell& f : lattice) {
     Triangle tri;
-    const auto corners = lattice_corners(f);
+    const auto corners = f.corners();
     for (int c = 0; c < 3; ++c) {
       const int64_t key = lattice_key(corners[c][0], corners[c][1]);
       auto [it, fresh] = vertex_of.try_emplace(key, level.vertex_count());
@@ -216,20 +207,20 @@ PreparedSample prepare_sample(const float* values, int64_t height, int64_t width
   return out;
 }
 
-Hierarchy build_lattice_hierarchy(int32_t m, int levels) {
+Hierarchy build_lattice_hierarchy(int32_t m, int levels, std::vector<LatticeCells>* cells) {
   SURFSYNTH_CHECK(m > 0 && levels >= 1, "bad lattice size");
   // Finest row height is 1 px, so level k has row height 2^(K-1-k) and edge 2/sqrt(3) times that.
   const double h0 = std::ldexp(1.0, levels - 1);
   const double s0 = h0 * 2.0 / std::sqrt(3.0);
   const double eps = 1e-9 * m;
-  auto inside = [&](const LatticeFace& f) {
-    for (const auto& c : lattice_corners(f)) {
+  auto inside = [&](const LatticeCell& f) {
+    for (const auto& c : f.corners()) {
       const Vec3 p = lattice_point(c[0], c[1], s0, h0);
       if (p[0] < -eps || p[0] > m + eps || p[1] < -eps || p[1] > m + eps) return false;
     }
     return true;
   };
-  std::vector<LatticeFace> lattice;
+  std::vector<LatticeCell> lattice;
   const int64_t rows = static_cast<int64_t>(std::floor(m / h0 + 1e-9));
   const int64_t span = static_cast<int64_t>(std::ceil(m / s0)) + rows + 2;
   for (int64_t j = 0; j < rows; ++j)
@@ -241,10 +232,14 @@ Hierarchy build_lattice_hierarchy(int32_t m, int levels) {
   double s = s0, hh = h0;
   for (int k = 0; k < levels; ++k) {
     Level level = make_lattice_level(lattice, s, hh);
+    if (cells) {  // the edge as the level's geometry gives it: face 0's first edge is a lattice edge
+      const Triangle& t0 = level.faces[0];
+      cells->emplace_back(lattice, length(sub(level.positions[t0[1]], level.positions[t0[0]])));
+    }
     if (k == 0) {
       level.parents.assign(lattice.size(), kNone);
       level.parity.resize(lattice.size());
-      for (size_t f = 0; f < lattice.size(); ++f) level.parity[f] = lattice[f].t == 0 ? kWhite : kBlack;
+      for (size_t f = 0; f < lattice.size(); ++f) level.parity[f] = lattice[f].down == 0 ? kWhite : kBlack;
     } else {
       level.parents.resize(lattice.size());
       for (size_t f = 0; f < lattice.size(); ++f) level.parents[f] = static_cast<int32_t>(f / 4);
@@ -253,7 +248,7 @@ Hierarchy build_lattice_hierarchy(int32_t m, int levels) {
     h.levels.push_back(std::move(level));
     if (k + 1 == levels) break;
     // Children of face f are faces 4f .. 4f+3 of the next level, in slot order.
-    std::vector<LatticeFace> finer;
+    std::vector<LatticeCell> finer;
     finer.reserve(lattice.size() * 4);
     Level& parent = h.levels.back();
     parent.children.resize(lattice.size());
@@ -280,7 +275,7 @@ AnalysisGrids build_analysis_grids(const SampleImage& square, int levels) {
     for (int32_t x = 0; x < m; ++x) rotated.pixels[static_cast<size_t>(y) * m + x] = square.at(m - 1 - y, x);
 
   AnalysisGrids grids;
-  grids.hierarchy = build_lattice_hierarchy(m, levels);
+  grids.hierarchy = build_lattice_hierarchy(m, levels, &grids.cells);
   const Level& finest = grids.hierarchy.levels.back();
   for (int g = 0; g < 2; ++g) {
     const SampleImage& img = g == 0 ? square : rotated;

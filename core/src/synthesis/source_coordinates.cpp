@@ -172,13 +172,12 @@ Sources inherit_unfolded(const ChildFrames& surface, const ChildFrames& lattice,
   return out;
 }
 
-Sources inherit_copies(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent, double scale,
-                       const std::vector<float>* axis_angles) {
+Sources inherit_copies(const ChildFrames& surface, const ChildFrames& lattice, const LatticeCells& child_cells,
+                       const Sources& parent, double scale, const std::vector<float>* axis_angles) {
   Sources out = inherit_sources(surface, lattice, parent);
   out.copy.resize(out.id.size());
   const Level& child = *surface.child;
   const Level& grid_child = *lattice.child;
-  const LatticeLocator locator(grid_child);
   const int32_t parent_faces = lattice.parent->face_count(), child_faces = grid_child.face_count();
   tbb::parallel_for(int32_t(0), parent.size(), [&](int32_t i) {
     if (parent.id[i] == kNone) return;
@@ -187,7 +186,7 @@ Sources inherit_copies(const ChildFrames& surface, const ChildFrames& lattice, c
     for (int32_t c : surface.parent->children[i]) {
       const FaceFrame to = face_frame(child, c);
       const CopyFrame copy = continue_copy(from, parent.copy[i], to, scale);
-      const Snap snap = snap_copy(locator, child, c, to, grid_child, copy);
+      const Snap snap = snap_copy(child_cells, child, c, to, grid_child, copy);
       if (snap.face != kNone) {
         out.id[c] = grid * child_faces + snap.face;
         out.rotation[c] = snap.rotation;

@@ -23,8 +23,10 @@ struct AnalysisPyramid {
   SampleFrame frame;                             // the m x m sample inside the input image
   std::shared_ptr<const PyramidOperators> operators;  // shared lattice hierarchy and its kernels
   std::array<Pyramid, 2> grids;                  // grid 0: the sample, grid 1: rotated by 90 degrees
+  std::shared_ptr<const std::vector<LatticeCells>> cells;  // per level: each lattice face's cell
 
   const Hierarchy& hierarchy() const { return *operators->hierarchy; }
+  const LatticeCells& lattice_cells(int k) const { return (*cells)[k]; }
 };
 
 // values: height x width x channels floats, row-major, top row first (see prepare_sample).

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "surfsynth/hierarchy/hierarchy.hpp"
+#include "surfsynth/image/lattice_cells.hpp"
 #include "surfsynth/base/limits.hpp"
 
 namespace surfsynth {
@@ -59,13 +60,15 @@ int32_t minimum_sample_size(int levels);
 // values of the sample rotated by 90 * g degrees at the finest level.
 struct AnalysisGrids {
   Hierarchy hierarchy;
+  std::vector<LatticeCells> cells;          // per level: each face's lattice cell
   std::array<FaceValues, 2> finest_values;  // each #F of the finest level
 };
 
 // Builds the lattice hierarchy: level 0 = every coarse lattice triangle wholly inside [0, m]^2 (its
 // children form the finer levels, never clipped again), faces ccw in the plane z = 0 with pixel (x, y)
 // at the point (x, m - y) so that matches are not mirrored. Colours: level 0 up = white, down = black.
-Hierarchy build_lattice_hierarchy(int32_t m, int levels);
+// `cells`, when given, receives every level's lattice cells.
+Hierarchy build_lattice_hierarchy(int32_t m, int levels, std::vector<LatticeCells>* cells = nullptr);
 
 // Both analysis grids of a square sample: the image itself, then the image rotated by 90 degrees.
 AnalysisGrids build_analysis_grids(const SampleImage& square, int levels);

@@ -43,6 +43,7 @@ struct LevelJob {
 
   const Level& level() const { return surface.levels[k]; }
   const Level& lattice_level() const { return lattice.levels[k]; }
+  const LatticeCells& lattice_cells() const { return analysis.lattice_cells(k); }
   bool finest() const { return k + 1 == surface.level_count(); }
 };
 

@@ -9,6 +9,7 @@
 
 #include "surfsynth/synthesis/coherent/copy_frames.hpp"
 #include "surfsynth/hierarchy/hierarchy.hpp"
+#include "surfsynth/image/lattice_cells.hpp"
 #include "surfsynth/image/image_grid.hpp"
 
 namespace surfsynth {
@@ -44,10 +45,10 @@ ChildFrames child_frames(const Level& parent, const Level& child);
 Sources inherit_sources(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent);
 
 // The same for copies held as similarities (parent.copy filled): each child extends its parent's map
-// and snaps to the child lattice level; where that leaves the lattice it keeps the combinatorial child
-// (aligned as inherit_unfolded's fresh copies with axis_angles).
-Sources inherit_copies(const ChildFrames& surface, const ChildFrames& lattice, const Sources& parent, double scale,
-                       const std::vector<float>* axis_angles = nullptr);
+// and snaps to the child lattice level (its cells: `child_cells`); where that leaves the lattice it keeps
+// the combinatorial child (aligned as inherit_unfolded's fresh copies with axis_angles).
+Sources inherit_copies(const ChildFrames& surface, const ChildFrames& lattice, const LatticeCells& child_cells,
+                       const Sources& parent, double scale, const std::vector<float>* axis_angles = nullptr);
 
 // inherit_sources, with each child's similarity its parent's extended to it (no snapping).
 // axis_angles: the child level's (copy_frames.hpp), to align the copies that start afresh; or nullptr.

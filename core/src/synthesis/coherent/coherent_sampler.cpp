@@ -170,7 +170,7 @@ class CoherentVisitor {
         const int32_t n = sn_.of(i)[s * p + c];
         if (n == kNone || sources_.id[n] == kNone) continue;
         const CopyFrame copy = continue_copy(face_frame(surface_, n), sources_.copy[n], here, level_.scale);
-        const Snap snap = snap_copy(*level_.locator, surface_, i, here, lattice_, copy);
+        const Snap snap = snap_copy(*level_.cells, surface_, i, here, lattice_, copy);
         if (snap.face == kNone) continue;
         const int32_t m = eligible_.candidate(sources_.id[n] / lattice_faces_, snap.face);
         if (m == kNone) continue;
@@ -462,8 +462,6 @@ class CoherentLevelSampler final : public LevelSampler {
     const Level& grid_level = job.lattice_level();
     const std::vector<float> axis_angles = texel_axis_angles(job);
     inherit(job, axis_angles);
-    std::optional<LatticeLocator> locator;  // only the geometric continuation snaps to the lattice
-    if (continuation_ == Continuation::Geometric) locator.emplace(grid_level);
     const auto t_index = Clock::now();
     const int size = neighbourhood_size(k);
     const Neighbourhoods lattice_n = build_neighbourhoods(grid_level, size);
@@ -485,11 +483,11 @@ class CoherentLevelSampler final : public LevelSampler {
     input.eligible = &eligible;
     input.sets = &sets;
     input.gaussian = values;
-    input.locator = locator ? &*locator : nullptr;
+    if (continuation_ == Continuation::Geometric) input.cells = &job.lattice_cells();  // snaps to the lattice
     std::vector<PlaneField> fields;
     if (continuation_ == Continuation::Framed) {
       fields.reserve(2);
-      for (int g = 0; g < 2; ++g) fields.emplace_back(grid_level, *values[g]);
+      for (int g = 0; g < 2; ++g) fields.emplace_back(grid_level, job.lattice_cells(), *values[g]);
       input.fields = {&fields[0], &fields[1]};
       if (k > 0) {  // the level starts from its copies (starts_levels_from_copies): every face has one
         SURFSYNTH_CHECK(std::find(job.sources.id.begin(), job.sources.id.end(), kNone) == job.sources.id.end(),
@@ -534,7 +532,7 @@ class CoherentLevelSampler final : public LevelSampler {
       const ChildFrames lattice_frames = child_frames(job.lattice.levels[job.k - 1], grid_level);
       const double scale = job.copy_scale;
       const std::vector<float>* axes = axis_angles.empty() ? nullptr : &axis_angles;
-      sources = continuation_ == Continuation::Geometric ? inherit_copies(surface_frames, lattice_frames, sources, scale, axes)
+      sources = continuation_ == Continuation::Geometric ? inherit_copies(surface_frames, lattice_frames, job.lattice_cells(), sources, scale, axes)
                 : continuation_ == Continuation::Unfolded || continuation_ == Continuation::Framed
                     ? inherit_unfolded(surface_frames, lattice_frames, sources, scale, axes,
                                        continuation_ == Continuation::Framed)
@@ -570,7 +568,7 @@ class CoherentLevelSampler final : public LevelSampler {
     const Level& grid_level = job.lattice_level();
     Sources& sources = job.sources;
     const int32_t nf = level.face_count(), lattice_faces = grid_level.face_count();
-    const LatticeLocator locator(grid_level);
+    const LatticeCells& cells = job.lattice_cells();
     const SampleBounds bounds = sample_bounds(grid_level);
     // The sample's area in level-0 surface faces: lattice area over a surface face's, in sample units.
     const double sample_area = std::accumulate(grid_level.areas.begin(), grid_level.areas.end(), 0.0);
@@ -600,7 +598,7 @@ class CoherentLevelSampler final : public LevelSampler {
         reached[f] = 1;
         const FaceFrame to = face_frame(level, f);
         const CopyFrame copy = continue_copy(from, sources.copy[p], to, job.copy_scale);
-        const Snap snap = copy_over_sample(copy, bounds) ? snap_copy(locator, level, f, to, grid_level, copy) : Snap{};
+        const Snap snap = copy_over_sample(copy, bounds) ? snap_copy(cells, level, f, to, grid_level, copy) : Snap{};
         if (snap.face != kNone) {
           sources.id[f] = grid * lattice_faces + snap.face;
           sources.rotation[f] = snap.rotation;

@@ -49,49 +49,6 @@ CopyFrame continue_copy(const FaceFrame& from, const CopyFrame& copy, const Face
   return CopyFrame{float(at[0]), float(at[1]), float(wrap(copy.angle + turn))};
 }
 
-LatticeLocator::LatticeLocator(const Level& lattice) {
-  SURFSYNTH_CHECK(lattice.face_count() > 0, "empty lattice level");
-  // Face 0's first edge is a lattice edge: up faces start with (V(i,j), V(i+1,j)), down faces with
-  // (V(i+1,j), V(i+1,j+1)); either way its length is the edge length.
-  const Triangle& t0 = lattice.faces[0];
-  const Vec3 e = sub(lattice.positions[t0[1]], lattice.positions[t0[0]]);
-  s_ = std::sqrt(dot(e, e));
-  h_ = s_ * std::sqrt(3.0) / 2;
-  auto cell = [&](int32_t f, int64_t& i, int64_t& j, int& t) {
-    const Vec3& a = lattice.positions[lattice.faces[f][0]];
-    const Vec3& b = lattice.positions[lattice.faces[f][1]];
-    t = std::abs(b[1] - a[1]) < 0.25 * h_ ? 0 : 1;  // up faces start along a row
-    j = int64_t(std::llround(a[1] / h_));
-    i = int64_t(std::llround((a[0] - double(j) * s_ / 2) / s_)) - t;  // a down face starts at V(i+1, j)
-  };
-  int64_t lo = INT64_MAX, hi = INT64_MIN, top = 0;
-  for (int32_t f = 0; f < lattice.face_count(); ++f) {
-    int64_t i, j;
-    int t;
-    cell(f, i, j, t);
-    lo = std::min(lo, i), hi = std::max(hi, i), top = std::max(top, j);
-  }
-  i0_ = lo;
-  columns_ = hi - lo + 1;
-  rows_ = top + 1;
-  table_.assign(size_t(rows_ * columns_ * 2), kNone);
-  for (int32_t f = 0; f < lattice.face_count(); ++f) {
-    int64_t i, j;
-    int t;
-    cell(f, i, j, t);
-    if (j >= 0) table_[size_t((j * columns_ + (i - i0_)) * 2 + t)] = f;
-  }
-}
-
-int32_t LatticeLocator::face_at(double x, double y) const {
-  const double b = y / h_, a = (x - b * s_ / 2) / s_;
-  if (!std::isfinite(a) || !std::isfinite(b)) return kNone;
-  const int64_t i = int64_t(std::floor(a)), j = int64_t(std::floor(b));
-  if (j < 0 || j >= rows_ || i < i0_ || i - i0_ >= columns_) return kNone;
-  const int t = (a - double(i)) + (b - double(j)) < 1 ? 0 : 1;
-  return table_[size_t((j * columns_ + (i - i0_)) * 2 + t)];
-}
-
 double copy_angle(const Level& surface, int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j, int rho) {
   double q[3][2], p[3][2], qc[2] = {0, 0}, pc[2] = {0, 0};
   for (int c = 0; c < 3; ++c) {
@@ -110,10 +67,10 @@ double copy_angle(const Level& surface, int32_t i, const FaceFrame& frame, const
   return pmath::atan2(crosses, dots);
 }
 
-Snap snap_copy(const LatticeLocator& locator, const Level& surface, int32_t i, const FaceFrame& frame,
+Snap snap_copy(const LatticeCells& cells, const Level& surface, int32_t i, const FaceFrame& frame,
                const Level& lattice, const CopyFrame& copy) {
   Snap snap;
-  snap.face = locator.face_at(copy.x, copy.y);
+  snap.face = cells.face_at(copy.x, copy.y);
   if (snap.face == kNone) return snap;
   double best = INFINITY;
   for (int rho = 0; rho < 3; ++rho) {

@@ -56,7 +56,7 @@ struct CoherentLevel {
   std::array<const FaceValues*, 2> gaussian{};        // G_A(k) of each grid
   std::array<const FaceValues*, 2> laplacian_next{};  // L_A(k+1) of each grid; nullptr at the finest
                                                        // and when no inverse step follows (framed)
-  const LatticeLocator* locator = nullptr;             // geometric continuation: the lattice level's faces
+  const LatticeCells* cells = nullptr;                 // geometric continuation: the lattice level's faces
   double scale = 1;                                    // and sample-plane units per surface unit
   // Texel-aligned copies: per face of the level, the angle of the target's texel u axis in its tangent
   // frame (copy_frames.hpp), NaN where there is none; patch starts turn to an aligned orientation.

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "surfsynth/hierarchy/hierarchy.hpp"
+#include "surfsynth/image/lattice_cells.hpp"
 
 namespace surfsynth {
 
@@ -32,18 +33,6 @@ std::array<double, 2> map_point(const FaceFrame& face, const CopyFrame& copy, do
 // across by the angle between the two faces' tangent frames.
 CopyFrame continue_copy(const FaceFrame& from, const CopyFrame& copy, const FaceFrame& to, double scale);
 
-// The lattice face at a plane point of one lattice level (a regular triangular lattice), or kNone.
-class LatticeLocator {
- public:
-  explicit LatticeLocator(const Level& lattice);
-  int32_t face_at(double x, double y) const;
-
- private:
-  double s_ = 1, h_ = 1;   // edge length and row height of the level
-  int64_t i0_ = 0, rows_ = 0, columns_ = 0;
-  std::vector<int32_t> table_;  // (row, column - i0, up/down) -> face
-};
-
 // The angle of copying lattice face j with rotation rho (surface corner c on lattice corner c + rho)
 // onto surface face i: the best-fitting rotation between the two triangles.
 double copy_angle(const Level& surface, int32_t i, const FaceFrame& frame, const Level& lattice, int32_t j, int rho);
@@ -54,7 +43,7 @@ struct Snap {
   int32_t face = kNone;
   int8_t rotation = 0;
 };
-Snap snap_copy(const LatticeLocator& locator, const Level& surface, int32_t i, const FaceFrame& frame,
+Snap snap_copy(const LatticeCells& cells, const Level& surface, int32_t i, const FaceFrame& frame,
                const Level& lattice, const CopyFrame& copy);
 
 // A fresh copy of lattice face j with rotation rho on surface face i (a patch start).

@@ -12,13 +12,15 @@
 #include <vector>
 
 #include "surfsynth/hierarchy/hierarchy.hpp"
+#include "surfsynth/image/lattice_cells.hpp"
 
 namespace surfsynth {
 
 class PlaneField {
  public:
-  // `lattice`: a level of the analysis side's regular triangular lattice; `values`: one per face.
-  PlaneField(const Level& lattice, const FaceValues& values);
+  // `lattice`: a level of the analysis side's regular triangular lattice with its `cells` (kept by
+  // reference); `values`: one per face.
+  PlaneField(const Level& lattice, const LatticeCells& cells, const FaceValues& values);
   // The value at plane point (x, y); points off the lattice read the nearest point of its centroids'
   // bounding box (the border's value).
   Rgb at(double x, double y) const;
@@ -28,12 +30,13 @@ class PlaneField {
  private:
   Rgb value(double x, double y, bool interpolate) const;
   bool read(double x, double y, Rgb& out, bool interpolate) const;
-  const Rgb& vertex(int64_t i, int64_t j) const { return vertices_[size_t((j - j0_) * vcolumns_ + (i - vi0_))]; }
+  size_t vertex_slot(int64_t i, int64_t j) const {
+    return size_t((j - cells_.j0()) * vcolumns_ + (i - cells_.i0()));
+  }
 
-  double inv_s_ = 1, inv_h_ = 1;         // 1 / edge length, 1 / row height
-  int64_t i0_ = 0, rows_ = 0, columns_ = 0;  // face cells: (row j, column i - i0, up/down)
-  int64_t vi0_ = 0, j0_ = 0, vcolumns_ = 0, vrows_ = 0;
-  std::vector<Rgb> faces_;               // per cell; NaN where the lattice has no face
+  const LatticeCells& cells_;
+  int64_t vcolumns_ = 0;
+  std::vector<Rgb> faces_;               // per cell slot (LatticeCells::slot); NaN where the lattice has no face
   std::vector<Rgb> vertices_;            // per lattice vertex: the mean of its faces' values
   double x0_ = 0, y0_ = 0, x1_ = 0, y1_ = 0;  // the clamp box
 };
