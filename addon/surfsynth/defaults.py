@@ -15,8 +15,9 @@ def _parameter_defaults(function):
 
 def core_defaults():
     """Defaults of every setting the add-on exposes: limits and option defaults from core.limits (which
-    the native core owns), the choices' defaults from the core's signatures. The core's max_size=None
-    means "the default for the search": the add-on's Sample Size starts at the default search's."""
+    the native core owns; the synthesis options' from their field table, SynthesisOptions.FIELDS), the
+    other choices' defaults from the core's signatures. The core's max_size=None means "the default for
+    the search": the add-on's Sample Size starts at the default search's."""
     limits = core.limits
     synthesize = _parameter_defaults(core.synthesize)
     bake = _parameter_defaults(core.bake_texture)
@@ -24,8 +25,8 @@ def core_defaults():
         "levels": limits.DEFAULT_LEVELS,
         "max_levels": limits.MAX_LEVELS,
         "scale": limits.DEFAULT_SCALE,
-        "seed": synthesize["seed"],
-        "sampling": synthesize["sampling"],
+        "seed": limits.DEFAULT_SEED,
+        "sampling": limits.DEFAULT_SAMPLING,
         "sampling_modes": tuple(core.synthesis.SAMPLING_MODES),
         "search": limits.DEFAULT_SEARCH,
         "search_modes": tuple(core.synthesis.SEARCH_MODES),

@@ -3,7 +3,6 @@
 #include "surfsynth/bake/bake.hpp"
 #include "surfsynth/base/limits.hpp"
 #include "surfsynth/remesh/remesh.hpp"
-#include "surfsynth/synthesis/synthesize.hpp"
 
 namespace surfsynth::python {
 
@@ -19,25 +18,12 @@ void bind_limits(py::module_& m) {
   l.attr("MAX_THREADS") = limits::kMaxThreads;
   l.attr("MAX_BAKE_SIZE") = limits::kMaxBakeSize;
   l.attr("MAX_BAKE_MARGIN") = limits::kMaxBakeMargin;
-  l.attr("MAX_COHERENCE_K") = limits::kMaxCoherenceK;
-  l.attr("MAX_PASSES") = limits::kMaxPasses;
-  l.attr("MAX_RANDOM_CANDIDATES") = limits::kMaxRandomCandidates;
-  l.attr("MAX_COHERENCE_BIAS") = limits::kMaxCoherenceBias;
-  l.attr("MAX_START_PATCH_AREA") = limits::kMaxStartPatchArea;
   l.attr("DEFAULT_SCALE") = limits::kDefaultScale;
   l.attr("EXACT_MAX_SAMPLE_SIZE") = limits::kExactMaxSampleSize;
   l.attr("COHERENT_MAX_SAMPLE_SIZE") = limits::kCoherentMaxSampleSize;
   l.attr("COHERENT_FACE_BUDGET") = limits::kCoherentFaceBudget;
-  // Defaults of the options structs, which own them.
-  const SynthesisOptions synthesis;
-  l.attr("DEFAULT_SEARCH") = to_string(synthesis.search);
-  l.attr("DEFAULT_PENALTY_BASE") = synthesis.penalty_base;
-  l.attr("DEFAULT_COHERENCE_K") = synthesis.coherence_k;
-  l.attr("DEFAULT_PASSES") = synthesis.passes;
-  l.attr("DEFAULT_COARSE_PASSES") = synthesis.coarse_passes;
-  l.attr("DEFAULT_COHERENCE_BIAS") = synthesis.coherence_bias;
-  l.attr("DEFAULT_START_PATCH_AREA") = synthesis.start_patch_area;
-  l.attr("DEFAULT_RANDOM_CANDIDATES") = synthesis.random_candidates;
+  // Defaults of the options structs, which own them (the synthesis options': their field table, bound
+  // as SynthesisOptions.FIELDS and read by surfsynth.limits).
   l.attr("DEFAULT_FEATURE_ANGLE") = RemeshOptions{}.feature_angle;
   const BakeOptions bake;
   l.attr("DEFAULT_BAKE_SIZE") = bake.size;

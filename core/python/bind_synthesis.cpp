@@ -30,21 +30,95 @@ ProgressCallback python_progress(py::object callback) {
 
 namespace {
 
-// The options synthesize and compare_searches share: seed, count penalty and threads.
-SynthesisOptions sampling_options(uint64_t seed, const std::string& sampling, std::vector<double> penalty_bases,
-                                  std::vector<int> penalty_levels, int threads) {
-  SynthesisOptions options;
-  options.seed = seed;
-  options.sampling = parse_sampling_mode(sampling);
-  options.penalty_bases = std::move(penalty_bases);
-  options.penalty_levels = std::move(penalty_levels);
-  options.threads = threads;
-  return options;
+template <class Mode, size_t N>
+void bind_modes(py::module_& m, const char* name, const std::array<ModeName<Mode>, N>& names, const char* doc) {
+  py::enum_<Mode> e(m, name, doc);
+  for (const auto& n : names) e.value(n.name, n.mode);
+}
+
+// The parser of each mode, picked by type.
+SamplingMode parse_mode(const std::string& s, SamplingMode*) { return parse_sampling_mode(s); }
+SearchMode parse_mode(const std::string& s, SearchMode*) { return parse_search_mode(s); }
+Continuation parse_mode(const std::string& s, Continuation*) { return parse_continuation(s); }
+
+template <class Mode, size_t N>
+py::tuple mode_names(const std::array<ModeName<Mode>, N>& names) {
+  py::tuple out(N);
+  for (size_t i = 0; i < N; ++i) out[i] = names[i].name;
+  return out;
+}
+
+py::tuple choices_of(SamplingMode*) { return mode_names(kSamplingModes); }
+py::tuple choices_of(SearchMode*) { return mode_names(kSearchModes); }
+py::tuple choices_of(Continuation*) { return mode_names(kContinuations); }
+
+// SynthesisOptions with one attribute per row of kSynthesisFields, and the table itself as FIELDS:
+// (name, kind, lowest, highest, choices, default, doc), kind one of int, float, bool, choice.
+void bind_synthesis_options(py::module_& m) {
+  py::class_<SynthesisOptions> cls(m, "SynthesisOptions",
+                                   "The options of a synthesis (synthesis_options.hpp): one attribute per field of "
+                                   "SynthesisOptions.FIELDS, set by name; check() raises for a value out of range.");
+  cls.def(py::init<>());
+  const SynthesisOptions defaults;
+  py::list fields;
+  for (const SynthesisField& f : kSynthesisFields) {
+    std::visit(
+        [&](auto member) {
+          using T = std::decay_t<decltype(defaults.*member)>;
+          if constexpr (std::is_enum_v<T>) {
+            cls.def_property(
+                f.name, [member](const SynthesisOptions& o) { return std::string(to_string(o.*member)); },
+                [member](SynthesisOptions& o, const py::object& v) {
+                  o.*member = py::isinstance<T>(v) ? v.cast<T>() : parse_mode(py::str(v).cast<std::string>(), (T*)nullptr);
+                },
+                f.doc);
+            fields.append(py::make_tuple(f.name, "choice", f.lowest, f.highest, choices_of((T*)nullptr),
+                                         std::string(to_string(defaults.*member)), f.doc));
+          } else {
+            cls.def_readwrite(f.name, member, f.doc);
+            const char* kind = std::is_same_v<T, bool> ? "bool" : std::is_integral_v<T> ? "int" : "float";
+            fields.append(py::make_tuple(f.name, kind, f.lowest, f.highest, py::tuple(), defaults.*member, f.doc));
+          }
+        },
+        f.member);
+  }
+  cls.attr("FIELDS") = py::tuple(fields);
+  cls.def_readwrite("penalty_bases", &SynthesisOptions::penalty_bases, "per level, overriding penalty_base");
+  cls.def_readwrite("penalty_levels", &SynthesisOptions::penalty_levels, "levels the penalty applies to (empty: all)");
+  cls.def_readwrite("debug_identity", &SynthesisOptions::debug_identity, "tests only: the lattice synthesises itself");
+  cls.def("check", &check_synthesis_options, "Raises ValueError naming the first option out of its range.");
+  cls.def("__repr__", [](const SynthesisOptions& o) {
+    std::string s = "SynthesisOptions(";
+    const py::object self = py::cast(o);
+    for (size_t i = 0; i < kSynthesisFields.size(); ++i) {
+      if (i) s += ", ";
+      s.append(kSynthesisFields[i].name).append("=").append(py::repr(self.attr(kSynthesisFields[i].name)));
+    }
+    return s + ")";
+  });
+}
+
+// LevelStats read-only, every field of kLevelStatsFields.
+void bind_level_stats(py::module_& m) {
+  py::class_<LevelStats> cls(m, "LevelStats", "What sampling one level did (synthesize.hpp), read-only.");
+  for (const LevelStatsField& f : kLevelStatsFields)
+    std::visit([&](auto member) { cls.def_readonly(f.name, member, f.doc); }, f.member);
+  cls.def("as_dict", [](const LevelStats& s) {
+    py::dict d;
+    for (const LevelStatsField& f : kLevelStatsFields)
+      std::visit([&](auto member) { d[f.name] = s.*member; }, f.member);
+    return d;
+  });
 }
 
 }  // namespace
 
 void bind_synthesis(py::module_& m) {
+  bind_modes(m, "SamplingMode", kSamplingModes, "How a face picks among the candidates (synthesis_options.hpp).");
+  bind_modes(m, "SearchMode", kSearchModes, "How a face finds its match in the sample.");
+  bind_modes(m, "Continuation", kContinuations, "How the coherent search continues a neighbour's copy.");
+  bind_synthesis_options(m);
+  bind_level_stats(m);
   m.def("lattice_hierarchy", [](int32_t size, int levels) {
     if (size < 1 || levels < 1 || levels > limits::kMaxLevels)
       throw InputError("lattice_hierarchy needs size >= 1 and levels 1.." + std::to_string(limits::kMaxLevels));
@@ -108,30 +182,10 @@ void bind_synthesis(py::module_& m) {
         "values compared (wildcards excluded), and the number of candidates searched (both grids).");
 
   m.def("synthesize",
-        [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, uint64_t seed,
-           const std::string& sampling, std::vector<double> penalty_bases, std::vector<int> penalty_levels, int threads,
-           bool debug_identity, py::object progress_callback, const std::string& search, int coherence_k, int passes, int coarse_passes, int random_candidates, bool penalise_continuations, double coherence_bias, bool ring_proposals, const std::string& continuation,
-           py::object texel_axes, double start_patch_area) {
-          SynthesisOptions options =
-              sampling_options(seed, sampling, std::move(penalty_bases), std::move(penalty_levels), threads);
-          options.debug_identity = debug_identity;
-          options.search = parse_search_mode(search);
-          options.coherence_k = coherence_k;
-          options.passes = passes;
-          options.coarse_passes = coarse_passes;
-          options.random_candidates = random_candidates;
-          options.penalise_continuations = penalise_continuations;
-          options.coherence_bias = coherence_bias;
-          options.ring_proposals = ring_proposals;
-          options.start_patch_area = start_patch_area;
+        [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, SynthesisOptions options,
+           py::object progress_callback, py::object texel_axes) {
           if (!texel_axes.is_none())
             options.base_texel_axes = rows_from<Vec3>(texel_axes.cast<InArray<double>>(), 3, "texel_axes");
-          using C = SynthesisOptions::Continuation;
-          if (continuation == "lattice") options.continuation = C::Lattice;
-          else if (continuation == "unfolded") options.continuation = C::Unfolded;
-          else if (continuation == "framed") options.continuation = C::Framed;
-          else if (continuation == "geometric") options.continuation = C::Geometric;
-          else throw InputError("continuation must be 'framed', 'unfolded', 'lattice' or 'geometric', got '" + continuation + "'");
           Progress progress(python_progress(progress_callback));
           SynthesisResult result;
           {
@@ -149,41 +203,16 @@ void bind_synthesis(py::module_& m) {
                         result.source_corners.size() * sizeof(result.source_corners[0]));
           out["source_coords"] = corners;
           out["coherence"] = result.coherence;
-          py::list levels;
-          for (const LevelStats& s : result.levels) {
-            py::dict d;
-            d["faces"] = s.faces;
-            d["candidates"] = s.candidates;
-            d["wildcard_queries"] = s.wildcard_queries;
-            d["seconds"] = s.seconds;
-            d["seconds_index"] = s.seconds_index;
-            d["exact_evaluations"] = s.exact_evaluations;
-            d["recomputed_queries"] = s.recomputed_queries;
-            d["wildcard_patterns"] = s.wildcard_patterns;
-            d["wildcard_exhaustive"] = s.wildcard_exhaustive;
-            d["fine_evaluations"] = s.fine_evaluations;
-            d["coarse_evaluations"] = s.coarse_evaluations;
-            d["evaluations"] = s.evaluations;
-            d["continued"] = s.continued;
-            d["coherence_sets"] = s.coherence_sets;
-            levels.append(d);
-          }
-          out["levels"] = levels;
+          out["levels"] = result.levels;
           out["seconds_expand"] = result.seconds_expand;
           out["seconds_sampling"] = result.seconds_sampling;
           return out;
         },
-        py::arg("surface"), py::arg("analysis"), py::arg("seed"), py::arg("sampling"), py::arg("penalty_base"),
-        py::arg("penalty_levels"), py::arg("threads"), py::arg("debug_identity"), py::arg("progress"),
-        py::arg("search") = "fast",
-        py::arg("coherence_k") = SynthesisOptions{}.coherence_k, py::arg("passes") = SynthesisOptions{}.passes,
-        py::arg("coarse_passes") = SynthesisOptions{}.coarse_passes,
-        py::arg("random_candidates") = SynthesisOptions{}.random_candidates,
-        py::arg("penalise_continuations") = SynthesisOptions{}.penalise_continuations,
-        py::arg("coherence_bias") = SynthesisOptions{}.coherence_bias,
-        py::arg("ring_proposals") = SynthesisOptions{}.ring_proposals,
-        py::arg("continuation") = "framed", py::arg("texel_axes") = py::none(),
-        py::arg("start_patch_area") = SynthesisOptions{}.start_patch_area);
+        py::arg("surface"), py::arg("analysis"), py::arg("options"), py::arg("progress") = py::none(),
+        py::arg("texel_axes") = py::none(),
+        "Synthesis on a hierarchy with SynthesisOptions; texel_axes: per base face, the bake target's u "
+        "direction (texel_axes()). Returns a dict: face_colors, source, rotation, source_coords, coherence, "
+        "levels (LevelStats), seconds_expand, seconds_sampling.");
 
   m.def("texel_axes",
         [](std::shared_ptr<Hierarchy> surface, const InArray<double>& tv, const InArray<int32_t>& tf,
@@ -203,12 +232,9 @@ void bind_synthesis(py::module_& m) {
         "(zero where that face has no UV area): the texel axes that synthesize(texel_axes=...) aligns copies with.");
 
   m.def("compare_searches",
-        [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, uint64_t seed,
-           const std::string& sampling, std::vector<double> penalty_bases, std::vector<int> penalty_levels, int threads,
+        [](std::shared_ptr<Hierarchy> surface, std::shared_ptr<AnalysisPyramid> analysis, const SynthesisOptions& options,
            int64_t queries) {
           if (queries < 1) throw InputError("queries must be at least 1, got " + std::to_string(queries));
-          const SynthesisOptions options =
-              sampling_options(seed, sampling, std::move(penalty_bases), std::move(penalty_levels), threads);
           Progress progress(python_progress(py::none()));
           SearchComparison c;
           {
@@ -224,8 +250,7 @@ void bind_synthesis(py::module_& m) {
           out["seconds_fast"] = c.seconds_fast;
           return out;
         },
-        py::arg("surface"), py::arg("analysis"), py::arg("seed"), py::arg("sampling"), py::arg("penalty_base"),
-        py::arg("penalty_levels"), py::arg("threads"), py::arg("queries"),
+        py::arg("surface"), py::arg("analysis"), py::arg("options"), py::arg("queries"),
         "Benchmark: a fast-search synthesis up to the finest level, where the exhaustive scan and the fast "
         "search answer the first `queries` visits on the same states (the exhaustive pick is kept).");
 }

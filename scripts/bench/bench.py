@@ -101,8 +101,10 @@ def main(argv=None):
         # Same surface, same sample, same seed, the coarser levels by the fast search; then both
         # searches answer each of the first `queries` finest visits on the very same state.
         analysis = result.analysis
-        cmp = _core.compare_searches(result.hierarchy.native, analysis.native, args.seed, "penalized",
-                                     st["penalty_base"], st["penalty_levels"], 1, args.queries)
+        options = surfsynth.synthesis_options(seed=args.seed, sampling="penalized", penalty_base=st["penalty_base"],
+                                              threads=1, levels=st["levels"])
+        options.penalty_levels = st["penalty_levels"]
+        cmp = _core.compare_searches(result.hierarchy.native, analysis.native, options, args.queries)
         out.update(queries_compared=cmp["queries"], identical_selections=cmp["identical"] == cmp["queries"],
                    identical_count=cmp["identical"], wildcard_queries=cmp["wildcard_queries"],
                    seconds_exhaustive=round(cmp["seconds_exhaustive"], 3), seconds_fast=round(cmp["seconds_fast"], 3),

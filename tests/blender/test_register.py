@@ -40,11 +40,12 @@ def test_core_is_loaded_from_the_addon_itself(addon):
 def test_settings_defaults_come_from_the_core(addon, scene):
     core = addon.synthesis_job.core
     defaults = inspect.signature(core.synthesize).parameters
+    options = core.SynthesisOptions()  # the synthesis options' defaults, from the core's field table
     settings = scene.surfsynth
     assert settings.levels == defaults["levels"].default
-    assert settings.seed == defaults["seed"].default
-    assert settings.sampling == defaults["sampling"].default
-    assert settings.search == defaults["search"].default == "coherent"
+    assert settings.seed == options.seed
+    assert settings.sampling == options.sampling
+    assert settings.search == options.search == "coherent"
     # the core's max_size=None means the search's own default: 1024 px for the coherent search
     assert defaults["max_size"].default is None
     assert settings.max_size == core.synthesis.default_max_size(settings.search) == 1024

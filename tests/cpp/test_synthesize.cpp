@@ -12,6 +12,7 @@
 #include "surfsynth/hierarchy/analysis_pyramid.hpp"
 #include "surfsynth/synthesis/search_comparison.hpp"
 #include "surfsynth/hierarchy/surface_hierarchy.hpp"
+#include "surfsynth/base/errors.hpp"
 #include "surfsynth/synthesis/synthesize.hpp"
 
 using namespace surfsynth;
@@ -136,4 +137,34 @@ TEST(Synthesis, SearchComparisonAgreesOnTheSameStates) {
   EXPECT_EQ(c.identical, c.queries);
   EXPECT_GT(c.seconds_exhaustive, 0);
   EXPECT_GT(c.seconds_fast, 0);
+}
+
+TEST(SynthesisOptions, EveryNumberOfTheFieldTableIsRangeCheckedByName) {
+  EXPECT_NO_THROW(check_synthesis_options(SynthesisOptions{}));
+  int checked = 0;
+  for (const SynthesisField& f : kSynthesisFields) {
+    SynthesisOptions o;
+    bool number = false;
+    std::visit(
+        [&](auto member) {
+          using T = std::decay_t<decltype(o.*member)>;
+          if constexpr (std::is_same_v<T, int> || std::is_same_v<T, double>) {
+            o.*member = T(f.lowest - 1);
+            number = true;
+          }
+        },
+        f.member);
+    if (!number) continue;
+    ++checked;
+    try {
+      check_synthesis_options(o);
+      ADD_FAILURE() << f.name << " below its range passed the check";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(f.name, 0), 0u) << e.what();
+    }
+  }
+  EXPECT_EQ(checked, 8);  // every int and double row
+  EXPECT_STREQ(to_string(parse_search_mode("fast")), "fast");
+  EXPECT_THROW(parse_sampling_mode("penalised"), InputError);  // one spelling
+  EXPECT_EQ(parse_continuation(kContinuations[0].name), SynthesisOptions{}.continuation);
 }

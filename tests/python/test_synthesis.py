@@ -322,3 +322,41 @@ def test_plan_is_what_synthesize_does():
     assert planned["base_faces"] == r.stats["base_faces_requested"]
     assert planned["sample_size"] == r.stats["sample_size"] == 40
     assert planned["seconds"] == r.stats["estimate"]["seconds"] and planned["memory_mb"] == r.stats["estimate"]["memory_mb"]
+
+
+def test_every_synthesis_option_comes_from_the_cores_table():
+    """One table (SynthesisOptions.FIELDS, synthesis_options.hpp) gives each option its keyword, check,
+    limits entry, docs and stats: a row the package does not know of cannot exist."""
+    fields = surfsynth.SynthesisOptions.FIELDS
+    assert len(fields) >= 14
+    defaults = surfsynth.SynthesisOptions()
+    sample = np.random.default_rng(2).random((16, 16, 3)).astype(np.float32)
+    for name, kind, lowest, highest, choices, default, doc in fields:
+        assert getattr(defaults, name) == default, name
+        assert getattr(surfsynth.limits, "DEFAULT_" + name.upper()) == default, name
+        assert f"    {name} (" in surfsynth.synthesize.__doc__ and doc in surfsynth.synthesize.__doc__, name
+        if kind in ("int", "float") and name not in ("seed", "threads"):
+            bad = highest + 1 if highest < 1e6 else lowest - 1
+            with pytest.raises(ValueError, match=name):
+                surfsynth.synthesis_options(**{name: int(bad) if kind == "int" else bad})
+        if kind == "choice":
+            with pytest.raises(ValueError, match=f"{name} must be one of"):
+                surfsynth.synthesis_options(**{name: "no such mode"})
+            assert choices[0] in doc or default in choices
+    with pytest.raises(TypeError, match="unknown synthesis option 'coherence'"):
+        surfsynth.synthesis_options(coherence=3)
+    # An options object and keywords together: the keywords win, the object is not changed.
+    chosen = surfsynth.SynthesisOptions()
+    chosen.search, chosen.passes = "fast", 2
+    r = surfsynth.synthesize_plane(sample, chosen, levels=2, size=16, seed=5)
+    assert r.stats["options"]["search"] == "fast" and r.stats["options"]["seed"] == 5
+    assert chosen.seed == 0 and chosen.search == "fast"
+    assert set(r.stats["options"]) == {f[0] for f in fields}
+    assert set(r.stats["level_stats"][0]) >= {"faces", "candidates", "seconds", "exact_evaluations"}
+    # The C++ check reads the same table: an object set out of range by hand is refused at the call.
+    wrong = surfsynth.SynthesisOptions()
+    wrong.coherence_k = 0
+    with pytest.raises(ValueError, match="coherence_k must be between 1 and"):
+        surfsynth.synthesize_plane(sample, wrong, levels=2, size=16)
+    # The mode names are the core's enums' names.
+    assert [m.name for m in surfsynth._core.SearchMode.__members__.values()] == list(surfsynth.synthesis.SEARCH_MODES)

@@ -15,8 +15,8 @@ from .image_io import ImageFile, image_size, read_image, write_png
 from .material import Appearance, Material, find_material_maps, load_material
 from .progress import Stage
 from .surface import RemeshResult, RepairResult, remesh, repair_mesh, surface_hierarchy, zip_seams
-from .synthesis import (Cancelled, SynthesisResult, base_faces_for_scale, plan, scale_for_sample_width, synthesize,
-                        synthesize_on_hierarchy, synthesize_plane)
+from .synthesis import (Cancelled, SynthesisOptions, SynthesisResult, base_faces_for_scale, plan, scale_for_sample_width,
+                        synthesis_options, synthesize, synthesize_on_hierarchy, synthesize_plane)
 from . import metrics
 
 __version__ = _core.__version__
@@ -56,6 +56,8 @@ __all__ = [
     "repair_mesh",
     "zip_seams",
     "surface_hierarchy",
+    "SynthesisOptions",
+    "synthesis_options",
     "synthesize",
     "synthesize_on_hierarchy",
     "synthesize_plane",

@@ -21,28 +21,24 @@ MAX_SEED = _native.MAX_SEED                      # seeds are 0..2^64-1
 MAX_THREADS = _native.MAX_THREADS
 MAX_BAKE_SIZE = _native.MAX_BAKE_SIZE            # bake size: 1..MAX_BAKE_SIZE texels a side
 MAX_BAKE_MARGIN = _native.MAX_BAKE_MARGIN
-MAX_COHERENCE_K = _native.MAX_COHERENCE_K        # coherence_k: 1..MAX_COHERENCE_K
-MAX_PASSES = _native.MAX_PASSES                  # passes and coarse_passes: 1..MAX_PASSES
-MAX_RANDOM_CANDIDATES = _native.MAX_RANDOM_CANDIDATES
-MAX_COHERENCE_BIAS = _native.MAX_COHERENCE_BIAS
-MAX_START_PATCH_AREA = _native.MAX_START_PATCH_AREA  # start_patch_area: 0..MAX, in sample areas
 DEFAULT_SCALE = _native.DEFAULT_SCALE            # copies of the sample across the bounding-box diagonal
-DEFAULT_SEARCH = _native.DEFAULT_SEARCH
 EXACT_MAX_SAMPLE_SIZE = _native.EXACT_MAX_SAMPLE_SIZE        # sample side kept by "fast" and "exhaustive"
 COHERENT_MAX_SAMPLE_SIZE = _native.COHERENT_MAX_SAMPLE_SIZE  # and by "coherent"
 COHERENT_FACE_BUDGET = _native.COHERENT_FACE_BUDGET
-DEFAULT_PENALTY_BASE = _native.DEFAULT_PENALTY_BASE
-DEFAULT_COHERENCE_K = _native.DEFAULT_COHERENCE_K
-DEFAULT_PASSES = _native.DEFAULT_PASSES
-DEFAULT_COARSE_PASSES = _native.DEFAULT_COARSE_PASSES
-DEFAULT_COHERENCE_BIAS = _native.DEFAULT_COHERENCE_BIAS
-DEFAULT_START_PATCH_AREA = _native.DEFAULT_START_PATCH_AREA
-DEFAULT_RANDOM_CANDIDATES = _native.DEFAULT_RANDOM_CANDIDATES
 DEFAULT_FEATURE_ANGLE = _native.DEFAULT_FEATURE_ANGLE  # degrees between face normals
 DEFAULT_BAKE_SIZE = _native.DEFAULT_BAKE_SIZE
 DEFAULT_BAKE_MARGIN = _native.DEFAULT_BAKE_MARGIN
 DEFAULT_SEAM_BAND = _native.DEFAULT_SEAM_BAND
 REMESH_TUNING = _core.REMESH_TUNING  # remesh(tuning=...): knob -> (type, lowest, highest), the core's table
+
+# The synthesis options' defaults and ranges, from the core's field table (synthesis_options.hpp):
+# DEFAULT_<NAME> for every option (DEFAULT_SEARCH, DEFAULT_COHERENCE_K, ...) and MAX_<NAME> for every
+# number not above (MAX_COHERENCE_K, MAX_PASSES, ...), so that a new option is here without an edit.
+for _name, _kind, _lowest, _highest, _choices, _default, _doc in _core.SynthesisOptions.FIELDS:
+    globals()["DEFAULT_" + _name.upper()] = _default
+    if _kind in ("int", "float") and "MAX_" + _name.upper() not in globals():
+        globals()["MAX_" + _name.upper()] = int(_highest) if _kind == "int" else _highest
+del _name, _kind, _lowest, _highest, _choices, _default, _doc
 
 # Python only: a material's appearance (base colour + height) is assembled by surfsynth.material.
 # The height channel's weight relative to an average base colour channel's, in standard deviations.

@@ -13,21 +13,23 @@ from ._validate import as_image, check_choice, check_int, check_levels, mesh_arr
 from .analysis import AnalysisPyramid
 from .estimate import check_fits
 from .hierarchy import HierarchyView
-from .limits import (COHERENT_FACE_BUDGET, DEFAULT_COARSE_PASSES, DEFAULT_COHERENCE_BIAS, DEFAULT_COHERENCE_K,
-                     DEFAULT_HEIGHT_WEIGHT, DEFAULT_LEVELS, DEFAULT_PASSES, DEFAULT_PENALTY_BASE, DEFAULT_RANDOM_CANDIDATES,
-                     DEFAULT_SCALE, DEFAULT_SEARCH, DEFAULT_START_PATCH_AREA, MAX_COHERENCE_BIAS, MAX_COHERENCE_K,
-                     MAX_FINEST_FACES, MAX_HEIGHT_WEIGHT, MAX_PASSES, MAX_RANDOM_CANDIDATES, MAX_SEED, MAX_START_PATCH_AREA,
-                     MAX_THREADS, MIN_BASE_FACES, MIN_SCALED_BASE_FACES, default_max_size)
+from .limits import (COHERENT_FACE_BUDGET, DEFAULT_HEIGHT_WEIGHT, DEFAULT_LEVELS, DEFAULT_SCALE, DEFAULT_SEARCH,
+                     MAX_FINEST_FACES, MAX_HEIGHT_WEIGHT, MAX_SEED, MAX_THREADS, MIN_BASE_FACES, MIN_SCALED_BASE_FACES,
+                     default_max_size)
 from .material import Material, appearance
 from .progress import native_progress, report as report_progress
 
 Cancelled = _core.Cancelled
 Cancelled.__doc__ = "Raised when the progress callback returned False; nothing half-made is returned."
 
-SAMPLING_MODES = ("penalized", "greedy")
-SEARCH_MODES = ("coherent", "fast", "exhaustive")
-CONTINUATIONS = ("framed", "unfolded", "lattice", "geometric")  # the first is the default
-DEFAULT_CONTINUATION = CONTINUATIONS[0]
+SynthesisOptions = _core.SynthesisOptions
+# The options' table (synthesis_options.hpp): name -> (kind, lowest, highest, choices, default, doc).
+OPTION_FIELDS = {name: (kind, lowest, highest, choices, default, doc)
+                 for name, kind, lowest, highest, choices, default, doc in SynthesisOptions.FIELDS}
+SAMPLING_MODES = OPTION_FIELDS["sampling"][3]
+SEARCH_MODES = OPTION_FIELDS["search"][3]
+CONTINUATIONS = OPTION_FIELDS["continuation"][3]
+DEFAULT_CONTINUATION = OPTION_FIELDS["continuation"][4]
 UPSAMPLE_CHOICES = ("auto", "paper", "centre")
 
 
@@ -109,49 +111,70 @@ def _check_penalty_bases(penalty_base, levels):
     return [_check_base(b) for b in items]
 
 
-def _check_options(levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress, search,
-                   coherence_k, passes, coarse_passes, random_candidates, coherence_bias, continuation, uv_target,
-                   image, height_weight, start_patch_area=DEFAULT_START_PATCH_AREA):
-    """Every synthesis option checked once, before any work; returns them converted, with the sample as
-    (material or None, its Appearance or None, pixels)."""
+def _checked_option(name, value, levels):
+    """One keyword of the options' table, checked the way its row says; returns (attribute, value)."""
+    kind, lowest, highest, choices, _, _ = OPTION_FIELDS[name]
+    if name == "penalty_base":  # a number, or one per level
+        bases = _check_penalty_bases(value, levels)
+        return ("penalty_base", bases[0]) if len(set(bases)) == 1 else ("penalty_bases", bases)
+    if name == "threads":  # None: all cores (the core's 0)
+        return name, 0 if value is None else check_int(name, value, 1, MAX_THREADS)
+    if name == "seed":  # the exact integer range (the table's is a double)
+        return name, check_int(name, value, 0, MAX_SEED)
+    if kind == "choice":
+        return name, check_choice(name, value, choices)
+    if kind == "bool":
+        return name, bool(value)
+    if kind == "int":
+        return name, check_int(name, value, int(lowest), int(highest))
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not lowest <= value <= highest:
+        raise ValueError(f"{name} must be a number between {lowest:g} and {highest:g}, got {value!r}")
+    return name, float(value)
+
+
+def synthesis_options(options=None, levels=DEFAULT_LEVELS, **overrides):
+    """A checked SynthesisOptions: a copy of `options` (None: the defaults) with `overrides` set by name,
+    each checked as SynthesisOptions.FIELDS says (penalty_base may be one number per level of `levels`).
+    Raises TypeError for an unknown name or a wrong type, ValueError for a value out of range."""
+    if options is not None and not isinstance(options, SynthesisOptions):
+        raise TypeError(f"options must be a surfsynth.SynthesisOptions, got {type(options).__name__}")
+    out = SynthesisOptions()
+    if options is not None:
+        for name in OPTION_FIELDS:
+            setattr(out, name, getattr(options, name))
+        out.penalty_bases, out.penalty_levels = list(options.penalty_bases), list(options.penalty_levels)
+    for name, value in overrides.items():
+        if name not in OPTION_FIELDS:
+            raise TypeError(f"unknown synthesis option {name!r} (known: {', '.join(OPTION_FIELDS)})")
+        attribute, checked = _checked_option(name, value, levels)
+        if attribute == "penalty_base":
+            out.penalty_bases = []
+        setattr(out, attribute, checked)
+    if out.penalty_bases and len(out.penalty_bases) != levels:
+        raise ValueError(f"penalty_base as a list needs one value per level ({levels}), got {len(out.penalty_bases)}")
+    out.check()
+    return out
+
+
+def _options_dict(options):
+    """Every option of the table by name, as the stats report them."""
+    return {name: getattr(options, name) for name in OPTION_FIELDS}
+
+
+def _check_run(levels, penalty_levels, upsample, progress, uv_target, image, height_weight, options, overrides):
+    """Every synthesis argument checked once, before any work; returns them converted, with the sample
+    as (material or None, its Appearance or None, pixels)."""
     levels = check_levels(levels)
-    seed = check_int("seed", seed, 0, MAX_SEED)
-    check_choice("sampling", sampling, SAMPLING_MODES)
-    penalty_base = _check_penalty_bases(penalty_base, levels)
-    penalty_levels = _check_penalty_levels(penalty_levels, levels)
+    options = synthesis_options(options, levels, **overrides)
+    options.penalty_levels = _check_penalty_levels(penalty_levels, levels)
     check_choice("upsample", upsample, UPSAMPLE_CHOICES)
-    threads = 0 if threads is None else check_int("threads", threads, 1, MAX_THREADS)
     if progress is not None and not callable(progress):
         raise TypeError("progress must be None or a callable progress(stage, done, total) -> bool")
-    check_choice("search", search, SEARCH_MODES)
-    coherence_bias = DEFAULT_COHERENCE_BIAS if coherence_bias is None else coherence_bias
-    coherence_k, passes, random_candidates, coherence_bias = _check_coherent_options(
-        coherence_k, passes, random_candidates, coherence_bias)
     material, space = _material_and_appearance(image, height_weight)
     return SimpleNamespace(
-        levels=levels, seed=seed, sampling=sampling, penalty_base=penalty_base, penalty_levels=penalty_levels,
-        upsample=upsample, threads=threads, progress=progress, search=search, coherence_k=coherence_k,
-        passes=passes, coarse_passes=check_int("coarse_passes", coarse_passes, 1, MAX_PASSES),
-        random_candidates=random_candidates, coherence_bias=coherence_bias,
-        continuation=check_choice("continuation", continuation, CONTINUATIONS),
-        start_patch_area=_check_start_patch_area(start_patch_area),
+        levels=levels, options=options, upsample=upsample, progress=progress,
         uv_target=_checked_uv_target(uv_target), material=material, space=space,
         pixels=material.base_color if material else _sample(image).array)
-
-
-def _check_start_patch_area(area):
-    if isinstance(area, bool) or not isinstance(area, numbers.Real) or not (0 <= area <= MAX_START_PATCH_AREA):
-        raise ValueError(f"start_patch_area must be a number between 0 and {MAX_START_PATCH_AREA:g} (sample areas), "
-                         f"got {area!r}")
-    return float(area)
-
-
-def _check_coherent_options(coherence_k, passes, random_candidates, coherence_bias):
-    if isinstance(coherence_bias, bool) or not isinstance(coherence_bias, numbers.Real) or not (
-            0 <= coherence_bias <= MAX_COHERENCE_BIAS):
-        raise ValueError(f"coherence_bias must be a number between 0 and {MAX_COHERENCE_BIAS:g}, got {coherence_bias!r}")
-    return (check_int("coherence_k", coherence_k, 1, MAX_COHERENCE_K), check_int("passes", passes, 1, MAX_PASSES),
-            check_int("random_candidates", random_candidates, 0, MAX_RANDOM_CANDIDATES), float(coherence_bias))
 
 
 def _checked_uv_target(uv_target):
@@ -174,32 +197,26 @@ def _checked_uv_target(uv_target):
     return vertices, faces.astype(np.int32), uvs
 
 
-def synthesize_on_hierarchy(hierarchy, image, seed=0, sampling="penalized", penalty_base=DEFAULT_PENALTY_BASE,
-                            penalty_levels=None, upsample="auto", threads=None, progress=None,
-                            max_size=None, search=DEFAULT_SEARCH, coherence_k=DEFAULT_COHERENCE_K, passes=DEFAULT_PASSES,
-                            coarse_passes=DEFAULT_COARSE_PASSES, random_candidates=DEFAULT_RANDOM_CANDIDATES, penalise_continuations=False, coherence_bias=DEFAULT_COHERENCE_BIAS,
-                            ring_proposals=True, continuation=DEFAULT_CONTINUATION, height_weight=None, uv_target=None,
-                            start_patch_area=DEFAULT_START_PATCH_AREA, _debug_identity=False, _stats=None):
+def synthesize_on_hierarchy(hierarchy, image, options=None, *, penalty_levels=None, upsample="auto", progress=None,
+                            max_size=None, height_weight=None, uv_target=None, _debug_identity=False, _stats=None,
+                            **overrides):
     """Synthesizes on an existing hierarchy (a HierarchyView: a surface, or a flat lattice for a
     plane). The sample gets as many levels as the hierarchy has. See synthesize() for the options."""
     if not isinstance(hierarchy, HierarchyView):
         raise TypeError("hierarchy must be a surfsynth.HierarchyView")
-    o = _check_options(hierarchy.levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress,
-                       search, coherence_k, passes, coarse_passes, random_candidates, coherence_bias, continuation,
-                       uv_target, image, height_weight, start_patch_area)
-    max_size = check_int("max_size", default_max_size(o.search) if max_size is None else max_size, 0)
-    return _synthesize_checked(hierarchy, o, max_size, penalise_continuations, ring_proposals, _debug_identity,
-                               _stats)
+    o = _check_run(hierarchy.levels, penalty_levels, upsample, progress, uv_target, image, height_weight, options,
+                   overrides)
+    o.options.debug_identity = bool(_debug_identity)
+    max_size = check_int("max_size", default_max_size(o.options.search) if max_size is None else max_size, 0)
+    return _synthesize_checked(hierarchy, o, max_size, _stats)
 
 
-def _synthesize_checked(hierarchy, o, max_size, penalise_continuations=False, ring_proposals=True,
-                        _debug_identity=False, _stats=None):
-    """synthesize_on_hierarchy() on options _check_options() has checked."""
-    levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress = (
-        o.levels, o.seed, o.sampling, o.penalty_base, o.penalty_levels, o.upsample, o.threads, o.progress)
-    search, coherence_k, passes, coarse_passes, random_candidates, coherence_bias, continuation, uv_target = (
-        o.search, o.coherence_k, o.passes, o.coarse_passes, o.random_candidates, o.coherence_bias, o.continuation,
-        o.uv_target)
+def _synthesize_checked(hierarchy, o, max_size, _stats=None):
+    """synthesize_on_hierarchy() on arguments _check_run() has checked."""
+    levels, upsample, progress, uv_target, options = o.levels, o.upsample, o.progress, o.uv_target, o.options
+    search, continuation, sampling = options.search, options.continuation, options.sampling
+    penalty_levels = list(options.penalty_levels)
+    penalty_base = list(options.penalty_bases) or [options.penalty_base] * levels
     material, space, pixels = o.material, o.space, o.pixels
     matched = space.project(material) if space else pixels
     stats = dict(_stats or {})
@@ -227,12 +244,7 @@ def _synthesize_checked(hierarchy, o, max_size, penalise_continuations=False, ri
     notes.extend(analysis.notes)
     report_progress(progress, "analysis", 1, 1)
 
-    native = _core.synthesize(hierarchy.native, analysis.native, seed, sampling, penalty_base, penalty_levels,
-                              threads, bool(_debug_identity), native_progress(progress), search, coherence_k=coherence_k,
-                              passes=passes, coarse_passes=coarse_passes, random_candidates=random_candidates,
-                              penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias,
-                              ring_proposals=bool(ring_proposals), continuation=continuation,
-                              texel_axes=texel_axes, start_patch_area=o.start_patch_area)
+    native = _core.synthesize(hierarchy.native, analysis.native, options, native_progress(progress), texel_axes)
     seconds["expand"] = native["seconds_expand"]
     seconds["sampling"] = native["seconds_sampling"]
     stats.update(
@@ -240,34 +252,25 @@ def _synthesize_checked(hierarchy, o, max_size, penalise_continuations=False, ri
         sampling=sampling,
         search=search,
         coherence=float(native["coherence"]),
-        coherent_options=dict(coherence_k=coherence_k, passes=passes, coarse_passes=coarse_passes,
-                              random_candidates=random_candidates,
-                              penalise_continuations=bool(penalise_continuations), coherence_bias=coherence_bias,
-                              ring_proposals=bool(ring_proposals), continuation=continuation,
-                              start_patch_area=o.start_patch_area)
-        if search == "coherent" else None,
-        evaluations=[lv["evaluations"] for lv in native["levels"]],
-        continued=[lv["continued"] for lv in native["levels"]],
-        coherence_sets=[lv["coherence_sets"] for lv in native["levels"]],
-        exact_evaluations=[lv["exact_evaluations"] for lv in native["levels"]],
-        fine_evaluations=[lv["fine_evaluations"] for lv in native["levels"]],
-        coarse_evaluations=[lv["coarse_evaluations"] for lv in native["levels"]],
-        recomputed_queries=[lv["recomputed_queries"] for lv in native["levels"]],
-        wildcard_patterns=[lv["wildcard_patterns"] for lv in native["levels"]],
-        wildcard_exhaustive=[lv["wildcard_exhaustive"] for lv in native["levels"]],
+        options=_options_dict(options),
+        coherent_options=_options_dict(options) if search == "coherent" else None,
+        **{name: [getattr(level, name) for level in native["levels"]]
+           for name in ("evaluations", "continued", "coherence_sets", "exact_evaluations", "fine_evaluations",
+                        "coarse_evaluations", "recomputed_queries", "wildcard_patterns", "wildcard_exhaustive")},
+        level_stats=[level.as_dict() for level in native["levels"]],
         penalty_base=penalty_base,
         penalty_levels=penalty_levels or list(range(levels)),
         penalty_by_level=[b if (not penalty_levels or k in penalty_levels) and sampling == "penalized" else 1.0
                           for k, b in enumerate(penalty_base)],
-        seed=seed,
+        seed=options.seed,
         levels=levels,
         sample_size=analysis.size,
         face_counts=hierarchy.face_counts,
         finest_faces=hierarchy.face_counts[-1],
-        candidates=[lv["candidates"] for lv in native["levels"]],
-        wildcard_queries=[lv["wildcard_queries"] for lv in native["levels"]],
-        seconds_by_level=[lv["seconds"] for lv in native["levels"]],
-        seconds_index_by_level=[lv["seconds_index"] for lv in native["levels"]],
+        candidates=[level.candidates for level in native["levels"]],
+        wildcard_queries=[level.wildcard_queries for level in native["levels"]],
+        seconds_by_level=[level.seconds for level in native["levels"]],
+        seconds_index_by_level=[level.seconds_index for level in native["levels"]],
     )
     if material is not None:
         stats["material"] = {"name": material.name, "maps": list(material.maps),
@@ -308,12 +311,13 @@ def _sample_shape(image):
     return (image.base_color if isinstance(image, Material) else image.array).shape[:2]
 
 
-def synthesize_plane(image, size=None, levels=DEFAULT_LEVELS, max_size=None, **options):
+def synthesize_plane(image, options=None, *, size=None, levels=DEFAULT_LEVELS, max_size=None, **arguments):
     """Synthesizes on a flat square of `size` finest rows (default: twice the sample's side), the
-    2-D case used to look at results as images."""
+    2-D case used to look at results as images. The other arguments are synthesize_on_hierarchy()'s."""
     levels = check_levels(levels)
+    chosen = synthesis_options(options, levels, **{k: v for k, v in arguments.items() if k in OPTION_FIELDS})
     if max_size is None:
-        max_size = default_max_size(options.get("search", DEFAULT_SEARCH))
+        max_size = default_max_size(chosen.search)
     image = _sample(image)
     height, width = _sample_shape(image)
     m = _core.prepared_sample_size(height, width, levels, check_int("max_size", max_size, 0))
@@ -323,10 +327,9 @@ def synthesize_plane(image, size=None, levels=DEFAULT_LEVELS, max_size=None, **o
         raise ValueError(f"size {size} gives {finest:,} finest faces, more than the limit {MAX_FINEST_FACES:,}: "
                          f"lower size")
     if m >= _core.minimum_sample_size(levels):  # (a sample too small is the analysis's error, which names it)
-        check_fits(max(1, finest // 4 ** (levels - 1)), levels, m, options.get("threads"),
-                   options.get("search", DEFAULT_SEARCH))
+        check_fits(max(1, finest // 4 ** (levels - 1)), levels, m, chosen.threads or None, chosen.search)
     plane = HierarchyView(_core.lattice_hierarchy(size, levels))
-    result = synthesize_on_hierarchy(plane, image, max_size=max_size, **options)
+    result = synthesize_on_hierarchy(plane, image, options, max_size=max_size, **arguments)
     result.stats["plane_size"] = size
     return result
 
@@ -461,14 +464,10 @@ def plan(vertices, faces, sample_shape, levels=DEFAULT_LEVELS, max_size=None, se
                  threads)
 
 
-def synthesize(vertices, faces, image, levels=DEFAULT_LEVELS, base_faces=None, scale=None, seed=0, sampling="penalized",
-               penalty_base=DEFAULT_PENALTY_BASE, penalty_levels=None, upsample="auto", threads=None, progress=None,
-               max_size=None, two_colourable="auto", search=DEFAULT_SEARCH, coherence_k=DEFAULT_COHERENCE_K, passes=DEFAULT_PASSES,
-               coarse_passes=DEFAULT_COARSE_PASSES,
-               random_candidates=DEFAULT_RANDOM_CANDIDATES, penalise_continuations=False, coherence_bias=None, ring_proposals=True,
-               continuation=DEFAULT_CONTINUATION, face_budget=COHERENT_FACE_BUDGET, height_weight=None, sample_width=None,
-               repair=True, features="auto", feature_angle=None, feature_edges=None, uv_target=None,
-               start_patch_area=DEFAULT_START_PATCH_AREA):
+def synthesize(vertices, faces, image, options=None, *, levels=DEFAULT_LEVELS, base_faces=None, scale=None,
+               penalty_levels=None, upsample="auto", progress=None, max_size=None, two_colourable="auto",
+               face_budget=COHERENT_FACE_BUDGET, height_weight=None, sample_width=None, repair=True, features="auto",
+               feature_angle=None, feature_edges=None, uv_target=None, **overrides):
     """Synthesizes the texture of a sample image on a triangle mesh.
 
     vertices: (V, 3) float array; faces: (F, 3) int array (counter-clockwise seen from outside).
@@ -478,40 +477,16 @@ def synthesize(vertices, faces, image, levels=DEFAULT_LEVELS, base_faces=None, s
     levels: K pyramid levels (the paper uses 4). base_faces: faces of the remeshed base G0; the
         finest level has base_faces * 4^(K-1). When None it is derived from `scale`: how many copies
         of the sample span the object's bounding-box diagonal (default 3).
-    seed: same seed, same texture. sampling: "penalized" (the paper) or "greedy" (no penalty).
-    penalty_base / penalty_levels: distance scaled by penalty_base^(c - cmin) on the listed levels
-        (None = all); penalty_base may also be one value per level. The default 1.12 keeps the
-        sample's histogram (W1 about half of greedy's) without the pepper noise of the paper's 2. upsample: "auto" (paper where the base is 2-colourable, else centre),
-        "paper" or "centre". threads: None = all cores (results never depend on it).
+    options: a surfsynth.SynthesisOptions (None: the defaults); any of its fields given as a keyword
+        overrides it (synthesize(v, f, image, search="fast", seed=3)). The fields, their ranges and
+        defaults are SynthesisOptions.FIELDS, listed under "Options" below.
+    penalty_levels: the levels the count penalty applies to (None = all). upsample: "auto" (paper
+        where the base is 2-colourable, else centre), "paper" or "centre".
     progress: progress(stage, done, total) called on this thread, stage a surfsynth.Stage (a str such as
         "level 1/3: sampling" with .name, .level and .levels; .fraction(done, total) says how far the
-        run is); returning False cancels the run
-        (raises surfsynth.Cancelled, nothing is returned).
+        run is); returning False cancels the run (raises surfsynth.Cancelled, nothing is returned).
     max_size: samples larger than this are downscaled (default 1024 for search="coherent", 128 for the
         exact searches; 0 keeps any size). two_colourable: "auto" or "off" (remeshing).
-    search: "coherent" (the default: approximate, picks among continuations of the neighbours' copies
-        and their k-coherence sets, patch-crisp, cost independent of the sample's size), "fast" (the
-        exact penalised argmin of the paper, PCA filter-and-refine) or "exhaustive" (the reference
-        scan, the same result as "fast").
-    coherence_k, passes, coarse_passes, random_candidates, penalise_continuations: the coherent
-        search's k-coherence set size, passes at the finest level and at every coarser one (patches
-        settled on a coarse level are inherited by the finer ones: 3 passes there, 1 at the finest, cost
-        about two thirds of a finest pass more), random candidates per visit, and whether continuations pay the
-        count penalty too (the paper's place for it; default: only patch starts pay).
-    continuation: how the coherent search continues a neighbour's copy: "framed" (the default: the
-        copy is rendered through the neighbour's map extended along the surface, so patches keep the
-        sample's shape on faces that are not equilateral, and each continuation and the best patch
-        start is matched through the map it would be rendered by, so the cuts between patches are chosen on what the bake shows),
-        "unfolded" (rendered the same, but matched at the analysis face the lattice walk reaches,
-        which drifts from the map along a patch), "lattice" (rendered through the lattice corners:
-        each surface triangle's shape error shows as streaks) or "geometric" (the extended map snapped
-        to the lattice for matching too: no streaks, but softer).
-    start_patch_area: with a copy-frame continuation (all but "lattice"), the coarsest level starts from
-        random patches of about this area, in sample areas (default 0.5): each face continues the copy
-        of the seed it is reached from first (breadth-first), while that copy lies over the sample; a
-        face it leaves starts a patch of its own. The passes then move the cuts. Larger
-        patches are crisper (more of the output is an exact copy) but show more of the same region;
-        0 starts every face from a random pick of its own.
     height_weight: with a material that has a height map, the height channel's weight in the matching
         (its standard deviation relative to an average base colour channel's; default
         material.DEFAULT_HEIGHT_WEIGHT; 0 matches base colour alone).
@@ -535,10 +510,8 @@ def synthesize(vertices, faces, image, levels=DEFAULT_LEVELS, base_faces=None, s
     """
     from .surface import surface_hierarchy_of_arrays  # the surface side (remesh + butterfly)
 
-    o = _check_options(levels, seed, sampling, penalty_base, penalty_levels, upsample, threads, progress, search,
-                       coherence_k, passes, coarse_passes, random_candidates, coherence_bias, continuation,
-                       uv_target, image, height_weight, start_patch_area)
-    levels, seed, threads = o.levels, o.seed, o.threads
+    o = _check_run(levels, penalty_levels, upsample, progress, uv_target, image, height_weight, options, overrides)
+    levels, seed, threads, search = o.levels, o.options.seed, o.options.threads, o.options.search
     if face_budget is not None:
         face_budget = check_int("face_budget", face_budget, 1)
     pixels_shape = o.pixels.shape[:2]
@@ -560,4 +533,20 @@ def synthesize(vertices, faces, image, levels=DEFAULT_LEVELS, base_faces=None, s
         stats["notes"].extend(remesh.notes)
     stats["base_faces"] = hierarchy.face_counts[0]
     report_progress(progress, "remesh", 1, 1)
-    return _synthesize_checked(hierarchy, o, max_size, penalise_continuations, ring_proposals, _stats=stats)
+    return _synthesize_checked(hierarchy, o, max_size, _stats=stats)
+
+
+def _options_doc():
+    """The "Options" section of the docs, from the core's table: one paragraph per field."""
+    lines = ["", "    Options (SynthesisOptions fields, also accepted as keywords):"]
+    for name, (kind, lowest, highest, choices, default, doc) in OPTION_FIELDS.items():
+        span = (f"one of {', '.join(repr(c) for c in choices)}" if kind == "choice" else "True or False"
+                if kind == "bool" else f"{lowest:g}..{highest:g}")
+        if name == "threads":
+            span = "None (all cores) or 1.." + str(MAX_THREADS)
+        lines.append(f"    {name} ({span}; default {default!r}): {doc}.")
+    return "\n".join(lines) + "\n"
+
+
+synthesize.__doc__ += _options_doc()
+synthesize_on_hierarchy.__doc__ += _options_doc()

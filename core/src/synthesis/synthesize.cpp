@@ -14,25 +14,6 @@
 
 namespace surfsynth {
 
-SamplingMode parse_sampling_mode(const std::string& name) {
-  if (name == "penalized" || name == "penalised") return SamplingMode::Penalized;
-  if (name == "greedy") return SamplingMode::Greedy;
-  throw InputError("sampling must be 'penalized' or 'greedy', got '" + name + "'");
-}
-
-const char* to_string(SamplingMode mode) { return mode == SamplingMode::Penalized ? "penalized" : "greedy"; }
-
-SearchMode parse_search_mode(const std::string& name) {
-  if (name == "fast") return SearchMode::Fast;
-  if (name == "exhaustive") return SearchMode::Exhaustive;
-  if (name == "coherent") return SearchMode::Coherent;
-  throw InputError("search must be 'fast', 'exhaustive' or 'coherent', got '" + name + "'");
-}
-
-const char* to_string(SearchMode mode) {
-  return mode == SearchMode::Fast ? "fast" : mode == SearchMode::Exhaustive ? "exhaustive" : "coherent";
-}
-
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -54,21 +35,7 @@ std::vector<double> checked_bases(const SynthesisOptions& options, const Hierarc
   for (double b : bases)
     if (!(b >= 1.0) || !std::isfinite(b))
       throw InputError("penalty_base must be a finite number >= 1, got " + std::to_string(b));
-  auto check_range = [](const char* name, int value, int lo, int hi) {
-    if (value < lo || value > hi)
-      throw InputError(std::string(name) + " must be " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " +
-                       std::to_string(value));
-  };
-  check_range("coherence_k", options.coherence_k, 1, limits::kMaxCoherenceK);
-  check_range("passes", options.passes, 1, limits::kMaxPasses);
-  check_range("coarse_passes", options.coarse_passes, 1, limits::kMaxPasses);
-  check_range("random_candidates", options.random_candidates, 0, limits::kMaxRandomCandidates);
-  if (!(options.coherence_bias >= 0.0 && options.coherence_bias <= limits::kMaxCoherenceBias))
-    throw InputError("coherence_bias must be between 0 and " + std::to_string(int(limits::kMaxCoherenceBias)) +
-                     ", got " + std::to_string(options.coherence_bias));
-  if (!(options.start_patch_area >= 0.0 && options.start_patch_area <= limits::kMaxStartPatchArea))
-    throw InputError("start_patch_area must be between 0 and " + std::to_string(int(limits::kMaxStartPatchArea)) +
-                     ", got " + std::to_string(options.start_patch_area));
+  check_synthesis_options(options);  // every row of the field table
   if (options.debug_identity && surface.face_counts() != lattice.face_counts())
     throw InputError("debug_identity needs the analysis lattice as the surface");
   return bases;

@@ -91,7 +91,7 @@ struct Visit {
 // state, and the commit of the best. evaluate() reads the state only, so visits run in parallel.
 class CoherentVisitor {
  public:
-  CoherentVisitor(const CoherentLevel& level, const CoherentOptions& options, FaceValues& gaussian, Sources& sources,
+  CoherentVisitor(const CoherentLevel& level, const SynthesisOptions& options, FaceValues& gaussian, Sources& sources,
                   FaceValues& laplacian_next, CountPenalty& penalty, CoherentStats& stats)
       : level_(level), options_(options), surface_(*level.surface), lattice_(*level.lattice),
         sn_(*level.surface_neighbourhoods), ln_(*level.lattice_neighbourhoods), eligible_(*level.eligible),
@@ -109,7 +109,7 @@ class CoherentVisitor {
     v.clear();
     if (framed_matching() && settled(i, v)) return;
     gather_query(sn_, i, gaussian_, stride_, v.query);
-    if (options_.geometric) propose_geometric(i, v);
+    if (options_.continuation == Continuation::Geometric) propose_geometric(i, v);
     else propose_walked(i, v);
     const double axis_angle = level_.axis_angles ? double((*level_.axis_angles)[i]) : NAN;
     const bool align = !std::isnan(axis_angle);
@@ -364,7 +364,7 @@ class CoherentVisitor {
   }
 
   const CoherentLevel& level_;
-  const CoherentOptions& options_;
+  const SynthesisOptions& options_;
   const Level& surface_;
   const Level& lattice_;
   const Neighbourhoods& sn_;
@@ -388,14 +388,15 @@ class CoherentVisitor {
 
 }  // namespace
 
-void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& order, const CoherentOptions& options,
+void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& order, const SynthesisOptions& options,
+                     int passes,
                      FaceValues& gaussian, Sources& sources, FaceValues& laplacian_next, CountPenalty& penalty,
                      Random& random, Progress& progress, const ProgressStage& stage, CoherentStats& stats) {
   CoherentVisitor visitor(level, options, gaussian, sources, laplacian_next, penalty, stats);
   const Neighbourhoods& sn = *level.surface_neighbourhoods;
   const EligibleFaces& eligible = *level.eligible;
   const int32_t nf = int32_t(order.size());
-  const int64_t total = int64_t(nf) * options.passes;
+  const int64_t total = int64_t(nf) * passes;
   const int randoms = visitor.randoms();
 
   // Speculate and validate (speculative_windows.hpp): a visit is evaluated again at its turn when an
@@ -407,7 +408,7 @@ void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& ord
   std::vector<std::pair<int32_t, int8_t>> drawn(size_t(nf) * randoms);
   std::vector<int32_t> picked_in(eligible.count(), -1);  // candidate -> the window that picked it
   Visit again;
-  for (int pass = 0; pass < options.passes; ++pass) {
+  for (int pass = 0; pass < passes; ++pass) {
     for (auto& d : drawn) d = {int32_t(random.below(uint64_t(eligible.count()))), int8_t(random.below(3))};
     const auto speculate = [&](int32_t first, int32_t end) {
       tbb::parallel_for(tbb::blocked_range<int32_t>(0, end - first, 4), [&](const tbb::blocked_range<int32_t>& r) {
@@ -442,15 +443,8 @@ using Clock = std::chrono::steady_clock;
 // side's neighbourhoods, eligible candidates and k-coherence sets, then the coherent passes.
 class CoherentLevelSampler final : public LevelSampler {
  public:
-  explicit CoherentLevelSampler(const SynthesisOptions& options) : continuation_(options.continuation) {
-    finest_passes_ = options.passes;
-    coarse_passes_ = options.coarse_passes;
-    options_.random_candidates = options.random_candidates;
-    options_.penalise_continuations = options.penalise_continuations;
-    options_.coherence_bias = options.coherence_bias;
-    start_patch_area_ = options.start_patch_area;
-    options_.ring_proposals = options.ring_proposals;
-    options_.geometric = continuation_ == Continuation::Geometric;
+  explicit CoherentLevelSampler(const SynthesisOptions& options)
+      : options_(options), continuation_(options.continuation) {
     set_options_.k = options.coherence_k;
   }
 
@@ -505,9 +499,8 @@ class CoherentLevelSampler final : public LevelSampler {
     const std::vector<int32_t> order = job.random.permutation(level.face_count());
     FaceValues next(details_wanted ? job.surface.levels[k + 1].faces.size() : 0, Rgb{0, 0, 0});
     CoherentStats counters;
-    CoherentOptions level_options = options_;
-    level_options.passes = job.finest() ? finest_passes_ : coarse_passes_;
-    sample_coherent(input, order, level_options, job.gaussian, job.sources, next, penalty, job.random, job.progress,
+    const int passes = job.finest() ? options_.passes : options_.coarse_passes;
+    sample_coherent(input, order, options_, passes, job.gaussian, job.sources, next, penalty, job.random, job.progress,
                     job.stage, counters);
     if (!fields.empty() && job.finest()) values_at_copies(fields, &PlaneField::face_at, job);
     job.laplacian_next = std::move(next);
@@ -519,7 +512,6 @@ class CoherentLevelSampler final : public LevelSampler {
   }
 
  private:
-  using Continuation = SynthesisOptions::Continuation;
 
   // Level k's sources before sampling: the matching children of the parents' (k > 0), or the random
   // start's picks given their copy frames.
@@ -553,7 +545,7 @@ class CoherentLevelSampler final : public LevelSampler {
 
   // Whether level 0 starts from patches (start_patch_area > 0 and copy frames).
   bool start_patches(const LevelJob& job) const {
-    return job.k == 0 && start_patch_area_ > 0 && continuation_ != Continuation::Lattice;
+    return job.k == 0 && options_.start_patch_area > 0 && continuation_ != Continuation::Lattice;
   }
 
   // The random start grown into patches (SynthesisOptions::start_patch_area). Seeds are drawn so that
@@ -574,7 +566,7 @@ class CoherentLevelSampler final : public LevelSampler {
     const double sample_area = std::accumulate(grid_level.areas.begin(), grid_level.areas.end(), 0.0);
     const double face_area = std::accumulate(level.areas.begin(), level.areas.end(), 0.0) / std::max(nf, 1) *
                              job.copy_scale * job.copy_scale;
-    const double faces_per_seed = face_area > 0 ? start_patch_area_ * sample_area / face_area : 1.0;
+    const double faces_per_seed = face_area > 0 ? options_.start_patch_area * sample_area / face_area : 1.0;
     constexpr uint64_t kOne = uint64_t(1) << 32;
     const uint64_t threshold = faces_per_seed <= 1 ? kOne : uint64_t(double(kOne) / faces_per_seed);
     std::vector<uint8_t> reached(nf, 0);
@@ -652,10 +644,8 @@ class CoherentLevelSampler final : public LevelSampler {
   }
 
   std::vector<Vec3> axes_;  // the current level's texel axes
-  Continuation continuation_;
-  int finest_passes_ = 1, coarse_passes_ = 1;
-  double start_patch_area_ = 0;
-  CoherentOptions options_;
+  const SynthesisOptions& options_;
+  const Continuation continuation_;
   CoherenceSetOptions set_options_;
 };
 

@@ -31,20 +31,6 @@
 
 namespace surfsynth {
 
-struct CoherentOptions {
-  int passes = 1;                       // random-order passes over the level
-  int random_candidates = 1;            // fresh random candidates per visit
-  bool penalise_continuations = false;  // true: the count penalty on every candidate (the paper's place)
-  bool geometric = true;                // continue copies along the surface's metric (copy_frames.hpp),
-                                        // not along the lattice's connectivity (coherent_proposal)
-  bool unfolded = false;                // with lattice proposals: keep copy frames too, each continuation
-                                        // extending its neighbour's map along the surface (for the bake)
-  bool ring_proposals = true;           // proposals from all of vertex ring 1 (12 faces), else from
-                                        // the 3 edge neighbours only
-  double coherence_bias = 0.0;          // a patch start's distance is scaled by 1 + bias (Ashikhmin's
-                                        // and Hertzmann's coherence parameter): continuing is preferred
-};
-
 // What one level of coherent sampling reads (both sides of level k).
 struct CoherentLevel {
   const Level* surface = nullptr;
@@ -75,15 +61,16 @@ struct CoherentStats {
   int64_t recomputed = 0;     // speculative visits evaluated again at their turn
 };
 
-// Visits `order` `options.passes` times; gaussian (G_S(k)) and sources are updated pick by pick,
+// Visits `order` `passes` times with the coherent search's options (synthesis_options.hpp); gaussian (G_S(k)) and sources are updated pick by pick,
 // laplacian_next (L_S(k+1); empty at the finest level and with framed matching) receives the picks'
 // children. penalty counts
 // candidates as eligible.candidate numbers them.
-void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& order, const CoherentOptions& options,
+void sample_coherent(const CoherentLevel& level, const std::vector<int32_t>& order, const SynthesisOptions& options,
+                     int passes,
                      FaceValues& gaussian, Sources& sources, FaceValues& laplacian_next, CountPenalty& penalty,
                      Random& random, Progress& progress, const ProgressStage& stage, CoherentStats& stats);
 
-// The level sampler of search = Coherent, with the options it reads converted once.
+// The level sampler of search = Coherent; it reads `options`, which must outlive it.
 std::unique_ptr<LevelSampler> make_coherent_sampler(const SynthesisOptions& options);
 
 }  // namespace surfsynth
