@@ -542,8 +542,10 @@ def _options_doc():
     for name, (kind, lowest, highest, choices, default, doc) in OPTION_FIELDS.items():
         span = (f"one of {', '.join(repr(c) for c in choices)}" if kind == "choice" else "True or False"
                 if kind == "bool" else f"{lowest:g}..{highest:g}")
-        if name == "threads":
-            span = "None (all cores) or 1.." + str(MAX_THREADS)
+        if name == "threads":  # the package's None is the core's 0
+            span, default = "None (all cores) or 1.." + str(MAX_THREADS), None
+        if name == "seed":
+            span = "0..2^64-1"
         lines.append(f"    {name} ({span}; default {default!r}): {doc}.")
     return "\n".join(lines) + "\n"
 
