@@ -57,12 +57,6 @@ std::vector<Edge> edges_from(const py::object& edges) {
                        [](size_t i) { return "feature_edges[" + std::to_string(i) + "]"; });
 }
 
-void apply_features(RemeshOptions& o, const std::string& features, double feature_angle, const py::object& edges) {
-  o.features = features;
-  o.feature_angle = feature_angle;
-  o.feature_edges = edges_from(edges);
-}
-
 py::list histogram(const std::vector<int64_t>& h) {
   py::list out;
   for (int64_t c : h) out.append(c);
@@ -140,22 +134,19 @@ py::dict result_dict(const RemeshResult& r) {
   return d;
 }
 
-// The remesher's knobs by name (kTuningKnobs), for experiments and reports (scripts/measure/remesh_report.py
-// --tuning); each is range-checked as it is set.
-void apply_tuning(RemeshOptions& o, const py::dict& tuning) {
-  for (const auto& [key, value] : tuning) {
-    const std::string k = py::str(key);
-    const TuningKnob* knob = find_tuning_knob(k);
-    if (!knob) throw InputError("unknown remesh tuning key \"" + k + "\" (known: " + tuning_knob_names() + ")");
-    if (knob->integer) o.*knob->integer = value.cast<int>();
-    else o.*knob->real = value.cast<double>();
-    check_tuning_knob(*knob, o);
-  }
-}
-
 }  // namespace
 
 void bind_surface(py::module_& m) {
+  py::enum_<TwoColourable> colourable(m, "TwoColourable", "remesh(two_colourable=...): 'auto' or 'off'.");
+  for (const auto& n : kTwoColourableModes) colourable.value(n.name, n.mode);
+  py::enum_<FeatureMode> feature_modes(m, "FeatureMode", "remesh(features=...): 'auto', 'edges' or 'off'.");
+  for (const auto& n : kFeatureModes) feature_modes.value(n.name, n.mode);
+  py::class_<RemeshOptions> options(m, "RemeshOptions",
+                                    "The remesher's options (remesh.hpp): one attribute per field of RemeshOptions.FIELDS; "
+                                    "check() raises for a value out of range. The caller's feature edges are an argument "
+                                    "of remesh() beside them.");
+  options.def(py::init<>());
+  bind_option_fields(options, kRemeshFields);
   m.def(
       "mesh_extent",
       [](const InArray<double>& vertices, const InArray<int64_t>& faces) {
@@ -164,10 +155,13 @@ void bind_surface(py::module_& m) {
       },
       py::arg("vertices"), py::arg("faces"),
       "(bounding-box diagonal of the used vertices, total area); InputError for bad references.");
-  // The remesh tuning knobs: name -> (type, lowest, highest), from the table the checks use.
+  // The remesh tuning knobs (the table's rows after remesh()'s keywords): name -> (type, lowest, highest).
   py::dict knobs;
-  for (const TuningKnob& knob : kTuningKnobs)
-    knobs[knob.name] = py::make_tuple(knob.integer ? "int" : "float", knob.lowest, knob.highest);
+  for (size_t i = kRemeshKeywords; i < kRemeshFields.size(); ++i) {
+    const RemeshField& knob = kRemeshFields[i];
+    const bool integer = std::holds_alternative<int RemeshOptions::*>(knob.member);
+    knobs[knob.name] = py::make_tuple(integer ? "int" : "float", knob.lowest, knob.highest);
+  }
   m.attr("REMESH_TUNING") = knobs;
   m.def(
       "closest_points",
@@ -254,18 +248,11 @@ void bind_surface(py::module_& m) {
       "Returns a dict: vertices, faces, input_vertex, repairs (counts), notes.");
   m.def(
       "remesh",
-      [](const InArray<double>& vertices, const InArray<int64_t>& faces, int64_t target_faces, uint64_t seed,
-         const std::string& two_colourable, const py::dict& tuning, bool repair, const std::string& features,
-         double feature_angle, const py::object& feature_edges) {
+      [](const InArray<double>& vertices, const InArray<int64_t>& faces, RemeshOptions options,
+         const py::object& feature_edges) {
         std::vector<Vec3> v = vertices_from(vertices);
         std::vector<Triangle> f = faces_from(faces);
-        RemeshOptions options;
-        options.target_faces = target_faces;
-        options.seed = seed;
-        options.two_colourable = two_colourable;
-        options.repair = repair;
-        apply_tuning(options, tuning);
-        apply_features(options, features, feature_angle, feature_edges);
+        options.feature_edges = edges_from(feature_edges);
         RemeshResult r;
         {
           py::gil_scoped_release release;
@@ -273,30 +260,17 @@ void bind_surface(py::module_& m) {
         }
         return result_dict(r);
       },
-      py::arg("vertices"), py::arg("faces"), py::arg("target_faces"), py::arg("seed") = 0,
-      py::arg("two_colourable") = "auto", py::arg("tuning") = py::dict(), py::arg("repair") = true,
-      py::arg("features") = "auto", py::arg("feature_angle") = kDefaultFeatureAngle,
-      py::arg("feature_edges") = py::none(),
-      "Remeshes (V, 3) vertices and (F, 3) faces to about target_faces near-equilateral faces (§4.2).\n"
-      "tuning: optional dict of RemeshOptions fields (iterations, attempts, refine_steps, relax_iterations,\n"
-      "fit_iterations, parity_weight, feature_attempts) for experiments; unknown keys\n"
-      "raise ValueError.\n"
-      "features: \"auto\" (dihedral angle above feature_angle, plus feature_edges), \"edges\", \"off\".\n"
-      "Returns a dict: vertices, faces, parity (None or (F,) uint8 0/1: the 2-colouring), feature_edges (E, 2), corners,\n"
-      "stats, notes.");
+      py::arg("vertices"), py::arg("faces"), py::arg("options"), py::arg("feature_edges") = py::none(),
+      "Remeshes (V, 3) vertices and (F, 3) faces with RemeshOptions (§4.2); feature_edges: (E, 2) vertex pairs\n"
+      "kept sharp. Returns a dict: vertices, faces, parity (None or (F,) uint8 0/1: the 2-colouring),\n"
+      "feature_edges (E, 2), corners, stats, notes.");
   m.def(
       "build_surface_hierarchy",
-      [](const InArray<double>& vertices, const InArray<int64_t>& faces, int levels, int64_t base_faces,
-         uint64_t seed, const std::string& two_colourable, bool repair, const std::string& features,
-         double feature_angle, const py::object& feature_edges) {
+      [](const InArray<double>& vertices, const InArray<int64_t>& faces, int levels, RemeshOptions options,
+         const py::object& feature_edges) {
         std::vector<Vec3> v = vertices_from(vertices);
         std::vector<Triangle> f = faces_from(faces);
-        RemeshOptions options;
-        options.target_faces = base_faces;
-        options.seed = seed;
-        options.two_colourable = two_colourable;
-        options.repair = repair;
-        apply_features(options, features, feature_angle, feature_edges);
+        options.feature_edges = edges_from(feature_edges);
         SurfaceHierarchy s;
         {
           py::gil_scoped_release release;
@@ -305,11 +279,9 @@ void bind_surface(py::module_& m) {
         auto hierarchy = std::make_shared<Hierarchy>(std::move(s.hierarchy));
         return py::make_tuple(py::cast(hierarchy), result_dict(s.remesh));
       },
-      py::arg("vertices"), py::arg("faces"), py::arg("levels"), py::arg("base_faces"), py::arg("seed") = 0,
-      py::arg("two_colourable") = "auto", py::arg("repair") = true, py::arg("features") = "auto",
-      py::arg("feature_angle") = kDefaultFeatureAngle, py::arg("feature_edges") = py::none(),
-      "Remeshes to base_faces faces, then subdivides levels-1 times with the modified butterfly (§4.3).\n"
-      "Returns (Hierarchy, remesh dict as from remesh()).");
+      py::arg("vertices"), py::arg("faces"), py::arg("levels"), py::arg("options"), py::arg("feature_edges") = py::none(),
+      "Remeshes to options.target_faces faces, then subdivides levels-1 times with the modified butterfly\n"
+      "(§4.3). Returns (Hierarchy, remesh dict as from remesh()).");
 }
 
 }  // namespace surfsynth::python

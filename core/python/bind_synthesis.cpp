@@ -36,66 +36,16 @@ void bind_modes(py::module_& m, const char* name, const std::array<ModeName<Mode
   for (const auto& n : names) e.value(n.name, n.mode);
 }
 
-// The parser of each mode, picked by type.
-SamplingMode parse_mode(const std::string& s, SamplingMode*) { return parse_sampling_mode(s); }
-SearchMode parse_mode(const std::string& s, SearchMode*) { return parse_search_mode(s); }
-Continuation parse_mode(const std::string& s, Continuation*) { return parse_continuation(s); }
-
-template <class Mode, size_t N>
-py::tuple mode_names(const std::array<ModeName<Mode>, N>& names) {
-  py::tuple out(N);
-  for (size_t i = 0; i < N; ++i) out[i] = names[i].name;
-  return out;
-}
-
-py::tuple choices_of(SamplingMode*) { return mode_names(kSamplingModes); }
-py::tuple choices_of(SearchMode*) { return mode_names(kSearchModes); }
-py::tuple choices_of(Continuation*) { return mode_names(kContinuations); }
-
-// SynthesisOptions with one attribute per row of kSynthesisFields, and the table itself as FIELDS:
-// (name, kind, lowest, highest, choices, default, doc), kind one of int, float, bool, choice.
+// SynthesisOptions with one attribute per row of kSynthesisFields (bind_option_fields).
 void bind_synthesis_options(py::module_& m) {
   py::class_<SynthesisOptions> cls(m, "SynthesisOptions",
                                    "The options of a synthesis (synthesis_options.hpp): one attribute per field of "
                                    "SynthesisOptions.FIELDS, set by name; check() raises for a value out of range.");
   cls.def(py::init<>());
-  const SynthesisOptions defaults;
-  py::list fields;
-  for (const SynthesisField& f : kSynthesisFields) {
-    std::visit(
-        [&](auto member) {
-          using T = std::decay_t<decltype(defaults.*member)>;
-          if constexpr (std::is_enum_v<T>) {
-            cls.def_property(
-                f.name, [member](const SynthesisOptions& o) { return std::string(to_string(o.*member)); },
-                [member](SynthesisOptions& o, const py::object& v) {
-                  o.*member = py::isinstance<T>(v) ? v.cast<T>() : parse_mode(py::str(v).cast<std::string>(), (T*)nullptr);
-                },
-                f.doc);
-            fields.append(py::make_tuple(f.name, "choice", f.lowest, f.highest, choices_of((T*)nullptr),
-                                         std::string(to_string(defaults.*member)), f.doc));
-          } else {
-            cls.def_readwrite(f.name, member, f.doc);
-            const char* kind = std::is_same_v<T, bool> ? "bool" : std::is_integral_v<T> ? "int" : "float";
-            fields.append(py::make_tuple(f.name, kind, f.lowest, f.highest, py::tuple(), defaults.*member, f.doc));
-          }
-        },
-        f.member);
-  }
-  cls.attr("FIELDS") = py::tuple(fields);
+  bind_option_fields(cls, kSynthesisFields);
   cls.def_readwrite("penalty_bases", &SynthesisOptions::penalty_bases, "per level, overriding penalty_base");
   cls.def_readwrite("penalty_levels", &SynthesisOptions::penalty_levels, "levels the penalty applies to (empty: all)");
   cls.def_readwrite("debug_identity", &SynthesisOptions::debug_identity, "tests only: the lattice synthesises itself");
-  cls.def("check", &check_synthesis_options, "Raises ValueError naming the first option out of its range.");
-  cls.def("__repr__", [](const SynthesisOptions& o) {
-    std::string s = "SynthesisOptions(";
-    const py::object self = py::cast(o);
-    for (size_t i = 0; i < kSynthesisFields.size(); ++i) {
-      if (i) s += ", ";
-      s.append(kSynthesisFields[i].name).append("=").append(py::repr(self.attr(kSynthesisFields[i].name)));
-    }
-    return s + ")";
-  });
 }
 
 // LevelStats read-only, every field of kLevelStatsFields.

@@ -7,9 +7,12 @@
 #include <array>
 #include <cstring>
 #include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "surfsynth/base/errors.hpp"
+#include "surfsynth/base/option_fields.hpp"
 #include "surfsynth/hierarchy/hierarchy.hpp"
 #include "surfsynth/base/progress.hpp"
 
@@ -45,6 +48,53 @@ std::vector<Row> rows_from(const InArray<T>& a, py::ssize_t cols, const std::str
   std::vector<Row> out(a.shape(0));
   if (!out.empty()) std::memcpy(out.data(), a.data(), out.size() * sizeof(Row));
   return out;
+}
+
+// The attributes of an options struct, one per row of its field table (option_fields.hpp): numbers and
+// flags as they are, modes by name (set by name or as the enum); the table itself becomes the class's
+// FIELDS, rows (name, kind, lowest, highest, choices, default, doc, open), kind one of int, float, bool,
+// choice, for the package's checks and docs; check() runs the table's check.
+template <class Options, class Table>
+void bind_option_fields(py::class_<Options>& cls, const Table& table) {
+  const Options defaults;
+  py::list fields;
+  for (const auto& f : table) {
+    std::visit(
+        [&](auto member) {
+          using T = std::decay_t<decltype(defaults.*member)>;
+          if constexpr (std::is_enum_v<T>) {
+            const auto& names = mode_names(static_cast<T*>(nullptr));
+            cls.def_property(
+                f.name, [member](const Options& o) { return std::string(mode_name(mode_names(static_cast<T*>(nullptr)), o.*member)); },
+                [member, what = f.name](Options& o, const py::object& v) {
+                  o.*member = py::isinstance<T>(v) ? v.cast<T>()
+                                                   : parse_mode(mode_names(static_cast<T*>(nullptr)), what, std::string(py::str(v)));
+                },
+                f.doc);
+            py::tuple choices(names.size());
+            for (size_t i = 0; i < names.size(); ++i) choices[i] = names[i].name;
+            fields.append(py::make_tuple(f.name, "choice", f.lowest, f.highest, choices,
+                                         std::string(mode_name(names, defaults.*member)), f.doc, f.open));
+          } else {
+            cls.def_readwrite(f.name, member, f.doc);
+            const char* kind = std::is_same_v<T, bool> ? "bool" : std::is_integral_v<T> ? "int" : "float";
+            fields.append(py::make_tuple(f.name, kind, f.lowest, f.highest, py::tuple(), defaults.*member, f.doc, f.open));
+          }
+        },
+        f.member);
+  }
+  cls.attr("FIELDS") = py::tuple(fields);
+  cls.def("check", [&table](const Options& o) { check_fields(table, o); },
+          "Raises ValueError naming the first option out of its range.");
+  cls.def("__repr__", [&table, name = std::string(py::str(cls.attr("__name__")))](const Options& o) {
+    std::string s = name + "(";
+    const py::object self = py::cast(o);
+    for (size_t i = 0; i < table.size(); ++i) {
+      if (i) s += ", ";
+      s.append(table[i].name).append("=").append(py::repr(self.attr(table[i].name)));
+    }
+    return s + ")";
+  });
 }
 
 // (F, 3, 2) float32 per-corner UVs (or sample coordinates), with a ValueError naming `what`.

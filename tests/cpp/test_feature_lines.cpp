@@ -50,19 +50,17 @@ TEST(FeatureLines, CubeHasTwelveLinesAndEightCorners) {
     EXPECT_TRUE(on_cube_edge(cube.positions[e[0]], 0) && on_cube_edge(cube.positions[e[1]], 0));
   }
   FeatureOptions off;
-  off.mode = "off";
+  off.mode = FeatureMode::Off;
   EXPECT_TRUE(find_feature_lines(cube.positions, cube.faces, off, {}).empty());
   // Only the given edges: one edge of a face's diagonal (not sharp), its ends are corners (line ends).
   FeatureOptions given;
-  given.mode = "edges";
+  given.mode = FeatureMode::Edges;
   const Triangle& t = cube.faces[0];
   const FeatureLines one = find_feature_lines(cube.positions, cube.faces, given, {{t[0], t[2]}});
   ASSERT_EQ(one.edges.size(), 1u);
   EXPECT_EQ(one.corners.size(), 2u);
   FeatureOptions bad;
-  bad.mode = "sharp";
-  EXPECT_THROW(find_feature_lines(cube.positions, cube.faces, bad, {}), InputError);
-  bad.mode = "auto";
+  EXPECT_THROW(parse_mode(kFeatureModes, "features", "sharp"), InputError);
   bad.angle_deg = 180;
   EXPECT_THROW(find_feature_lines(cube.positions, cube.faces, bad, {}), InputError);
 }
@@ -81,7 +79,7 @@ TEST(FeatureLines, ANoisySphereHasNone) {
   int sharp = 0;
   {
     FeatureOptions edges_only;
-    edges_only.mode = "edges";
+    edges_only.mode = FeatureMode::Edges;
     Level level;
     level.positions = m.positions;
     level.faces = m.faces;
@@ -155,7 +153,7 @@ TEST(FeatureRemesh, CubeKeepsItsEdgesAndCorners) {
           EXPECT_LT(lines.closest(q).distance2, 1e-20);
         }
   // Without features the edges are rounded off.
-  o.features = "off";
+  o.features = FeatureMode::Off;
   EXPECT_GT(remesh(cube.positions, cube.faces, o).stats.hausdorff_rel, 0.005);
 }
 
@@ -210,7 +208,7 @@ TEST(FeatureSubdivision, SmoothMeshesHaveNoCreases) {
   RemeshOptions o;
   o.target_faces = 500;
   const SurfaceHierarchy with = build_surface_hierarchy(sphere.positions, sphere.faces, 3, o);
-  o.features = "off";
+  o.features = FeatureMode::Off;
   const SurfaceHierarchy without = build_surface_hierarchy(sphere.positions, sphere.faces, 3, o);
   EXPECT_EQ(with.remesh.stats.feature_edges_in, 0);
   for (int k = 0; k < 3; ++k) {

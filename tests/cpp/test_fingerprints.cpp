@@ -78,7 +78,7 @@ std::map<std::string, std::string> compute_fingerprints() {
       RemeshOptions options;
       options.target_faces = 1500;
       options.seed = 1;
-      options.two_colourable = mode;
+      options.two_colourable = parse_mode(kTwoColourableModes, "two_colourable", mode);
       const RemeshResult r = remesh(mesh.positions, mesh.faces, options);
       out["remesh/" + name + "/" + mode] = Digest().add(r.positions).add(r.faces).add(r.parity).hex();
     }

@@ -60,7 +60,7 @@ void expect_sound(const RemeshResult& r, int64_t target) {
 RemeshResult run(const fixtures::Mesh& m, int64_t target, const std::string& mode, uint64_t seed = 0) {
   RemeshOptions o;
   o.target_faces = target;
-  o.two_colourable = mode;
+  o.two_colourable = parse_mode(kTwoColourableModes, "two_colourable", mode);
   o.seed = seed;
   return remesh(m.positions, m.faces, o);
 }
@@ -214,32 +214,41 @@ TEST(Remesh, RejectsBadOptions) {
   o.target_faces = 3;
   EXPECT_THROW(remesh(m.positions, m.faces, o), InputError);
   o.target_faces = 100;
-  o.two_colourable = "sometimes";
-  EXPECT_THROW(remesh(m.positions, m.faces, o), InputError);
-  o.two_colourable = "off";
+  EXPECT_THROW(parse_mode(kTwoColourableModes, "two_colourable", "sometimes"), InputError);
+  o.two_colourable = TwoColourable::Off;
   o.iterations = 0;
   EXPECT_THROW(remesh(m.positions, m.faces, o), InputError);
 }
 
-TEST(Remesh, TuningKnobsAreRangeCheckedByName) {
-  for (const TuningKnob& knob : kTuningKnobs) {
-    EXPECT_EQ(find_tuning_knob(knob.name), &knob);
-    RemeshOptions o;
-    check_tuning_knob(knob, o);  // the defaults are in range
-    const double outside[2] = {knob.lowest - 1, knob.integer ? knob.highest + 1 : knob.highest};
-    for (double v : outside) {
-      if (knob.integer) o.*knob.integer = int(v);
-      else o.*knob.real = v;
-      try {
-        check_tuning_knob(knob, o);
-        ADD_FAILURE() << knob.name << " = " << v << " was accepted";
-      } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find(std::string(knob.name) + " must be in "), std::string::npos) << e.what();
-      }
-    }
+TEST(Remesh, EveryNumberOfTheFieldTableIsRangeCheckedByName) {
+  check_remesh_options(RemeshOptions{});  // the defaults are in range
+  int checked = 0;
+  for (const RemeshField& field : kRemeshFields) {
+    EXPECT_EQ(find_field(kRemeshFields, field.name), &field);
+    std::visit(
+        [&](auto member) {
+          using T = std::decay_t<decltype(RemeshOptions{}.*member)>;
+          if constexpr (std::is_same_v<T, int> || std::is_same_v<T, double> || std::is_same_v<T, int64_t>) {
+            ++checked;
+            for (double v : {field.lowest - 1, field.highest + 1}) {
+              RemeshOptions o;
+              o.*member = T(v);
+              try {
+                check_remesh_options(o);
+                ADD_FAILURE() << field.name << " = " << v << " was accepted";
+              } catch (const InputError& e) {
+                EXPECT_EQ(std::string(e.what()).rfind(std::string(field.name) + " must be ", 0), 0u) << e.what();
+              }
+            }
+          }
+        },
+        field.member);
   }
-  EXPECT_EQ(find_tuning_knob("refine"), nullptr);
-  EXPECT_NE(tuning_knob_names().find("parity_weight"), std::string::npos);
+  EXPECT_EQ(checked, 9);  // target_faces, feature_angle and the seven tuning numbers
+  EXPECT_EQ(find_field(kRemeshFields, "refine"), nullptr);
+  RemeshOptions o;
+  o.feature_angle = 180;  // an open range: its ends are out
+  EXPECT_THROW(check_remesh_options(o), InputError);
 }
 
 TEST(Remesh, ProceduralGenusZeroCasesBecomeTwoColourable) {
@@ -567,8 +576,8 @@ TEST(Remesh, ThinFinIsKept) {
   ASSERT_EQ(fin.faces.size(), 8400u);
   RemeshOptions o;
   o.target_faces = 8000;
-  o.two_colourable = "off";
-  o.features = "off";
+  o.two_colourable = TwoColourable::Off;
+  o.features = FeatureMode::Off;
   const RemeshResult plain = remesh(fin.positions, fin.faces, o);
   expect_kept(plain);
   EXPECT_GE(plain.stats.output.min_angle_deg, 30.0);

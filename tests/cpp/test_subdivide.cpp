@@ -260,7 +260,7 @@ TEST(Butterfly, CreaseRuleOnEvenSpacingIsTheFourPointRule) {
 
 TEST(SurfaceHierarchy, ColoursAlternateAtEveryLevelAndChecksPass) {
   const fixtures::Mesh m = fixtures::octasphere(4);
-  const SurfaceHierarchy s = build_surface_hierarchy(m.positions, m.faces, 4, 300, 0, "auto");
+  const SurfaceHierarchy s = build_surface_hierarchy(m.positions, m.faces, 4, 300, 0, TwoColourable::Auto);
   ASSERT_TRUE(s.remesh.stats.two_colourable);
   const std::vector<std::string> problems = check_hierarchy(s.hierarchy);
   EXPECT_TRUE(problems.empty()) << problems.front();
@@ -285,24 +285,24 @@ TEST(SurfaceHierarchy, ColoursAlternateAtEveryLevelAndChecksPass) {
 
 TEST(SurfaceHierarchy, UncolouredAndBoundaryCasesPassChecks) {
   const fixtures::Mesh t = fixtures::torus(40, 16);
-  const SurfaceHierarchy a = build_surface_hierarchy(t.positions, t.faces, 3, 500, 1, "off");
+  const SurfaceHierarchy a = build_surface_hierarchy(t.positions, t.faces, 3, 500, 1, TwoColourable::Off);
   EXPECT_FALSE(a.hierarchy.has_parity());
   EXPECT_TRUE(check_hierarchy(a.hierarchy).empty());
   EXPECT_EQ(mesh_topology(a.hierarchy.levels[2].positions, a.hierarchy.levels[2].faces).genus, 1);
   const fixtures::Mesh c = fixtures::cylinder(30, 12);
-  const SurfaceHierarchy b = build_surface_hierarchy(c.positions, c.faces, 3, 400, 0, "auto");
+  const SurfaceHierarchy b = build_surface_hierarchy(c.positions, c.faces, 3, 400, 0, TwoColourable::Auto);
   EXPECT_TRUE(check_hierarchy(b.hierarchy).empty());
   EXPECT_TRUE(b.hierarchy.has_parity());
   EXPECT_EQ(mesh_topology(b.hierarchy.levels[2].positions, b.hierarchy.levels[2].faces).boundary_loops, 2);
-  EXPECT_THROW(build_surface_hierarchy(c.positions, c.faces, 0, 400, 0, "auto"), InputError);
-  EXPECT_THROW(build_surface_hierarchy(c.positions, c.faces, 3, 2, 0, "auto"), InputError);
+  EXPECT_THROW(build_surface_hierarchy(c.positions, c.faces, 0, 400, 0, TwoColourable::Auto), InputError);
+  EXPECT_THROW(build_surface_hierarchy(c.positions, c.faces, 3, 2, 0, TwoColourable::Auto), InputError);
 }
 
 TEST(SurfaceHierarchy, ShippedMeshSpot) {
   const std::string path = fixtures::test_data_dir() + "/meshes/spot.obj";  // tests/data: always there
   const fixtures::Mesh m = fixtures::read_mesh(path);
   ASSERT_EQ(m.faces.size(), 5856u) << path;
-  const SurfaceHierarchy s = build_surface_hierarchy(m.positions, m.faces, 4, 1000, 0, "auto");
+  const SurfaceHierarchy s = build_surface_hierarchy(m.positions, m.faces, 4, 1000, 0, TwoColourable::Auto);
   const std::vector<std::string> problems = check_hierarchy(s.hierarchy);
   EXPECT_TRUE(problems.empty()) << (problems.empty() ? "" : problems.front());
   EXPECT_TRUE(s.hierarchy.has_parity());

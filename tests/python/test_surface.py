@@ -169,10 +169,16 @@ def test_remesh_tuning_sets_knobs_and_rejects_unknown_ones():
     assert REMESH_TUNING["refine_steps"] == ("int", -1.0, 4.0)
     with pytest.raises(ValueError, match="tuning key"):
         remesh(v, f, 200, tuning={"refine": 1})
-    with pytest.raises(ValueError, match=r"refine_steps must be in -1\.\.4, got 9"):
+    with pytest.raises(ValueError, match=r"refine_steps must be between -1 and 4, got 9"):
         remesh(v, f, 200, tuning={"refine_steps": 9})
-    with pytest.raises(ValueError, match=r"parity_weight must be in \[0, 1000000\)"):
+    with pytest.raises(ValueError, match=r"parity_weight must be between 0 and 1e\+06, got -1"):
         remesh(v, f, 200, tuning={"parity_weight": -1.0})
+    # The same knobs from a RemeshOptions object, whose fields come from the core's table.
+    options = surfsynth.RemeshOptions()
+    options.attempts, options.refine_steps = 1, 0
+    r = remesh(v, f, 2000, options=options)
+    assert r.stats["refine_steps"] == 0 and r.stats["attempts"] == 1
+    assert [f[0] for f in surfsynth.RemeshOptions.FIELDS][6:] == list(REMESH_TUNING)
 
 
 def test_remesh_rejects_bad_arrays_with_value_errors():

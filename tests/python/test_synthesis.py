@@ -331,7 +331,7 @@ def test_every_synthesis_option_comes_from_the_cores_table():
     assert len(fields) >= 14
     defaults = surfsynth.SynthesisOptions()
     sample = np.random.default_rng(2).random((16, 16, 3)).astype(np.float32)
-    for name, kind, lowest, highest, choices, default, doc in fields:
+    for name, kind, lowest, highest, choices, default, doc, _ in fields:
         assert getattr(defaults, name) == default, name
         assert getattr(surfsynth.limits, "DEFAULT_" + name.upper()) == default, name
         assert f"    {name} (" in surfsynth.synthesize.__doc__ and doc in surfsynth.synthesize.__doc__, name

@@ -14,7 +14,7 @@ from .hierarchy import HierarchyView, PyramidView
 from .image_io import ImageFile, image_size, read_image, write_png
 from .material import Appearance, Material, find_material_maps, load_material
 from .progress import Stage
-from .surface import RemeshResult, RepairResult, remesh, repair_mesh, surface_hierarchy, zip_seams
+from .surface import RemeshOptions, RemeshResult, RepairResult, remesh, repair_mesh, surface_hierarchy, zip_seams
 from .synthesis import (Cancelled, SynthesisOptions, SynthesisResult, base_faces_for_scale, plan, scale_for_sample_width,
                         synthesis_options, synthesize, synthesize_on_hierarchy, synthesize_plane)
 from . import metrics
@@ -32,6 +32,7 @@ __all__ = [
     "PyramidView",
     "BakeResult",
     "Cancelled",
+    "RemeshOptions",
     "RemeshResult",
     "RepairResult",
     "Stage",

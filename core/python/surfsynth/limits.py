@@ -34,11 +34,11 @@ REMESH_TUNING = _core.REMESH_TUNING  # remesh(tuning=...): knob -> (type, lowest
 # The synthesis options' defaults and ranges, from the core's field table (synthesis_options.hpp):
 # DEFAULT_<NAME> for every option (DEFAULT_SEARCH, DEFAULT_COHERENCE_K, ...) and MAX_<NAME> for every
 # number not above (MAX_COHERENCE_K, MAX_PASSES, ...), so that a new option is here without an edit.
-for _name, _kind, _lowest, _highest, _choices, _default, _doc in _core.SynthesisOptions.FIELDS:
+for _name, _kind, _lowest, _highest, _choices, _default, _doc, _open in _core.SynthesisOptions.FIELDS:
     globals()["DEFAULT_" + _name.upper()] = _default
     if _kind in ("int", "float") and "MAX_" + _name.upper() not in globals():
         globals()["MAX_" + _name.upper()] = int(_highest) if _kind == "int" else _highest
-del _name, _kind, _lowest, _highest, _choices, _default, _doc
+del _name, _kind, _lowest, _highest, _choices, _default, _doc, _open
 
 # Python only: a material's appearance (base colour + height) is assembled by surfsynth.material.
 # The height channel's weight relative to an average base colour channel's, in standard deviations.

@@ -9,8 +9,12 @@ from ._validate import check_choice, check_int, check_levels, mesh_arrays
 from .limits import DEFAULT_FEATURE_ANGLE, DEFAULT_LEVELS, MAX_REMESH_FACES, MAX_SEED, MIN_BASE_FACES, REMESH_TUNING
 from .hierarchy import HierarchyView
 
-TWO_COLOURABLE_MODES = ("auto", "off")
-FEATURE_MODES = ("auto", "edges", "off")
+RemeshOptions = _core.RemeshOptions
+# The remesher's table (remesh.hpp kRemeshFields): name -> (kind, lowest, highest, choices, default, doc).
+REMESH_FIELDS = {name: (kind, lowest, highest, choices, default, doc)
+                 for name, kind, lowest, highest, choices, default, doc, _ in RemeshOptions.FIELDS}
+TWO_COLOURABLE_MODES = REMESH_FIELDS["two_colourable"][3]
+FEATURE_MODES = REMESH_FIELDS["features"][3]
 
 
 class RemeshResult:
@@ -110,7 +114,7 @@ def _check_repair(repair):
 
 
 def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=None, repair=True, features="auto",
-           feature_angle=None, feature_edges=None):
+           feature_angle=None, feature_edges=None, options=None):
     """Remeshes a triangle mesh into about ``target_faces`` near-equilateral, near-uniform faces with
     the input's topology (components, genus, boundary loops) and its vertices on the input surface.
 
@@ -139,13 +143,36 @@ def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=
     degrees or reach the boundary) stay where they are; the result's lines are ``feature_edges`` and
     ``corners``, counted in stats feature_edges_in / feature_edges_out / corners_in / corners_out
     (corners_out: input corners kept at their place).
+    options: a surfsynth.RemeshOptions whose tuning knobs (RemeshOptions.FIELDS) the run starts from;
+    the arguments above set the rest.
     Raises ValueError for an invalid mesh or argument."""
     v, f = mesh_arrays(vertices, faces)
     target_faces = check_int("target_faces", target_faces, MIN_BASE_FACES, MAX_REMESH_FACES)
-    check_choice("two_colourable", two_colourable, TWO_COLOURABLE_MODES)
-    features, feature_angle, feature_edges = _feature_arguments(features, feature_angle, feature_edges, len(v))
-    return RemeshResult(_core.remesh(v, f, target_faces, _seed(seed), two_colourable, dict(tuning or {}),
-                                     _check_repair(repair), features, feature_angle, feature_edges))
+    options, feature_edges = _remesh_options(len(v), target_faces, seed, two_colourable, repair, features,
+                                             feature_angle, feature_edges, tuning, options)
+    return RemeshResult(_core.remesh(v, f, options, feature_edges))
+
+
+def _remesh_options(vertex_count, target_faces, seed, two_colourable, repair, features, feature_angle, feature_edges,
+                    tuning=None, options=None):
+    """A checked RemeshOptions (a copy of `options`, None: the defaults) and the checked feature edges."""
+    if options is not None and not isinstance(options, RemeshOptions):
+        raise TypeError(f"options must be a surfsynth.RemeshOptions, got {type(options).__name__}")
+    out = RemeshOptions()
+    if options is not None:
+        for name in REMESH_FIELDS:
+            setattr(out, name, getattr(options, name))
+    features, feature_angle, feature_edges = _feature_arguments(features, feature_angle, feature_edges, vertex_count)
+    out.target_faces, out.seed = target_faces, _seed(seed)
+    out.two_colourable = check_choice("two_colourable", two_colourable, TWO_COLOURABLE_MODES)
+    out.repair, out.features, out.feature_angle = _check_repair(repair), features, feature_angle
+    for name, value in dict(tuning or {}).items():
+        if name not in REMESH_TUNING:
+            raise ValueError(f'unknown remesh tuning key "{name}" (known: {", ".join(REMESH_TUNING)})')
+        kind = REMESH_TUNING[name][0]
+        setattr(out, name, check_int(name, value) if kind == "int" else float(value))
+    out.check()
+    return out, feature_edges
 
 
 def surface_hierarchy(vertices, faces, levels=DEFAULT_LEVELS, base_faces=2000, seed=0, two_colourable="auto", repair=True,
@@ -167,10 +194,9 @@ def surface_hierarchy_of_arrays(v, f, levels, base_faces, seed, two_colourable, 
     levels = check_levels(levels)
     # The int64 the core takes; base_faces x 4^(K-1) against the finest-face limit is the core's check.
     base_faces = check_int("base_faces", base_faces, MIN_BASE_FACES, 2**63 - 1)
-    check_choice("two_colourable", two_colourable, TWO_COLOURABLE_MODES)
-    features, feature_angle, feature_edges = _feature_arguments(features, feature_angle, feature_edges, len(v))
-    native, base = _core.build_surface_hierarchy(v, f, levels, base_faces, _seed(seed), two_colourable,
-                                                 _check_repair(repair), features, feature_angle, feature_edges)
+    options, feature_edges = _remesh_options(len(v), base_faces, seed, two_colourable, repair, features,
+                                             feature_angle, feature_edges)
+    native, base = _core.build_surface_hierarchy(v, f, levels, options, feature_edges)
     view = HierarchyView(native)
     view.remesh = RemeshResult(base)
     return view

@@ -25,7 +25,7 @@ Cancelled.__doc__ = "Raised when the progress callback returned False; nothing h
 SynthesisOptions = _core.SynthesisOptions
 # The options' table (synthesis_options.hpp): name -> (kind, lowest, highest, choices, default, doc).
 OPTION_FIELDS = {name: (kind, lowest, highest, choices, default, doc)
-                 for name, kind, lowest, highest, choices, default, doc in SynthesisOptions.FIELDS}
+                 for name, kind, lowest, highest, choices, default, doc, _ in SynthesisOptions.FIELDS}
 SAMPLING_MODES = OPTION_FIELDS["sampling"][3]
 SEARCH_MODES = OPTION_FIELDS["search"][3]
 CONTINUATIONS = OPTION_FIELDS["continuation"][3]

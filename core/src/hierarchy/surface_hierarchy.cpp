@@ -65,7 +65,7 @@ Hierarchy subdivide_hierarchy(const RemeshResult& base, int levels) {
 
 SurfaceHierarchy build_surface_hierarchy(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,
                                          int levels, int64_t base_faces, uint64_t seed,
-                                         const std::string& two_colourable, bool repair) {
+                                         TwoColourable two_colourable, bool repair) {
   RemeshOptions options;
   options.target_faces = base_faces;
   options.seed = seed;

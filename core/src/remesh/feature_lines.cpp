@@ -250,19 +250,17 @@ bool drop_crowded_lines(const std::vector<Vec3>& positions, const FeatureLines& 
 FeatureLines find_feature_lines(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces,
                                 const FeatureOptions& options, const std::vector<Edge>& given,
                                 double min_line_length) {
-  if (options.mode != "auto" && options.mode != "edges" && options.mode != "off")
-    throw InputError("features must be \"auto\", \"edges\" or \"off\", got \"" + options.mode + "\"");
   if (!(options.angle_deg > 0 && options.angle_deg < 180))
     throw InputError("feature_angle must be in (0, 180) degrees, got " + std::to_string(options.angle_deg));
   FeatureLines lines;
-  if (options.mode == "off") return lines;
+  if (options.mode == FeatureMode::Off) return lines;
   Level level;
   level.positions = positions;
   level.faces = faces;
   complete_level(level);
   std::unordered_set<uint64_t> interior;
   std::unordered_set<uint64_t> chosen =
-      options.mode == "auto" ? detect_feature_edges(level, options.angle_deg, min_line_length)
+      options.mode == FeatureMode::Auto ? detect_feature_edges(level, options.angle_deg, min_line_length)
                              : std::unordered_set<uint64_t>{};
   for (int32_t f = 0; f < level.face_count(); ++f)
     for (int e = 0; e < 3; ++e)

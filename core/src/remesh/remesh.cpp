@@ -21,18 +21,6 @@
 namespace surfsynth {
 namespace {
 
-// Modes of RemeshOptions::two_colourable.
-enum class TwoColourableMode {
-  kTwoColourable,  // "auto": repair the parity, colour when the surface allows
-  kPlain,          // "off": plain isotropic remeshing
-};
-
-TwoColourableMode colouring_mode(const std::string& name) {
-  if (name == "auto") return TwoColourableMode::kTwoColourable;
-  if (name == "off") return TwoColourableMode::kPlain;
-  throw InputError("two_colourable must be \"auto\" or \"off\", got \"" + name + "\"");
-}
-
 // Tuning of the runs (docs/design.md, remeshing calibration), each with why it has its value.
 constexpr int kPlainAttempts = 6;           // mode "off" has no repair to vary: a fixed count of runs
 constexpr double kCountSlack = 0.08;        // the count is met within a few percent: further off loses
@@ -280,19 +268,7 @@ bool good_enough_isotropic(const MeshStats& s, double count_error, double distan
          meets_floors(s, large ? kPlainFloors : kPlainGood);
 }
 
-// A tetrahedron is the smallest closed mesh; the largest count bounds memory and time.
-constexpr int64_t kMinTargetFaces = limits::kMinBaseFaces, kMaxTargetFaces = limits::kMaxRemeshFaces;
-
-void check_options(const RemeshOptions& o) {
-  if (o.target_faces < kMinTargetFaces)
-    throw InputError("target_faces must be at least " + std::to_string(kMinTargetFaces) + ", got " +
-                     std::to_string(o.target_faces));
-  if (o.target_faces > kMaxTargetFaces)
-    throw InputError("target_faces must be at most " + std::to_string(kMaxTargetFaces) + ", got " +
-                     std::to_string(o.target_faces));
-  colouring_mode(o.two_colourable);
-  for (const TuningKnob& knob : kTuningKnobs) check_tuning_knob(knob, o);
-}
+void check_options(const RemeshOptions& o) { check_remesh_options(o); }
 
 // The edge length of equilateral triangles that cover `area` with `faces` faces.
 double uniform_edge_length(double area, double faces) { return std::sqrt(4.0 * area / (std::sqrt(3.0) * faces)); }
@@ -472,7 +448,7 @@ struct RemeshContext {
   const RemeshOptions& options;
   const FeatureLines& lines;
   const ReferenceSurface& reference;
-  bool want_parity = false;  // mode "auto" (TwoColourableMode::kTwoColourable)
+  bool want_parity = false;  // two_colourable Auto
   double area = 0, target = 0, diagonal = 0;
   int32_t genus = 0;    // of the input, for notes
 };
@@ -826,7 +802,7 @@ RemeshResult remesh_with_features(const InputMesh& input, const RemeshOptions& o
   result.notes = input.notes;
   result.stats.input = mesh_topology(input.positions, input.faces);
   RemeshContext c{input, o, lines, reference};
-  c.want_parity = colouring_mode(o.two_colourable) == TwoColourableMode::kTwoColourable;
+  c.want_parity = o.two_colourable == TwoColourable::Auto;
   c.area = area;
   c.target = double(o.target_faces);
   c.diagonal = bbox_diagonal(input.positions);
@@ -887,39 +863,7 @@ std::vector<Edge> edges_in_input(const std::vector<Edge>& edges, const InputMesh
 }
 
 // A number as the tables write it (1000000, not 1e+06).
-std::string plain_number(double x) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.15g", x);
-  return text;
-}
-
 }  // namespace
-
-const TuningKnob* find_tuning_knob(const std::string& name) {
-  for (const TuningKnob& knob : kTuningKnobs)
-    if (name == knob.name) return &knob;
-  return nullptr;
-}
-
-std::string tuning_knob_names() {
-  std::string names;
-  for (const TuningKnob& knob : kTuningKnobs) names += (names.empty() ? "" : ", ") + std::string(knob.name);
-  return names;
-}
-
-void check_tuning_knob(const TuningKnob& knob, const RemeshOptions& o) {
-  if (knob.integer) {
-    const int v = o.*knob.integer;
-    if (v < knob.lowest || v > knob.highest)
-      throw InputError(std::string(knob.name) + " must be in " + plain_number(knob.lowest) + ".." +
-                       plain_number(knob.highest) + ", got " + std::to_string(v));
-  } else {
-    const double v = o.*knob.real;
-    if (!(v >= knob.lowest && v < knob.highest))
-      throw InputError(std::string(knob.name) + " must be in [" + plain_number(knob.lowest) + ", " +
-                       plain_number(knob.highest) + "), got " + plain_number(v));
-  }
-}
 
 RemeshResult remesh(const InputMesh& input, const RemeshOptions& options) {
   check_feature_edges(options.feature_edges, input.positions.size(), input.faces);

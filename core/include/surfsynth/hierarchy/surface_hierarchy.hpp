@@ -21,7 +21,7 @@ struct SurfaceHierarchy {
 // Throws InputError on bad input or parameters. Satisfies check_hierarchy with no violations.
 SurfaceHierarchy build_surface_hierarchy(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,
                                          int levels, int64_t base_faces, uint64_t seed,
-                                         const std::string& two_colourable = "auto", bool repair = true);
+                                         TwoColourable two_colourable = TwoColourable::Auto, bool repair = true);
 
 // The same with every remeshing option (options.target_faces is the base's face count).
 SurfaceHierarchy build_surface_hierarchy(const std::vector<Vec3>& vertices, const std::vector<Triangle>& faces,

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "surfsynth/remesh/closest_point.hpp"
+#include "surfsynth/base/option_fields.hpp"
 #include "surfsynth/hierarchy/hierarchy.hpp"
 
 namespace surfsynth {
@@ -59,10 +60,16 @@ inline uint64_t edge_key(int32_t a, int32_t b) {
   return (uint64_t(uint32_t(a)) << 32) | uint32_t(b);
 }
 
+// Which feature lines are kept: Auto, found by dihedral angle plus the given edges; Edges, the given
+// edges only; Off, none (plain smooth remeshing).
+enum class FeatureMode { Auto, Edges, Off };
+inline constexpr std::array<ModeName<FeatureMode>, 3> kFeatureModes{
+    {{FeatureMode::Auto, "auto"}, {FeatureMode::Edges, "edges"}, {FeatureMode::Off, "off"}}};
+inline const auto& mode_names(FeatureMode*) { return kFeatureModes; }
+
 struct FeatureOptions {
-  std::string mode = "auto";                // "auto": dihedral angle plus the given edges; "edges": the
-                                            // given edges only; "off": none (plain smooth remeshing)
-  double angle_deg = kDefaultFeatureAngle;  // dihedral threshold of "auto", in (0, 180)
+  FeatureMode mode = FeatureMode::Auto;
+  double angle_deg = kDefaultFeatureAngle;  // dihedral threshold of Auto, in (0, 180)
 };
 
 // Feature edges and corners of one mesh, by its vertex indices.

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "surfsynth/base/limits.hpp"
+#include "surfsynth/base/option_fields.hpp"
 #include "surfsynth/remesh/feature_lines.hpp"
 #include "surfsynth/hierarchy/hierarchy.hpp"
 #include "surfsynth/mesh/mesh_input.hpp"
@@ -23,55 +25,72 @@
 
 namespace surfsynth {
 
+// two_colourable: Auto aims for a 2-colourable base and reports when the surface does not allow one
+// (docs/design.md "Surface side: remeshing"); Off is plain isotropic remeshing.
+enum class TwoColourable { Auto, Off };
+inline constexpr std::array<ModeName<TwoColourable>, 2> kTwoColourableModes{
+    {{TwoColourable::Auto, "auto"}, {TwoColourable::Off, "off"}}};
+inline const auto& mode_names(TwoColourable*) { return kTwoColourableModes; }
+
 struct RemeshOptions {
-  int64_t target_faces = 2000;          // faces wanted in the result (met within a few percent)
-  uint64_t seed = 0;                    // drives the flip order and tie-breaks: same seed, same result
-  int iterations = 12;                  // split / collapse / flip / relax rounds of the isotropic stage
-  std::string two_colourable = "auto";  // "auto": aim for a 2-colourable base, report when not; "off": plain isotropic
-  double parity_weight = 2.0;           // flip-energy penalty on odd interior valences in "auto" (design.md §12)
-  int relax_iterations = 40;            // vertex-only smoothing rounds after the parity repair
-  double relax_area_exponent = 1.0;     // their neighbour weights: vertex area^this (1 evens areas, 0 angles)
-  int attempts = 6;                     // "auto": runs with derived seeds; the best-shaped one is kept
-  int refine_steps = -1;                // "auto" only: repair a 4^s times coarser mesh, then refine it s
-                                        // times by midpoint splits (-1: s from target_faces)
-  bool valence_lookahead = true;        // flips also by Delaunay ties and by pairs (more valence 6)
-  int feature_attempts = 4;             // "auto": runs more when the best lost a thin part, whose
-                                        // smoothing after the repair holds rim vertices
-  int fit_iterations = 10;              // rounds pulling vertices into missed thin features (0: off)
-  bool measure_distance = true;         // compute the two-sided Hausdorff figures
-  bool repair = true;                   // repair messy input (mesh_repair.hpp); false: refuse it
-  std::string features = "auto";        // feature lines kept sharp (feature_lines.hpp): "auto" (dihedral
-                                        // angle and feature_edges), "edges" (feature_edges only), "off"
-  double feature_angle = kDefaultFeatureAngle;  // degrees between face normals that make a feature edge
+  int64_t target_faces = 2000;
+  uint64_t seed = 0;
+  TwoColourable two_colourable = TwoColourable::Auto;
+  bool repair = true;
+  FeatureMode features = FeatureMode::Auto;
+  double feature_angle = kDefaultFeatureAngle;
   std::vector<Edge> feature_edges;      // edges marked sharp by the caller: vertex pairs of the mesh given
                                         // to remesh() (of the caller's arrays; of input for an InputMesh)
+  // Tuning (docs/design.md, remeshing calibration; scripts/measure/remesh_report.py --tuning):
+  int iterations = 12;
+  double parity_weight = 2.0;
+  int relax_iterations = 40;
+  double relax_area_exponent = 1.0;     // their neighbour weights: vertex area^this (1 evens areas, 0 angles)
+  int attempts = 6;
+  int refine_steps = -1;
+  bool valence_lookahead = true;        // flips also by Delaunay ties and by pairs (more valence 6)
+  int feature_attempts = 4;
+  int fit_iterations = 10;
+  bool measure_distance = true;         // compute the two-sided Hausdorff figures
 };
 
-// The knobs of RemeshOptions that the Python binding's `tuning` dict may set, with their ranges:
-// remesh() checks them, and the binding sets and checks them, from this one table.
-struct TuningKnob {
-  const char* name;
-  int RemeshOptions::*integer;  // the field when it is an int, else null
-  double RemeshOptions::*real;  // the field when it is a double, else null
-  double lowest, highest;       // allowed: lowest <= value <= highest (a double: value < highest)
-};
+// One caller-facing option of remesh() (option_fields.hpp): name, member, range, meaning. The first six
+// are remesh()'s keywords; the rest are tuning knobs (remesh(tuning={...}) or keywords alike).
+using RemeshField = OptionField<RemeshOptions, int64_t, uint64_t, int, double, bool, TwoColourable, FeatureMode>;
 inline constexpr int kMaxRefineSteps = 4;  // 4^4 = 256 result faces per repaired face
-inline constexpr std::array<TuningKnob, 7> kTuningKnobs{{
-    {"iterations", &RemeshOptions::iterations, nullptr, 1, 1000},
-    {"relax_iterations", &RemeshOptions::relax_iterations, nullptr, 0, 10000},
-    {"fit_iterations", &RemeshOptions::fit_iterations, nullptr, 0, 1000},
-    {"feature_attempts", &RemeshOptions::feature_attempts, nullptr, 0, 32},
-    {"attempts", &RemeshOptions::attempts, nullptr, 1, 32},
-    {"refine_steps", &RemeshOptions::refine_steps, nullptr, -1, kMaxRefineSteps},
-    {"parity_weight", nullptr, &RemeshOptions::parity_weight, 0, 1e6},
+inline constexpr int kRemeshKeywords = 6;  // rows before the tuning knobs
+inline const std::array<RemeshField, 13> kRemeshFields{{
+    {"target_faces", &RemeshOptions::target_faces, double(limits::kMinBaseFaces), double(limits::kMaxRemeshFaces),
+     "faces wanted in the result (met within a few percent)"},
+    {"seed", &RemeshOptions::seed, 0, double(limits::kMaxSeed),
+     "drives the flip order and tie-breaks: same seed, same result"},
+    {"two_colourable", &RemeshOptions::two_colourable, 0, 0,
+     "'auto' aims for a face 2-colourable result (always reached on genus 0, with or without boundary; tried "
+     "and reported on higher genus); 'off' gives the plain isotropic remesh"},
+    {"repair", &RemeshOptions::repair, 0, 1,
+     "messy input repaired where the repair is unambiguous (mesh_repair.hpp), each repair noted; False refuses it"},
+    {"features", &RemeshOptions::features, 0, 0,
+     "feature lines kept sharp: 'auto' (edges sharper than feature_angle, plus feature_edges), 'edges' (only "
+     "feature_edges) or 'off' (every crease smoothed like the rest)"},
+    {"feature_angle", &RemeshOptions::feature_angle, 0, 180,
+     "degrees between face normals above which 'auto' makes an edge a feature edge", true},
+    {"iterations", &RemeshOptions::iterations, 1, 1000,
+     "tuning: split / collapse / flip / relax rounds of the isotropic stage"},
+    {"relax_iterations", &RemeshOptions::relax_iterations, 0, 10000,
+     "tuning: vertex-only smoothing rounds after the parity repair"},
+    {"fit_iterations", &RemeshOptions::fit_iterations, 0, 1000,
+     "tuning: rounds pulling vertices into missed thin features (0: off)"},
+    {"feature_attempts", &RemeshOptions::feature_attempts, 0, 32,
+     "tuning: 'auto' runs more when the best lost a thin part (those hold rim vertices while smoothing)"},
+    {"attempts", &RemeshOptions::attempts, 1, 32, "tuning: 'auto' runs with derived seeds; the best-shaped one is kept"},
+    {"refine_steps", &RemeshOptions::refine_steps, -1, kMaxRefineSteps,
+     "tuning: 'auto' repairs a 4^s times coarser mesh, then refines it s times by midpoint splits (-1: s from "
+     "target_faces: 1 from 1,000, 2 from 6,000, 3 from 40,000 faces)"},
+    {"parity_weight", &RemeshOptions::parity_weight, 0, 1e6,
+     "tuning: flip-energy penalty on odd interior valences in 'auto' (design.md section 12)"},
 }};
 
-// The knob called `name`, or null.
-const TuningKnob* find_tuning_knob(const std::string& name);
-// The knobs' names, comma-separated (for messages).
-std::string tuning_knob_names();
-// Throws InputError naming the knob, its range and o's value when that is outside the range.
-void check_tuning_knob(const TuningKnob& knob, const RemeshOptions& o);
+inline void check_remesh_options(const RemeshOptions& o) { check_fields(kRemeshFields, o); }
 
 // A base farther than this (times the input's bounding-box diagonal) from the input gets a note: the
 // Hausdorff target at 8,000 faces (docs/design.md "Remeshing calibration").
@@ -115,8 +134,8 @@ struct RemeshResult {
   std::vector<std::string> notes;    // input repairs and what the remesher could not do
 };
 
-// Remeshes a validated mesh. Throws InputError for bad options (target_faces outside 4..50,000,000,
-// an unknown mode, a knob of kTuningKnobs outside its range). Deterministic for a given seed.
+// Remeshes a validated mesh. Throws InputError for bad options (a row of kRemeshFields outside its
+// range). Deterministic for a given seed.
 RemeshResult remesh(const InputMesh& input, const RemeshOptions& options);
 
 // Repairs (options.repair: repair_and_validate) or strictly validates (validate_mesh), and remeshes.

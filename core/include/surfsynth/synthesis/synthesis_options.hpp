@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "surfsynth/base/limits.hpp"
+#include "surfsynth/base/option_fields.hpp"
 #include "surfsynth/hierarchy/hierarchy.hpp"
 
 namespace surfsynth {
@@ -35,11 +36,6 @@ enum class SearchMode {
 // shows; Geometric, the extended map snapped to the lattice for matching too.
 enum class Continuation { Lattice, Unfolded, Framed, Geometric };
 
-template <class Mode>
-struct ModeName {
-  Mode mode;
-  const char* name;
-};
 inline constexpr std::array<ModeName<SamplingMode>, 2> kSamplingModes{
     {{SamplingMode::Penalized, "penalized"}, {SamplingMode::Greedy, "greedy"}}};
 inline constexpr std::array<ModeName<SearchMode>, 3> kSearchModes{
@@ -82,17 +78,9 @@ struct SynthesisOptions {
   std::vector<Vec3> base_texel_axes;
 };
 
-// One caller-facing option: its name (the Python keyword), the member, the range a number must lie in
-// (lowest <= value <= highest), and what it does (the package's docs).
-struct SynthesisField {
-  using Member = std::variant<uint64_t SynthesisOptions::*, int SynthesisOptions::*, double SynthesisOptions::*,
-                              bool SynthesisOptions::*, SamplingMode SynthesisOptions::*,
-                              SearchMode SynthesisOptions::*, Continuation SynthesisOptions::*>;
-  const char* name;
-  Member member;
-  double lowest, highest;
-  const char* doc;
-};
+// One caller-facing option (option_fields.hpp): its name (the Python keyword), the member, the range a
+// number must lie in, and what it does (the package's docs).
+using SynthesisField = OptionField<SynthesisOptions, uint64_t, int, double, bool, SamplingMode, SearchMode, Continuation>;
 
 inline const std::array<SynthesisField, 14> kSynthesisFields{{
     {"seed", &SynthesisOptions::seed, 0, double(limits::kMaxSeed),
@@ -139,9 +127,12 @@ inline const std::array<SynthesisField, 14> kSynthesisFields{{
      "seeds, 5 samples: NN7r 7.6 -> 5.7, copy fraction 0.35 -> 0.50 at 0.5)"},
 }};
 
-// The row called `name`, or null.
-const SynthesisField* find_synthesis_field(const std::string& name);
 // Throws InputError naming the first option of kSynthesisFields outside its range.
-void check_synthesis_options(const SynthesisOptions& options);
+inline void check_synthesis_options(const SynthesisOptions& options) { check_fields(kSynthesisFields, options); }
+
+// Each mode's name table, found by its type (the binding's attributes read them).
+inline const auto& mode_names(SamplingMode*) { return kSamplingModes; }
+inline const auto& mode_names(SearchMode*) { return kSearchModes; }
+inline const auto& mode_names(Continuation*) { return kContinuations; }
 
 }  // namespace surfsynth
