@@ -40,7 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   RemeshOptions options;
   options.target_faces = 8 + int64_t(flags & 0x3f) * 4;  // 8 .. 260 faces
-  options.two_colourable = (flags & 0x40) ? "off" : "auto";
+  options.two_colourable = (flags & 0x40) ? TwoColourable::Off : TwoColourable::Auto;
   // attempts and iterations stay at their defaults, what every caller of the Python API gets.
   options.seed = in.u8() + ((flags & 0x80) ? 256 : 0);
   // Known limitation, left to the remesher (docs/design.md "Remeshing calibration"): on needle-shaped input, an
