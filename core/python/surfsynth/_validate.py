@@ -104,3 +104,15 @@ def mesh_arrays(vertices, faces):
     if f.dtype.kind == "u" and f.size and int(f.max()) > np.iinfo(np.int64).max:  # int(): no float rounding
         raise ValueError("faces has indices beyond the int64 range")
     return np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(f, dtype=np.int64)
+
+
+def options_copy(options_type, options):
+    """A fresh `options_type` (a bound options struct) holding every field of its table (FIELDS) from
+    `options`, or the defaults when it is None; the caller's object is never changed."""
+    if options is not None and not isinstance(options, options_type):
+        raise TypeError(f"options must be a surfsynth.{options_type.__name__}, got {type(options).__name__}")
+    out = options_type()
+    if options is not None:
+        for field in options_type.FIELDS:
+            setattr(out, field[0], getattr(options, field[0]))
+    return out

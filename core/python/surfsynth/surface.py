@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _core
-from ._validate import check_choice, check_int, check_levels, mesh_arrays
+from ._validate import check_choice, check_int, check_levels, mesh_arrays, options_copy
 from .limits import DEFAULT_FEATURE_ANGLE, DEFAULT_LEVELS, MAX_REMESH_FACES, MAX_SEED, MIN_BASE_FACES, REMESH_TUNING
 from .hierarchy import HierarchyView
 
@@ -156,12 +156,7 @@ def remesh(vertices, faces, target_faces, seed=0, two_colourable="auto", tuning=
 def _remesh_options(vertex_count, target_faces, seed, two_colourable, repair, features, feature_angle, feature_edges,
                     tuning=None, options=None):
     """A checked RemeshOptions (a copy of `options`, None: the defaults) and the checked feature edges."""
-    if options is not None and not isinstance(options, RemeshOptions):
-        raise TypeError(f"options must be a surfsynth.RemeshOptions, got {type(options).__name__}")
-    out = RemeshOptions()
-    if options is not None:
-        for name in REMESH_FIELDS:
-            setattr(out, name, getattr(options, name))
+    out = options_copy(RemeshOptions, options)
     features, feature_angle, feature_edges = _feature_arguments(features, feature_angle, feature_edges, vertex_count)
     out.target_faces, out.seed = target_faces, _seed(seed)
     out.two_colourable = check_choice("two_colourable", two_colourable, TWO_COLOURABLE_MODES)

@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from . import _core
-from ._validate import as_image, check_choice, check_int, check_levels, mesh_arrays
+from ._validate import as_image, check_choice, check_int, check_levels, mesh_arrays, options_copy
 from .analysis import AnalysisPyramid
 from .estimate import check_fits
 from .hierarchy import HierarchyView
@@ -136,12 +136,8 @@ def synthesis_options(options=None, levels=DEFAULT_LEVELS, **overrides):
     """A checked SynthesisOptions: a copy of `options` (None: the defaults) with `overrides` set by name,
     each checked as SynthesisOptions.FIELDS says (penalty_base may be one number per level of `levels`).
     Raises TypeError for an unknown name or a wrong type, ValueError for a value out of range."""
-    if options is not None and not isinstance(options, SynthesisOptions):
-        raise TypeError(f"options must be a surfsynth.SynthesisOptions, got {type(options).__name__}")
-    out = SynthesisOptions()
+    out = options_copy(SynthesisOptions, options)
     if options is not None:
-        for name in OPTION_FIELDS:
-            setattr(out, name, getattr(options, name))
         out.penalty_bases, out.penalty_levels = list(options.penalty_bases), list(options.penalty_levels)
     for name, value in overrides.items():
         if name not in OPTION_FIELDS:
