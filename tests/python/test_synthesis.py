@@ -353,6 +353,13 @@ def test_every_synthesis_option_comes_from_the_cores_table():
     assert chosen.seed == 0 and chosen.search == "fast"
     assert set(r.stats["options"]) == {f[0] for f in fields}
     assert set(r.stats["level_stats"][0]) >= {"faces", "candidates", "seconds", "exact_evaluations"}
+    # The object's per-level lists are kept unless a keyword replaces them.
+    levelled = surfsynth.SynthesisOptions()
+    levelled.penalty_levels = [1]
+    r = surfsynth.synthesize_plane(sample, levelled, levels=2, size=16, search="fast")
+    assert r.stats["penalty_levels"] == [1] and r.stats["penalty_by_level"][0] == 1.0
+    r = surfsynth.synthesize_plane(sample, levelled, levels=2, size=16, search="fast", penalty_levels=[0])
+    assert r.stats["penalty_levels"] == [0]
     # The C++ check reads the same table: an object set out of range by hand is refused at the call.
     wrong = surfsynth.SynthesisOptions()
     wrong.coherence_k = 0

@@ -162,7 +162,9 @@ def _check_run(levels, penalty_levels, upsample, progress, uv_target, image, hei
     as (material or None, its Appearance or None, pixels)."""
     levels = check_levels(levels)
     options = synthesis_options(options, levels, **overrides)
-    options.penalty_levels = _check_penalty_levels(penalty_levels, levels)
+    # The keyword, else the options object's own list (empty: every level).
+    chosen = penalty_levels if penalty_levels is not None else (list(options.penalty_levels) or None)
+    options.penalty_levels = _check_penalty_levels(chosen, levels)
     check_choice("upsample", upsample, UPSAMPLE_CHOICES)
     if progress is not None and not callable(progress):
         raise TypeError("progress must be None or a callable progress(stage, done, total) -> bool")
