@@ -137,10 +137,8 @@ py::dict result_dict(const RemeshResult& r) {
 }  // namespace
 
 void bind_surface(py::module_& m) {
-  py::enum_<TwoColourable> colourable(m, "TwoColourable", "remesh(two_colourable=...): 'auto' or 'off'.");
-  for (const auto& n : kTwoColourableModes) colourable.value(n.name, n.mode);
-  py::enum_<FeatureMode> feature_modes(m, "FeatureMode", "remesh(features=...): 'auto', 'edges' or 'off'.");
-  for (const auto& n : kFeatureModes) feature_modes.value(n.name, n.mode);
+  bind_modes(m, "TwoColourable", kTwoColourableModes, "remesh(two_colourable=...): 'auto' or 'off'.");
+  bind_modes(m, "FeatureMode", kFeatureModes, "remesh(features=...): 'auto', 'edges' or 'off'.");
   py::class_<RemeshOptions> options(m, "RemeshOptions",
                                     "The remesher's options (remesh.hpp): one attribute per field of RemeshOptions.FIELDS; "
                                     "check() raises for a value out of range. The caller's feature edges are an argument "

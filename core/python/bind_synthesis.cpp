@@ -30,12 +30,6 @@ ProgressCallback python_progress(py::object callback) {
 
 namespace {
 
-template <class Mode, size_t N>
-void bind_modes(py::module_& m, const char* name, const std::array<ModeName<Mode>, N>& names, const char* doc) {
-  py::enum_<Mode> e(m, name, doc);
-  for (const auto& n : names) e.value(n.name, n.mode);
-}
-
 // SynthesisOptions with one attribute per row of kSynthesisFields (bind_option_fields).
 void bind_synthesis_options(py::module_& m) {
   py::class_<SynthesisOptions> cls(m, "SynthesisOptions",

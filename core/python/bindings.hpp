@@ -50,6 +50,13 @@ std::vector<Row> rows_from(const InArray<T>& a, py::ssize_t cols, const std::str
   return out;
 }
 
+// A mode enum as py::enum_, its values named by its name table (option_fields.hpp).
+template <class Mode, size_t N>
+void bind_modes(py::module_& m, const char* name, const std::array<ModeName<Mode>, N>& names, const char* doc) {
+  py::enum_<Mode> e(m, name, doc);
+  for (const auto& n : names) e.value(n.name, n.mode);
+}
+
 // The attributes of an options struct, one per row of its field table (option_fields.hpp): numbers and
 // flags as they are, modes by name (set by name or as the enum); the table itself becomes the class's
 // FIELDS, rows (name, kind, lowest, highest, choices, default, doc, open), kind one of int, float, bool,
